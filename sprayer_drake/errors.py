@@ -1,0 +1,28 @@
+"""Errors a user can act on.
+
+:class:`InputError` carries a one-line message naming where the bad input is
+(file, field) and what is wrong; the CLI prints it and exits with code 2.
+:class:`SimulationFailed` says that a run diverged or raised: such a run is
+reported as failed, never as a result.
+"""
+
+
+class InputError(ValueError):
+    """Bad user input: a scenario field, a file, a command-line value."""
+
+    def __init__(self, message: str, *, source: str | None = None,
+                 field: str | None = None):
+        where = ": ".join(p for p in (source, field) if p)
+        self.source = source
+        self.field = field
+        self.detail = message
+        super().__init__(f"{where}: {message}" if where else message)
+
+
+class SimulationFailed(RuntimeError):
+    """A simulation diverged (non-finite state) or the solver gave up."""
+
+    def __init__(self, message: str, *, time_s: float | None = None):
+        self.time_s = time_s
+        at = f" at t = {time_s:.3f} s" if time_s is not None else ""
+        super().__init__(f"simulation failed{at}: {message}")

@@ -1,0 +1,77 @@
+"""Scalar metrics of a RunLog (names and meanings fixed by DESIGN.md).
+
+Each metric uses the samples from ``start_s`` on (the end of the paper's
+5 s initialisation). A run too short to reach ``start_s`` is measured over
+its final second instead, and the window used is reported with the metrics.
+"""
+
+import numpy as np
+import pandas as pd
+
+from sprayer_drake.air_spring import CORNERS
+
+STROKE_LIMITS_MM = {"101_6": 101.6, "152_4": 152.4}
+SETTLED_WINDOW_S = 1.0
+
+
+def metrics_window(log: pd.DataFrame, start_s: float) -> tuple[float, float]:
+    """[first, last] time the metrics use [s]."""
+    t = log["time_s"].to_numpy()
+    if t[-1] > start_s:
+        return start_s, float(t[-1])
+    return max(float(t[0]), float(t[-1]) - SETTLED_WINDOW_S), float(t[-1])
+
+
+def rms(signal) -> float:
+    """Root mean square of a signal."""
+    x = np.asarray(signal, dtype=float)
+    return float(np.sqrt(np.mean(x * x)))
+
+
+def rms_accel_comfort(ax, ay, az) -> float:
+    """The paper's equation 1 [m/s^2]: root of the sum of squares of the RMS
+    of each zero-mean (unweighted) cab acceleration axis."""
+    return float(np.sqrt(sum(rms(np.asarray(a) - np.mean(a)) ** 2
+                             for a in (ax, ay, az))))
+
+
+def stroke_in_range_pct(strokes_mm: np.ndarray, limit_mm: float) -> float:
+    """Share of samples (all corners pooled) with |stroke| <= limit [%]."""
+    return float(100.0 * np.mean(np.abs(strokes_mm) <= limit_mm))
+
+
+def compute_metrics(log: pd.DataFrame, start_s: float = 5.0) -> dict:
+    """The DESIGN.md metrics of one run, plus per-corner settled values."""
+    t0, t1 = metrics_window(log, start_s)
+    w = log[(log["time_s"] >= t0) & (log["time_s"] <= t1)]
+    strokes = np.concatenate([w[f"stroke_{c}_mm"] for c in CORNERS])
+    rates = np.concatenate([w[f"stroke_rate_{c}_mm_s"] for c in CORNERS])
+    out = {
+        "window_start_s": t0,
+        "window_end_s": t1,
+        "max_tire_load_N": float(max(w[f"tire_fz_{c}_N"].max()
+                                     for c in CORNERS)),
+        "rms_accel_comfort_m_s2": rms_accel_comfort(
+            w["cab_acc_x_m_s2"], w["cab_acc_y_m_s2"], w["cab_acc_z_m_s2"]),
+        "stroke_rate_p95_mm_s": float(np.percentile(np.abs(rates), 95)),
+        "roll_rms_deg": rms(w["chassis_roll_deg"]),
+        "pitch_rms_deg": rms(w["chassis_pitch_deg"]),
+        "roll_rate_rms_deg_s": rms(w["chassis_roll_rate_deg_s"]),
+        "pitch_rate_rms_deg_s": rms(w["chassis_pitch_rate_deg_s"]),
+        "cylinder_force_max_N": float(max(
+            w[f"cylinder_force_{c}_N"].abs().max() for c in CORNERS)),
+    }
+    for key, limit in STROKE_LIMITS_MM.items():
+        out[f"stroke_in_range_pct_{key}"] = stroke_in_range_pct(strokes, limit)
+    sensors = [c[len("boom_height_"):-len("_mm")] for c in log.columns
+               if c.startswith("boom_height_") and c.endswith("_mm")]
+    for s in sensors:
+        out[f"boom_height_std_{s}_mm"] = float(w[f"boom_height_{s}_mm"].std())
+    if "R_outer" in sensors:
+        out["boom_height_std_mm"] = out["boom_height_std_R_outer_mm"]
+    for c in CORNERS:
+        out[f"corner_height_mean_{c}_mm"] = float(
+            w[f"corner_height_{c}_mm"].mean())
+        out[f"stroke_mean_{c}_mm"] = float(w[f"stroke_{c}_mm"].mean())
+        out[f"tire_fz_mean_{c}_N"] = float(w[f"tire_fz_{c}_N"].mean())
+    return out

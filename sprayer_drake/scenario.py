@@ -1,0 +1,273 @@
+"""Scenario: every choice of one run, as typed dataclasses loaded from YAML.
+
+A scenario file holds any subset of the fields below; the rest keep their
+defaults. Units are SI and carried in the field names. Loading goes through
+Drake's :func:`pydrake.common.yaml.yaml_load_typed` (which also reads the
+:class:`MultibodyPlantConfig`), after a walk over the YAML that turns unknown
+keys and wrong types into a one-line :class:`InputError` naming file and field.
+
+Example (``scenarios/flat_settle.yaml``)::
+
+    suspension: baseline
+    terrain: flat
+    duration_s: 5.0
+    plant:
+      time_step: 0.002
+"""
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+from pydrake.common.yaml import yaml_load_typed
+from pydrake.multibody.plant import MultibodyPlantConfig
+
+from sprayer_drake.errors import InputError
+
+SUSPENSIONS = ("baseline",)
+CONTACT_MODELS = ("hydroelastic", "point")
+CONTACT_APPROXIMATIONS = ("sap", "lagged", "similar", "tamsi")
+
+
+@dataclass
+class AirSpringConfig:
+    """Nonlinear air spring and damper acting along each strut.
+
+    Gas law (see :mod:`sprayer_drake.air_spring`): polytropic gas in a volume
+    ``V(s) = V0 + A0*s + A1*s**2/2`` over an effective area
+    ``A(s) = A0 + A1*s`` (s = stroke, positive = extension). The absolute
+    charge pressure at nominal stroke is derived from the static corner load,
+    so the spring carries the machine at nominal stroke by construction.
+    """
+
+    effective_area_m2: float = 0.05
+    """A0, effective area at nominal stroke [m^2]."""
+    effective_area_gradient_m: float = -0.05
+    """A1 = dA/ds [m^2/m]: a rolling-lobe piston's area grows in compression."""
+    gas_volume_nominal_m3: float = 0.020
+    """V0, gas volume (bellows + reservoir) at nominal stroke [m^3]."""
+    polytropic_exponent: float = 1.3
+    """n in p*V^n = const [-]; 1 = isothermal, 1.4 = adiabatic air."""
+    atmospheric_pressure_Pa: float = 101325.0
+    """Ambient absolute pressure [Pa]."""
+    damping_compression_N_s_m: float = 8000.0
+    """Damper coefficient while the strut compresses [N/(m/s)]."""
+    damping_rebound_N_s_m: float = 16000.0
+    """Damper coefficient while the strut extends [N/(m/s)]."""
+
+
+@dataclass
+class HardStopConfig:
+    """Compression (air-spring bump stop) and extension (spindle) hard stops."""
+
+    travel_m: float = 0.1016
+    """Stops engage at stroke = +/- travel [m] (paper: +/-101.6 mm)."""
+    stiffness_N_m: float = 1.0e7
+    """Contact stiffness once engaged [N/m]."""
+    damping_N_s_m: float = 3.0e4
+    """Contact damping once engaged [N/(m/s)]; a stop only pushes."""
+
+
+def default_plant_config() -> MultibodyPlantConfig:
+    """The plant settings justified in docs/simulation.md."""
+    return MultibodyPlantConfig(
+        time_step=0.002,
+        contact_model="hydroelastic",
+        discrete_contact_approximation="sap",
+        use_sampled_output_ports=True,
+    )
+
+
+@dataclass
+class Scenario:
+    """One run of the sprayer model."""
+
+    suspension: str = "baseline"
+    """Suspension configuration: 'baseline' (air springs + hard stops)."""
+    terrain: str = "flat"
+    """Terrain spec, see :func:`sprayer_drake.terrain.load_terrain`."""
+    duration_s: float = 5.0
+    """Simulated time [s]."""
+    model_url: str = "package://sprayer/sprayer.sdf"
+    """The SDFormat model (package:// URL or file path)."""
+    initial_x_m: float = 0.0
+    """x of the chassis frame at t = 0 [m]."""
+    plant: MultibodyPlantConfig = field(default_factory=default_plant_config)
+    """Drake MultibodyPlant settings (time step, contact model, ...)."""
+    air_spring: AirSpringConfig = field(default_factory=AirSpringConfig)
+    hard_stop: HardStopConfig = field(default_factory=HardStopConfig)
+    log_period_s: float = 0.002
+    """RunLog sample period [s]; a whole multiple of plant.time_step."""
+    metrics_start_s: float = 5.0
+    """Metrics use samples from this time on (end of initialisation) [s]."""
+
+
+# --------------------------------------------------------------------------
+# Loading and validation
+# --------------------------------------------------------------------------
+
+def _schema_fields(schema: Any) -> dict[str, Any]:
+    """Field name -> type for a dataclass or a pydrake struct."""
+    if dataclasses.is_dataclass(schema):
+        return {f.name: f.type for f in dataclasses.fields(schema)}
+    if hasattr(schema, "__fields__"):
+        return {f.name: f.type for f in schema.__fields__}
+    raise TypeError(f"not a schema: {schema!r}")
+
+
+def _is_schema(tp: Any) -> bool:
+    return dataclasses.is_dataclass(tp) or hasattr(tp, "__fields__")
+
+
+def _check_tree(data: Any, schema: Any, where: str, source: str) -> None:
+    """Unknown keys and wrong types -> InputError naming the dotted field."""
+    if not isinstance(data, dict):
+        raise InputError(f"expected a mapping of fields, got {data!r}",
+                         source=source, field=where or None)
+    known = _schema_fields(schema)
+    for key, value in data.items():
+        dotted = f"{where}.{key}" if where else str(key)
+        if key not in known:
+            raise InputError(
+                f"unknown field (known: {', '.join(sorted(known))})",
+                source=source, field=dotted)
+        tp = known[key]
+        if _is_schema(tp):
+            _check_tree(value, tp, dotted, source)
+        elif tp is float:
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise InputError(f"expected a number, got {value!r}",
+                                 source=source, field=dotted)
+        elif tp is bool:
+            if not isinstance(value, bool):
+                raise InputError(f"expected true or false, got {value!r}",
+                                 source=source, field=dotted)
+        elif tp is str:
+            if not isinstance(value, str):
+                raise InputError(f"expected a string, got {value!r}",
+                                 source=source, field=dotted)
+
+
+def scenario_from_dict(data: dict, source: str = "<scenario>") -> Scenario:
+    """Build and validate a Scenario from a (partial) mapping."""
+    _check_tree(data, Scenario, "", source)
+    text = yaml.safe_dump(data) if data else "{}\n"
+    scenario = yaml_load_typed(schema=Scenario, data=text, defaults=Scenario())
+    validate_scenario(scenario, source)
+    return scenario
+
+
+def load_scenario(path: str | Path | None = None,
+                  overrides: dict | None = None) -> Scenario:
+    """Load a scenario YAML (or the defaults), apply ``overrides``, validate.
+
+    ``overrides`` maps top-level or dotted field names to values, as the CLI
+    passes them (``{"duration_s": 30, "plant.time_step": 0.001}``).
+    """
+    source = str(path) if path is not None else "<defaults>"
+    data: dict = {}
+    if path is not None:
+        path = Path(path)
+        if not path.is_file():
+            raise InputError("scenario file does not exist", source=source)
+        try:
+            data = yaml.safe_load(path.read_text()) or {}
+        except yaml.YAMLError as exc:
+            first = str(exc).splitlines()[0]
+            raise InputError(f"not valid YAML ({first})", source=source)
+    for dotted, value in (overrides or {}).items():
+        node = data
+        *parents, leaf = dotted.split(".")
+        for name in parents:
+            node = node.setdefault(name, {})
+        node[leaf] = value
+    return scenario_from_dict(data, source)
+
+
+def _require(condition: bool, message: str, source: str, name: str) -> None:
+    if not condition:
+        raise InputError(message, source=source, field=name)
+
+
+def _positive(value: float) -> bool:
+    return math.isfinite(value) and value > 0.0
+
+
+def _non_negative(value: float) -> bool:
+    return math.isfinite(value) and value >= 0.0
+
+
+def validate_scenario(s: Scenario, source: str = "<scenario>") -> None:
+    """Physical and structural checks; raises InputError on the first fault."""
+    _require(s.suspension in SUSPENSIONS,
+             f"must be one of {', '.join(SUSPENSIONS)}, got '{s.suspension}'",
+             source, "suspension")
+    _require(_positive(s.duration_s),
+             f"must be a positive number of seconds, got {s.duration_s}",
+             source, "duration_s")
+    _require(math.isfinite(s.initial_x_m), "must be finite", source,
+             "initial_x_m")
+    _require(_non_negative(s.metrics_start_s),
+             f"must be >= 0 s, got {s.metrics_start_s}", source,
+             "metrics_start_s")
+
+    p = s.plant
+    _require(_positive(p.time_step),
+             f"must be > 0 s (a discrete plant), got {p.time_step}",
+             source, "plant.time_step")
+    _require(p.contact_model in CONTACT_MODELS,
+             f"must be one of {', '.join(CONTACT_MODELS)}, got "
+             f"'{p.contact_model}' (terrain contact must not fall back to "
+             "point contact on a mesh's convex hull)",
+             source, "plant.contact_model")
+    _require(p.discrete_contact_approximation in CONTACT_APPROXIMATIONS,
+             f"must be one of {', '.join(CONTACT_APPROXIMATIONS)}, got "
+             f"'{p.discrete_contact_approximation}'",
+             source, "plant.discrete_contact_approximation")
+    _require(p.use_sampled_output_ports,
+             "must stay true (Python systems read sampled plant outputs, "
+             "which avoids algebraic loops)", source,
+             "plant.use_sampled_output_ports")
+
+    ratio = s.log_period_s / p.time_step if _positive(s.log_period_s) else 0
+    _require(_positive(s.log_period_s) and ratio >= 1 - 1e-9
+             and abs(ratio - round(ratio)) < 1e-6,
+             f"must be a whole multiple of plant.time_step ({p.time_step} s),"
+             f" got {s.log_period_s}", source, "log_period_s")
+
+    a = s.air_spring
+    for name in ("effective_area_m2", "gas_volume_nominal_m3",
+                 "atmospheric_pressure_Pa"):
+        value = getattr(a, name)
+        _require(_positive(value), f"must be > 0, got {value}", source,
+                 f"air_spring.{name}")
+    _require(1.0 <= a.polytropic_exponent <= 1.67,
+             "must lie in [1, 1.67] (isothermal .. monatomic adiabatic), got "
+             f"{a.polytropic_exponent}", source,
+             "air_spring.polytropic_exponent")
+    _require(math.isfinite(a.effective_area_gradient_m), "must be finite",
+             source, "air_spring.effective_area_gradient_m")
+    for name in ("damping_compression_N_s_m", "damping_rebound_N_s_m"):
+        value = getattr(a, name)
+        _require(_non_negative(value),
+                 f"must be >= 0 (a damper dissipates), got {value}",
+                 source, f"air_spring.{name}")
+
+    h = s.hard_stop
+    _require(_positive(h.travel_m), f"must be > 0 m, got {h.travel_m}",
+             source, "hard_stop.travel_m")
+    _require(_positive(h.stiffness_N_m),
+             f"must be > 0 N/m (a stiffness), got {h.stiffness_N_m}",
+             source, "hard_stop.stiffness_N_m")
+    _require(_non_negative(h.damping_N_s_m),
+             f"must be >= 0 N/(m/s), got {h.damping_N_s_m}", source,
+             "hard_stop.damping_N_s_m")
+    # The area must stay positive over the whole travel (plus margin).
+    area_at_stops = [a.effective_area_m2 + a.effective_area_gradient_m * d
+                     for d in (-2 * h.travel_m, 2 * h.travel_m)]
+    _require(min(area_at_stops) > 0,
+             "makes the effective area non-positive within twice the hard-"
+             "stop travel", source, "air_spring.effective_area_gradient_m")

@@ -1,0 +1,89 @@
+"""Run a scenario: build the diagram, advance it, return the RunLog."""
+
+import dataclasses
+import time
+from typing import Callable
+
+import numpy as np
+import pandas as pd
+import pydrake
+from pydrake.systems.analysis import Simulator
+
+from sprayer_drake.diagram import SprayerDiagram, build_diagram
+from sprayer_drake.errors import SimulationFailed
+from sprayer_drake.runlog import make_runlog
+from sprayer_drake.scenario import Scenario
+
+CHECK_INTERVAL_S = 0.5
+"""Simulated time between divergence checks (and progress reports) [s]."""
+MAX_PLAUSIBLE_SPEED_M_S = 60.0
+"""A body faster than this has diverged [m/s]."""
+
+Progress = Callable[[float, float], None]
+"""progress(simulated_time_s, duration_s)."""
+
+
+def scenario_as_dict(scenario: Scenario) -> dict:
+    """Plain-data view of a scenario (for metadata and reports)."""
+    out = {}
+    for f in dataclasses.fields(scenario):
+        value = getattr(scenario, f.name)
+        if dataclasses.is_dataclass(value):
+            value = dataclasses.asdict(value)
+        elif hasattr(value, "__fields__"):
+            value = {g.name: getattr(value, g.name) for g in value.__fields__}
+        out[f.name] = value
+    return out
+
+
+def run_diagram(sd: SprayerDiagram,
+                progress: Progress | None = None) -> pd.DataFrame:
+    """Advance a built diagram to the scenario's duration; return the RunLog.
+
+    Raises :class:`SimulationFailed` if the solver raises or the state
+    becomes non-finite or implausibly fast.
+    """
+    duration = sd.scenario.duration_s
+    simulator = Simulator(sd.diagram)
+    simulator.set_publish_every_time_step(False)
+    context = simulator.get_mutable_context()
+    plant_context = sd.plant.GetMyContextFromRoot(context)
+    wall_start = time.perf_counter()
+    simulator.Initialize()
+    t = 0.0
+    while t < duration - 1e-12:
+        t = min(t + CHECK_INTERVAL_S, duration)
+        try:
+            simulator.AdvanceTo(t)
+        except RuntimeError as exc:
+            first = str(exc).strip().splitlines()[0]
+            raise SimulationFailed(first, time_s=context.get_time()) from None
+        v = sd.plant.GetVelocities(plant_context)
+        if not (np.all(np.isfinite(sd.plant.GetPositions(plant_context)))
+                and np.all(np.isfinite(v))):
+            raise SimulationFailed("state became non-finite", time_s=t)
+        if np.max(np.abs(v)) > MAX_PLAUSIBLE_SPEED_M_S * 10:
+            raise SimulationFailed("state diverged (implausible velocity)",
+                                   time_s=t)
+        if progress is not None:
+            progress(t, duration)
+    wall = time.perf_counter() - wall_start
+
+    log = make_runlog(sd, context)
+    log.attrs.update({
+        "scenario": scenario_as_dict(sd.scenario),
+        "wall_time_s": wall,
+        "real_time_factor": duration / wall if wall > 0 else float("inf"),
+        "drake_version": pydrake.__version__ if hasattr(
+            pydrake, "__version__") else "unknown",
+        "total_mass_kg": sd.static_loads.total_mass_kg,
+        "static_tire_load_N": sd.static_loads.tire_load_N.tolist(),
+        "static_strut_load_N": sd.static_loads.strut_load_N.tolist(),
+    })
+    return log
+
+
+def simulate(scenario: Scenario,
+             progress: Progress | None = None) -> pd.DataFrame:
+    """Build and run ``scenario``; return its RunLog (pandas DataFrame)."""
+    return run_diagram(build_diagram(scenario), progress)
