@@ -65,7 +65,8 @@ class AirSpringLaw:
         if np.any(volume <= 0.0):
             raise ValueError(
                 "air spring compressed to zero gas volume: stroke "
-                f"{np.min(stroke_m):.3f} m is beyond what the spring holds")
+                f"{1e3 * np.min(stroke_m):.2f} mm is beyond what the spring "
+                "holds")
         return self.charge_pressure_Pa * (
             c.gas_volume_nominal_m3 / volume) ** c.polytropic_exponent
 

@@ -122,8 +122,25 @@ def _is_schema(tp: Any) -> bool:
     return dataclasses.is_dataclass(tp) or hasattr(tp, "__fields__")
 
 
+def _as_number(value: Any) -> float | None:
+    """A YAML number, including 1e6-style strings (YAML 1.1 reads ``1e6``
+    without a dot as a string); None if it is not one."""
+    if isinstance(value, bool):
+        return None
+    if isinstance(value, (int, float)):
+        return float(value)
+    if isinstance(value, str):
+        try:
+            return float(value)
+        except ValueError:
+            return None
+    return None
+
+
 def _check_tree(data: Any, schema: Any, where: str, source: str) -> None:
-    """Unknown keys and wrong types -> InputError naming the dotted field."""
+    """Unknown keys and wrong types -> InputError naming the dotted field.
+
+    Numbers are normalised to float in place."""
     if not isinstance(data, dict):
         raise InputError(f"expected a mapping of fields, got {data!r}",
                          source=source, field=where or None)
@@ -138,9 +155,11 @@ def _check_tree(data: Any, schema: Any, where: str, source: str) -> None:
         if _is_schema(tp):
             _check_tree(value, tp, dotted, source)
         elif tp is float:
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
+            number = _as_number(value)
+            if number is None:
                 raise InputError(f"expected a number, got {value!r}",
                                  source=source, field=dotted)
+            data[key] = number
         elif tp is bool:
             if not isinstance(value, bool):
                 raise InputError(f"expected true or false, got {value!r}",
@@ -178,13 +197,20 @@ def load_scenario(path: str | Path | None = None,
         except yaml.YAMLError as exc:
             first = str(exc).splitlines()[0]
             raise InputError(f"not valid YAML ({first})", source=source)
-    for dotted, value in (overrides or {}).items():
+    overrides = overrides or {}
+    for dotted, value in overrides.items():
         node = data
         *parents, leaf = dotted.split(".")
         for name in parents:
             node = node.setdefault(name, {})
         node[leaf] = value
-    return scenario_from_dict(data, source)
+    try:
+        return scenario_from_dict(data, source)
+    except InputError as exc:
+        if exc.field in overrides:
+            raise InputError(exc.detail, source="command line",
+                             field=exc.field) from None
+        raise
 
 
 def _require(condition: bool, message: str, source: str, name: str) -> None:
@@ -205,6 +231,16 @@ def validate_scenario(s: Scenario, source: str = "<scenario>") -> None:
     _require(s.suspension in SUSPENSIONS,
              f"must be one of {', '.join(SUSPENSIONS)}, got '{s.suspension}'",
              source, "suspension")
+    from sprayer_drake.model import resolve_url_or_error
+    from sprayer_drake.terrain import validate_terrain_spec
+
+    try:
+        validate_terrain_spec(s.terrain)
+        resolve_url_or_error(s.model_url)
+    except InputError as exc:
+        where = f" ({exc.source})" if exc.source else ""
+        raise InputError(exc.detail + where, source=source,
+                         field=exc.field) from None
     _require(_positive(s.duration_s),
              f"must be a positive number of seconds, got {s.duration_s}",
              source, "duration_s")

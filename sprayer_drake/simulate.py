@@ -45,7 +45,6 @@ def run_diagram(sd: SprayerDiagram,
     """
     duration = sd.scenario.duration_s
     simulator = Simulator(sd.diagram)
-    simulator.set_publish_every_time_step(False)
     context = simulator.get_mutable_context()
     plant_context = sd.plant.GetMyContextFromRoot(context)
     wall_start = time.perf_counter()
@@ -55,7 +54,7 @@ def run_diagram(sd: SprayerDiagram,
         t = min(t + CHECK_INTERVAL_S, duration)
         try:
             simulator.AdvanceTo(t)
-        except RuntimeError as exc:
+        except (RuntimeError, ValueError, ArithmeticError) as exc:
             first = str(exc).strip().splitlines()[0]
             raise SimulationFailed(first, time_s=context.get_time()) from None
         v = sd.plant.GetVelocities(plant_context)
@@ -77,6 +76,7 @@ def run_diagram(sd: SprayerDiagram,
         "drake_version": pydrake.__version__ if hasattr(
             pydrake, "__version__") else "unknown",
         "total_mass_kg": sd.static_loads.total_mass_kg,
+        "total_weight_N": float(sd.static_loads.tire_load_N.sum()),
         "static_tire_load_N": sd.static_loads.tire_load_N.tolist(),
         "static_strut_load_N": sd.static_loads.strut_load_N.tolist(),
     })

@@ -104,14 +104,23 @@ class FlatTerrain(Terrain):
 NAMED_TERRAINS = {"flat": FlatTerrain}
 
 
+def validate_terrain_spec(spec: str) -> None:
+    """Raise InputError unless ``spec`` names a terrain this module builds."""
+    _terrain_factory(spec)
+
+
 def load_terrain(spec: str) -> Terrain:
     """Return the terrain a spec names (see the module docstring)."""
+    return _terrain_factory(spec)()
+
+
+def _terrain_factory(spec: str):
     if not isinstance(spec, str) or not spec.strip():
         raise InputError("terrain spec must be a non-empty string",
                          field="terrain")
     spec = spec.strip()
     if spec in NAMED_TERRAINS:
-        return NAMED_TERRAINS[spec]()
+        return NAMED_TERRAINS[spec]
     looks_like_file = ("/" in spec or spec.endswith((".yaml", ".yml", ".csv")))
     if looks_like_file:
         if not Path(spec).is_file():

@@ -1,0 +1,27 @@
+# sprayer_drake: two commands on a fresh machine with Python 3.11 and make.
+#   make demo   - run the demonstration and print where its outputs went
+#   make test   - run the test suite
+PYTHON ?= python3
+VENV   ?= .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed-stamp
+
+.PHONY: demo test bench clean
+
+$(STAMP): pyproject.toml
+	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e ".[dev]"
+	@touch $(STAMP)
+
+demo: $(STAMP)
+	$(BIN)/sprayer-drake simulate --scenario scenarios/flat_settle.yaml --out results/flat_settle
+	@echo "outputs: results/flat_settle/{log.parquet,metrics.json,run.json}"
+
+test: $(STAMP)
+	$(BIN)/python -m pytest -q
+
+bench: $(STAMP)
+	$(BIN)/python benchmarks/flat_speed.py
+
+clean:
+	rm -rf $(VENV) results .pytest_cache

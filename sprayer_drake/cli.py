@@ -1,0 +1,151 @@
+"""Command line: ``sprayer-drake simulate ...``.
+
+Exit codes: 0 success, 1 the simulation failed (diverged or the solver
+gave up; nothing is written), 2 bad input (one line on stderr, nothing
+written).
+"""
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+from sprayer_drake.errors import InputError, SimulationFailed
+
+EXIT_OK, EXIT_FAILED, EXIT_INPUT = 0, 1, 2
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (exit 2), no usage dump."""
+
+    def error(self, message):
+        raise InputError(message, source="command line")
+
+
+def _atomic_write_bytes(path: Path, data: bytes) -> None:
+    """Write via a temporary file in the same folder, then rename."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_run_outputs(out: Path, log, metrics: dict, run_info: dict) -> None:
+    """``log.parquet``, ``metrics.json`` and ``run.json`` into ``out``.
+
+    ``metrics.json`` holds only deterministic numbers (same scenario, same
+    file); wall times and versions go to ``run.json``.
+    """
+    import io
+
+    buffer = io.BytesIO()
+    log.to_parquet(buffer, index=False)
+    _atomic_write_bytes(out / "log.parquet", buffer.getvalue())
+    _atomic_write_bytes(out / "metrics.json",
+                        (json.dumps(metrics, indent=2, sort_keys=True)
+                         + "\n").encode())
+    _atomic_write_bytes(out / "run.json",
+                        (json.dumps(run_info, indent=2, sort_keys=True,
+                                    default=str) + "\n").encode())
+
+
+def _summary(log, metrics: dict, out: Path) -> str:
+    heights = "/".join(f"{metrics[f'corner_height_mean_{c}_mm']:.1f}"
+                       for c in ("FL", "FR", "RL", "RR"))
+    strokes = "/".join(f"{metrics[f'stroke_mean_{c}_mm']:+.1f}"
+                       for c in ("FL", "FR", "RL", "RR"))
+    load_kN = sum(metrics[f"tire_fz_mean_{c}_N"]
+                  for c in ("FL", "FR", "RL", "RR")) / 1e3
+    weight_kN = log.attrs["total_weight_N"] / 1e3
+    s = log.attrs["scenario"]
+    return (f"{s['suspension']} on {s['terrain']}: {s['duration_s']:g} s "
+            f"simulated in {log.attrs['wall_time_s']:.1f} s "
+            f"(real-time factor {log.attrs['real_time_factor']:.2f}); "
+            f"corners FL/FR/RL/RR {heights} mm, strokes {strokes} mm, "
+            f"tire loads {load_kN:.1f} kN for {weight_kN:.1f} kN weight "
+            f"(t {metrics['window_start_s']:g}-{metrics['window_end_s']:g} s)"
+            f" -> {out}")
+
+
+def _cmd_simulate(args) -> int:
+    from sprayer_drake.metrics import compute_metrics
+    from sprayer_drake.scenario import load_scenario
+    from sprayer_drake.simulate import simulate
+
+    overrides = {}
+    for name, key in (("suspension", "suspension"), ("terrain", "terrain"),
+                      ("duration", "duration_s"),
+                      ("time_step", "plant.time_step"),
+                      ("log_period", "log_period_s"),
+                      ("contact_model", "plant.contact_model")):
+        value = getattr(args, name)
+        if value is not None:
+            overrides[key] = value
+    scenario = load_scenario(args.scenario, overrides)
+    try:
+        log = simulate(scenario)
+    except SimulationFailed as exc:
+        print(f"sprayer-drake: {exc}; nothing written", file=sys.stderr)
+        return EXIT_FAILED
+    metrics = compute_metrics(log, scenario.metrics_start_s)
+    out = Path(args.out)
+    write_run_outputs(out, log, metrics, dict(log.attrs))
+    print(_summary(log, metrics, out))
+    return EXIT_OK
+
+
+def make_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="sprayer-drake",
+        description="Self-propelled sprayer suspension and boom studies on "
+                    "Drake (after Adams, Darr & Shah, J. ASABE 2023).")
+    sub = parser.add_subparsers(dest="command", required=True,
+                                parser_class=_Parser)
+
+    sim = sub.add_parser(
+        "simulate", help="run one scenario, write log.parquet + metrics.json",
+        description="Run one scenario and write OUT/log.parquet (the RunLog, "
+                    "one row per sample), OUT/metrics.json (named scalars, "
+                    "deterministic) and OUT/run.json (wall time, versions, "
+                    "the full scenario). Options override the scenario file.")
+    sim.add_argument("--scenario", metavar="FILE",
+                     help="scenario YAML (fields of sprayer_drake.Scenario); "
+                          "default: the built-in defaults")
+    sim.add_argument("--suspension", choices=("baseline",),
+                     help="suspension configuration (default: baseline)")
+    sim.add_argument("--terrain", metavar="SPEC",
+                     help="terrain: a name (flat) (default: flat)")
+    sim.add_argument("--duration", type=float, metavar="SECONDS",
+                     help="simulated time in s (default: 5)")
+    sim.add_argument("--time-step", type=float, metavar="SECONDS",
+                     help="plant time step in s (default: 0.002)")
+    sim.add_argument("--log-period", type=float, metavar="SECONDS",
+                     help="RunLog sample period in s, a multiple of the time "
+                          "step (default: 0.002)")
+    sim.add_argument("--contact-model", choices=("hydroelastic", "point"),
+                     help="tire-terrain contact model (default: hydroelastic)")
+    sim.add_argument("--out", required=True, metavar="DIR",
+                     help="output folder (created if missing)")
+    sim.set_defaults(func=_cmd_simulate)
+    return parser
+
+
+def main(argv=None) -> int:
+    try:
+        args = make_parser().parse_args(argv)
+        return args.func(args)
+    except InputError as exc:
+        print(f"sprayer-drake: error: {exc}", file=sys.stderr)
+        return EXIT_INPUT
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,91 @@
+"""End to end through the command line, and its errors."""
+
+import json
+import subprocess
+import sys
+
+import pandas as pd
+import pytest
+
+
+
+def run_cli(*args):
+    """The installed console script, as a user runs it."""
+    return subprocess.run([sys.executable, "-m", "sprayer_drake.cli", *args],
+                          capture_output=True, text=True)
+
+
+def test_simulate_writes_log_and_metrics(tmp_path):
+    out = tmp_path / "run"
+    result = run_cli("simulate", "--suspension", "baseline", "--terrain",
+                     "flat", "--duration", "0.6", "--out", str(out))
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.count("\n") == 1          # a one-line summary
+    assert str(out) in result.stdout
+    log = pd.read_parquet(out / "log.parquet")
+    assert log["time_s"].iloc[-1] == pytest.approx(0.6)
+    assert "corner_height_FR_mm" in log.columns
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert "max_tire_load_N" in metrics
+    run = json.loads((out / "run.json").read_text())
+    assert run["scenario"]["terrain"] == "flat"
+    assert sorted(p.name for p in out.iterdir()) == [
+        "log.parquet", "metrics.json", "run.json"]
+
+
+def test_help_explains_every_option():
+    result = run_cli("simulate", "--help")
+    assert result.returncode == 0
+    for option in ("--scenario", "--suspension", "--terrain", "--duration",
+                   "--time-step", "--log-period", "--contact-model", "--out"):
+        assert option in result.stdout
+
+
+@pytest.mark.parametrize("args, words", [
+    (["--duration", "0"], "duration_s: must be a positive"),
+    (["--duration", "-3"], "duration_s: must be a positive"),
+    (["--duration", "soon"], "invalid float value"),
+    (["--terrain", "moon"], "unknown terrain"),
+    (["--terrain", "missing/field.yaml"], "terrain file does not exist"),
+    (["--suspension", "magic"], "invalid choice"),
+    (["--time-step", "-0.002"], "plant.time_step: must be > 0"),
+])
+def test_bad_input_exits_2_with_one_line(tmp_path, args, words):
+    out = tmp_path / "never"
+    result = run_cli("simulate", *args, "--out", str(out))
+    assert result.returncode == 2
+    assert result.stderr.count("\n") == 1
+    assert "Traceback" not in result.stderr
+    assert words in result.stderr
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("yaml_text, words", [
+    ("dampnig: 3\n", "dampnig: unknown field"),
+    ("hard_stop: {stiffness_N_m: -1.0e+6}\n", "hard_stop.stiffness_N_m"),
+    ("model_url: nowhere/sprayer.sdf\n", "SDF model file does not exist"),
+])
+def test_bad_scenario_file_exits_2(tmp_path, yaml_text, words):
+    scenario = tmp_path / "bad.yaml"
+    scenario.write_text(yaml_text)
+    out = tmp_path / "never"
+    result = run_cli("simulate", "--scenario", str(scenario), "--out",
+                     str(out))
+    assert result.returncode == 2
+    assert result.stderr.startswith(f"sprayer-drake: error: {scenario}: ")
+    assert words in result.stderr
+    assert not out.exists()
+
+
+def test_failed_simulation_exits_1_and_writes_nothing(tmp_path):
+    """A 1 cm^3 air spring is far too stiff for the 2 ms step: the run blows
+    up, and is reported as failed, not as a result."""
+    scenario = tmp_path / "stiff.yaml"
+    scenario.write_text("air_spring: {gas_volume_nominal_m3: 1.0e-6}\n")
+    out = tmp_path / "never"
+    result = run_cli("simulate", "--scenario", str(scenario), "--duration",
+                     "2", "--out", str(out))
+    assert result.returncode == 1, result.stdout
+    assert "simulation failed at t = " in result.stderr
+    assert "nothing written" in result.stderr
+    assert not out.exists()

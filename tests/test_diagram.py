@@ -1,0 +1,63 @@
+"""Diagram checks: named subsystems, every input accounted for, no loop."""
+
+import pytest
+from pydrake.systems.analysis import Simulator
+
+from sprayer_drake.diagram import build_diagram, free_input_names
+from sprayer_drake.scenario import Scenario
+
+NAMED_SUBSYSTEMS = {
+    "plant", "scene_graph", "chassis_suspension", "strut_state_selector",
+    "strut_actuation_map", "boom_cylinder_hold", "boom_cylinder_preload",
+    "actuation_sum", "tire_loads", "boom_height_geometry", "state_logger",
+    "strut_force_logger", "tire_load_logger", "boom_height_logger",
+}
+
+
+@pytest.fixture(scope="module")
+def built():
+    return build_diagram(Scenario())
+
+
+def test_named_subsystems(built):
+    names = {s.get_name() for s in built.diagram.GetSystems()}
+    assert names == NAMED_SUBSYSTEMS
+
+
+def test_every_input_connected_or_deliberately_free(built):
+    assert free_input_names(built.diagram) == built.deliberately_free_inputs
+    # and the list holds no port that drives the machine
+    for name in built.deliberately_free_inputs:
+        assert name.startswith("plant/")
+    assert "plant/actuation" not in built.deliberately_free_inputs
+    assert "plant/sprayer_desired_state" not in built.deliberately_free_inputs
+
+
+def test_air_springs_drive_the_strut_actuators(built):
+    plant = built.plant
+    suspension = built.diagram.GetSubsystemByName("chassis_suspension")
+    assert suspension.GetOutputPort("strut_force").size() == 4
+    assert suspension.GetInputPort("strut_state").size() == 8
+    connections = built.diagram.connection_map()
+    key = (plant, plant.get_actuation_input_port().get_index())
+    source_system, _ = connections[key]
+    assert source_system.get_name() == "actuation_sum"
+
+
+def test_no_algebraic_loop_and_initialises(built):
+    # Build() would have raised on an algebraic loop; a simulator must also
+    # initialise and take a step.
+    simulator = Simulator(built.diagram)
+    simulator.Initialize()
+    simulator.AdvanceTo(built.scenario.plant.time_step * 5)
+
+
+def test_contact_is_hydroelastic_for_every_tire(built):
+    plant = built.plant
+    # the plant's output ports are sampled: look after a few steps
+    simulator = Simulator(built.diagram)
+    simulator.AdvanceTo(0.01)
+    results = plant.get_contact_results_output_port().Eval(
+        plant.GetMyContextFromRoot(simulator.get_context()))
+    assert results.num_hydroelastic_contacts() == 4
+    assert results.num_point_pair_contacts() == 0
