@@ -2,9 +2,9 @@
 
 Prints the real-time factor (simulated seconds per wall second) of the
 baseline machine standing on flat ground with compliant-hydroelastic tires on
-the rigid-hydroelastic terrain box, and of the same model with point contact
-(tire cylinders on the same rigid Box), both measured in this one process,
-and their ratio. Each run is built, initialised and warmed up for
+the rigid-hydroelastic terrain (terrain ``flat``, a two-triangle mesh), and
+of the same model with point contact (the tire cylinders on a rigid Box,
+terrain ``flat_box``), both measured in this one process, and their ratio. Each run is built, initialised and warmed up for
 ``--warmup`` simulated seconds before ``--seconds`` are timed, so the figure
 is the steady per-step cost, not parsing or mesh generation.
 
@@ -23,7 +23,8 @@ from sprayer_drake.scenario import Scenario, default_plant_config
 def real_time_factor(contact_model: str, seconds: float, warmup: float):
     plant = default_plant_config()
     plant.contact_model = contact_model
-    scenario = Scenario(terrain="flat", duration_s=warmup + seconds,
+    terrain = "flat" if contact_model == "hydroelastic" else "flat_box"
+    scenario = Scenario(terrain=terrain, duration_s=warmup + seconds,
                         plant=plant)
     t0 = time.perf_counter()
     built = build_diagram(scenario)

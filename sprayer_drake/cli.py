@@ -102,6 +102,33 @@ def _cmd_simulate(args) -> int:
     return EXIT_OK
 
 
+def _cmd_terrain_show(args) -> int:
+    from sprayer_drake.terrain import load_terrain
+    from sprayer_drake.terrain_plot import plot_terrain
+
+    out = Path(args.out)
+    if out.suffix.lower() != ".png":
+        raise InputError("--out must name a .png file", source="command line",
+                         field="--out")
+    terrain = load_terrain(args.spec)
+    x_range = None
+    if args.x_range is not None:
+        x_range = tuple(args.x_range)
+        if not x_range[0] < x_range[1]:
+            raise InputError("--x-range needs MIN < MAX",
+                             source="command line", field="--x-range")
+    with tempfile.TemporaryDirectory(dir=out.parent if out.parent.exists()
+                                     else None) as tmp:
+        plot_terrain(terrain, Path(tmp) / out.name, x_range)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        os.replace(Path(tmp) / out.name, out)
+    e = terrain.extent
+    print(f"{terrain.name}: x {e.x_min:g}..{e.x_max:g} m, y {e.y_min:g}.."
+          f"{e.y_max:g} m, height {terrain.z.min() * 1e3:.0f}.."
+          f"{terrain.z.max() * 1e3:.0f} mm -> {out}")
+    return EXIT_OK
+
+
 def make_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="sprayer-drake",
@@ -122,7 +149,9 @@ def make_parser() -> argparse.ArgumentParser:
     sim.add_argument("--suspension", choices=("baseline",),
                      help="suspension configuration (default: baseline)")
     sim.add_argument("--terrain", metavar="SPEC",
-                     help="terrain: a name (flat) (default: flat)")
+                     help="terrain: flat, single_ramp, aggressive, "
+                          "iso8608:<A-H>[:seed=N], or a terrain .yaml / "
+                          "heightmap .csv file (default: flat)")
     sim.add_argument("--duration", type=float, metavar="SECONDS",
                      help="simulated time in s (default: 5)")
     sim.add_argument("--time-step", type=float, metavar="SECONDS",
@@ -135,6 +164,25 @@ def make_parser() -> argparse.ArgumentParser:
     sim.add_argument("--out", required=True, metavar="DIR",
                      help="output folder (created if missing)")
     sim.set_defaults(func=_cmd_simulate)
+
+    terrain = sub.add_parser("terrain", help="terrain tools")
+    terrain_sub = terrain.add_subparsers(dest="terrain_command", required=True,
+                                         parser_class=_Parser)
+    show = terrain_sub.add_parser(
+        "show", help="draw a terrain's plan view and wheel-track profiles",
+        description="Draw the plan view of a terrain (height colour map, "
+                    "wheel tracks dashed, contact strip lighter) and the "
+                    "height profiles under the left and right wheel tracks.")
+    show.add_argument("spec", metavar="SPEC",
+                      help="flat, single_ramp, aggressive, "
+                           "iso8608:<A-H>[:seed=N], or a terrain .yaml / "
+                           "heightmap .csv file")
+    show.add_argument("--out", required=True, metavar="FILE.png",
+                      help="the picture to write")
+    show.add_argument("--x-range", nargs=2, type=float, metavar=("MIN", "MAX"),
+                      help="x range to draw in m (default: the terrain's, "
+                           "at most -20..250)")
+    show.set_defaults(func=_cmd_terrain_show)
     return parser
 
 

@@ -40,7 +40,7 @@ from sprayer_drake.model import (
 )
 from sprayer_drake.scenario import Scenario
 from sprayer_drake.sensors import BoomHeightGeometry
-from sprayer_drake.terrain import Terrain, load_terrain
+from sprayer_drake.terrain import GridTerrain, load_terrain
 from sprayer_drake.tire_loads import TireLoads
 
 
@@ -53,7 +53,7 @@ class SprayerDiagram:
     plant: MultibodyPlant
     scene_graph: SceneGraph
     model: SprayerModel
-    terrain: Terrain
+    terrain: GridTerrain
     static_loads: StaticLoads
     suspension: ChassisSuspension
     loggers: dict[str, VectorLogSink]
@@ -94,6 +94,18 @@ def _boom_cylinder_preload(plant: MultibodyPlant,
             u[actuator.input_start()] = -tau_gravity[
                 actuator.joint().velocity_start()]
     return u
+
+
+def _stand_on_terrain(plant: MultibodyPlant, model: SprayerModel,
+                      terrain: GridTerrain) -> None:
+    """Raise the default pose by the mean terrain height under the wheels,
+    so the machine starts standing on the terrain, level; the 5 s
+    initialisation settles it onto uneven ground."""
+    wheels = model.strut_positions_xy(plant, plant.CreateDefaultContext())
+    dz = float(np.mean(terrain.height(wheels[:, 0], wheels[:, 1])))
+    X_WC = plant.GetDefaultFloatingBaseBodyPose(model.chassis)
+    X_WC.set_translation(X_WC.translation() + [0.0, 0.0, dz])
+    plant.SetDefaultFloatingBaseBodyPose(model.chassis, X_WC)
 
 
 def _free_input_ports(diagram: Diagram) -> list[InputPort]:
@@ -146,11 +158,10 @@ def build_diagram(scenario: Scenario) -> SprayerDiagram:
 
     terrain = load_terrain(scenario.terrain)
     terrain.register(plant)
-    x0 = scenario.initial_x_m
-    z0 = float(terrain.height(np.array([x0]), np.array([0.0]))[0])
     model = add_sprayer(plant, scenario.model_url,
-                        RigidTransform([x0, 0.0, z0]))
+                        RigidTransform([scenario.initial_x_m, 0.0, 0.0]))
     plant.Finalize()
+    _stand_on_terrain(plant, model, terrain)
 
     static_loads = compute_static_loads(
         plant, plant.CreateDefaultContext(), model)

@@ -8,6 +8,7 @@ its final second instead, and the window used is reported with the metrics.
 import numpy as np
 import pandas as pd
 
+from sprayer_drake import comfort
 from sprayer_drake.air_spring import CORNERS
 
 STROKE_LIMITS_MM = {"101_6": 101.6, "152_4": 152.4}
@@ -40,10 +41,37 @@ def stroke_in_range_pct(strokes_mm: np.ndarray, limit_mm: float) -> float:
     return float(100.0 * np.mean(np.abs(strokes_mm) <= limit_mm))
 
 
+def iso2631_metrics(log: pd.DataFrame, window: np.ndarray) -> dict:
+    """ISO 2631-1 comfort at the seat: the whole run is weighted (it starts
+    at rest), then the window's samples are evaluated."""
+    t = log["time_s"].to_numpy()
+    if len(t) < 2 or window.sum() < 2:
+        return {}
+    fs = 1.0 / float(np.median(np.diff(t)))
+    weighted = {
+        axis: comfort.weighted_acceleration(
+            log[f"cab_acc_{axis}_m_s2"].to_numpy(), fs,
+            "Wk" if axis == "z" else "Wd")[window]
+        for axis in "xyz"}
+    aw = {axis: rms(a) for axis, a in weighted.items()}
+    az = weighted["z"]
+    out = {
+        "iso2631_av_m_s2": float(np.sqrt(sum(v * v for v in aw.values()))),
+        "iso2631_awx_m_s2": aw["x"],
+        "iso2631_awy_m_s2": aw["y"],
+        "iso2631_awz_m_s2": aw["z"],
+        "iso2631_vdv_z_m_s1_75": comfort.vdv_of_weighted(az, fs),
+    }
+    if aw["z"] > 0:
+        out["iso2631_crest_factor_z"] = comfort.crest_factor_of_weighted(az)
+    return out
+
+
 def compute_metrics(log: pd.DataFrame, start_s: float = 5.0) -> dict:
     """The DESIGN.md metrics of one run, plus per-corner settled values."""
     t0, t1 = metrics_window(log, start_s)
-    w = log[(log["time_s"] >= t0) & (log["time_s"] <= t1)]
+    in_window = ((log["time_s"] >= t0) & (log["time_s"] <= t1)).to_numpy()
+    w = log[in_window]
     strokes = np.concatenate([w[f"stroke_{c}_mm"] for c in CORNERS])
     rates = np.concatenate([w[f"stroke_rate_{c}_mm_s"] for c in CORNERS])
     out = {
@@ -61,6 +89,7 @@ def compute_metrics(log: pd.DataFrame, start_s: float = 5.0) -> dict:
         "cylinder_force_max_N": float(max(
             w[f"cylinder_force_{c}_N"].abs().max() for c in CORNERS)),
     }
+    out.update(iso2631_metrics(log, in_window))
     for key, limit in STROKE_LIMITS_MM.items():
         out[f"stroke_in_range_pct_{key}"] = stroke_in_range_pct(strokes, limit)
     sensors = [c[len("boom_height_"):-len("_mm")] for c in log.columns

@@ -13,7 +13,7 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from sprayer_drake.terrain import Terrain
+from sprayer_drake.terrain import GridTerrain
 
 
 class BoomHeightGeometry(LeafSystem):
@@ -24,7 +24,7 @@ class BoomHeightGeometry(LeafSystem):
     Evaluated only when something (a logger, a sensor model) asks for it.
     """
 
-    def __init__(self, plant: MultibodyPlant, frames: dict, terrain: Terrain):
+    def __init__(self, plant: MultibodyPlant, frames: dict, terrain: GridTerrain):
         super().__init__()
         self.names = tuple(frames)
         self._terrain = terrain

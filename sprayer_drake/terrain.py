@@ -1,16 +1,34 @@
-"""Terrain: one object serves contact (geometry for Drake) and sensing (an
+"""Terrain: one object serves contact (a mesh for Drake) and sensing (an
 exact, vectorised height query).
 
-World frame: x forward, y left, z up; ``height(x, y)`` is the terrain
-surface's z [m]. Terrain geometry is rigid-hydroelastic, so compliant tires
-make hydroelastic contact with it (never point contact on a convex hull).
+World frame: x forward (travel), y left, z up; heights in metres.
 
-Specs understood by :func:`load_terrain`:
+Every terrain is a :class:`GridTerrain`: heights on a rectilinear grid
+(non-uniform spacing allowed, so a ramp's breaklines are grid lines), with
+each cell split into two triangles along the same diagonal in both uses:
 
-- ``flat``: level ground at z = 0.
+- ``height(x, y)`` interpolates linearly on those triangles;
+- ``mesh_path()`` writes those triangles as a rigid-hydroelastic OBJ surface
+  (counter-clockwise seen from above: normals point up), restricted to the
+  contact strip ``|y| <= mesh_half_width_m`` that the wheels can reach.
+
+So the mesh and ``height()`` agree to the OBJ's printed precision
+(:data:`MESH_ROUNDING_M`); that is the stated interpolation error. Sensors
+(the booms reach ±18 m) use ``height()`` over the whole grid. Outside the
+grid the height is that of the nearest edge.
+
+Meshes are cached under ``$SPRAYER_DRAKE_CACHE`` (default
+``~/.cache/sprayer_drake``) in ``terrain/<sha256 of the mesh content>.obj``,
+so a second run reuses them.
+
+Specs understood by :func:`load_terrain`: ``flat``, ``single_ramp``,
+``aggressive``, ``iso8608:<A-H>[:seed=N]``, a terrain YAML file (see
+:mod:`sprayer_drake.terrain_files`) or a heightmap CSV file.
 """
 
-from abc import ABC, abstractmethod
+import hashlib
+import os
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -18,13 +36,11 @@ import numpy as np
 from pydrake.geometry import (
     AddContactMaterial,
     AddRigidHydroelasticProperties,
-    Box,
+    Mesh,
     ProximityProperties,
 )
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import CoulombFriction, MultibodyPlant
-
-from sprayer_drake.errors import InputError
 
 TERRAIN_FRICTION = 0.8
 """Tire-soil Coulomb friction of the terrain surface [-] (see parameters.md);
@@ -32,6 +48,12 @@ Drake combines it with the tire's as 2*mu1*mu2/(mu1+mu2)."""
 TERRAIN_POINT_STIFFNESS_N_M = 1.0e9
 """Point-contact stiffness of the terrain [N/m]: effectively rigid, so with
 point contact the tire's own stiffness governs (series combination)."""
+MESH_HALF_WIDTH_M = 2.4
+"""Half-width of the contact strip about y = 0 [m]: the outer tire edge is at
+1.524 + 0.19 = 1.714 m, which leaves 0.69 m for lateral drift."""
+MESH_ROUNDING_M = 5e-7
+"""The OBJ prints coordinates with 6 decimals: mesh vs height() error [m]."""
+MESH_FORMAT_VERSION = 1
 
 
 def terrain_proximity_properties() -> ProximityProperties:
@@ -51,6 +73,13 @@ def terrain_proximity_properties() -> ProximityProperties:
     return props
 
 
+def cache_dir() -> Path:
+    """Where generated meshes go (never into git)."""
+    root = os.environ.get("SPRAYER_DRAKE_CACHE")
+    base = Path(root) if root else Path.home() / ".cache" / "sprayer_drake"
+    return base / "terrain"
+
+
 @dataclass(frozen=True)
 class Extent:
     """Rectangle the terrain covers [m]."""
@@ -61,73 +90,136 @@ class Extent:
     y_max: float
 
 
-class Terrain(ABC):
-    """A terrain: a name, an extent, a height function, contact geometry."""
+class GridTerrain:
+    """Heights on a rectilinear grid, triangulated (see module docstring).
 
-    name: str
-    extent: Extent
+    ``xs`` (nx,) and ``ys`` (ny,) are strictly increasing grid lines [m];
+    ``z`` (nx, ny) the heights at the nodes [m].
+    """
 
-    @abstractmethod
+    interpolation_error_m = MESH_ROUNDING_M
+
+    def __init__(self, name: str, xs, ys, z, *, description: str = "",
+                 mesh_half_width_m: float = MESH_HALF_WIDTH_M):
+        self.name = name
+        self.description = description
+        self.xs = np.asarray(xs, dtype=float)
+        self.ys = np.asarray(ys, dtype=float)
+        self.z = np.asarray(z, dtype=float)
+        if self.z.shape != (len(self.xs), len(self.ys)):
+            raise ValueError(f"z has shape {self.z.shape}, expected "
+                             f"({len(self.xs)}, {len(self.ys)})")
+        if len(self.xs) < 2 or len(self.ys) < 2:
+            raise ValueError("a terrain grid needs at least 2 x 2 nodes")
+        if np.any(np.diff(self.xs) <= 0) or np.any(np.diff(self.ys) <= 0):
+            raise ValueError("grid lines must be strictly increasing")
+        if not np.all(np.isfinite(self.z)):
+            raise ValueError("terrain heights must be finite")
+        self.mesh_half_width_m = mesh_half_width_m
+        self.extent = Extent(self.xs[0], self.xs[-1], self.ys[0], self.ys[-1])
+
+    # ----- sensing --------------------------------------------------------
     def height(self, x, y) -> np.ndarray:
         """Surface height z [m] at world (x, y) [m]; numpy arrays in/out."""
+        x, y = np.broadcast_arrays(np.asarray(x, dtype=float),
+                                   np.asarray(y, dtype=float))
+        xs, ys, z = self.xs, self.ys, self.z
+        xc = np.clip(x, xs[0], xs[-1])
+        yc = np.clip(y, ys[0], ys[-1])
+        i = np.clip(np.searchsorted(xs, xc, side="right") - 1, 0, len(xs) - 2)
+        j = np.clip(np.searchsorted(ys, yc, side="right") - 1, 0, len(ys) - 2)
+        u = (xc - xs[i]) / (xs[i + 1] - xs[i])
+        v = (yc - ys[j]) / (ys[j + 1] - ys[j])
+        za, zb = z[i, j], z[i + 1, j]
+        zc, zd = z[i + 1, j + 1], z[i, j + 1]
+        lower = u + v <= 1.0
+        return np.where(lower,
+                        za + u * (zb - za) + v * (zd - za),
+                        zc + (1.0 - u) * (zd - zc) + (1.0 - v) * (zb - zc))
 
-    @abstractmethod
+    # ----- contact --------------------------------------------------------
+    def mesh_rows(self) -> slice:
+        """Grid columns j of the contact strip (enclosing |y| <= half width)."""
+        hw = self.mesh_half_width_m
+        lo = max(0, int(np.searchsorted(self.ys, -hw, side="right")) - 1)
+        hi = min(len(self.ys) - 1, int(np.searchsorted(self.ys, hw,
+                                                       side="left")))
+        return slice(lo, hi + 1)
+
+    def mesh_key(self) -> str:
+        rows = self.mesh_rows()
+        h = hashlib.sha256()
+        h.update(f"sprayer_drake terrain mesh v{MESH_FORMAT_VERSION}".encode())
+        for array in (self.xs, self.ys[rows], self.z[:, rows]):
+            h.update(np.ascontiguousarray(array, dtype="<f8").tobytes())
+        return h.hexdigest()[:32]
+
+    def mesh_path(self) -> Path:
+        """The contact-strip OBJ, written to the cache if not there yet."""
+        path = cache_dir() / f"{self.mesh_key()}.obj"
+        if not path.is_file():
+            write_grid_obj(path, self.xs, self.ys[self.mesh_rows()],
+                           self.z[:, self.mesh_rows()])
+        return path
+
     def register(self, plant: MultibodyPlant) -> None:
-        """Add the terrain's collision and visual geometry to the world."""
-
-
-class FlatTerrain(Terrain):
-    """Level ground at z = 0, as a large rigid-hydroelastic box."""
-
-    name = "flat"
-    THICKNESS_M = 1.0
-
-    def __init__(self, extent: Extent = Extent(-100.0, 1000.0, -40.0, 40.0)):
-        self.extent = extent
-
-    def height(self, x, y):
-        return np.zeros(np.broadcast(np.asarray(x), np.asarray(y)).shape)
-
-    def register(self, plant: MultibodyPlant) -> None:
-        e = self.extent
-        box = Box(e.x_max - e.x_min, e.y_max - e.y_min, self.THICKNESS_M)
-        X_WB = RigidTransform([0.5 * (e.x_min + e.x_max),
-                               0.5 * (e.y_min + e.y_max),
-                               -0.5 * self.THICKNESS_M])
+        """Add the contact mesh (rigid hydroelastic) and its visual."""
+        mesh = Mesh(str(self.mesh_path()))
         world = plant.world_body()
         plant.RegisterCollisionGeometry(
-            world, X_WB, box, "terrain", terrain_proximity_properties())
+            world, RigidTransform(), mesh, "terrain",
+            terrain_proximity_properties())
         plant.RegisterVisualGeometry(
-            world, X_WB, box, "terrain_visual", [0.55, 0.45, 0.3, 1.0])
+            world, RigidTransform(), mesh, "terrain_visual",
+            [0.55, 0.45, 0.3, 1.0])
 
 
-NAMED_TERRAINS = {"flat": FlatTerrain}
+def grid_triangles(nx: int, ny: int) -> np.ndarray:
+    """(2*(nx-1)*(ny-1), 3) vertex indices (0-based, node (i, j) -> i*ny+j),
+    counter-clockwise seen from +z, split along the (i+1, j)-(i, j+1) diagonal
+    exactly as :meth:`GridTerrain.height` interpolates."""
+    i, j = np.meshgrid(np.arange(nx - 1), np.arange(ny - 1), indexing="ij")
+    a = (i * ny + j).ravel()
+    b = a + ny
+    c = b + 1
+    d = a + 1
+    return np.concatenate([np.stack([a, b, d], axis=1),
+                           np.stack([b, c, d], axis=1)])
 
 
-def validate_terrain_spec(spec: str) -> None:
-    """Raise InputError unless ``spec`` names a terrain this module builds."""
-    _terrain_factory(spec)
+def write_grid_obj(path: Path, xs, ys, z) -> None:
+    """Write the triangulated grid surface as an OBJ, atomically."""
+    X, Y = np.meshgrid(xs, ys, indexing="ij")
+    vertices = np.column_stack([X.ravel(), Y.ravel(), np.asarray(z).ravel()])
+    faces = grid_triangles(len(xs), len(ys)) + 1
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".mesh.", suffix=".obj")
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(f"# sprayer_drake terrain surface, {len(vertices)} "
+                    f"vertices, {len(faces)} triangles\n")
+            np.savetxt(f, vertices, fmt="v %.6f %.6f %.6f")
+            np.savetxt(f, faces, fmt="f %d %d %d")
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
 
 
-def load_terrain(spec: str) -> Terrain:
-    """Return the terrain a spec names (see the module docstring)."""
-    return _terrain_factory(spec)()
+def read_obj(path: Path) -> tuple[np.ndarray, np.ndarray]:
+    """(vertices (n, 3), 0-based faces (m, 3)) of a triangle OBJ."""
+    vertices, faces = [], []
+    with open(path) as f:
+        for line in f:
+            if line.startswith("v "):
+                vertices.append([float(t) for t in line.split()[1:4]])
+            elif line.startswith("f "):
+                faces.append([int(t.split("/")[0]) - 1
+                              for t in line.split()[1:4]])
+    return np.array(vertices), np.array(faces)
 
 
-def _terrain_factory(spec: str):
-    if not isinstance(spec, str) or not spec.strip():
-        raise InputError("terrain spec must be a non-empty string",
-                         field="terrain")
-    spec = spec.strip()
-    if spec in NAMED_TERRAINS:
-        return NAMED_TERRAINS[spec]
-    looks_like_file = ("/" in spec or spec.endswith((".yaml", ".yml", ".csv")))
-    if looks_like_file:
-        if not Path(spec).is_file():
-            raise InputError("terrain file does not exist", source=spec,
-                             field="terrain")
-        raise InputError("terrain files are not supported yet (only named "
-                         "terrains)", source=spec, field="terrain")
-    raise InputError(
-        f"unknown terrain '{spec}' (known: {', '.join(NAMED_TERRAINS)})",
-        field="terrain")
+# Re-exported so callers need one import; the definitions live in
+# terrain_library (named terrains, ISO 8608) and terrain_files (YAML, CSV).
+from sprayer_drake.terrain_files import load_terrain, validate_terrain_spec  # noqa: E402,F401

@@ -89,3 +89,27 @@ def test_failed_simulation_exits_1_and_writes_nothing(tmp_path):
     assert "simulation failed at t = " in result.stderr
     assert "nothing written" in result.stderr
     assert not out.exists()
+
+
+def test_terrain_show_writes_a_png(tmp_path):
+    out = tmp_path / "pics" / "ramp.png"
+    result = run_cli("terrain", "show", "single_ramp", "--out", str(out),
+                     "--x-range", "10", "40")
+    assert result.returncode == 0, result.stderr
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "single_ramp" in result.stdout and str(out) in result.stdout
+    assert [p.name for p in out.parent.iterdir()] == ["ramp.png"]
+
+
+@pytest.mark.parametrize("args, words", [
+    (["iso8608:Z"], "class must be one of A-H"),
+    (["moon"], "unknown terrain"),
+    (["nowhere.csv"], "terrain file does not exist"),
+    (["flat", "--x-range", "5", "1"], "MIN < MAX"),
+])
+def test_terrain_show_bad_input(tmp_path, args, words):
+    out = tmp_path / "t.png"
+    result = run_cli("terrain", "show", *args, "--out", str(out))
+    assert result.returncode == 2
+    assert result.stderr.count("\n") == 1 and words in result.stderr
+    assert not out.exists()

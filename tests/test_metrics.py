@@ -74,3 +74,19 @@ def test_metrics_use_the_window_after_initialisation():
 def test_short_run_is_measured_over_its_last_second():
     log = synthetic_log(duration=3.0)
     assert metrics_window(log, 5.0) == pytest.approx((2.0, 3.0))
+
+
+def test_iso2631_metrics_of_a_vertical_sine():
+    """A 4 Hz, 1 m/s^2 vertical sine at the seat: a_v = |Wk(4 Hz)|/sqrt(2)."""
+    from sprayer_drake.comfort import weighting_response
+    log = synthetic_log(duration=40.0, fs=200.0)
+    t = log["time_s"].to_numpy()
+    log["cab_acc_z_m_s2"] = np.sin(2 * np.pi * 4.0 * t)
+    m = compute_metrics(log, start_s=5.0)
+    expected = abs(weighting_response(4.0, "Wk")) / np.sqrt(2)
+    assert m["iso2631_av_m_s2"] == pytest.approx(expected, rel=0.01)
+    assert m["iso2631_awx_m_s2"] == 0.0
+    assert m["iso2631_crest_factor_z"] == pytest.approx(np.sqrt(2), rel=0.01)
+    # unweighted equation 1 sees the full 1/sqrt(2)
+    assert m["rms_accel_comfort_m_s2"] == pytest.approx(1 / np.sqrt(2),
+                                                        rel=1e-3)
