@@ -81,8 +81,12 @@ def _cmd_simulate(args) -> int:
     from sprayer_drake.simulate import simulate
 
     overrides = {}
+    if args.boom_control is not None:
+        args.boom_control = args.boom_control == "on"
     for name, key in (("suspension", "suspension"), ("terrain", "terrain"),
-                      ("duration", "duration_s"),
+                      ("duration", "duration_s"), ("speed", "speed_m_s"),
+                      ("boom_control", "boom_control"),
+                      ("boom_target", "boom_target_height_m"),
                       ("time_step", "plant.time_step"),
                       ("log_period", "log_period_s"),
                       ("contact_model", "plant.contact_model")):
@@ -154,6 +158,13 @@ def make_parser() -> argparse.ArgumentParser:
                           "heightmap .csv file (default: flat)")
     sim.add_argument("--duration", type=float, metavar="SECONDS",
                      help="simulated time in s (default: 5)")
+    sim.add_argument("--speed", type=float, metavar="M_S",
+                     help="set travel speed in m/s, reached after the 5 s "
+                          "stationary start (default: 4.47)")
+    sim.add_argument("--boom-control", choices=("on", "off"),
+                     help="boom height control (default: on)")
+    sim.add_argument("--boom-target", type=float, metavar="M",
+                     help="boom height control target in m (default: 1.27)")
     sim.add_argument("--time-step", type=float, metavar="SECONDS",
                      help="plant time step in s (default: 0.002)")
     sim.add_argument("--log-period", type=float, metavar="SECONDS",
@@ -183,6 +194,8 @@ def make_parser() -> argparse.ArgumentParser:
                       help="x range to draw in m (default: the terrain's, "
                            "at most -20..250)")
     show.set_defaults(func=_cmd_terrain_show)
+    from sprayer_drake.cli_study import add_study_commands
+    add_study_commands(sub, _Parser)
     return parser
 
 

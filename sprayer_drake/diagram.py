@@ -6,11 +6,13 @@
                                                  │ strut_force (4)
                                                  ▼
                   strut_actuation_map ──► actuation_sum ──► plant.actuation
-                  boom_cylinder_preload ──┘
-    boom_cylinder_hold (locked lift/tilt cylinders) ──► plant.desired_state
+    plant.state ──► chassis_motion ──► drive_controller ──► wheel_torque_map ─┘
+                  boom_cylinder_preload ──────────────────────────────────┘
+    plant.body_poses ──► boom_height_geometry ──► ultrasonic_sensors
+        ──► boom_height_controller ──► plant.desired_state (lift, tilts)
+        (boom_control off: boom_cylinder_hold, the cylinders locked)
     plant.contact_results ──► tire_loads ──► tire_load_logger
-    plant.body_poses ──► boom_height_geometry ──► boom_height_logger
-    plant.state ──► state_logger;  chassis_suspension ──► strut_force_logger
+    loggers: state, strut_force, tire_load, boom_height, control (control_mux)
 
 All force laws run in small named systems; the loggers sample at the
 scenario's ``log_period_s`` and pull the Python systems only then.
@@ -22,12 +24,13 @@ import numpy as np
 from pydrake.geometry import SceneGraph
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
-from pydrake.multibody.tree import ModelInstanceIndex
+from pydrake.multibody.tree import BodyIndex, ModelInstanceIndex
 from pydrake.systems.framework import Diagram, DiagramBuilder, InputPort
 from pydrake.systems.primitives import (
     Adder,
     ConstantVectorSource,
     MatrixGain,
+    Multiplexer,
     VectorLogSink,
 )
 
@@ -39,7 +42,13 @@ from sprayer_drake.model import (
     compute_static_loads,
 )
 from sprayer_drake.scenario import Scenario
-from sprayer_drake.sensors import BoomHeightGeometry
+from sprayer_drake.boom_control import BoomHeightController, CylinderGeometry
+from sprayer_drake.drive import ChassisMotion, DriveController
+from sprayer_drake.sensors import (
+    BoomHeightGeometry,
+    UltrasonicSensors,
+    sensor_mounts,
+)
 from sprayer_drake.terrain import GridTerrain, load_terrain
 from sprayer_drake.tire_loads import TireLoads
 
@@ -57,6 +66,11 @@ class SprayerDiagram:
     static_loads: StaticLoads
     suspension: ChassisSuspension
     loggers: dict[str, VectorLogSink]
+    sensor_names: tuple[str, ...] = ()
+    """Boom-height sensors, in the order of the height ports and logs."""
+    cylinder_order: tuple[str, ...] = ()
+    """Boom cylinder loops (lift, tilt_left, tilt_right) in the order of the
+    plant's desired-state port and of the logged desired state."""
     deliberately_free_inputs: list[str] = field(default_factory=list)
     """Input ports left unconnected on purpose, as ``system/port``."""
 
@@ -79,6 +93,86 @@ def _strut_actuation_map(plant: MultibodyPlant,
     for i, c in enumerate(CORNERS):
         B[model.corners[c].strut_actuator.input_start(), i] = 1.0
     return B
+
+
+def _wheel_actuation_map(plant: MultibodyPlant,
+                         model: SprayerModel) -> np.ndarray:
+    """(n_actuators, 4) matrix placing wheel torques into the actuation u."""
+    B = np.zeros((plant.num_actuated_dofs(), 4))
+    for i, c in enumerate(CORNERS):
+        instance = model.corners[c].wheel.model_instance()
+        actuator = plant.GetJointActuatorByName("wheel_joint", instance)
+        B[actuator.input_start(), i] = 1.0
+    return B
+
+
+def _add_drive(builder, plant, model, scenario, static_loads):
+    motion = builder.AddNamedSystem("chassis_motion",
+                                    ChassisMotion(plant, model.chassis))
+    builder.Connect(plant.get_state_output_port(),
+                    motion.GetInputPort("plant_state"))
+    wheels = model.strut_positions_xy(plant, plant.CreateDefaultContext())
+    track = float(np.mean(wheels[[0, 2], 1] - wheels[[1, 3], 1]))
+    drive = builder.AddNamedSystem("drive_controller", DriveController(
+        scenario.drive, scenario.speed_m_s, static_loads.total_mass_kg,
+        track))
+    builder.Connect(motion.GetOutputPort("chassis_motion"),
+                    drive.GetInputPort("chassis_motion"))
+    return drive
+
+
+def _pd_joint_order(plant: MultibodyPlant, model: SprayerModel):
+    """Loop names of the instance's PD-controlled actuators, in the order of
+    its desired-state port (actuator index order)."""
+    names = {"boom_lift": "lift", "boom_tilt_left": "tilt_left",
+             "boom_tilt_right": "tilt_right"}
+    actuators = sorted(
+        (plant.get_joint_actuator(i) for i in
+         plant.GetJointActuatorIndices(model.instance)
+         if plant.get_joint_actuator(i).has_controller()),
+        key=lambda a: int(a.index()))
+    return [names[a.joint().name()] for a in actuators]
+
+
+def _add_boom_cylinders(builder, plant, model, scenario, mounts, sensors):
+    """The boom-height controller, or (boom_control off) a hold at the
+    design position; either feeds the PD cylinders' desired state."""
+    desired = plant.get_desired_state_input_port(model.instance)
+    if not scenario.boom_control:
+        hold = builder.AddNamedSystem(
+            "boom_cylinder_hold", ConstantVectorSource(np.zeros(desired.size())))
+        builder.Connect(hold.get_output_port(), desired)
+        return hold
+    context = plant.CreateDefaultContext()
+    y_sensor = {}
+    for m in mounts:
+        X_WB = plant.get_body(BodyIndex(m.body_index)).EvalPoseInWorld(context)
+        y_sensor[m.name] = (X_WB @ RigidTransform(m.p_BS)).translation()[1]
+    geometry = {}
+    for cylinder, joint_name, sensor in (
+            ("lift", "boom_lift", None),
+            ("tilt_left", "boom_tilt_left", "L_outer"),
+            ("tilt_right", "boom_tilt_right", "R_outer")):
+        joint = plant.GetJointByName(joint_name, model.instance)
+        lever = 1.0
+        if sensor is not None:
+            hinge_y = joint.child_body().EvalPoseInWorld(context) \
+                .translation()[1]
+            lever = abs(y_sensor[sensor] - hinge_y)
+        geometry[cylinder] = CylinderGeometry(
+            joint.position_lower_limits()[0],
+            joint.position_upper_limits()[0], lever)
+    controller = builder.AddNamedSystem(
+        "boom_height_controller", BoomHeightController(
+            scenario.boom_controller, [m.name for m in mounts], geometry,
+            scenario.boom_target_height_m, _pd_joint_order(plant, model)))
+    builder.Connect(sensors.GetOutputPort("measured_height"),
+                    controller.GetInputPort("measured_height"))
+    builder.Connect(sensors.GetOutputPort("valid"),
+                    controller.GetInputPort("valid"))
+    builder.Connect(controller.GetOutputPort("cylinder_desired_state"),
+                    desired)
+    return controller
 
 
 def _boom_cylinder_preload(plant: MultibodyPlant,
@@ -179,21 +273,25 @@ def build_diagram(scenario: Scenario) -> SprayerDiagram:
     builder.Connect(suspension.GetOutputPort("strut_force"),
                     strut_map.get_input_port())
 
-    # Boom lift and tilt cylinders: hydraulically locked at their nominal
-    # positions. The PD gains in the SDF are the oil-column stiffness; the
-    # preload is the static force the locked oil already carries, so the
-    # booms sit at nominal instead of sagging by weight / stiffness.
-    desired = plant.get_desired_state_input_port(model.instance)
-    hold = builder.AddNamedSystem(
-        "boom_cylinder_hold", ConstantVectorSource(np.zeros(desired.size())))
-    builder.Connect(hold.get_output_port(), desired)
+    # Boom lift and tilt cylinders: the PD gains in the SDF are the oil
+    # column's stiffness and damping; the preload is the static force the
+    # oil carries at the design pose, so the booms sit at nominal instead of
+    # sagging by weight / stiffness.
     preload = builder.AddNamedSystem(
         "boom_cylinder_preload",
         ConstantVectorSource(_boom_cylinder_preload(plant, model)))
+
+    drive = _add_drive(builder, plant, model, scenario, static_loads)
+    wheel_map = builder.AddNamedSystem(
+        "wheel_torque_map", MatrixGain(_wheel_actuation_map(plant, model)))
+    builder.Connect(drive.GetOutputPort("wheel_torque"),
+                    wheel_map.get_input_port())
+
     actuation = builder.AddNamedSystem(
-        "actuation_sum", Adder(2, plant.num_actuated_dofs()))
+        "actuation_sum", Adder(3, plant.num_actuated_dofs()))
     builder.Connect(strut_map.get_output_port(), actuation.get_input_port(0))
-    builder.Connect(preload.get_output_port(), actuation.get_input_port(1))
+    builder.Connect(wheel_map.get_output_port(), actuation.get_input_port(1))
+    builder.Connect(preload.get_output_port(), actuation.get_input_port(2))
     builder.Connect(actuation.get_output_port(),
                     plant.get_actuation_input_port())
 
@@ -202,10 +300,28 @@ def build_diagram(scenario: Scenario) -> SprayerDiagram:
         [model.corners[c].wheel for c in CORNERS]))
     builder.Connect(plant.get_contact_results_output_port(),
                     tire_loads.GetInputPort("contact_results"))
-    boom = builder.AddNamedSystem("boom_height_geometry", BoomHeightGeometry(
-        plant, model.sensor_frames, terrain))
+
+    mounts = sensor_mounts(plant, model, scenario.sensors.positions_y_m)
+    boom = builder.AddNamedSystem("boom_height_geometry",
+                                  BoomHeightGeometry(mounts, terrain))
     builder.Connect(plant.get_body_poses_output_port(),
                     boom.GetInputPort("body_poses"))
+    sensors = builder.AddNamedSystem("ultrasonic_sensors", UltrasonicSensors(
+        len(mounts), scenario.sensors))
+    builder.Connect(boom.GetOutputPort("boom_height"),
+                    sensors.GetInputPort("true_height"))
+    cylinders = _add_boom_cylinders(builder, plant, model, scenario, mounts,
+                                    sensors)
+
+    controls = builder.AddNamedSystem("control_mux", Multiplexer(
+        [4, 1, len(mounts), 1, 6]))
+    for i, port in enumerate((
+            drive.GetOutputPort("wheel_torque"),
+            drive.GetOutputPort("speed_reference"),
+            sensors.GetOutputPort("measured_height"),
+            sensors.GetOutputPort("valid"),
+            cylinders.get_output_port(0))):
+        builder.Connect(port, controls.get_input_port(i))
 
     period = scenario.log_period_s
     loggers = {}
@@ -213,7 +329,8 @@ def build_diagram(scenario: Scenario) -> SprayerDiagram:
             ("state_logger", plant.get_state_output_port()),
             ("strut_force_logger", suspension.GetOutputPort("force_breakdown")),
             ("tire_load_logger", tire_loads.GetOutputPort("tire_fz")),
-            ("boom_height_logger", boom.GetOutputPort("boom_height"))):
+            ("boom_height_logger", boom.GetOutputPort("boom_height")),
+            ("control_logger", controls.get_output_port())):
         logger = builder.AddNamedSystem(name, VectorLogSink(port.size(),
                                                             period))
         builder.Connect(port, logger.get_input_port())
@@ -225,4 +342,6 @@ def build_diagram(scenario: Scenario) -> SprayerDiagram:
         scenario=scenario, diagram=diagram, plant=plant,
         scene_graph=scene_graph, model=model, terrain=terrain,
         static_loads=static_loads, suspension=suspension, loggers=loggers,
+        sensor_names=tuple(m.name for m in mounts),
+        cylinder_order=tuple(_pd_joint_order(plant, model)),
         deliberately_free_inputs=_plant_ports_left_free(plant, model))

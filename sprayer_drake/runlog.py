@@ -106,8 +106,30 @@ def make_runlog(sd, ctx) -> pd.DataFrame:
         cols[f"hard_stop_force_{c}_N"] = stops[:, i]
 
     boom = sd.loggers["boom_height_logger"].FindLog(ctx).data().T
-    for i, s in enumerate(sd.model.sensor_frames):
+    for i, s in enumerate(sd.sensor_names):
         cols[f"boom_height_{s}_mm"] = 1e3 * boom[:, i]
+
+    controls = sd.loggers["control_logger"].FindLog(ctx).data().T
+    n_s = len(sd.sensor_names)
+    for i, c in enumerate(CORNERS):
+        cols[f"drive_torque_{c}_N_m"] = controls[:, i]
+    cols["speed_reference_m_s"] = controls[:, 4]
+    for i, s in enumerate(sd.sensor_names):
+        cols[f"boom_height_measured_{s}_mm"] = 1e3 * controls[:, 5 + i]
+    cols["boom_sensors_valid"] = controls[:, 5 + n_s]
+    desired = controls[:, 6 + n_s:]
+    for i, loop in enumerate(sd.cylinder_order):
+        unit, scale = ("mm", 1e3) if loop == "lift" else ("deg", 180 / np.pi)
+        cols[f"boom_{loop}_cmd_{unit}"] = scale * desired[:, i]
+        cols[f"boom_{loop}_cmd_rate_{unit}_s"] = scale * desired[:, 3 + i]
+    for joint, column, scale in (("boom_lift", "boom_lift_mm", 1e3),
+                                 ("boom_roll", "boom_roll_deg", 180 / np.pi),
+                                 ("boom_tilt_left", "boom_tilt_left_deg",
+                                  180 / np.pi),
+                                 ("boom_tilt_right", "boom_tilt_right_deg",
+                                  180 / np.pi)):
+        j = plant.GetJointByName(joint, model.instance)
+        cols[column] = scale * q[:, j.position_start()]
 
     # Operator seat point: velocity in world, differentiated in time, then
     # expressed in the cab frame (kinematic acceleration, no gravity).

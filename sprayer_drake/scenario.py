@@ -17,15 +17,20 @@ Example (``scenarios/flat_settle.yaml``)::
 
 import dataclasses
 import math
+import typing
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Dict
 
 import yaml
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.multibody.plant import MultibodyPlantConfig
 
 from sprayer_drake.errors import InputError
+from sprayer_drake.terrain_library import (
+    ASSUMED_ACCELERATION_M_S2,
+    INITIALISATION_S,
+)
 
 SUSPENSIONS = ("baseline",)
 CONTACT_MODELS = ("hydroelastic", "point")
@@ -71,6 +76,101 @@ class HardStopConfig:
     """Contact damping once engaged [N/(m/s)]; a stop only pushes."""
 
 
+@dataclass
+class DriveConfig:
+    """Hydrostatic four-wheel drive: speed profile, speed and yaw control.
+
+    Speed profile: stationary (held) until ``start_s``, then a ramp at
+    ``acceleration_m_s2`` to the scenario's ``speed_m_s``. Straight-line
+    keeping by differential torque (right vs left wheels), the only yaw
+    input a machine without steered corners has.
+    """
+
+    start_s: float = INITIALISATION_S
+    """End of the stationary initialisation [s] (paper: 5 s)."""
+    acceleration_m_s2: float = ASSUMED_ACCELERATION_M_S2
+    """Launch acceleration [m/s^2] (the terrains are placed with it)."""
+    speed_kp_N_s_m: float = 1.5e5
+    """Proportional gain, traction force per speed error [N/(m/s)]."""
+    speed_ki_N_m: float = 1.0e5
+    """Integral gain, traction force per integrated speed error [N/m]."""
+    heading_kp_N_m_rad: float = 1.5e5
+    """Yaw moment per heading error [N*m/rad]."""
+    yaw_rate_kd_N_m_s_rad: float = 2.4e5
+    """Yaw moment per yaw rate [N*m/(rad/s)]."""
+    lateral_gain_rad_m: float = 0.1
+    """Heading correction per lateral offset from the path y = 0 [rad/m]."""
+    wheel_torque_limit_N_m: float = 2.0e4
+    """Per-wheel motor torque limit [N*m]."""
+    power_limit_W: float = 2.0e5
+    """Traction power limit at the wheels [W] (258 kW engine, ~80 %)."""
+    update_period_s: float = 0.01
+    """Drive controller period [s] (100 Hz)."""
+
+
+@dataclass
+class SensorConfig:
+    """Ultrasonic boom-height sensors."""
+
+    sample_period_s: float = 0.02
+    """Measurement period [s] (50 Hz)."""
+    latency_s: float = 0.02
+    """Measurement latency [s], a whole number of sample periods (>= the
+    7.4 ms acoustic round trip at 1.27 m, plus processing)."""
+    noise_std_m: float = 0.0
+    """Gaussian measurement noise [m] (0: off, reproducible runs)."""
+    noise_seed: int = 0
+    """Seed of the noise generator."""
+    initialisation_s: float = INITIALISATION_S
+    """Readings are valid (the controller acts) from this time on [s]
+    (paper: the sensors initialise during the first 5 s)."""
+    positions_y_m: Dict[str, float] = field(default_factory=dict)
+    """Optional lateral positions [m] (world y at the design pose) of the
+    named sensors, replacing the SDF's: L_* on the left wing, R_* on the
+    right wing, center on the suspended centerframe."""
+
+
+@dataclass
+class PidGains:
+    """A PID loop on boom height error [m] giving a cylinder velocity."""
+
+    kp_1_s: float
+    """Proportional gain [1/s]: (m/s) of height rate per m of error."""
+    ki_1_s2: float
+    """Integral gain [1/s^2]."""
+    kd: float
+    """Derivative gain [-]: (m/s) per (m/s) of error rate."""
+    derivative_filter_s: float = 0.05
+    """Time constant of the derivative's low-pass filter [s]."""
+    antiwindup_1_s: float = 5.0
+    """Back-calculation gain of the anti-windup [1/s]."""
+
+
+@dataclass
+class BoomControllerConfig:
+    """Boom-height control: centre lift and left/right tilt loops driving
+    the hydraulic cylinders through proportional valves."""
+
+    lift: PidGains = field(default_factory=lambda: PidGains(
+        kp_1_s=2.0, ki_1_s2=0.5, kd=0.3))
+    tilt: PidGains = field(default_factory=lambda: PidGains(
+        kp_1_s=1.5, ki_1_s2=0.4, kd=0.1))
+    """The symmetric wing loop (both tips together, relative to centre)."""
+    roll: PidGains = field(default_factory=lambda: PidGains(
+        kp_1_s=0.0, ki_1_s2=0.0, kd=0.0))
+    """The anti-symmetric loop levelling the boom against the pendulum; off
+    by default: on the single ramp kp = 0.3 /s, ki = 0.05 /s^2 raised the
+    right outer sensor's height SD from 973 to 1374 mm (docs/control.md)."""
+    lift_speed_limit_m_s: float = 0.35
+    """Lift cylinder speed at full valve opening [m/s] (pump flow limit)."""
+    tilt_rate_limit_rad_s: float = 0.20
+    """Tilt rate at full valve opening [rad/s] (3.4 m/s at the tip)."""
+    valve_time_constant_s: float = 0.04
+    """Proportional valve first-order lag [s] (4 Hz bandwidth)."""
+    update_period_s: float = 0.01
+    """Controller period [s] (100 Hz)."""
+
+
 def default_plant_config() -> MultibodyPlantConfig:
     """The plant settings justified in docs/simulation.md."""
     return MultibodyPlantConfig(
@@ -87,6 +187,12 @@ class Scenario:
 
     suspension: str = "baseline"
     """Suspension configuration: 'baseline' (air springs + hard stops)."""
+    speed_m_s: float = 4.47
+    """Set travel speed after the launch [m/s] (paper: 4.47 or 5.36)."""
+    boom_control: bool = True
+    """Boom height control on (paper: on in every test)."""
+    boom_target_height_m: float = 1.27
+    """Boom height control target above the terrain [m] (paper: 1270 mm)."""
     terrain: str = "flat"
     """Terrain spec, see :func:`sprayer_drake.terrain.load_terrain`."""
     duration_s: float = 5.0
@@ -99,6 +205,10 @@ class Scenario:
     """Drake MultibodyPlant settings (time step, contact model, ...)."""
     air_spring: AirSpringConfig = field(default_factory=AirSpringConfig)
     hard_stop: HardStopConfig = field(default_factory=HardStopConfig)
+    drive: DriveConfig = field(default_factory=DriveConfig)
+    sensors: SensorConfig = field(default_factory=SensorConfig)
+    boom_controller: BoomControllerConfig = field(
+        default_factory=BoomControllerConfig)
     log_period_s: float = 0.002
     """RunLog sample period [s]; a whole multiple of plant.time_step."""
     metrics_start_s: float = 5.0
@@ -160,6 +270,20 @@ def _check_tree(data: Any, schema: Any, where: str, source: str) -> None:
                 raise InputError(f"expected a number, got {value!r}",
                                  source=source, field=dotted)
             data[key] = number
+        elif tp is int:
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise InputError(f"expected a whole number, got {value!r}",
+                                 source=source, field=dotted)
+        elif typing.get_origin(tp) is dict:
+            if not isinstance(value, dict):
+                raise InputError(f"expected a mapping, got {value!r}",
+                                 source=source, field=dotted)
+            for name, item in value.items():
+                number = _as_number(item)
+                if number is None:
+                    raise InputError(f"expected a number, got {item!r}",
+                                     source=source, field=f"{dotted}.{name}")
+                value[name] = number
         elif tp is bool:
             if not isinstance(value, bool):
                 raise InputError(f"expected true or false, got {value!r}",
@@ -292,6 +416,17 @@ def validate_scenario(s: Scenario, source: str = "<scenario>") -> None:
                  f"must be >= 0 (a damper dissipates), got {value}",
                  source, f"air_spring.{name}")
 
+    _require(_positive(s.speed_m_s) and s.speed_m_s <= 15.0,
+             f"must be a set speed in (0, 15] m/s, got {s.speed_m_s}",
+             source, "speed_m_s")
+    _require(0.3 <= s.boom_target_height_m <= 3.0,
+             "must lie in [0.3, 3.0] m (booms above ground, within lift "
+             f"range), got {s.boom_target_height_m}", source,
+             "boom_target_height_m")
+    _validate_drive(s.drive, source)
+    _validate_sensors(s.sensors, s.plant.time_step, source)
+    _validate_boom_controller(s.boom_controller, source)
+
     h = s.hard_stop
     _require(_positive(h.travel_m), f"must be > 0 m, got {h.travel_m}",
              source, "hard_stop.travel_m")
@@ -307,3 +442,65 @@ def validate_scenario(s: Scenario, source: str = "<scenario>") -> None:
     _require(min(area_at_stops) > 0,
              "makes the effective area non-positive within twice the hard-"
              "stop travel", source, "air_spring.effective_area_gradient_m")
+
+
+def _validate_drive(d: DriveConfig, source: str) -> None:
+    _require(_non_negative(d.start_s), f"must be >= 0 s, got {d.start_s}",
+             source, "drive.start_s")
+    for name in ("acceleration_m_s2", "wheel_torque_limit_N_m",
+                 "power_limit_W", "update_period_s"):
+        value = getattr(d, name)
+        _require(_positive(value), f"must be > 0, got {value}", source,
+                 f"drive.{name}")
+    for name in ("speed_kp_N_s_m", "speed_ki_N_m", "heading_kp_N_m_rad",
+                 "yaw_rate_kd_N_m_s_rad", "lateral_gain_rad_m"):
+        value = getattr(d, name)
+        _require(_non_negative(value),
+                 f"must be >= 0 (a negative gain destabilises), got {value}",
+                 source, f"drive.{name}")
+
+
+def _validate_sensors(c: SensorConfig, time_step: float, source: str) -> None:
+    _require(_positive(c.sample_period_s),
+             f"must be > 0 s, got {c.sample_period_s}", source,
+             "sensors.sample_period_s")
+    ratio = c.latency_s / c.sample_period_s if _positive(
+        c.sample_period_s) else -1
+    _require(_non_negative(c.latency_s) and abs(ratio - round(ratio)) < 1e-6,
+             f"must be >= 0 and a whole number of sample periods "
+             f"({c.sample_period_s} s), got {c.latency_s}", source,
+             "sensors.latency_s")
+    _require(_non_negative(c.noise_std_m),
+             f"must be >= 0 m, got {c.noise_std_m}", source,
+             "sensors.noise_std_m")
+    _require(_non_negative(c.initialisation_s),
+             f"must be >= 0 s, got {c.initialisation_s}", source,
+             "sensors.initialisation_s")
+    _require(c.noise_seed >= 0, f"must be >= 0, got {c.noise_seed}", source,
+             "sensors.noise_seed")
+    from sprayer_drake.model import BOOM_SENSORS
+    for name, y in c.positions_y_m.items():
+        _require(name in BOOM_SENSORS,
+                 f"unknown sensor (known: {', '.join(BOOM_SENSORS)})",
+                 source, f"sensors.positions_y_m.{name}")
+        _require(math.isfinite(y), "must be finite", source,
+                 f"sensors.positions_y_m.{name}")
+
+
+def _validate_boom_controller(b: BoomControllerConfig, source: str) -> None:
+    for loop in ("lift", "tilt", "roll"):
+        gains = getattr(b, loop)
+        for name in ("kp_1_s", "ki_1_s2", "kd", "antiwindup_1_s"):
+            value = getattr(gains, name)
+            _require(_non_negative(value),
+                     f"must be >= 0 (a negative gain makes the loop push the "
+                     f"boom away from the target), got {value}", source,
+                     f"boom_controller.{loop}.{name}")
+        _require(_positive(gains.derivative_filter_s),
+                 f"must be > 0 s, got {gains.derivative_filter_s}", source,
+                 f"boom_controller.{loop}.derivative_filter_s")
+    for name in ("lift_speed_limit_m_s", "tilt_rate_limit_rad_s",
+                 "valve_time_constant_s", "update_period_s"):
+        value = getattr(b, name)
+        _require(_positive(value), f"must be > 0, got {value}", source,
+                 f"boom_controller.{name}")

@@ -21,6 +21,9 @@ MAX_PLAUSIBLE_SPEED_M_S = 60.0
 
 Progress = Callable[[float, float], None]
 """progress(simulated_time_s, duration_s)."""
+Action = tuple[float, Callable]
+"""(time_s, fn(sd, root_context)): called once the simulation reaches
+time_s, e.g. to step the boom target height."""
 
 
 def scenario_as_dict(scenario: Scenario) -> dict:
@@ -36,12 +39,13 @@ def scenario_as_dict(scenario: Scenario) -> dict:
     return out
 
 
-def run_diagram(sd: SprayerDiagram,
-                progress: Progress | None = None) -> pd.DataFrame:
+def run_diagram(sd: SprayerDiagram, progress: Progress | None = None,
+                actions: list[Action] = ()) -> pd.DataFrame:
     """Advance a built diagram to the scenario's duration; return the RunLog.
 
-    Raises :class:`SimulationFailed` if the solver raises or the state
-    becomes non-finite or implausibly fast.
+    ``actions`` are called at their times (see :data:`Action`). Raises
+    :class:`SimulationFailed` if the solver raises or the state becomes
+    non-finite or implausibly fast.
     """
     duration = sd.scenario.duration_s
     simulator = Simulator(sd.diagram)
@@ -50,8 +54,11 @@ def run_diagram(sd: SprayerDiagram,
     wall_start = time.perf_counter()
     simulator.Initialize()
     t = 0.0
+    pending = sorted(actions, key=lambda a: a[0])
     while t < duration - 1e-12:
         t = min(t + CHECK_INTERVAL_S, duration)
+        if pending and pending[0][0] < t:
+            t = max(pending[0][0], context.get_time())
         try:
             simulator.AdvanceTo(t)
         except (RuntimeError, ValueError, ArithmeticError) as exc:
@@ -64,6 +71,8 @@ def run_diagram(sd: SprayerDiagram,
         if np.max(np.abs(v)) > MAX_PLAUSIBLE_SPEED_M_S * 10:
             raise SimulationFailed("state diverged (implausible velocity)",
                                    time_s=t)
+        while pending and pending[0][0] <= t + 1e-12:
+            pending.pop(0)[1](sd, context)
         if progress is not None:
             progress(t, duration)
     wall = time.perf_counter() - wall_start

@@ -220,6 +220,14 @@ def read_obj(path: Path) -> tuple[np.ndarray, np.ndarray]:
     return np.array(vertices), np.array(faces)
 
 
-# Re-exported so callers need one import; the definitions live in
-# terrain_library (named terrains, ISO 8608) and terrain_files (YAML, CSV).
-from sprayer_drake.terrain_files import load_terrain, validate_terrain_spec  # noqa: E402,F401
+def load_terrain(spec: str) -> "GridTerrain":
+    """Build the terrain ``spec`` names (see the module docstring); an
+    InputError names what is wrong with a bad spec or file."""
+    from sprayer_drake import terrain_files  # specs need the library
+    return terrain_files.load_terrain(spec)
+
+
+def validate_terrain_spec(spec: str) -> None:
+    """Raise InputError unless ``spec`` can name a terrain."""
+    from sprayer_drake import terrain_files
+    terrain_files.validate_terrain_spec(spec)

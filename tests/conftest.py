@@ -28,3 +28,41 @@ def settled_flat():
 def settled_flat_half_step():
     """The same run at half the time step."""
     return settle_run(0.001)
+
+
+@pytest.fixture(scope="session")
+def flat_drive():
+    """Baseline on flat ground at 4.47 m/s for 30 s (about 105 m), boom
+    height control on."""
+    return simulate(Scenario(terrain="flat", duration_s=30.0, speed_m_s=4.47))
+
+
+def boom_step_run(new_target_m=1.0, step_s=6.0, duration_s=16.0):
+    """Standing still (drive start moved past the end), step the boom
+    target from 1.27 m to ``new_target_m`` at ``step_s``."""
+    from sprayer_drake.diagram import build_diagram
+    from sprayer_drake.scenario import DriveConfig
+    from sprayer_drake.simulate import run_diagram
+
+    built = build_diagram(Scenario(terrain="flat", duration_s=duration_s,
+                                   drive=DriveConfig(start_s=1e3)))
+
+    def step(sd, context):
+        controller = sd.diagram.GetSubsystemByName("boom_height_controller")
+        controller.set_target(controller.GetMyMutableContextFromRoot(context),
+                              new_target_m)
+
+    return run_diagram(built, actions=[(step_s, step)])
+
+
+@pytest.fixture(scope="session")
+def boom_step():
+    return boom_step_run()
+
+
+@pytest.fixture(scope="session")
+def ramp_control_on_off():
+    """The single ramp at 4.47 m/s for 25 s, boom control on and off."""
+    return {on: simulate(Scenario(terrain="single_ramp", duration_s=25.0,
+                                  speed_m_s=4.47, boom_control=on))
+            for on in (True, False)}

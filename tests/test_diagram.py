@@ -8,9 +8,11 @@ from sprayer_drake.scenario import Scenario
 
 NAMED_SUBSYSTEMS = {
     "plant", "scene_graph", "chassis_suspension", "strut_state_selector",
-    "strut_actuation_map", "boom_cylinder_hold", "boom_cylinder_preload",
-    "actuation_sum", "tire_loads", "boom_height_geometry", "state_logger",
-    "strut_force_logger", "tire_load_logger", "boom_height_logger",
+    "strut_actuation_map", "boom_cylinder_preload", "chassis_motion",
+    "drive_controller", "wheel_torque_map", "actuation_sum", "tire_loads",
+    "boom_height_geometry", "ultrasonic_sensors", "boom_height_controller",
+    "control_mux", "state_logger", "strut_force_logger", "tire_load_logger",
+    "boom_height_logger", "control_logger",
 }
 
 
@@ -22,6 +24,17 @@ def built():
 def test_named_subsystems(built):
     names = {s.get_name() for s in built.diagram.GetSystems()}
     assert names == NAMED_SUBSYSTEMS
+
+
+def test_boom_control_off_locks_the_cylinders_instead():
+    off = build_diagram(Scenario(boom_control=False))
+    names = {s.get_name() for s in off.diagram.GetSystems()}
+    assert names == (NAMED_SUBSYSTEMS - {"boom_height_controller"}) | {
+        "boom_cylinder_hold"}
+    plant = off.plant
+    desired = plant.get_desired_state_input_port(off.model.instance)
+    source, _ = off.diagram.connection_map()[(plant, desired.get_index())]
+    assert source.get_name() == "boom_cylinder_hold"
 
 
 def test_every_input_connected_or_deliberately_free(built):

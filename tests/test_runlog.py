@@ -51,8 +51,8 @@ def test_runlog_has_the_design_schema(settled_flat):
 
 def test_cab_acceleration_excludes_gravity(settled_flat):
     """At rest the seat acceleration is ~0, not 9.81 m/s^2 in z. The floor is
-    the contact-patch discretisation of the slowly rolling free wheels:
-    steps of about 0.07 m/s^2 laterally (docs/simulation.md)."""
+    a small lateral limit cycle of the machine on its tires, steps of about
+    0.07 m/s^2 (docs/simulation.md, "standing still")."""
     late = settled_flat[settled_flat["time_s"] >= 3.0]
     for axis in "xyz":
         assert late[f"cab_acc_{axis}_m_s2"].abs().max() < 0.1

@@ -43,10 +43,11 @@ def test_machine_is_at_rest(settled_flat):
         assert late[f"stroke_rate_{c}_mm_s"].abs().max() < 1.0
     assert late["chassis_roll_deg"].abs().max() < 0.05
     assert late["chassis_pitch_deg"].abs().max() < 0.05
-    # With free wheels (no drive yet) the polygonal hydroelastic tire rolls
-    # slowly off the mesh vertex it starts on: measured 0.010 m/s after 3 s
-    # (docs/simulation.md, "standing still").
-    assert late["speed_m_s"].abs().max() < 0.02
+    # the drive holds the wheels during the initialisation (measured
+    # 7e-5 m/s; with free wheels the polygonal tire rolled off the mesh
+    # vertex it starts on at 0.010 m/s, docs/simulation.md)
+    assert late["speed_m_s"].abs().max() < 1e-3
+    assert settled_flat["x_m"].abs().max() < 2e-3
 
 
 def test_hard_stops_idle_at_rest(settled_flat):

@@ -1,0 +1,113 @@
+"""Command line for studies: ``sprayer-drake study`` and ``report``.
+
+``sprayer_drake.cli.make_parser`` calls :func:`add_study_commands`.
+
+Exit codes (as for ``simulate``): 0 every run done; 1 at least one run
+failed (the others are saved, the report lists the failures); 2 bad input
+(one line on stderr naming the file and field; nothing written).
+"""
+
+import argparse
+import sys
+from pathlib import Path
+
+from sprayer_drake.errors import InputError
+
+EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
+    return value
+
+
+def _cmd_study(args) -> int:
+    from sprayer_drake.study import load_study, run_study
+
+    study = load_study(args.study)          # validates; InputError -> 2
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise InputError("exists and is not a folder", source="command line",
+                         field="--out")
+    try:
+        progress = False if args.no_progress else (
+            True if sys.stderr.isatty() else "lines")
+        result = run_study(study, out, workers=args.workers,
+                           resume=args.resume, progress=progress)
+    except KeyboardInterrupt:
+        print(f"sprayer-drake: interrupted; finished runs are kept in {out}"
+              "/runs (continue with --resume)", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    for run_id in result.failed:
+        print(f"sprayer-drake: run '{run_id}' failed: "
+              f"{result.outcomes[run_id].error} (see {out}/runs/{run_id}/"
+              "failed.json)", file=sys.stderr)
+    for outcome in result.outcomes.values():
+        if outcome.note:
+            print(f"sprayer-drake: run '{outcome.id}': {outcome.note}",
+                  file=sys.stderr)
+    print(f"study {study.name}: {len(result.outcomes)} runs "
+          f"({result.count('done')} simulated, {result.count('resumed')} "
+          f"kept from before, {len(result.failed)} failed) in "
+          f"{result.elapsed_s:.1f} s"
+          f" -> {out / 'metrics.csv'}, {out / 'report.html'}")
+    return result.exit_code
+
+
+def _cmd_report(args) -> int:
+    from sprayer_drake.report import write_report
+
+    paths = write_report(args.dir)
+    n = len(list(paths["figures"].glob("*.png")))
+    print(f"report: {paths['html']}, {paths['markdown']} ({n} figures in "
+          f"{paths['figures']})")
+    return EXIT_OK
+
+
+def add_study_commands(subparsers, parser_class=None) -> None:
+    """Add ``study`` and ``report`` to an argparse ``subparsers`` action.
+
+    ``parser_class`` is the parser class of the caller's sub-commands (its
+    ``error`` raises InputError); the sub-parsers are made with it."""
+    if parser_class is not None and subparsers._parser_class is not \
+            parser_class:
+        # add_parser() builds the subparsers' own class: make it the
+        # caller's (one-line errors, exit 2).
+        subparsers._parser_class = parser_class
+    study = subparsers.add_parser(
+        "study", help="run a study (many scenarios) and write its report",
+        description="Run every run of a study YAML in parallel worker "
+                    "processes and write DIR/runs/<id>/{log.parquet,"
+                    "metrics.json,run.json} (or failed.json), "
+                    "DIR/metrics.csv (one row per run), DIR/study.json and "
+                    "the report DIR/report.{html,md} with DIR/figures. "
+                    "Exit code 1 if any run failed, 2 for bad input.")
+    study.add_argument("study", metavar="STUDY.yaml",
+                       help="study definition (see studies/*.yaml)")
+    study.add_argument("--out", required=True, metavar="DIR",
+                       help="output folder (created if missing)")
+    study.add_argument("--workers", type=_positive_int, metavar="N",
+                       help="parallel worker processes (default: one per "
+                            "core)")
+    study.add_argument("--resume", action="store_true",
+                       help="keep runs already finished in DIR (same "
+                            "scenario) and run only the others")
+    study.add_argument("--no-progress", action="store_true",
+                       help="no progress bars (without a terminal, one "
+                            "line per finished run is printed instead)")
+    study.set_defaults(func=_cmd_study)
+
+    report = subparsers.add_parser(
+        "report", help="rebuild a study's report from its saved runs",
+        description="Rebuild DIR/report.html (self-contained), "
+                    "DIR/report.md and DIR/figures/*.png from the runs "
+                    "saved in DIR/runs (no simulation).")
+    report.add_argument("dir", metavar="DIR",
+                        help="a study output folder (from 'study --out')")
+    report.set_defaults(func=_cmd_report)

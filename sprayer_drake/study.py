@@ -1,0 +1,826 @@
+"""Studies: a named set of runs (scenarios) loaded from YAML, run in parallel.
+
+A study file (``studies/*.yaml``)::
+
+    name: paper_2023
+    description: Adams, Darr & Shah (2023), Table 2.
+    defaults: {metrics_start_s: 5.0}     # scenario fields for every run
+    runs:
+      - id: baseline_aggressive          # a folder name: [A-Za-z0-9._-]
+        scenario: {suspension: baseline, terrain: aggressive}
+      - id: optimized_aggressive
+        scenario: {suspension: optimized, terrain: aggressive}
+    comparisons:                         # optional: baseline -> variant pairs
+      - {baseline: baseline_aggressive, variant: optimized_aggressive}
+    paper:                               # optional: published values by run id
+      baseline_aggressive: {max_tire_load_N: 81029}
+
+Each run's scenario is ``defaults`` deep-merged with the run's ``scenario``
+mapping and validated by :func:`sprayer_drake.scenario.scenario_from_dict`,
+so every Scenario field works here. The whole study is validated by
+:func:`load_study` before anything runs or is written; a fault is an
+:class:`InputError` naming the file and the field
+(``studies/x.yaml: runs[2].id: 'a' used twice (also runs[0].id)``).
+
+Without ``comparisons``, each non-baseline run is paired with the baseline
+run whose resolved scenario differs from it only in ``suspension`` (or,
+failing that, the unique baseline run on the same terrain and speed).
+
+:func:`run_study` runs the runs in worker processes and writes::
+
+    OUT/study.json                 the resolved study (written first)
+    OUT/runs/<id>/log.parquet      the RunLog
+    OUT/runs/<id>/metrics.json     deterministic metrics
+    OUT/runs/<id>/run.json         wall time, versions, the full scenario
+    OUT/runs/<id>/failed.json      instead of the three above, if it failed
+    OUT/metrics.csv                one row per run id (sorted)
+    OUT/report.html, report.md, figures/   (sprayer_drake.report)
+"""
+
+from __future__ import annotations
+
+import copy
+import csv
+import io
+import json
+import math
+import multiprocessing
+import os
+import platform
+import queue as queue_module
+import re
+import sys
+import time
+import traceback
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Iterable, Sequence
+
+import yaml
+
+from sprayer_drake.errors import InputError, SimulationFailed
+from sprayer_drake.scenario import Scenario, scenario_from_dict
+
+STUDY_KEYS = ("name", "description", "defaults", "runs", "comparisons",
+              "paper")
+RUN_KEYS = ("id", "scenario", "description")
+COMPARISON_KEYS = ("baseline", "variant")
+RUN_ID_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")
+"""A run id is a folder name on any file system: letters, digits, ``.``,
+``_``, ``-``, not starting with ``.`` or ``-``, at most 64 characters."""
+RUN_FILES = ("log.parquet", "metrics.json", "run.json")
+FAILED_FILE = "failed.json"
+BASELINE = "baseline"
+
+
+# --------------------------------------------------------------------------
+# The study definition
+# --------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class StudyRun:
+    """One run of a study."""
+
+    id: str
+    scenario: Scenario
+    """The validated scenario (defaults merged with the run's mapping)."""
+    scenario_input: dict
+    """The merged mapping (defaults + the run's) the scenario was built
+    from."""
+    scenario_given: dict = field(default_factory=dict)
+    """The run's own ``scenario`` mapping, as written in the file."""
+    description: str = ""
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """A baseline run and a variant of it (e.g. the optimized suspension)."""
+
+    baseline: str
+    variant: str
+
+
+@dataclass
+class Study:
+    """A validated study: what :func:`load_study` returns."""
+
+    name: str
+    runs: list[StudyRun]
+    description: str = ""
+    source: str = "<study>"
+    defaults: dict = field(default_factory=dict)
+    comparisons: list[Comparison] = field(default_factory=list)
+    comparisons_inferred: bool = False
+    """True if ``comparisons`` were not given and were paired automatically."""
+    paper: dict[str, dict[str, float]] = field(default_factory=dict)
+    """Published values, ``paper[run_id][metric_name]``."""
+
+    def run(self, run_id: str) -> StudyRun:
+        for r in self.runs:
+            if r.id == run_id:
+                return r
+        raise KeyError(run_id)
+
+    @property
+    def run_ids(self) -> list[str]:
+        return [r.id for r in self.runs]
+
+    def to_dict(self) -> dict:
+        """Plain data for ``study.json`` (and the report)."""
+        return {
+            "name": self.name,
+            "description": self.description,
+            "source": self.source,
+            "defaults": self.defaults,
+            "runs": [{"id": r.id, "description": r.description,
+                      "scenario_given": r.scenario_given,
+                      "scenario_input": r.scenario_input,
+                      "scenario": resolved_scenario(r.scenario)}
+                     for r in self.runs],
+            "comparisons": [{"baseline": c.baseline, "variant": c.variant}
+                            for c in self.comparisons],
+            "comparisons_inferred": self.comparisons_inferred,
+            "paper": self.paper,
+        }
+
+
+def resolved_scenario(scenario: Scenario) -> dict:
+    """The full scenario as JSON data (what run.json records)."""
+    from sprayer_drake.simulate import scenario_as_dict
+
+    return json.loads(json.dumps(scenario_as_dict(scenario), default=str))
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """SafeLoader that refuses a key given twice in one mapping."""
+
+
+class _DuplicateKey(Exception):
+    pass
+
+
+def _construct_unique_mapping(loader, node, deep=False):
+    loader.flatten_mapping(node)
+    seen = set()
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=True)
+        if key in seen:
+            raise _DuplicateKey(f"key '{key}' given twice (line "
+                                f"{key_node.start_mark.line + 1})")
+        seen.add(key)
+    return yaml.SafeLoader.construct_mapping(loader, node, deep=deep)
+
+
+_UniqueKeyLoader.add_constructor(
+    yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_unique_mapping)
+
+
+def _type_name(value: Any) -> str:
+    return {dict: "a mapping", list: "a list", str: "a string",
+            bool: "true/false", int: "a number", float: "a number",
+            type(None): "nothing"}.get(type(value), type(value).__name__)
+
+
+def _number(value: Any) -> float | None:
+    if isinstance(value, bool):
+        return None
+    if isinstance(value, (int, float)):
+        return float(value)
+    if isinstance(value, str):       # YAML 1.1 reads 1e6 as a string
+        try:
+            return float(value)
+        except ValueError:
+            return None
+    return None
+
+
+def _has_path(data: Any, dotted: str) -> bool:
+    node = data
+    for part in dotted.split("."):
+        if not isinstance(node, dict) or part not in node:
+            return False
+        node = node[part]
+    return True
+
+
+def deep_merge(base: dict, override: dict) -> dict:
+    """``override`` on top of ``base``; nested mappings merge key by key."""
+    out = copy.deepcopy(base)
+    for key, value in override.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = deep_merge(out[key], value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+def _read_yaml(path: Path, source: str) -> Any:
+    if not path.is_file():
+        raise InputError("study file does not exist", source=source)
+    try:
+        return yaml.load(path.read_text(), Loader=_UniqueKeyLoader)
+    except _DuplicateKey as exc:
+        raise InputError(str(exc), source=source) from None
+    except yaml.YAMLError as exc:
+        first = str(exc).splitlines()[0]
+        raise InputError(f"not valid YAML ({first})", source=source) from None
+
+
+def load_study(path: str | Path) -> Study:
+    """Read and validate a study YAML; InputError on the first fault."""
+    source = str(path)
+    return study_from_dict(_read_yaml(Path(path), source), source)
+
+
+def study_from_dict(data: Any, source: str = "<study>") -> Study:
+    """Validate a study mapping (as read from YAML) and build the Study."""
+    def fail(message: str, where: str | None = None):
+        raise InputError(message, source=source, field=where)
+
+    if not isinstance(data, dict):
+        fail(f"expected a mapping with keys {', '.join(STUDY_KEYS)}, got "
+             f"{_type_name(data)}")
+    for key in data:
+        if key not in STUDY_KEYS:
+            fail(f"unknown field (known: {', '.join(STUDY_KEYS)})", str(key))
+
+    name = data.get("name")
+    if name is None:
+        fail("missing (every study needs a name)", "name")
+    if not isinstance(name, str) or not name.strip():
+        fail(f"expected a non-empty string, got {name!r}", "name")
+    description = data.get("description", "") or ""
+    if not isinstance(description, str):
+        fail(f"expected a string, got {_type_name(description)}",
+             "description")
+
+    defaults = data.get("defaults") or {}
+    if not isinstance(defaults, dict):
+        fail(f"expected a mapping of scenario fields, got "
+             f"{_type_name(defaults)}", "defaults")
+
+    runs_data = data.get("runs")
+    if runs_data is None:
+        fail("missing (a study needs at least one run)", "runs")
+    if not isinstance(runs_data, list):
+        fail(f"expected a list of runs, got {_type_name(runs_data)}", "runs")
+    if not runs_data:
+        fail("is empty (a study needs at least one run)", "runs")
+
+    runs: list[StudyRun] = []
+    seen: dict[str, tuple[str, str]] = {}   # casefolded id -> (where, id)
+    for i, item in enumerate(runs_data):
+        where = f"runs[{i}]"
+        if not isinstance(item, dict):
+            fail(f"expected a mapping with id and scenario, got "
+                 f"{_type_name(item)}", where)
+        for key in item:
+            if key not in RUN_KEYS:
+                fail(f"unknown field (known: {', '.join(RUN_KEYS)})",
+                     f"{where}.{key}")
+        run_id = item.get("id")
+        if run_id is None:
+            fail("missing (every run needs an id)", f"{where}.id")
+        if not isinstance(run_id, str):
+            fail(f"expected a string, got {_type_name(run_id)} {run_id!r}",
+                 f"{where}.id")
+        if not RUN_ID_PATTERN.match(run_id):
+            fail(f"{run_id!r} is not a safe folder name (letters, digits, "
+                 "'.', '_', '-'; not starting with '.' or '-'; at most 64 "
+                 "characters)", f"{where}.id")
+        folded = run_id.casefold()
+        if folded in seen:
+            first_where, first_id = seen[folded]
+            if first_id == run_id:
+                fail(f"{run_id!r} used twice (also {first_where})",
+                     f"{where}.id")
+            fail(f"{run_id!r} clashes with {first_id!r} ({first_where}): "
+                 "ids must differ in more than letter case", f"{where}.id")
+        seen[folded] = (f"{where}.id", run_id)
+        run_description = item.get("description", "") or ""
+        if not isinstance(run_description, str):
+            fail(f"expected a string, got {_type_name(run_description)}",
+                 f"{where}.description")
+        mapping = item.get("scenario")
+        if mapping is None:
+            mapping = {}
+        if not isinstance(mapping, dict):
+            fail(f"expected a mapping of scenario fields, got "
+                 f"{_type_name(mapping)}", f"{where}.scenario")
+        given = copy.deepcopy(mapping)
+        merged = deep_merge(defaults, mapping)
+        try:
+            scenario = scenario_from_dict(merged, source)
+        except InputError as exc:
+            if exc.field is None:
+                bad = f"{where}.scenario"
+            elif _has_path(mapping, exc.field):
+                bad = f"{where}.scenario.{exc.field}"
+            elif _has_path(defaults, exc.field):
+                bad = f"defaults.{exc.field} (in {where})"
+            else:
+                bad = f"{where}.scenario.{exc.field}"
+            raise InputError(exc.detail, source=source, field=bad) from None
+        runs.append(StudyRun(run_id, scenario, merged, given,
+                             run_description))
+    ids = [r.id for r in runs]
+
+    comparisons: list[Comparison] = []
+    comparisons_data = data.get("comparisons")
+    inferred = comparisons_data is None
+    if comparisons_data is not None:
+        if not isinstance(comparisons_data, list):
+            fail(f"expected a list of {{baseline: ID, variant: ID}}, got "
+                 f"{_type_name(comparisons_data)}", "comparisons")
+        for i, item in enumerate(comparisons_data):
+            where = f"comparisons[{i}]"
+            if not isinstance(item, dict):
+                fail("expected a mapping {baseline: ID, variant: ID}, got "
+                     f"{_type_name(item)}", where)
+            for key in item:
+                if key not in COMPARISON_KEYS:
+                    fail(f"unknown field (known: "
+                         f"{', '.join(COMPARISON_KEYS)})", f"{where}.{key}")
+            for key in COMPARISON_KEYS:
+                value = item.get(key)
+                if value is None:
+                    fail("missing", f"{where}.{key}")
+                if value not in ids:
+                    fail(f"{value!r} is not a run id (runs: "
+                         f"{', '.join(ids)})", f"{where}.{key}")
+            if item["baseline"] == item["variant"]:
+                fail("baseline and variant are the same run", where)
+            comparisons.append(Comparison(item["baseline"], item["variant"]))
+    else:
+        comparisons = infer_comparisons(
+            [(r.id, resolved_scenario(r.scenario)) for r in runs])
+
+    paper_data = data.get("paper") or {}
+    if not isinstance(paper_data, dict):
+        fail(f"expected a mapping of run id -> metric values, got "
+             f"{_type_name(paper_data)}", "paper")
+    paper: dict[str, dict[str, float]] = {}
+    for run_id, values in paper_data.items():
+        where = f"paper.{run_id}"
+        if run_id not in ids:
+            fail(f"not a run id (runs: {', '.join(ids)})", where)
+        if not isinstance(values, dict):
+            fail(f"expected a mapping of metric name -> number, got "
+                 f"{_type_name(values)}", where)
+        paper[run_id] = {}
+        for metric, value in values.items():
+            if not isinstance(metric, str):
+                fail(f"metric names are strings, got {metric!r}", where)
+            number = _number(value)
+            if number is None or not math.isfinite(number):
+                fail(f"expected a finite number, got {value!r}",
+                     f"{where}.{metric}")
+            paper[run_id][metric] = number
+
+    return Study(name=name.strip(), description=description.strip(),
+                 source=source, defaults=defaults, runs=runs,
+                 comparisons=comparisons, comparisons_inferred=inferred,
+                 paper=paper)
+
+
+def infer_comparisons(runs: Sequence[tuple[str, dict]]) -> list[Comparison]:
+    """Pair each non-baseline run with a baseline run.
+
+    ``runs`` is ``(id, resolved scenario dict)`` in study order. A variant's
+    partner is the baseline run whose scenario equals the variant's apart
+    from ``suspension``; failing that, the only baseline run with the same
+    ``terrain`` (and ``speed_m_s`` where the scenario has one). Unpaired
+    runs stay unpaired.
+    """
+    def strip(s: dict) -> dict:
+        return {k: v for k, v in s.items() if k != "suspension"}
+
+    baselines = [(i, s) for i, s in runs if s.get("suspension") == BASELINE]
+    out = []
+    for run_id, s in runs:
+        if s.get("suspension") == BASELINE:
+            continue
+        same = [b for b, bs in baselines if strip(bs) == strip(s)]
+        if len(same) != 1:
+            same = [b for b, bs in baselines
+                    if bs.get("terrain") == s.get("terrain")
+                    and bs.get("speed_m_s") == s.get("speed_m_s")]
+        if len(same) == 1:
+            out.append(Comparison(same[0], run_id))
+    return out
+
+
+# --------------------------------------------------------------------------
+# Running
+# --------------------------------------------------------------------------
+
+@dataclass
+class RunOutcome:
+    """What happened to one run in :func:`run_study`."""
+
+    id: str
+    status: str
+    """'done' (ran now), 'resumed' (finished before; skipped), 'failed'."""
+    wall_time_s: float | None = None
+    error: str | None = None
+    note: str = ""
+
+
+@dataclass
+class StudyResult:
+    out_dir: Path
+    outcomes: dict[str, RunOutcome]
+    elapsed_s: float = 0.0
+
+    @property
+    def failed(self) -> list[str]:
+        return [i for i, o in self.outcomes.items() if o.status == "failed"]
+
+    @property
+    def exit_code(self) -> int:
+        return 1 if self.failed else 0
+
+    def count(self, status: str) -> int:
+        return sum(o.status == status for o in self.outcomes.values())
+
+
+def versions() -> dict:
+    """Versions that decide a run's numbers (recorded in run.json)."""
+    from importlib import metadata
+
+    def version(name):
+        try:
+            return metadata.version(name)
+        except metadata.PackageNotFoundError:
+            return "unknown"
+
+    return {"python_version": platform.python_version(),
+            "package_version": version("sprayer_drake"),
+            "drake_version": version("drake"),
+            "platform": platform.platform()}
+
+
+def run_dir(out_dir: Path, run_id: str) -> Path:
+    return Path(out_dir) / "runs" / run_id
+
+
+def run_is_finished(folder: Path, scenario: dict | None = None) -> bool:
+    """A run folder holds a finished run (all of log.parquet, metrics.json,
+    run.json) and, if ``scenario`` is given, for that resolved scenario."""
+    if not all((folder / name).is_file() for name in RUN_FILES):
+        return False
+    if scenario is None:
+        return True
+    try:
+        saved = json.loads((folder / "run.json").read_text())
+    except (OSError, ValueError):
+        return False
+    return saved.get("scenario") == scenario
+
+
+def _clear_run(folder: Path) -> None:
+    for name in (*RUN_FILES, FAILED_FILE):
+        (folder / name).unlink(missing_ok=True)
+
+
+_QUEUE = None
+
+
+def _init_worker(events) -> None:
+    global _QUEUE
+    _QUEUE = events
+
+
+def _send(event: tuple) -> None:
+    if _QUEUE is not None:
+        try:
+            _QUEUE.put_nowait(event)
+        except Exception:        # progress is never worth failing a run
+            pass
+
+
+@dataclass(frozen=True)
+class _Task:
+    run_id: str
+    scenario_input: dict
+    source: str
+    folder: str
+    study_name: str
+
+
+def _execute(task: _Task) -> dict:
+    """Worker: build, simulate, measure and save one run. Never raises for
+    a failing run: returns its error instead."""
+    from sprayer_drake.cli import write_run_outputs
+    from sprayer_drake.metrics import compute_metrics
+    from sprayer_drake.simulate import simulate
+
+    start = time.perf_counter()
+    try:
+        scenario = scenario_from_dict(copy.deepcopy(task.scenario_input),
+                                      task.source)
+        _send(("start", task.run_id, scenario.duration_s))
+        log = simulate(scenario, lambda t, d: _send(
+            ("progress", task.run_id, t, d)))
+        metrics = compute_metrics(log, scenario.metrics_start_s)
+        info = versions()
+        info.update(log.attrs)
+        info.update({"run_id": task.run_id, "study": task.study_name,
+                     "total_wall_time_s": time.perf_counter() - start})
+        write_run_outputs(Path(task.folder), log, metrics, info)
+        return {"status": "done", "wall_time_s": info["wall_time_s"]}
+    except Exception as exc:
+        return {"status": "failed",
+                "error": str(exc).strip().splitlines()[0] if str(exc).strip()
+                else type(exc).__name__,
+                "error_type": type(exc).__name__,
+                "time_s": getattr(exc, "time_s", None),
+                "traceback": None if isinstance(exc, SimulationFailed)
+                else traceback.format_exc(),
+                "total_wall_time_s": time.perf_counter() - start}
+
+
+def _write_json(path: Path, data: Any) -> None:
+    from sprayer_drake.cli import _atomic_write_bytes
+
+    _atomic_write_bytes(path, (json.dumps(data, indent=2, sort_keys=True,
+                                          default=str) + "\n").encode())
+
+
+def _write_failed(study: Study, run: StudyRun, folder: Path,
+                  result: dict) -> None:
+    _clear_run(folder)
+    record = {"run_id": run.id, "study": study.name, "status": "failed",
+              "scenario": resolved_scenario(run.scenario)}
+    record.update({k: v for k, v in result.items() if k != "status"})
+    record.update(versions())
+    _write_json(folder / FAILED_FILE, record)
+
+
+def default_workers() -> int:
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:
+        return max(1, os.cpu_count() or 1)
+
+
+class _Progress:
+    """tqdm bars: one overall, one per running run (simulated time)."""
+
+    def __init__(self, mode: bool | str, total: int, workers: int,
+                 name: str):
+        self.enabled = mode is True
+        self.lines = mode == "lines"
+        self.bars: dict[str, Any] = {}
+        self.free = list(range(1, workers + 1))
+        self.positions: dict[str, int] = {}
+        self.overall = None
+        if self.enabled:
+            try:
+                from tqdm import tqdm
+            except ImportError:        # no tqdm: one line per run instead
+                self.enabled, self.lines = False, True
+                return
+            self.tqdm = tqdm
+            self.overall = tqdm(total=total, desc=f"study {name}",
+                                unit="run", position=0, dynamic_ncols=True)
+
+    def start(self, run_id: str, duration: float) -> None:
+        if not self.enabled or run_id in self.bars:
+            return
+        pos = self.free.pop(0) if self.free else len(self.positions) + 1
+        self.positions[run_id] = pos
+        self.bars[run_id] = self.tqdm(
+            total=duration, desc=run_id, position=pos, leave=False,
+            dynamic_ncols=True,
+            bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f}"
+                       " s simulated [{elapsed}<{remaining}]")
+
+    def advance(self, run_id: str, t: float) -> None:
+        bar = self.bars.get(run_id)
+        if bar is not None:
+            bar.n = min(t, bar.total)
+            bar.refresh()
+
+    def finish(self, run_id: str, message: str) -> None:
+        if self.lines:
+            print(message, file=sys.stderr, flush=True)
+        if not self.enabled:
+            return
+        bar = self.bars.pop(run_id, None)
+        if bar is not None:
+            bar.close()
+            self.free.append(self.positions.pop(run_id))
+            self.free.sort()
+        self.overall.update(1)
+        self.tqdm.write(message, file=sys.stderr)
+
+    def close(self) -> None:
+        for bar in self.bars.values():
+            bar.close()
+        self.bars.clear()
+        if self.overall is not None:
+            self.overall.close()
+
+
+def run_study(study: Study, out_dir: str | Path, workers: int | None = None,
+              resume: bool = False, progress: bool | str = True,
+              report: bool = True) -> StudyResult:
+    """Run every run of ``study`` in worker processes; write OUT (see the
+    module docstring). A failing run is recorded in its ``failed.json`` and
+    the others go on. With ``resume``, runs already finished in OUT (for the
+    same scenario) are kept and not rerun. ``workers`` defaults to one per
+    core. ``progress``: True for tqdm bars on stderr (overall, and one per
+    running run in simulated time), ``"lines"`` for one line per finished
+    run, False for silence. ``report=False`` skips the report."""
+    started = time.perf_counter()
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise InputError("exists and is not a folder", source=str(out))
+    if workers is not None and workers < 1:
+        raise InputError(f"must be >= 1, got {workers}", field="workers")
+    (out / "runs").mkdir(parents=True, exist_ok=True)
+    _write_json(out / "study.json", study.to_dict())
+
+    outcomes: dict[str, RunOutcome] = {}
+    tasks: list[_Task] = []
+    for run in study.runs:
+        folder = run_dir(out, run.id)
+        scenario = resolved_scenario(run.scenario)
+        if resume and run_is_finished(folder, scenario):
+            saved = json.loads((folder / "run.json").read_text())
+            outcomes[run.id] = RunOutcome(run.id, "resumed",
+                                          saved.get("wall_time_s"))
+            continue
+        note = ""
+        if resume and run_is_finished(folder):
+            note = "redone: the saved run had a different scenario"
+        folder.mkdir(parents=True, exist_ok=True)
+        _clear_run(folder)
+        outcomes[run.id] = RunOutcome(run.id, "pending", note=note)
+        tasks.append(_Task(run.id, run.scenario_input, study.source,
+                           str(folder), study.name))
+
+    if tasks:
+        n = min(workers or default_workers(), len(tasks))
+        _run_tasks(study, tasks, n, outcomes, progress)
+
+    write_metrics_csv(study, out)
+    if report:
+        from sprayer_drake.report import write_report
+        write_report(out)
+    return StudyResult(out, {r.id: outcomes[r.id] for r in study.runs},
+                       time.perf_counter() - started)
+
+
+def _stop_pool(pool: ProcessPoolExecutor) -> None:
+    """Shut ``pool`` down now: cancel what has not started, end the workers
+    (an interrupted study must not go on simulating in the background)."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        if process.is_alive():
+            process.terminate()
+    for process in processes:
+        process.join(timeout=5)
+
+
+def _run_tasks(study: Study, tasks: list[_Task], workers: int,
+               outcomes: dict[str, RunOutcome], progress: bool) -> None:
+    """Run ``tasks`` with at most ``workers`` in flight (so nothing sits in
+    a worker's queue when the study is interrupted); a pool whose worker
+    died is replaced for the remaining runs."""
+    context = multiprocessing.get_context("spawn")
+    events = context.Queue()
+    bars = _Progress(progress, len(tasks), workers, study.name)
+
+    def new_pool() -> ProcessPoolExecutor:
+        return ProcessPoolExecutor(max_workers=workers, mp_context=context,
+                                   initializer=_init_worker,
+                                   initargs=(events,))
+
+    def drain():
+        while True:
+            try:
+                event = events.get_nowait()
+            except (queue_module.Empty, OSError, ValueError):
+                return
+            if event[0] == "start":
+                bars.start(event[1], event[2])
+            elif event[0] == "progress":
+                bars.advance(event[1], event[2])
+
+    def record(task: _Task, result: dict) -> None:
+        run = study.run(task.run_id)
+        outcome = outcomes[task.run_id]
+        outcome.wall_time_s = result.get("wall_time_s")
+        if result["status"] == "done":
+            outcome.status = "done"
+            message = f"{task.run_id}: done ({outcome.wall_time_s:.1f} s)"
+        else:
+            outcome.status = "failed"
+            outcome.error = result["error"]
+            _write_failed(study, run, Path(task.folder), result)
+            message = f"{task.run_id}: FAILED: {outcome.error}"
+        bars.finish(task.run_id, message)
+
+    waiting = list(tasks)
+    in_flight: dict = {}
+    pool = new_pool()
+    restarts = 0
+    try:
+        while waiting or in_flight:
+            while waiting and len(in_flight) < workers:
+                try:
+                    future = pool.submit(_execute, waiting[0])
+                except BrokenProcessPool:
+                    if restarts > len(tasks):
+                        raise
+                    restarts += 1
+                    pool.shutdown(wait=False, cancel_futures=True)
+                    pool = new_pool()
+                    continue
+                in_flight[future] = waiting.pop(0)
+            done, _ = wait(in_flight, timeout=0.2,
+                           return_when=FIRST_COMPLETED)
+            drain()
+            for future in done:
+                task = in_flight.pop(future)
+                try:
+                    result = future.result()
+                except Exception as exc:   # the worker process itself died
+                    result = {
+                        "status": "failed", "error_type": type(exc).__name__,
+                        "error": "worker process died while running this run"
+                                 " or one beside it"
+                                 + (f" ({exc})" if str(exc) else "")
+                                 + "; rerun with --resume"}
+                record(task, result)
+        drain()
+    except BaseException:
+        _stop_pool(pool)
+        bars.close()
+        raise
+    pool.shutdown(wait=True)
+    bars.close()
+    events.close()
+    events.join_thread()
+
+
+# --------------------------------------------------------------------------
+# metrics.csv
+# --------------------------------------------------------------------------
+
+def _csv_value(value: Any) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return repr(value)
+    return str(value)
+
+
+def run_status(folder: Path) -> str:
+    """'ok', 'failed' or 'missing' for a saved run folder."""
+    if (folder / FAILED_FILE).is_file():
+        return "failed"
+    if (folder / "metrics.json").is_file():
+        return "ok"
+    return "missing"
+
+
+def metrics_table(run_ids: Iterable[str], out_dir: Path
+                  ) -> tuple[list[str], list[dict]]:
+    """Columns and rows of metrics.csv: ``run_id``, ``status``, then every
+    metric name sorted; rows sorted by run id."""
+    rows = []
+    names: set[str] = set()
+    for run_id in sorted(run_ids):
+        folder = run_dir(out_dir, run_id)
+        status = run_status(folder)
+        row = {"run_id": run_id, "status": status}
+        if status == "ok":
+            metrics = json.loads((folder / "metrics.json").read_text())
+            names.update(metrics)
+            row.update(metrics)
+        rows.append(row)
+    return ["run_id", "status", *sorted(names)], rows
+
+
+def write_metrics_csv(study: Study, out_dir: str | Path) -> Path:
+    """``OUT/metrics.csv`` from the saved runs (byte-deterministic)."""
+    from sprayer_drake.cli import _atomic_write_bytes
+
+    out = Path(out_dir)
+    columns, rows = metrics_table(study.run_ids, out)
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(columns)
+    for row in rows:
+        writer.writerow([_csv_value(row.get(c)) for c in columns])
+    path = out / "metrics.csv"
+    _atomic_write_bytes(path, buffer.getvalue().encode())
+    return path

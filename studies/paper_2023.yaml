@@ -1,0 +1,49 @@
+# The paper's virtual test matrix (Adams, Darr & Shah, J. ASABE 66(1) 2023,
+# Table 2) with its published results (Table 3 and the text), for the report.
+#   sprayer-drake study studies/paper_2023.yaml --out results/paper_2023
+name: paper_2023
+description: >-
+  Adams, Darr & Shah (2023), Table 2: baseline (air springs and hard stops)
+  and optimized (optimization subsystem with the 1614 mm prismatic
+  constraint, free-floating cylinder, air springs and hard stops off)
+  suspension, on the single ramp at 4.47 m/s and on the aggressive terrain
+  at 5.36 m/s; boom height control on, target 1270 mm; 5 s stationary
+  initialisation, metrics from t = 5 s.
+defaults:
+  metrics_start_s: 5.0
+  boom_control: true
+  boom_target_height_m: 1.27
+runs:
+  - id: baseline_single_ramp
+    description: Table 2, test 1
+    scenario: {suspension: baseline, terrain: single_ramp, speed_m_s: 4.47,
+               duration_s: 25}
+  - id: baseline_aggressive
+    description: Table 2, test 2
+    scenario: {suspension: baseline, terrain: aggressive, speed_m_s: 5.36,
+               duration_s: 35}
+  - id: optimized_single_ramp
+    description: Table 2, test 3
+    scenario: {suspension: optimized, terrain: single_ramp, speed_m_s: 4.47,
+               duration_s: 25}
+  - id: optimized_aggressive
+    description: Table 2, test 4
+    scenario: {suspension: optimized, terrain: aggressive, speed_m_s: 5.36,
+               duration_s: 35}
+comparisons:
+  - {baseline: baseline_single_ramp, variant: optimized_single_ramp}
+  - {baseline: baseline_aggressive, variant: optimized_aggressive}
+paper:
+  # Table 3 (aggressive terrain only; the paper gives no single-ramp values).
+  baseline_aggressive:
+    max_tire_load_N: 81029
+    rms_accel_comfort_m_s2: 1.50
+    boom_height_std_mm: 970.47
+  optimized_aggressive:
+    max_tire_load_N: 95476
+    rms_accel_comfort_m_s2: 2.19
+    boom_height_std_mm: 781.46
+    # Text on figure 12: within +/-101.6 mm 81.0 % and within +/-152.4 mm
+    # 95.4 % of the time.
+    stroke_in_range_pct_101_6: 81.0
+    stroke_in_range_pct_152_4: 95.4
