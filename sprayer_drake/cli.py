@@ -62,8 +62,9 @@ def _summary(log, metrics: dict, out: Path) -> str:
                        for c in ("FL", "FR", "RL", "RR"))
     strokes = "/".join(f"{metrics[f'stroke_mean_{c}_mm']:+.1f}"
                        for c in ("FL", "FR", "RL", "RR"))
-    load_kN = sum(metrics[f"tire_fz_mean_{c}_N"]
-                  for c in ("FL", "FR", "RL", "RR")) / 1e3
+    load_kN = sum(metrics.get(f"{kind}tire_fz_mean_{c}_N", 0.0)
+                  for kind in ("", "opt_") for c in ("FL", "FR", "RL", "RR")
+                  ) / 1e3
     weight_kN = log.attrs["total_weight_N"] / 1e3
     s = log.attrs["scenario"]
     return (f"{s['suspension']} on {s['terrain']}: {s['duration_s']:g} s "
@@ -150,8 +151,10 @@ def make_parser() -> argparse.ArgumentParser:
     sim.add_argument("--scenario", metavar="FILE",
                      help="scenario YAML (fields of sprayer_drake.Scenario); "
                           "default: the built-in defaults")
-    sim.add_argument("--suspension", choices=("baseline",),
-                     help="suspension configuration (default: baseline)")
+    sim.add_argument("--suspension", choices=("baseline", "optimized"),
+                     help="baseline (air springs, hard stops) or optimized "
+                          "(the paper's optimization subsystem) "
+                          "(default: baseline)")
     sim.add_argument("--terrain", metavar="SPEC",
                      help="terrain: flat, single_ramp, aggressive, "
                           "iso8608:<A-H>[:seed=N], or a terrain .yaml / "

@@ -39,8 +39,10 @@ from sprayer_drake.model import (
     SprayerModel,
     StaticLoads,
     add_sprayer,
+    baseline_static_loads,
     compute_static_loads,
 )
+from sprayer_drake.optimization_subsystem import add_optimization_subsystem
 from sprayer_drake.scenario import Scenario
 from sprayer_drake.boom_control import BoomHeightController, CylinderGeometry
 from sprayer_drake.drive import ChassisMotion, DriveController
@@ -66,6 +68,10 @@ class SprayerDiagram:
     static_loads: StaticLoads
     suspension: ChassisSuspension
     loggers: dict[str, VectorLogSink]
+    total_mass_kg: float = 0.0
+    """Mass of everything in the plant [kg] (optimized: with the ballast)."""
+    optimization: dict = field(default_factory=dict)
+    """Corner -> OptimizationCorner in the optimized configuration."""
     sensor_names: tuple[str, ...] = ()
     """Boom-height sensors, in the order of the height ports and logs."""
     cylinder_order: tuple[str, ...] = ()
@@ -227,12 +233,16 @@ def _plant_ports_left_free(plant: MultibodyPlant,
     - per-instance actuation ports: the full actuation port is used instead;
     - desired-state ports of instances without PD-controlled actuators
       (world, default, the corners): they have nothing to control.
+
+    The plant's other inputs (the full actuation, the sprayer's and the
+    optimization tires' desired states) are all driven.
     """
     names = ["applied_generalized_force", "applied_spatial_force"]
     for i in range(plant.num_model_instances()):
         instance = ModelInstanceIndex(i)
         names.append(plant.get_actuation_input_port(instance).get_name())
-        if instance != model.instance:
+        if not any(plant.get_joint_actuator(a).has_controller()
+                   for a in plant.GetJointActuatorIndices(instance)):
             names.append(
                 plant.get_desired_state_input_port(instance).get_name())
     return sorted(f"plant/{n}" for n in names)
@@ -254,15 +264,32 @@ def build_diagram(scenario: Scenario) -> SprayerDiagram:
     terrain.register(plant)
     model = add_sprayer(plant, scenario.model_url,
                         RigidTransform([scenario.initial_x_m, 0.0, 0.0]))
+    optimized = scenario.suspension == "optimized"
+    optimization = {}
+    if optimized:
+        static_loads = baseline_static_loads(scenario.model_url)
+        optimization = add_optimization_subsystem(
+            plant, model, scenario.optimization, static_loads.strut_load_N,
+            -plant.gravity_field().gravity_vector()[2])
     plant.Finalize()
     _stand_on_terrain(plant, model, terrain)
+    if not optimized:
+        static_loads = compute_static_loads(
+            plant, plant.CreateDefaultContext(), model)
 
-    static_loads = compute_static_loads(
-        plant, plant.CreateDefaultContext(), model)
-
+    # The paper's optimized configuration disables the air spring force and
+    # the hard stops: the strut becomes a free-floating cylinder.
     suspension = builder.AddNamedSystem("chassis_suspension", ChassisSuspension(
         AirSpringLaw(scenario.air_spring, static_loads.strut_load_N),
-        scenario.hard_stop))
+        scenario.hard_stop, air_spring_enabled=not optimized,
+        hard_stops_enabled=not optimized))
+    for c, corner in optimization.items():
+        equilibrium = builder.AddNamedSystem(
+            f"optimization_equilibrium_{c}", ConstantVectorSource(
+                [scenario.optimization.equilibrium_m, 0.0]))
+        builder.Connect(equilibrium.get_output_port(),
+                        plant.get_desired_state_input_port(
+                            corner.joint.model_instance()))
     selector = builder.AddNamedSystem(
         "strut_state_selector", MatrixGain(_strut_state_selector(plant, model)))
     strut_map = builder.AddNamedSystem(
@@ -295,9 +322,12 @@ def build_diagram(scenario: Scenario) -> SprayerDiagram:
     builder.Connect(actuation.get_output_port(),
                     plant.get_actuation_input_port())
 
+    tires = [(model.corners[c].tire_geometries, model.corners[c].wheel)
+             for c in CORNERS]
+    tires += [(optimization[c].tire_geometries, optimization[c].tire)
+              for c in CORNERS if c in optimization]
     tire_loads = builder.AddNamedSystem("tire_loads", TireLoads(
-        [model.corners[c].tire_geometries for c in CORNERS],
-        [model.corners[c].wheel for c in CORNERS]))
+        [g for g, _ in tires], [b for _, b in tires]))
     builder.Connect(plant.get_contact_results_output_port(),
                     tire_loads.GetInputPort("contact_results"))
 
@@ -330,7 +360,8 @@ def build_diagram(scenario: Scenario) -> SprayerDiagram:
             ("strut_force_logger", suspension.GetOutputPort("force_breakdown")),
             ("tire_load_logger", tire_loads.GetOutputPort("tire_fz")),
             ("boom_height_logger", boom.GetOutputPort("boom_height")),
-            ("control_logger", controls.get_output_port())):
+            ("control_logger", controls.get_output_port()),
+            ("actuation_logger", plant.get_net_actuation_output_port())):
         logger = builder.AddNamedSystem(name, VectorLogSink(port.size(),
                                                             period))
         builder.Connect(port, logger.get_input_port())
@@ -342,6 +373,8 @@ def build_diagram(scenario: Scenario) -> SprayerDiagram:
         scenario=scenario, diagram=diagram, plant=plant,
         scene_graph=scene_graph, model=model, terrain=terrain,
         static_loads=static_loads, suspension=suspension, loggers=loggers,
+        optimization=optimization,
+        total_mass_kg=plant.CalcTotalMass(plant.CreateDefaultContext()),
         sensor_names=tuple(m.name for m in mounts),
         cylinder_order=tuple(_pd_joint_order(plant, model)),
         deliberately_free_inputs=_plant_ports_left_free(plant, model))

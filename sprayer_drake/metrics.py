@@ -67,6 +67,22 @@ def iso2631_metrics(log: pd.DataFrame, window: np.ndarray) -> dict:
     return out
 
 
+LIFTOFF_LOAD_N = 1.0
+"""An optimization tire carrying less than this is off the terrain [N]."""
+
+
+def opt_tire_liftoff_s(w: pd.DataFrame) -> float:
+    """Time any optimization tire carried no load [s] (the paper's
+    figure 5 weakness): samples with some opt tire below LIFTOFF_LOAD_N,
+    times the sample period."""
+    if len(w) < 2:
+        return 0.0
+    loads = np.column_stack([w[f"opt_tire_fz_{c}_N"] for c in CORNERS])
+    off = np.any(loads < LIFTOFF_LOAD_N, axis=1)
+    dt = float(np.median(np.diff(w["time_s"].to_numpy())))
+    return float(off.sum() * dt)
+
+
 def compute_metrics(log: pd.DataFrame, start_s: float = 5.0) -> dict:
     """The DESIGN.md metrics of one run, plus per-corner settled values."""
     t0, t1 = metrics_window(log, start_s)
@@ -98,9 +114,14 @@ def compute_metrics(log: pd.DataFrame, start_s: float = 5.0) -> dict:
         out[f"boom_height_std_{s}_mm"] = float(w[f"boom_height_{s}_mm"].std())
     if "R_outer" in sensors:
         out["boom_height_std_mm"] = out["boom_height_std_R_outer_mm"]
+    if all(f"opt_tire_fz_{c}_N" in log.columns for c in CORNERS):
+        out["opt_tire_liftoff_s"] = opt_tire_liftoff_s(w)
     for c in CORNERS:
         out[f"corner_height_mean_{c}_mm"] = float(
             w[f"corner_height_{c}_mm"].mean())
         out[f"stroke_mean_{c}_mm"] = float(w[f"stroke_{c}_mm"].mean())
         out[f"tire_fz_mean_{c}_N"] = float(w[f"tire_fz_{c}_N"].mean())
+        if f"opt_tire_fz_{c}_N" in w.columns:
+            out[f"opt_tire_fz_mean_{c}_N"] = float(
+                w[f"opt_tire_fz_{c}_N"].mean())
     return out

@@ -186,3 +186,12 @@ def compute_static_loads(plant: MultibodyPlant, context: Context,
     strut = tire - model.unsprung_mass_kg(plant) * g
     return StaticLoads(total_mass_kg=total, tire_load_N=tire,
                        strut_load_N=strut)
+
+
+def baseline_static_loads(model_url: str) -> StaticLoads:
+    """Static loads of the SDF machine alone (no optimization subsystem),
+    from a plant built just for this."""
+    plant = MultibodyPlant(0.0)
+    model = add_sprayer(plant, model_url)
+    plant.Finalize()
+    return compute_static_loads(plant, plant.CreateDefaultContext(), model)

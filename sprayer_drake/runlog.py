@@ -105,6 +105,20 @@ def make_runlog(sd, ctx) -> pd.DataFrame:
         cols[f"damper_force_{c}_N"] = damper[:, i]
         cols[f"hard_stop_force_{c}_N"] = stops[:, i]
 
+    actuation = sd.loggers["actuation_logger"].FindLog(ctx).data().T
+    for c, opt in sd.optimization.items():
+        # the force the optimization joint carries: what a real cylinder
+        # would have to supply (positive holds the corner up)
+        cols[f"cylinder_force_{c}_N"] = actuation[:, opt.actuator.input_start()]
+        cols[f"opt_tire_fz_{c}_N"] = tire_fz[:, 4 + CORNERS.index(c)]
+        cols[f"opt_joint_position_{c}_mm"] = 1e3 * q[
+            :, opt.joint.position_start()]
+    for name, column in (("boom_lift", "boom_lift_force_N"),
+                         ("boom_tilt_left", "boom_tilt_left_torque_N_m"),
+                         ("boom_tilt_right", "boom_tilt_right_torque_N_m")):
+        actuator = plant.GetJointActuatorByName(name, model.instance)
+        cols[column] = actuation[:, actuator.input_start()]
+
     boom = sd.loggers["boom_height_logger"].FindLog(ctx).data().T
     for i, s in enumerate(sd.sensor_names):
         cols[f"boom_height_{s}_mm"] = 1e3 * boom[:, i]

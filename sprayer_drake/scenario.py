@@ -32,7 +32,7 @@ from sprayer_drake.terrain_library import (
     INITIALISATION_S,
 )
 
-SUSPENSIONS = ("baseline",)
+SUSPENSIONS = ("baseline", "optimized")
 CONTACT_MODELS = ("hydroelastic", "point")
 CONTACT_APPROXIMATIONS = ("sap", "lagged", "similar", "tamsi")
 
@@ -171,6 +171,28 @@ class BoomControllerConfig:
     """Controller period [s] (100 Hz)."""
 
 
+@dataclass
+class OptimizationConfig:
+    """The paper's optimization subsystem (its Table 1), used when
+    ``suspension: optimized``: a prismatic joint from each chassis corner
+    frame down to a simplified optimization tire, holding them
+    ``equilibrium_m`` apart with a stiff, damped spring (a PD-controlled
+    joint actuator, implicit in SAP)."""
+
+    stiffness_N_m: float = 1.0e8
+    """Spring stiffness of the prismatic joint [N/m] (paper, Table 1)."""
+    damping_N_s_m: float = 1.0e6
+    """Damping coefficient [N/(m/s)] (paper, Table 1)."""
+    equilibrium_m: float = 1.614
+    """Equilibrium position: corner frame to the optimization tire's bottom
+    [m] (paper, Table 1: 1614 mm)."""
+    initial_m: float = 1.614
+    """Initial position of the joint at t = 0 [m] (paper, Table 1)."""
+    effort_limit_N: float = 1.0e7
+    """Largest force the joint may carry [N] (no limit in the paper: set far
+    above any load)."""
+
+
 def default_plant_config() -> MultibodyPlantConfig:
     """The plant settings justified in docs/simulation.md."""
     return MultibodyPlantConfig(
@@ -186,7 +208,10 @@ class Scenario:
     """One run of the sprayer model."""
 
     suspension: str = "baseline"
-    """Suspension configuration: 'baseline' (air springs + hard stops)."""
+    """'baseline' (air springs, dampers, hard stops) or 'optimized' (the
+    paper's optimization subsystem: air springs and hard stops off, a
+    free-floating cylinder, the sprung static load re-introduced at the
+    rims, see :class:`OptimizationConfig`)."""
     speed_m_s: float = 4.47
     """Set travel speed after the launch [m/s] (paper: 4.47 or 5.36)."""
     boom_control: bool = True
@@ -205,6 +230,8 @@ class Scenario:
     """Drake MultibodyPlant settings (time step, contact model, ...)."""
     air_spring: AirSpringConfig = field(default_factory=AirSpringConfig)
     hard_stop: HardStopConfig = field(default_factory=HardStopConfig)
+    optimization: OptimizationConfig = field(
+        default_factory=OptimizationConfig)
     drive: DriveConfig = field(default_factory=DriveConfig)
     sensors: SensorConfig = field(default_factory=SensorConfig)
     boom_controller: BoomControllerConfig = field(
@@ -423,6 +450,15 @@ def validate_scenario(s: Scenario, source: str = "<scenario>") -> None:
              "must lie in [0.3, 3.0] m (booms above ground, within lift "
              f"range), got {s.boom_target_height_m}", source,
              "boom_target_height_m")
+    o = s.optimization
+    for name in ("stiffness_N_m", "equilibrium_m", "initial_m",
+                 "effort_limit_N"):
+        value = getattr(o, name)
+        _require(_positive(value), f"must be > 0, got {value}", source,
+                 f"optimization.{name}")
+    _require(_non_negative(o.damping_N_s_m),
+             f"must be >= 0 N/(m/s), got {o.damping_N_s_m}", source,
+             "optimization.damping_N_s_m")
     _validate_drive(s.drive, source)
     _validate_sensors(s.sensors, s.plant.time_step, source)
     _validate_boom_controller(s.boom_controller, source)

@@ -84,8 +84,9 @@ def run_diagram(sd: SprayerDiagram, progress: Progress | None = None,
         "real_time_factor": duration / wall if wall > 0 else float("inf"),
         "drake_version": pydrake.__version__ if hasattr(
             pydrake, "__version__") else "unknown",
-        "total_mass_kg": sd.static_loads.total_mass_kg,
-        "total_weight_N": float(sd.static_loads.tire_load_N.sum()),
+        "total_mass_kg": sd.total_mass_kg,
+        "total_weight_N": sd.total_mass_kg * float(
+            -sd.plant.gravity_field().gravity_vector()[2]),
         "static_tire_load_N": sd.static_loads.tire_load_N.tolist(),
         "static_strut_load_N": sd.static_loads.strut_load_N.tolist(),
     })

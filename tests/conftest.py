@@ -66,3 +66,17 @@ def ramp_control_on_off():
     return {on: simulate(Scenario(terrain="single_ramp", duration_s=25.0,
                                   speed_m_s=4.47, boom_control=on))
             for on in (True, False)}
+
+
+@pytest.fixture(scope="session")
+def settled_flat_optimized():
+    """The optimized configuration standing on flat ground."""
+    return simulate(Scenario(suspension="optimized", terrain="flat",
+                             duration_s=SETTLE_S + SETTLE_WINDOW_S))
+
+
+@pytest.fixture(scope="session")
+def ramp_optimized():
+    """The optimized configuration on the single ramp at 4.47 m/s."""
+    return simulate(Scenario(suspension="optimized", terrain="single_ramp",
+                             duration_s=25.0, speed_m_s=4.47))
