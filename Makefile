@@ -1,5 +1,5 @@
 # sprayer_drake: two commands on a fresh machine with Python 3.11 and make.
-#   make demo   - run the demonstration and print where its outputs went
+#   make demo   - run the paper's Table 2 study, print where the report went
 #   make test   - run the test suite
 PYTHON ?= python3
 VENV   ?= .venv
@@ -14,8 +14,8 @@ $(STAMP): pyproject.toml
 	@touch $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/sprayer-drake simulate --scenario scenarios/flat_settle.yaml --out results/flat_settle
-	@echo "outputs: results/flat_settle/{log.parquet,metrics.json,run.json}"
+	$(BIN)/sprayer-drake study studies/paper_2023.yaml --out results/paper_2023 --resume
+	@echo "report: results/paper_2023/report.html (and report.md, figures/, metrics.csv)"
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q

@@ -13,6 +13,7 @@ import tempfile
 from pathlib import Path
 
 from sprayer_drake.errors import InputError, SimulationFailed
+from sprayer_drake.files import atomic_write_bytes
 
 EXIT_OK, EXIT_FAILED, EXIT_INPUT = 0, 1, 2
 
@@ -22,20 +23,6 @@ class _Parser(argparse.ArgumentParser):
 
     def error(self, message):
         raise InputError(message, source="command line")
-
-
-def _atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Write via a temporary file in the same folder, then rename."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def write_run_outputs(out: Path, log, metrics: dict, run_info: dict) -> None:
@@ -48,11 +35,11 @@ def write_run_outputs(out: Path, log, metrics: dict, run_info: dict) -> None:
 
     buffer = io.BytesIO()
     log.to_parquet(buffer, index=False)
-    _atomic_write_bytes(out / "log.parquet", buffer.getvalue())
-    _atomic_write_bytes(out / "metrics.json",
+    atomic_write_bytes(out / "log.parquet", buffer.getvalue())
+    atomic_write_bytes(out / "metrics.json",
                         (json.dumps(metrics, indent=2, sort_keys=True)
                          + "\n").encode())
-    _atomic_write_bytes(out / "run.json",
+    atomic_write_bytes(out / "run.json",
                         (json.dumps(run_info, indent=2, sort_keys=True,
                                     default=str) + "\n").encode())
 

@@ -25,8 +25,6 @@ writes one.
 from __future__ import annotations
 
 import io
-import os
-import tempfile
 from pathlib import Path
 from typing import Mapping
 
@@ -35,6 +33,7 @@ import pandas as pd
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from sprayer_drake.files import atomic_write_bytes
 from sprayer_drake.metrics import metrics_window
 
 CORNERS = ("FL", "FR", "RL", "RR")
@@ -317,16 +316,6 @@ def png_bytes(fig: Figure) -> bytes:
 
 def save_png(fig: Figure, path: str | Path) -> bytes:
     """Write ``fig`` as a PNG (atomically); return the bytes."""
-    path = Path(path)
     data = png_bytes(fig)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    atomic_write_bytes(path, data)
     return data

@@ -510,7 +510,7 @@ def write_report(out_dir: str | Path) -> dict[str, Path]:
     """Rebuild ``OUT/report.html``, ``OUT/report.md`` and ``OUT/figures``
     from the saved runs; return their paths. InputError if OUT holds no
     runs."""
-    from sprayer_drake.cli import _atomic_write_bytes
+    from sprayer_drake.files import atomic_write_bytes
 
     out = Path(out_dir)
     study, runs = load_saved(out)
@@ -714,7 +714,7 @@ def write_report(out_dir: str | Path) -> dict[str, Path]:
     fig_dir.mkdir(parents=True, exist_ok=True)
     names = set()
     for entry in entries:
-        _atomic_write_bytes(fig_dir / entry.name, entry.png)
+        atomic_write_bytes(fig_dir / entry.name, entry.png)
         names.add(entry.name)
         doc.figure(entry)
     for old in fig_dir.glob("*.png"):
@@ -809,6 +809,6 @@ def write_report(out_dir: str | Path) -> dict[str, Path]:
     doc.items(discussion)
 
     md_path, html_path = out / "report.md", out / "report.html"
-    _atomic_write_bytes(md_path, doc.markdown().encode())
-    _atomic_write_bytes(html_path, doc.html(f"Study {name}").encode())
+    atomic_write_bytes(md_path, doc.markdown().encode())
+    atomic_write_bytes(html_path, doc.html(f"Study {name}").encode())
     return {"markdown": md_path, "html": html_path, "figures": fig_dir}

@@ -543,9 +543,9 @@ def _execute(task: _Task) -> dict:
 
 
 def _write_json(path: Path, data: Any) -> None:
-    from sprayer_drake.cli import _atomic_write_bytes
+    from sprayer_drake.files import atomic_write_bytes
 
-    _atomic_write_bytes(path, (json.dumps(data, indent=2, sort_keys=True,
+    atomic_write_bytes(path, (json.dumps(data, indent=2, sort_keys=True,
                                           default=str) + "\n").encode())
 
 
@@ -664,6 +664,13 @@ def run_study(study: Study, out_dir: str | Path, workers: int | None = None,
                            str(folder), study.name))
 
     if tasks:
+        # longest first (the optimized configuration costs about twice the
+        # baseline per simulated second), so the pool ends together; the
+        # results do not depend on the order
+        cost = {r.id: r.scenario.duration_s
+                * (2.0 if r.scenario.suspension == "optimized" else 1.0)
+                for r in study.runs}
+        tasks.sort(key=lambda task: -cost[task.run_id])
         n = min(workers or default_workers(), len(tasks))
         _run_tasks(study, tasks, n, outcomes, progress)
 
@@ -812,7 +819,7 @@ def metrics_table(run_ids: Iterable[str], out_dir: Path
 
 def write_metrics_csv(study: Study, out_dir: str | Path) -> Path:
     """``OUT/metrics.csv`` from the saved runs (byte-deterministic)."""
-    from sprayer_drake.cli import _atomic_write_bytes
+    from sprayer_drake.files import atomic_write_bytes
 
     out = Path(out_dir)
     columns, rows = metrics_table(study.run_ids, out)
@@ -822,5 +829,5 @@ def write_metrics_csv(study: Study, out_dir: str | Path) -> Path:
     for row in rows:
         writer.writerow([_csv_value(row.get(c)) for c in columns])
     path = out / "metrics.csv"
-    _atomic_write_bytes(path, buffer.getvalue().encode())
+    atomic_write_bytes(path, buffer.getvalue().encode())
     return path

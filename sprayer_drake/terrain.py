@@ -27,8 +27,8 @@ Specs understood by :func:`load_terrain`: ``flat``, ``single_ramp``,
 """
 
 import hashlib
+import io
 import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -41,6 +41,8 @@ from pydrake.geometry import (
 )
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import CoulombFriction, MultibodyPlant
+
+from sprayer_drake.files import atomic_write_bytes
 
 TERRAIN_FRICTION = 0.8
 """Tire-soil Coulomb friction of the terrain surface [-] (see parameters.md);
@@ -192,19 +194,12 @@ def write_grid_obj(path: Path, xs, ys, z) -> None:
     X, Y = np.meshgrid(xs, ys, indexing="ij")
     vertices = np.column_stack([X.ravel(), Y.ravel(), np.asarray(z).ravel()])
     faces = grid_triangles(len(xs), len(ys)) + 1
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".mesh.", suffix=".obj")
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(f"# sprayer_drake terrain surface, {len(vertices)} "
-                    f"vertices, {len(faces)} triangles\n")
-            np.savetxt(f, vertices, fmt="v %.6f %.6f %.6f")
-            np.savetxt(f, faces, fmt="f %d %d %d")
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    text = io.StringIO()
+    text.write(f"# sprayer_drake terrain surface, {len(vertices)} "
+               f"vertices, {len(faces)} triangles\n")
+    np.savetxt(text, vertices, fmt="v %.6f %.6f %.6f")
+    np.savetxt(text, faces, fmt="f %d %d %d")
+    atomic_write_bytes(path, text.getvalue().encode())
 
 
 def read_obj(path: Path) -> tuple[np.ndarray, np.ndarray]:

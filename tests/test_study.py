@@ -253,6 +253,47 @@ def test_resume_redoes_only_unfinished_runs(smoke_run, tmp_path):
         (out / "metrics.csv").read_bytes()
 
 
+def test_killed_study_resumes_to_identical_metrics(smoke_run, tmp_path):
+    """Kill the CLI study (SIGKILL, process group) as soon as its first run
+    has finished, then rerun with --resume: metrics.csv is byte-identical
+    to the uninterrupted run's and the finished run is not redone."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    study, out, _ = smoke_run
+    killed = tmp_path / "killed"
+    process = subprocess.Popen(
+        [sys.executable, "-m", "sprayer_drake.cli", "study", str(study.source),
+         "--out", str(killed), "--workers", "1", "--no-progress"],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        start_new_session=True)
+    deadline = time.monotonic() + 120
+    first = None
+    while first is None and time.monotonic() < deadline:
+        done = list((killed / "runs").glob("*/metrics.json")) \
+            if (killed / "runs").exists() else []
+        first = done[0].parent if done else None
+        time.sleep(0.02)
+    os.killpg(process.pid, signal.SIGKILL)
+    process.wait()
+    assert first is not None, "the first run never finished"
+    finished = [p.parent.name for p in (killed / "runs").glob("*/metrics.json")]
+    assert len(finished) < len(study.runs), "killed too late to test resume"
+    mtime = (first / "metrics.json").stat().st_mtime_ns
+
+    result = subprocess.run(
+        [sys.executable, "-m", "sprayer_drake.cli", "study", str(study.source),
+         "--out", str(killed), "--resume", "--no-progress"],
+        capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert (first / "metrics.json").stat().st_mtime_ns == mtime
+    assert (killed / "metrics.csv").read_bytes() == \
+        (out / "metrics.csv").read_bytes()
+
+
 def test_resume_check_needs_all_files_and_the_same_scenario(smoke_run,
                                                             tmp_path):
     study, out, _ = smoke_run
