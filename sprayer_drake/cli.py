@@ -82,14 +82,24 @@ def _cmd_simulate(args) -> int:
         if value is not None:
             overrides[key] = value
     scenario = load_scenario(args.scenario, overrides)
+    meshcat = None
+    if args.replay:
+        from pydrake.geometry import Meshcat
+        meshcat = Meshcat()
+        # a three-quarter view from behind and to the right of the start
+        x0 = scenario.initial_x_m
+        meshcat.SetCameraPose(camera_in_world=[x0 - 14.0, -24.0, 12.0],
+                              target_in_world=[x0 + 8.0, 0.0, 1.0])
     try:
-        log = simulate(scenario)
+        log = simulate(scenario, meshcat=meshcat)
     except SimulationFailed as exc:
         print(f"sprayer-drake: {exc}; nothing written", file=sys.stderr)
         return EXIT_FAILED
     metrics = compute_metrics(log, scenario.metrics_start_s)
     out = Path(args.out)
     write_run_outputs(out, log, metrics, dict(log.attrs))
+    if meshcat is not None:
+        atomic_write_bytes(out / "replay.html", meshcat.StaticHtml().encode())
     print(_summary(log, metrics, out))
     return EXIT_OK
 
@@ -162,6 +172,9 @@ def make_parser() -> argparse.ArgumentParser:
                           "step (default: 0.002)")
     sim.add_argument("--contact-model", choices=("hydroelastic", "point"),
                      help="tire-terrain contact model (default: hydroelastic)")
+    sim.add_argument("--replay", action="store_true",
+                     help="also write DIR/replay.html: a self-contained 3-D "
+                          "replay (Meshcat, works offline, no server)")
     sim.add_argument("--out", required=True, metavar="DIR",
                      help="output folder (created if missing)")
     sim.set_defaults(func=_cmd_simulate)

@@ -21,7 +21,12 @@ scenario's ``log_period_s`` and pull the Python systems only then.
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.geometry import SceneGraph
+from pydrake.geometry import (
+    MeshcatVisualizer,
+    MeshcatVisualizerParams,
+    Role,
+    SceneGraph,
+)
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
 from pydrake.multibody.tree import BodyIndex, ModelInstanceIndex
@@ -55,6 +60,10 @@ from sprayer_drake.terrain import GridTerrain, load_terrain
 from sprayer_drake.tire_loads import TireLoads
 
 
+REPLAY_PERIOD_S = 1.0 / 30.0
+"""Meshcat frame period, live and in replays [s]."""
+
+
 @dataclass
 class SprayerDiagram:
     """The built diagram and the pieces a caller needs."""
@@ -68,6 +77,8 @@ class SprayerDiagram:
     static_loads: StaticLoads
     suspension: ChassisSuspension
     loggers: dict[str, VectorLogSink]
+    visualizer: object = None
+    """The MeshcatVisualizer, when built with a Meshcat."""
     total_mass_kg: float = 0.0
     """Mass of everything in the plant [kg] (optimized: with the ballast)."""
     optimization: dict = field(default_factory=dict)
@@ -248,8 +259,12 @@ def _plant_ports_left_free(plant: MultibodyPlant,
     return sorted(f"plant/{n}" for n in names)
 
 
-def build_diagram(scenario: Scenario) -> SprayerDiagram:
+def build_diagram(scenario: Scenario, meshcat=None) -> SprayerDiagram:
     """Build the sprayer diagram for ``scenario``.
+
+    With a ``pydrake.geometry.Meshcat``, a ``meshcat_visualizer`` shows the
+    machine, the terrain and (optimized) the optimization tires, live in a
+    notebook or recorded for a replay (:func:`sprayer_drake.simulate.simulate`).
 
     The plant holds the terrain and the SDF model (placed at
     ``initial_x_m`` on the terrain); the air springs carry the static strut
@@ -353,6 +368,13 @@ def build_diagram(scenario: Scenario) -> SprayerDiagram:
             cylinders.get_output_port(0))):
         builder.Connect(port, controls.get_input_port(i))
 
+    visualizer = None
+    if meshcat is not None:
+        visualizer = MeshcatVisualizer.AddToBuilder(
+            builder, scene_graph, meshcat, MeshcatVisualizerParams(
+                role=Role.kIllustration, publish_period=REPLAY_PERIOD_S))
+        visualizer.set_name("meshcat_visualizer")
+
     period = scenario.log_period_s
     loggers = {}
     for name, port in (
@@ -373,7 +395,7 @@ def build_diagram(scenario: Scenario) -> SprayerDiagram:
         scenario=scenario, diagram=diagram, plant=plant,
         scene_graph=scene_graph, model=model, terrain=terrain,
         static_loads=static_loads, suspension=suspension, loggers=loggers,
-        optimization=optimization,
+        optimization=optimization, visualizer=visualizer,
         total_mass_kg=plant.CalcTotalMass(plant.CreateDefaultContext()),
         sensor_names=tuple(m.name for m in mounts),
         cylinder_order=tuple(_pd_joint_order(plant, model)),

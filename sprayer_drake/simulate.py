@@ -52,6 +52,8 @@ def run_diagram(sd: SprayerDiagram, progress: Progress | None = None,
     context = simulator.get_mutable_context()
     plant_context = sd.plant.GetMyContextFromRoot(context)
     wall_start = time.perf_counter()
+    if sd.visualizer is not None:
+        sd.visualizer.StartRecording()
     simulator.Initialize()
     t = 0.0
     pending = sorted(actions, key=lambda a: a[0])
@@ -76,6 +78,9 @@ def run_diagram(sd: SprayerDiagram, progress: Progress | None = None,
         if progress is not None:
             progress(t, duration)
     wall = time.perf_counter() - wall_start
+    if sd.visualizer is not None:
+        sd.visualizer.StopRecording()
+        sd.visualizer.PublishRecording()
 
     log = make_runlog(sd, context)
     log.attrs.update({
@@ -93,7 +98,10 @@ def run_diagram(sd: SprayerDiagram, progress: Progress | None = None,
     return log
 
 
-def simulate(scenario: Scenario,
-             progress: Progress | None = None) -> pd.DataFrame:
-    """Build and run ``scenario``; return its RunLog (pandas DataFrame)."""
-    return run_diagram(build_diagram(scenario), progress)
+def simulate(scenario: Scenario, progress: Progress | None = None,
+             meshcat=None) -> pd.DataFrame:
+    """Build and run ``scenario``; return its RunLog (pandas DataFrame).
+
+    With a ``Meshcat``, the run is shown there and recorded:
+    ``meshcat.StaticHtml()`` afterwards is a self-contained replay."""
+    return run_diagram(build_diagram(scenario, meshcat), progress)

@@ -113,3 +113,17 @@ def test_terrain_show_bad_input(tmp_path, args, words):
     assert result.returncode == 2
     assert result.stderr.count("\n") == 1 and words in result.stderr
     assert not out.exists()
+
+
+def test_replay_is_a_self_contained_page(tmp_path):
+    out = tmp_path / "run"
+    result = run_cli("simulate", "--duration", "0.3", "--replay", "--out",
+                     str(out))
+    assert result.returncode == 0, result.stderr
+    html = (out / "replay.html").read_text()
+    assert "<html" in html[:2000].lower()
+    assert 'src="http' not in html and "src='http" not in html
+    # the scene and its animation are embedded: well beyond an empty page
+    from pydrake.geometry import Meshcat
+    empty = len(Meshcat().StaticHtml())
+    assert len(html) > empty + 50_000
