@@ -84,12 +84,8 @@ def _cmd_simulate(args) -> int:
     scenario = load_scenario(args.scenario, overrides)
     meshcat = None
     if args.replay:
-        from pydrake.geometry import Meshcat
-        meshcat = Meshcat()
-        # a three-quarter view from behind and to the right of the start
-        x0 = scenario.initial_x_m
-        meshcat.SetCameraPose(camera_in_world=[x0 - 14.0, -24.0, 12.0],
-                              target_in_world=[x0 + 8.0, 0.0, 1.0])
+        from sprayer_drake.replay import replay_meshcat
+        meshcat = replay_meshcat(scenario)
     try:
         log = simulate(scenario, meshcat=meshcat)
     except SimulationFailed as exc:

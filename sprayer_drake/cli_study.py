@@ -31,6 +31,8 @@ def _cmd_study(args) -> int:
     from sprayer_drake.study import load_study, run_study
 
     study = load_study(args.study)          # validates; InputError -> 2
+    if args.replay:
+        study.replay = True
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise InputError("exists and is not a folder", source="command line",
@@ -98,6 +100,10 @@ def add_study_commands(subparsers, parser_class=None) -> None:
     study.add_argument("--resume", action="store_true",
                        help="keep runs already finished in DIR (same "
                             "scenario) and run only the others")
+    study.add_argument("--replay", action="store_true",
+                       help="write runs/<id>/replay.html, a self-contained "
+                            "3-D replay of each run, linked from the report "
+                            "(also `replay: true` in the study file)")
     study.add_argument("--no-progress", action="store_true",
                        help="no progress bars (without a terminal, one "
                             "line per finished run is printed instead)")

@@ -35,6 +35,7 @@ import yaml
 from sprayer_drake import figures as F
 from sprayer_drake.errors import InputError
 from sprayer_drake.study import (
+    REPLAY_FILE,
     BASELINE,
     FAILED_FILE,
     Comparison,
@@ -268,6 +269,11 @@ class Document:
     def code(self, text: str, lang: str = ""):
         self.blocks.append(("code", text, lang))
 
+    def links(self, links: list[tuple[str, str]]):
+        """(text, relative href) pairs, as a list of links."""
+        if links:
+            self.blocks.append(("links", links))
+
     def figure(self, entry: FigureEntry):
         self.blocks.append(("fig", entry))
 
@@ -292,6 +298,9 @@ class Document:
                 out.append("\n".join(lines))
             elif kind == "code":
                 out.append(f"```{block[2]}\n{block[1].rstrip()}\n```")
+            elif kind == "links":
+                out.append("\n".join(f"- [{text}]({href})"
+                                     for text, href in block[1]))
             elif kind == "fig":
                 entry = block[1]
                 out.append(f"![{entry.caption}](figures/{entry.name})\n\n"
@@ -320,6 +329,10 @@ class Document:
             elif kind == "code":
                 body.append(f"<pre><code>{esc(block[1].rstrip())}"
                             "</code></pre>")
+            elif kind == "links":
+                body.append("<ul>" + "".join(
+                    f'<li><a href="{esc(href)}">{esc(text)}</a></li>'
+                    for text, href in block[1]) + "</ul>")
             elif kind == "fig":
                 entry = block[1]
                 data = base64.b64encode(entry.png).decode("ascii")
@@ -735,6 +748,15 @@ def write_report(out_dir: str | Path) -> dict[str, Path]:
         doc.p("No run finished.")
 
     # -- runs, times, versions ----------------------------------------------
+    replays = [(f"{r.id}: 3-D replay", f"runs/{r.id}/{REPLAY_FILE}")
+               for r in runs if (out / "runs" / r.id / REPLAY_FILE).is_file()]
+    if replays:
+        doc.h(2, "3-D replays")
+        doc.p("Self-contained Meshcat pages (open offline in a browser; "
+              "drag to orbit, the animation controls are under 'Open "
+              "Controls').")
+        doc.links(replays)
+
     doc.h(2, "Runs: times and versions")
     rows = []
     for r in runs:

@@ -61,11 +61,13 @@ from typing import Any, Iterable, Sequence
 import yaml
 
 from sprayer_drake.errors import InputError, SimulationFailed
+from sprayer_drake.files import atomic_write_bytes
 from sprayer_drake.scenario import Scenario, scenario_from_dict
 
 STUDY_KEYS = ("name", "description", "defaults", "runs", "comparisons",
-              "paper")
+              "paper", "replay")
 RUN_KEYS = ("id", "scenario", "description")
+REPLAY_FILE = "replay.html"
 COMPARISON_KEYS = ("baseline", "variant")
 RUN_ID_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")
 """A run id is a folder name on any file system: letters, digits, ``.``,
@@ -116,6 +118,8 @@ class Study:
     """True if ``comparisons`` were not given and were paired automatically."""
     paper: dict[str, dict[str, float]] = field(default_factory=dict)
     """Published values, ``paper[run_id][metric_name]``."""
+    replay: bool = False
+    """Write a 3-D replay (``runs/<id>/replay.html``) of every run."""
 
     def run(self, run_id: str) -> StudyRun:
         for r in self.runs:
@@ -143,6 +147,7 @@ class Study:
                             for c in self.comparisons],
             "comparisons_inferred": self.comparisons_inferred,
             "paper": self.paper,
+            "replay": self.replay,
         }
 
 
@@ -379,10 +384,13 @@ def study_from_dict(data: Any, source: str = "<study>") -> Study:
                      f"{where}.{metric}")
             paper[run_id][metric] = number
 
+    replay = data.get("replay", False)
+    if not isinstance(replay, bool):
+        fail(f"expected true or false, got {replay!r}", "replay")
     return Study(name=name.strip(), description=description.strip(),
                  source=source, defaults=defaults, runs=runs,
                  comparisons=comparisons, comparisons_inferred=inferred,
-                 paper=paper)
+                 paper=paper, replay=replay)
 
 
 def infer_comparisons(runs: Sequence[tuple[str, dict]]) -> list[Comparison]:
@@ -481,7 +489,7 @@ def run_is_finished(folder: Path, scenario: dict | None = None) -> bool:
 
 
 def _clear_run(folder: Path) -> None:
-    for name in (*RUN_FILES, FAILED_FILE):
+    for name in (*RUN_FILES, FAILED_FILE, REPLAY_FILE):
         (folder / name).unlink(missing_ok=True)
 
 
@@ -508,6 +516,7 @@ class _Task:
     source: str
     folder: str
     study_name: str
+    replay: bool = False
 
 
 def _execute(task: _Task) -> dict:
@@ -522,13 +531,20 @@ def _execute(task: _Task) -> dict:
         scenario = scenario_from_dict(copy.deepcopy(task.scenario_input),
                                       task.source)
         _send(("start", task.run_id, scenario.duration_s))
+        meshcat = None
+        if task.replay:
+            from sprayer_drake.replay import replay_meshcat
+            meshcat = replay_meshcat(scenario)
         log = simulate(scenario, lambda t, d: _send(
-            ("progress", task.run_id, t, d)))
+            ("progress", task.run_id, t, d)), meshcat=meshcat)
         metrics = compute_metrics(log, scenario.metrics_start_s)
         info = versions()
         info.update(log.attrs)
         info.update({"run_id": task.run_id, "study": task.study_name,
                      "total_wall_time_s": time.perf_counter() - start})
+        if meshcat is not None:     # before the outputs that mark it done
+            atomic_write_bytes(Path(task.folder) / REPLAY_FILE,
+                               meshcat.StaticHtml().encode())
         write_run_outputs(Path(task.folder), log, metrics, info)
         return {"status": "done", "wall_time_s": info["wall_time_s"]}
     except Exception as exc:
@@ -543,8 +559,6 @@ def _execute(task: _Task) -> dict:
 
 
 def _write_json(path: Path, data: Any) -> None:
-    from sprayer_drake.files import atomic_write_bytes
-
     atomic_write_bytes(path, (json.dumps(data, indent=2, sort_keys=True,
                                           default=str) + "\n").encode())
 
@@ -661,7 +675,7 @@ def run_study(study: Study, out_dir: str | Path, workers: int | None = None,
         _clear_run(folder)
         outcomes[run.id] = RunOutcome(run.id, "pending", note=note)
         tasks.append(_Task(run.id, run.scenario_input, study.source,
-                           str(folder), study.name))
+                           str(folder), study.name, study.replay))
 
     if tasks:
         # longest first (the optimized configuration costs about twice the
@@ -819,8 +833,6 @@ def metrics_table(run_ids: Iterable[str], out_dir: Path
 
 def write_metrics_csv(study: Study, out_dir: str | Path) -> Path:
     """``OUT/metrics.csv`` from the saved runs (byte-deterministic)."""
-    from sprayer_drake.files import atomic_write_bytes
-
     out = Path(out_dir)
     columns, rows = metrics_table(study.run_ids, out)
     buffer = io.StringIO()

@@ -367,3 +367,25 @@ def test_report_command(smoke_run, tmp_path):
         assert bad.stderr.count("\n") == 1 and "Traceback" not in bad.stderr
         assert str(folder) in bad.stderr
     assert list(empty.iterdir()) == []
+
+
+def test_study_replays_are_written_and_linked(tmp_path):
+    study = load_study(SMOKE)
+    study.replay = True
+    out = tmp_path / "replayed"
+    result = run_study(study, out, workers=1, progress=False)
+    assert result.exit_code == 0
+    for run_id in study.run_ids:
+        page = out / "runs" / run_id / "replay.html"
+        assert page.read_text()[:200].lower().startswith("<!doctype html")
+        assert f'href="runs/{run_id}/replay.html"' in (
+            out / "report.html").read_text()
+        assert f"(runs/{run_id}/replay.html)" in (out / "report.md").read_text()
+
+
+def test_study_replay_must_be_a_boolean(tmp_path):
+    path = tmp_path / "s.yaml"
+    path.write_text("name: s\nreplay: maybe\nruns:\n  - id: a\n    scenario: "
+                    "{duration_s: 0.2}\n")
+    with pytest.raises(InputError, match="replay: expected true or false"):
+        load_study(path)
