@@ -130,21 +130,42 @@ class ChassisSuspension(LeafSystem):
         self.hard_stop = hard_stop
         self.air_spring_enabled = air_spring_enabled
         self.hard_stops_enabled = hard_stops_enabled
+        c = law.config
+        self._constants = (
+            c.effective_area_m2, c.effective_area_gradient_m,
+            c.gas_volume_nominal_m3, c.polytropic_exponent,
+            c.atmospheric_pressure_Pa, law.charge_pressure_Pa,
+            c.damping_rebound_N_s_m, c.damping_compression_N_s_m)
         self._state_port = self.DeclareVectorInputPort("strut_state", 8)
         self.DeclareVectorOutputPort("strut_force", 4, self._calc_force)
         self.DeclareVectorOutputPort("force_breakdown", 12,
                                      self._calc_breakdown)
 
     def forces(self, stroke_m: np.ndarray, stroke_rate_m_s: np.ndarray):
-        """(air spring, damper, hard stop) forces [N], each shape (4,)."""
-        zero = np.zeros(4)
+        """(air spring, damper, hard stop) forces [N], each shape (4,) (or
+        (N, 4) for N samples).
+
+        The same expressions as :class:`AirSpringLaw` and
+        :func:`hard_stop_force_N` with the constants taken out once: this
+        runs every plant step."""
+        s = np.asarray(stroke_m, dtype=float)
+        v = np.asarray(stroke_rate_m_s, dtype=float)
+        zero = np.zeros(s.shape)
         if self.air_spring_enabled:
-            spring = self.law.spring_force_N(stroke_m)
-            damper = self.law.damper_force_N(stroke_rate_m_s)
+            A0, A1, V0, n, p_atm, p0, c_reb, c_comp = self._constants
+            volume = V0 + A0 * s + 0.5 * A1 * s ** 2
+            if volume.min() <= 0.0:
+                self.law.pressure_Pa(s)          # raises, naming the stroke
+            pressure = p0 * (V0 / volume) ** n
+            spring = (pressure - p_atm) * (A0 + A1 * s)
+            damper = -np.where(v > 0.0, c_reb, c_comp) * v
         else:
             spring, damper = zero, zero
-        stops = (hard_stop_force_N(self.hard_stop, stroke_m, stroke_rate_m_s)
-                 if self.hard_stops_enabled else zero)
+        if self.hard_stops_enabled and (
+                np.abs(s).max() > self.hard_stop.travel_m):
+            stops = hard_stop_force_N(self.hard_stop, s, v)
+        else:
+            stops = zero        # inside the travel the stops are exactly 0
         return spring, damper, stops
 
     def _evaluate(self, context):

@@ -12,10 +12,13 @@
         ──► boom_height_controller ──► plant.desired_state (lift, tilts)
         (boom_control off: boom_cylinder_hold, the cylinders locked)
     plant.contact_results ──► tire_loads ──► tire_load_logger
-    loggers: state, strut_force, tire_load, boom_height, control (control_mux)
+    loggers: state, tire_load, control (control_mux), actuation
 
 All force laws run in small named systems; the loggers sample at the
-scenario's ``log_period_s`` and pull the Python systems only then.
+scenario's ``log_period_s`` and pull the Python systems only then. The
+strut force breakdown and the true boom heights are functions of the
+logged state alone, so the RunLog computes them afterwards
+(:mod:`sprayer_drake.runlog`) instead of a Python call per logged step.
 """
 
 from dataclasses import dataclass, field
@@ -77,6 +80,8 @@ class SprayerDiagram:
     static_loads: StaticLoads
     suspension: ChassisSuspension
     loggers: dict[str, VectorLogSink]
+    boom_geometry: BoomHeightGeometry = None
+    """The true boom heights (the RunLog evaluates it on the logged state)."""
     visualizer: object = None
     """The MeshcatVisualizer, when built with a Meshcat."""
     total_mass_kg: float = 0.0
@@ -379,9 +384,7 @@ def build_diagram(scenario: Scenario, meshcat=None) -> SprayerDiagram:
     loggers = {}
     for name, port in (
             ("state_logger", plant.get_state_output_port()),
-            ("strut_force_logger", suspension.GetOutputPort("force_breakdown")),
             ("tire_load_logger", tire_loads.GetOutputPort("tire_fz")),
-            ("boom_height_logger", boom.GetOutputPort("boom_height")),
             ("control_logger", controls.get_output_port()),
             ("actuation_logger", plant.get_net_actuation_output_port())):
         logger = builder.AddNamedSystem(name, VectorLogSink(port.size(),
@@ -395,6 +398,7 @@ def build_diagram(scenario: Scenario, meshcat=None) -> SprayerDiagram:
         scenario=scenario, diagram=diagram, plant=plant,
         scene_graph=scene_graph, model=model, terrain=terrain,
         static_loads=static_loads, suspension=suspension, loggers=loggers,
+        boom_geometry=boom,
         optimization=optimization, visualizer=visualizer,
         total_mass_kg=plant.CalcTotalMass(plant.CreateDefaultContext()),
         sensor_names=tuple(m.name for m in mounts),

@@ -86,8 +86,14 @@ def make_runlog(sd, ctx) -> pd.DataFrame:
         "chassis_pitch_rate_deg_s": np.degrees(w_C[:, 1]),
     }
 
-    forces = sd.loggers["strut_force_logger"].FindLog(ctx).data().T
-    spring, damper, stops = forces[:, 0:4], forces[:, 4:8], forces[:, 8:12]
+    # the force law is a function of the logged strut state alone: the
+    # same numbers the suspension system applied at each logged step
+    strut_q = np.column_stack([q[:, j.position_start()]
+                               for j in model.strut_joints])
+    strut_v = np.column_stack([v[:, j.velocity_start()]
+                               for j in model.strut_joints])
+    spring, damper, stops = (np.broadcast_to(f, strut_q.shape) for f in
+                             sd.suspension.forces(strut_q, strut_v))
     tire_fz = sd.loggers["tire_load_logger"].FindLog(ctx).data().T
     for i, c in enumerate(CORNERS):
         corner = model.corners[c]
@@ -119,7 +125,7 @@ def make_runlog(sd, ctx) -> pd.DataFrame:
         actuator = plant.GetJointActuatorByName(name, model.instance)
         cols[column] = actuation[:, actuator.input_start()]
 
-    boom = sd.loggers["boom_height_logger"].FindLog(ctx).data().T
+    boom = sd.boom_geometry.heights_from_positions(plant, q)
     for i, s in enumerate(sd.sensor_names):
         cols[f"boom_height_{s}_mm"] = 1e3 * boom[:, i]
 

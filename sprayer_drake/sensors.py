@@ -79,7 +79,9 @@ class BoomHeightGeometry(LeafSystem):
 
     Input port ``body_poses`` (the plant's vector of body poses in world).
     Output port ``boom_height`` (n): sensor z minus terrain height beneath.
-    Evaluated only when something (a logger, a sensor model) asks for it.
+    Evaluated only when something (the sensor model) asks for it; a run's
+    log computes the same heights afterwards from the logged positions
+    (:meth:`heights_from_positions`).
     """
 
     def __init__(self, mounts: list[SensorMount], terrain: GridTerrain):
@@ -102,6 +104,28 @@ class BoomHeightGeometry(LeafSystem):
     def _calc(self, context, output: BasicVector):
         p = self.sensor_positions_W(context)
         output.SetFromVector(p[:, 2] - self._terrain.height(p[:, 0], p[:, 1]))
+
+    def heights_from_positions(self, plant, q: np.ndarray) -> np.ndarray:
+        """The same true heights [m], shape (N, n), for N plant position
+        vectors ``q`` (N, nq), e.g. a logged run: what the output port
+        reports in a context with those positions (the heights depend on
+        the positions only), without a Python call per step in the
+        simulation."""
+        from pydrake.multibody.tree import BodyIndex
+        context = plant.CreateDefaultContext()
+        bodies = sorted(set(self._bodies))
+        slot = {b: k for k, b in enumerate(bodies)}
+        handles = [plant.get_body(BodyIndex(b)) for b in bodies]
+        X = np.empty((len(q), len(bodies), 3, 4))
+        for i, qi in enumerate(q):
+            plant.SetPositions(context, qi)
+            for k, body in enumerate(handles):
+                X[i, k] = plant.EvalBodyPoseInWorld(
+                    context, body).GetAsMatrix34()
+        p = np.stack([np.einsum("nij,j->ni", X[:, slot[b], :, :3], p_BS)
+                      + X[:, slot[b], :, 3]
+                      for b, p_BS in zip(self._bodies, self._p_BS)], axis=1)
+        return p[..., 2] - self._terrain.height(p[..., 0], p[..., 1])
 
 
 class UltrasonicSensors(LeafSystem):

@@ -11,8 +11,8 @@ NAMED_SUBSYSTEMS = {
     "strut_actuation_map", "boom_cylinder_preload", "chassis_motion",
     "drive_controller", "wheel_torque_map", "actuation_sum", "tire_loads",
     "boom_height_geometry", "ultrasonic_sensors", "boom_height_controller",
-    "control_mux", "state_logger", "strut_force_logger", "tire_load_logger",
-    "boom_height_logger", "control_logger", "actuation_logger",
+    "control_mux", "state_logger", "tire_load_logger", "control_logger",
+    "actuation_logger",
 }
 
 
