@@ -27,7 +27,9 @@ import numpy as np
 from pydrake.geometry import (
     MeshcatVisualizer,
     MeshcatVisualizerParams,
+    ProximityProperties,
     Role,
+    RoleAssign,
     SceneGraph,
 )
 from pydrake.math import RigidTransform
@@ -212,6 +214,20 @@ def _boom_cylinder_preload(plant: MultibodyPlant,
     return u
 
 
+def set_resolution_hint(plant: MultibodyPlant, scene_graph: SceneGraph,
+                        geometries, hint_m: float) -> None:
+    """Replace the hydroelastic ``resolution_hint`` of compliant geometries
+    (before any context exists); ``hint_m`` 0 leaves them as parsed."""
+    if hint_m <= 0.0:
+        return
+    inspector = scene_graph.model_inspector()
+    for geometry in geometries:
+        props = ProximityProperties(inspector.GetProximityProperties(geometry))
+        props.UpdateProperty("hydroelastic", "resolution_hint", hint_m)
+        scene_graph.AssignRole(plant.get_source_id(), geometry, props,
+                               RoleAssign.kReplace)
+
+
 def _stand_on_terrain(plant: MultibodyPlant, model: SprayerModel,
                       terrain: GridTerrain) -> None:
     """Raise the default pose by the mean terrain height under the wheels,
@@ -291,6 +307,12 @@ def build_diagram(scenario: Scenario, meshcat=None) -> SprayerDiagram:
         optimization = add_optimization_subsystem(
             plant, model, scenario.optimization, static_loads.strut_load_N,
             -plant.gravity_field().gravity_vector()[2])
+    set_resolution_hint(plant, scene_graph, [
+        g for c in CORNERS for g in model.corners[c].tire_geometries],
+        scenario.resolution.tire_hint_m)
+    set_resolution_hint(plant, scene_graph, [
+        g for corner in optimization.values() for g in corner.tire_geometries],
+        scenario.resolution.optimization_tire_hint_m)
     plant.Finalize()
     _stand_on_terrain(plant, model, terrain)
     if not optimized:

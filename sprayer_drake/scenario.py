@@ -193,6 +193,19 @@ class OptimizationConfig:
     above any load)."""
 
 
+@dataclass
+class ResolutionConfig:
+    """Contact-mesh resolution of the tires, for convergence studies
+    (see docs/performance.md). 0 keeps the SDF's value."""
+
+    tire_hint_m: float = 0.0
+    """``mesh_resolution_hint`` of the four regular tires [m]
+    (0: sdf/corner.sdf's)."""
+    optimization_tire_hint_m: float = 0.0
+    """``mesh_resolution_hint`` of the optimization tires [m]
+    (0: sdf/optimization_tire.sdf's)."""
+
+
 def default_plant_config() -> MultibodyPlantConfig:
     """The plant settings justified in docs/simulation.md."""
     return MultibodyPlantConfig(
@@ -236,6 +249,7 @@ class Scenario:
     sensors: SensorConfig = field(default_factory=SensorConfig)
     boom_controller: BoomControllerConfig = field(
         default_factory=BoomControllerConfig)
+    resolution: ResolutionConfig = field(default_factory=ResolutionConfig)
     log_period_s: float = 0.002
     """RunLog sample period [s]; a whole multiple of plant.time_step."""
     metrics_start_s: float = 5.0
@@ -459,6 +473,11 @@ def validate_scenario(s: Scenario, source: str = "<scenario>") -> None:
     _require(_non_negative(o.damping_N_s_m),
              f"must be >= 0 N/(m/s), got {o.damping_N_s_m}", source,
              "optimization.damping_N_s_m")
+    for name in ("tire_hint_m", "optimization_tire_hint_m"):
+        value = getattr(s.resolution, name)
+        _require(_non_negative(value) and value <= 1.0,
+                 f"must lie in [0, 1] m (0: the SDF's), got {value}",
+                 source, f"resolution.{name}")
     _validate_drive(s.drive, source)
     _validate_sensors(s.sensors, s.plant.time_step, source)
     _validate_boom_controller(s.boom_controller, source)

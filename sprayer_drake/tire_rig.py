@@ -56,12 +56,15 @@ def run_tire_rig(terrain: GridTerrain, *, x_start_m: float, y_m: float,
                  speed_m_s: float, duration_s: float,
                  load_N: float = 40000.0,
                  plant_config: MultibodyPlantConfig | None = None,
-                 log_period_s: float = 0.01) -> TireRigRun:
-    """Roll one tire over ``terrain`` along y = ``y_m`` from ``x_start_m``."""
+                 log_period_s: float = 0.01,
+                 tire_hint_m: float = 0.0) -> TireRigRun:
+    """Roll one tire over ``terrain`` along y = ``y_m`` from ``x_start_m``
+    (``tire_hint_m`` > 0 replaces the tire's mesh resolution hint [m])."""
+    from sprayer_drake.diagram import set_resolution_hint
 
     config = plant_config or default_plant_config()
     builder = DiagramBuilder()
-    plant, _ = AddMultibodyPlant(config, builder)
+    plant, scene_graph = AddMultibodyPlant(config, builder)
     terrain.register(plant)
     parser = Parser(plant)
     add_sprayer_package(parser.package_map())
@@ -86,6 +89,8 @@ def run_tire_rig(terrain: GridTerrain, *, x_start_m: float, y_m: float,
         "rig_z", carriage.body_frame(), spindle.body_frame(), [0, 0, 1]))
     actuator = plant.AddJointActuator("rig_x", rig_x)
     actuator.set_controller_gains(PdControllerGains(p=1.0e6, d=2.0e5))
+    set_resolution_hint(plant, scene_graph,
+                        plant.GetCollisionGeometriesForBody(wheel), tire_hint_m)
     plant.Finalize()
 
     x_end = x_start_m + speed_m_s * duration_s
