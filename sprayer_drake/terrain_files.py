@@ -4,6 +4,8 @@ A spec is one of:
 
 - a name: ``flat``, ``flat_box`` (flat, a rigid Box: for point contact),
   ``single_ramp``, ``aggressive``;
+- ``aggressive:dx=<m>:dy=<m>``: the aggressive field on another grid
+  (either option may be left out; the default is the library's grid);
 - ``iso8608:<class A-H>[:seed=N]``, e.g. ``iso8608:D:seed=3``;
 - a path to a terrain YAML file::
 
@@ -53,6 +55,26 @@ YAML_KEYS = {
 
 def _error(message, source, field="terrain"):
     return InputError(message, source=source, field=field)
+
+
+def parse_aggressive_spec(spec: str) -> tuple[float, float]:
+    """``aggressive:dx=0.2:dy=0.4`` -> (0.2, 0.4) [m]; the library's grid
+    for an option left out; InputError on anything else."""
+    from sprayer_drake.terrain_library import GRID_SPACING_M
+    spacing = dict(zip(("dx", "dy"), GRID_SPACING_M))
+    for option in spec.split(":")[1:]:
+        key, _, value = option.partition("=")
+        if key not in spacing:
+            raise _error(f"unknown aggressive option '{option}' (dx=<m>, "
+                         "dy=<m>)", spec)
+        try:
+            spacing[key] = float(value)
+        except ValueError:
+            raise _error(f"{key} must be a number of metres, got "
+                         f"'{value}'", spec)
+        if not 0.0 < spacing[key] <= 5.0:
+            raise _error(f"{key} must lie in (0, 5] m, got {value}", spec)
+    return spacing["dx"], spacing["dy"]
 
 
 def parse_iso8608_spec(spec: str) -> tuple[str, int]:
@@ -176,6 +198,10 @@ def _builder(spec: str):
     spec = spec.strip()
     if spec in NAMED_TERRAINS:
         return NAMED_TERRAINS[spec]
+    if spec.startswith("aggressive:"):
+        from sprayer_drake.terrain_library import aggressive
+        spacing = parse_aggressive_spec(spec)
+        return lambda: aggressive(spacing)
     if spec.startswith("iso8608"):
         road_class, seed = parse_iso8608_spec(spec)
         return lambda: iso8608(road_class, seed)

@@ -7,6 +7,8 @@ accelerates at :data:`ASSUMED_ACCELERATION_M_S2` to its set speed and holds
 it. The drive's default acceleration is the same number (one source).
 """
 
+import functools
+
 import numpy as np
 from scipy.interpolate import PchipInterpolator
 
@@ -183,15 +185,99 @@ def aggressive_height(x, y, *, terraces: bool = True) -> np.ndarray:
     return z
 
 
-def aggressive() -> GridTerrain:
-    """The benchmark terraced field (see the constants above)."""
-    hx, hy = GRID_SPACING_M
-    xs = np.arange(AGGRESSIVE_X_M[0], AGGRESSIVE_X_M[1] + hx / 2, hx)
-    ys = np.arange(-0.5 * FIELD_WIDTH_M, 0.5 * FIELD_WIDTH_M + hy / 2, hy)
+def _triangulated(xa, xb, ys, za, zb, x, y) -> np.ndarray:
+    """Heights (len(x), len(y)) of the grid [xa, xb] x ``ys`` (node heights
+    ``za``, ``zb``) at the points x (k,) by y (m,), on its triangles."""
+    cell = GridTerrain("cell", [xa, xb], ys, np.vstack([za, zb]))
+    X, Y = np.meshgrid(x, y, indexing="ij")
+    return cell.height(X, Y)
+
+
+def adaptive_grid_lines(height, x_candidates, ys, tolerance_m: float,
+                        x_sub: int = 2, y_sub: int = 4) -> np.ndarray:
+    """The x grid lines, a subset of ``x_candidates``, on which the
+    triangulated grid over ``ys`` reproduces ``height(x, y)`` within
+    ``tolerance_m`` [m] (checked at the candidates, ``x_sub`` points per
+    candidate interval and ``y_sub`` points per y interval): greedy, each
+    cell as long as the tolerance allows. Where the surface is planar
+    along x (the level start, a ramp) the cells are long; where it
+    curves (terrace edges) they are short."""
+    x_candidates = np.asarray(x_candidates, dtype=float)
+    ys = np.asarray(ys, dtype=float)
+    xf = np.concatenate([np.linspace(a, b, x_sub + 1)[:-1] for a, b in
+                         zip(x_candidates[:-1], x_candidates[1:])]
+                        + [x_candidates[-1:]])
+    yf = np.concatenate([np.linspace(a, b, y_sub + 1)[:-1] for a, b in
+                         zip(ys[:-1], ys[1:])] + [ys[-1:]])
+    z_fine = height(xf[:, None], yf[None, :])
+    z_nodes = height(x_candidates[:, None], ys[None, :])
+    keep, i, n = [0], 0, len(x_candidates)
+    while i < n - 1:
+        j = i + 1
+        while j + 1 < n:
+            a, b = x_sub * i, x_sub * (j + 1)
+            approx = _triangulated(x_candidates[i], x_candidates[j + 1], ys,
+                                   z_nodes[i], z_nodes[j + 1], xf[a:b + 1],
+                                   yf)
+            if np.abs(approx - z_fine[a:b + 1]).max() > tolerance_m:
+                break
+            j += 1
+        keep.append(j)
+        i = j
+    return x_candidates[keep]
+
+
+AGGRESSIVE_TOLERANCE_M = 0.0005
+"""Largest height error of the aggressive field's grid against its design
+surface inside the contact strip [m] (checked on 400,000 random points: 0.76
+mm max, 0.18 mm RMS; see docs/terrain.md). 2 mm with 0.4 m y lines is
+enough for the regular tires, not for the small, stiff optimization tires
+(docs/performance.md)."""
+AGGRESSIVE_STRIP_DY_M = 0.2
+"""Spacing of the aggressive grid's y lines inside the contact strip [m]
+(as outside it, :data:`GRID_SPACING_M`'s 0.2 m)."""
+
+
+@functools.lru_cache(maxsize=4)
+def _aggressive_adaptive_xs(hx: float, strip: tuple, tolerance_m: float
+                            ) -> np.ndarray:
+    """The adaptive x lines (about 1 s to find: once per process)."""
+    candidates = np.round(np.arange(AGGRESSIVE_X_M[0],
+                                    AGGRESSIVE_X_M[1] + hx / 2, hx), 9)
+    return adaptive_grid_lines(aggressive_height, candidates,
+                               np.array(strip), tolerance_m)
+
+
+def aggressive(spacing_m: tuple[float, float] | None = None,
+               tolerance_m: float = AGGRESSIVE_TOLERANCE_M) -> GridTerrain:
+    """The benchmark terraced field (see the constants above).
+
+    By default on an adaptive grid: y lines every
+    :data:`AGGRESSIVE_STRIP_DY_M` in the contact strip, x lines chosen from
+    the 0.1 m candidates by :func:`adaptive_grid_lines` so the strip is
+    within ``tolerance_m`` of the design surface (short cells only where
+    the surface curves). With ``spacing_m`` (along x, along y) [m]: a
+    uniform grid (the fine reference uses the former default, 0.1 x 0.2).
+    """
+    if spacing_m is not None:
+        hx, hy = spacing_m
+        xs = np.arange(AGGRESSIVE_X_M[0], AGGRESSIVE_X_M[1] + hx / 2, hx)
+        ys = np.arange(-0.5 * FIELD_WIDTH_M, 0.5 * FIELD_WIDTH_M + hy / 2, hy)
+        name = f"aggressive:dx={hx:g}:dy={hy:g}"
+    else:
+        hx, hy = GRID_SPACING_M
+        hw = MESH_HALF_WIDTH_M
+        strip = np.linspace(-hw, hw, int(round(2 * hw /
+                                               AGGRESSIVE_STRIP_DY_M)) + 1)
+        outside = np.round(np.arange(hw + hy, 0.5 * FIELD_WIDTH_M + hy / 2,
+                                     hy), 9)
+        ys = np.concatenate([-outside[::-1], strip, outside])
+        xs = _aggressive_adaptive_xs(hx, tuple(strip), tolerance_m).copy()
+        name = "aggressive"
     X, Y = np.meshgrid(xs, ys, indexing="ij")
     crests = ", ".join(f"{c:.1f}" for c in terrace_crest_x_m())
     return GridTerrain(
-        "aggressive", xs, ys, aggressive_height(X, Y),
+        name, xs, ys, aggressive_height(X, Y),
         description=f"rolling field with two skewed terraces, crests at "
                     f"x = {crests} m on the centreline")
 
