@@ -230,7 +230,7 @@ def adaptive_grid_lines(height, x_candidates, ys, tolerance_m: float,
 AGGRESSIVE_TOLERANCE_M = 0.0005
 """Largest height error of the aggressive field's grid against its design
 surface inside the contact strip [m] (checked on 400,000 random points: 0.76
-mm max, 0.18 mm RMS; see docs/terrain.md). 2 mm with 0.4 m y lines is
+mm max, 0.16 mm RMS; see docs/terrain.md). 2 mm with 0.4 m y lines is
 enough for the regular tires, not for the small, stiff optimization tires
 (docs/performance.md)."""
 AGGRESSIVE_STRIP_DY_M = 0.2
@@ -241,11 +241,19 @@ AGGRESSIVE_STRIP_DY_M = 0.2
 @functools.lru_cache(maxsize=4)
 def _aggressive_adaptive_xs(hx: float, strip: tuple, tolerance_m: float
                             ) -> np.ndarray:
-    """The adaptive x lines (about 1 s to find: once per process)."""
+    """The adaptive x lines (about 1 s to find: once per process). The
+    level start's end (x = 8 m) is always a line, so the start stays exactly
+    level across the whole width, not only in the strip the lines are
+    chosen for."""
     candidates = np.round(np.arange(AGGRESSIVE_X_M[0],
                                     AGGRESSIVE_X_M[1] + hx / 2, hx), 9)
-    return adaptive_grid_lines(aggressive_height, candidates,
-                               np.array(strip), tolerance_m)
+    level_end = AGGRESSIVE_LEVEL_START_M[0]
+    pieces = [candidates[candidates <= level_end],
+              candidates[candidates >= level_end]]
+    first, second = (adaptive_grid_lines(aggressive_height, c,
+                                         np.array(strip), tolerance_m)
+                     for c in pieces)
+    return np.concatenate([first, second[1:]])
 
 
 def aggressive(spacing_m: tuple[float, float] | None = None,
