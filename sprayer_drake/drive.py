@@ -28,9 +28,9 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from sprayer_drake.scenario import DriveConfig
 
-LOADED_RADIUS_M = 0.873
+LOADED_RADIUS_M = 0.8705
 """Wheel centre height at rest, the lever of the motor torque [m]
-(sdf/sprayer.sdf: 0.931 m free radius - 58 mm static deflection)."""
+(sdf/sprayer.sdf: 0.931 m free radius - 60.5 mm static deflection)."""
 
 
 def speed_reference(t, config: DriveConfig, speed_m_s: float):

@@ -20,14 +20,14 @@ def settle_run(time_step: float):
 
 @pytest.fixture(scope="session")
 def settled_flat():
-    """Baseline on flat ground, default 2 ms step."""
-    return settle_run(0.002)
+    """Baseline on flat ground, the default time step."""
+    return settle_run(default_plant_config().time_step)
 
 
 @pytest.fixture(scope="session")
 def settled_flat_half_step():
     """The same run at half the time step."""
-    return settle_run(0.001)
+    return settle_run(0.5 * default_plant_config().time_step)
 
 
 @pytest.fixture(scope="session")

@@ -84,7 +84,8 @@ def test_baseline_ramp_compresses_then_hits_the_extension_stop(
 
 
 def test_stable_on_aggressive_terrain_at_the_baseline_step():
-    """5.36 m/s over the first terrace (crossed at 17.5 s) at 2 ms."""
+    """5.36 m/s over the first terrace (crossed at 17.5 s) at the default
+    step."""
     log = simulate(Scenario(suspension="optimized", terrain="aggressive",
                             speed_m_s=5.36, duration_s=20.0))
     assert np.all(np.isfinite(log.select_dtypes("number").to_numpy()))
