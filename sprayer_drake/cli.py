@@ -25,14 +25,21 @@ class _Parser(argparse.ArgumentParser):
         raise InputError(message, source="command line")
 
 
-def write_run_outputs(out: Path, log, metrics: dict, run_info: dict) -> None:
-    """``log.parquet``, ``metrics.json`` and ``run.json`` into ``out``.
+def write_run_outputs(out: Path, log, metrics: dict, run_info: dict,
+                      frames: dict | None = None) -> None:
+    """``log.parquet``, ``metrics.json`` and ``run.json`` into ``out``, and
+    each of ``frames`` (stem -> DataFrame) as ``<stem>.parquet`` first.
 
     ``metrics.json`` holds only deterministic numbers (same scenario, same
-    file); wall times and versions go to ``run.json``.
+    file); wall times and versions go to ``run.json``, written last (its
+    presence marks the run complete).
     """
     import io
 
+    for stem, frame in (frames or {}).items():
+        buffer = io.BytesIO()
+        frame.to_parquet(buffer, index=False)
+        atomic_write_bytes(out / f"{stem}.parquet", buffer.getvalue())
     buffer = io.BytesIO()
     log.to_parquet(buffer, index=False)
     atomic_write_bytes(out / "log.parquet", buffer.getvalue())
@@ -86,14 +93,15 @@ def _cmd_simulate(args) -> int:
     if args.replay:
         from sprayer_drake.replay import replay_meshcat
         meshcat = replay_meshcat(scenario)
+    frames = {}
     try:
-        log = simulate(scenario, meshcat=meshcat)
+        log = simulate(scenario, meshcat=meshcat, frames=frames)
     except SimulationFailed as exc:
         print(f"sprayer-drake: {exc}; nothing written", file=sys.stderr)
         return EXIT_FAILED
     metrics = compute_metrics(log, scenario.metrics_start_s)
     out = Path(args.out)
-    write_run_outputs(out, log, metrics, dict(log.attrs))
+    write_run_outputs(out, log, metrics, dict(log.attrs), frames)
     if meshcat is not None:
         atomic_write_bytes(out / "replay.html", meshcat.StaticHtml().encode())
     print(_summary(log, metrics, out))

@@ -90,6 +90,12 @@ class SprayerDiagram:
     plant's desired-state port and of the logged desired state."""
     deliberately_free_inputs: list[str] = field(default_factory=list)
     """Input ports left unconnected on purpose, as ``system/port``."""
+    force_breakdown_names: tuple = ("air_spring_force", "damper_force",
+                                    "hard_stop_force")
+    """RunLog column stems of the suspension's three force_breakdown blocks
+    (None: a block that is not logged)."""
+    trajopt: object = None
+    """The TrajoptResult replayed (``suspension: trajopt_replay``)."""
 
 
 def _strut_state_selector(plant: MultibodyPlant,
@@ -219,6 +225,19 @@ def _stand_on_terrain(plant: MultibodyPlant, model: SprayerModel,
     plant.SetDefaultFloatingBaseBodyPose(model.chassis, X_WC)
 
 
+def _add_cylinder_replay(builder, scenario: Scenario, terrain: GridTerrain):
+    """Solve the scenario's cylinder-force QP and add the active cylinders
+    that replay it; returns (the cylinders, the TrajoptResult)."""
+    from sprayer_drake.trajopt.problem import optimise_cylinder_forces
+    from sprayer_drake.trajopt.replay_cylinders import build_cylinder_replay
+
+    result = optimise_cylinder_forces(scenario, terrain=terrain)
+    cylinders = builder.AddSystem(build_cylinder_replay(
+        result.plan, scenario.trajopt.replay_stroke_kp_N_m,
+        scenario.trajopt.replay_stroke_kd_N_s_m))
+    return cylinders, result
+
+
 def _free_input_ports(diagram: Diagram) -> list[InputPort]:
     connected = set(diagram.connection_map().keys())
     free = []
@@ -292,12 +311,19 @@ def build_diagram(scenario: Scenario, meshcat=None) -> SprayerDiagram:
         static_loads = compute_static_loads(
             plant, plant.CreateDefaultContext(), model)
 
-    # The paper's optimized configuration disables the air spring force and
-    # the hard stops: the strut becomes a free-floating cylinder.
-    suspension = builder.AddNamedSystem("chassis_suspension", ChassisSuspension(
-        AirSpringLaw(scenario.air_spring, static_loads.strut_load_N),
-        scenario.hard_stop, air_spring_enabled=not optimized,
-        hard_stops_enabled=not optimized))
+    trajopt, breakdown_names = None, SprayerDiagram.force_breakdown_names
+    if scenario.suspension == "trajopt_replay":
+        suspension, trajopt = _add_cylinder_replay(builder, scenario, terrain)
+        from sprayer_drake.trajopt.replay_cylinders import BREAKDOWN_NAMES
+        breakdown_names = BREAKDOWN_NAMES
+    else:
+        # The paper's optimized configuration disables the air spring force
+        # and the hard stops: the strut becomes a free-floating cylinder.
+        suspension = builder.AddNamedSystem(
+            "chassis_suspension", ChassisSuspension(
+                AirSpringLaw(scenario.air_spring, static_loads.strut_load_N),
+                scenario.hard_stop, air_spring_enabled=not optimized,
+                hard_stops_enabled=not optimized))
     for c, corner in optimization.items():
         equilibrium = builder.AddNamedSystem(
             f"optimization_equilibrium_{c}", ConstantVectorSource(
@@ -399,4 +425,5 @@ def build_diagram(scenario: Scenario, meshcat=None) -> SprayerDiagram:
         total_mass_kg=plant.CalcTotalMass(plant.CreateDefaultContext()),
         sensor_names=tuple(m.name for m in mounts),
         cylinder_order=tuple(_pd_joint_order(plant, model)),
-        deliberately_free_inputs=_plant_ports_left_free(plant, model))
+        deliberately_free_inputs=_plant_ports_left_free(plant, model),
+        force_breakdown_names=breakdown_names, trajopt=trajopt)

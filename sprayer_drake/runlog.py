@@ -87,7 +87,7 @@ def make_runlog(sd, ctx) -> pd.DataFrame:
     }
 
     forces = sd.loggers["strut_force_logger"].FindLog(ctx).data().T
-    spring, damper, stops = forces[:, 0:4], forces[:, 4:8], forces[:, 8:12]
+    blocks = [forces[:, 0:4], forces[:, 4:8], forces[:, 8:12]]
     tire_fz = sd.loggers["tire_load_logger"].FindLog(ctx).data().T
     for i, c in enumerate(CORNERS):
         corner = model.corners[c]
@@ -100,10 +100,10 @@ def make_runlog(sd, ctx) -> pd.DataFrame:
         cols[f"stroke_rate_{c}_mm_s"] = 1e3 * v[:, joint.velocity_start()]
         cols[f"tire_fz_{c}_N"] = tire_fz[:, i]
         cols[f"corner_height_{c}_mm"] = 1e3 * (p_W_corner[:, 2] - ground)
-        cols[f"cylinder_force_{c}_N"] = spring[:, i] + damper[:, i] + stops[:, i]
-        cols[f"air_spring_force_{c}_N"] = spring[:, i]
-        cols[f"damper_force_{c}_N"] = damper[:, i]
-        cols[f"hard_stop_force_{c}_N"] = stops[:, i]
+        cols[f"cylinder_force_{c}_N"] = sum(b[:, i] for b in blocks)
+        for stem, block in zip(sd.force_breakdown_names, blocks):
+            if stem is not None:
+                cols[f"{stem}_{c}_N"] = block[:, i]
 
     actuation = sd.loggers["actuation_logger"].FindLog(ctx).data().T
     for c, opt in sd.optimization.items():

@@ -32,7 +32,8 @@ from sprayer_drake.terrain_library import (
     INITIALISATION_S,
 )
 
-SUSPENSIONS = ("baseline", "optimized")
+SUSPENSIONS = ("baseline", "optimized", "trajopt_replay")
+TRAJOPT_SOLVERS = ("clarabel", "osqp")
 CONTACT_MODELS = ("hydroelastic", "point")
 CONTACT_APPROXIMATIONS = ("sap", "lagged", "similar", "tamsi")
 
@@ -193,6 +194,67 @@ class OptimizationConfig:
     above any load)."""
 
 
+@dataclass
+class TrajoptLimits:
+    """What a real active suspension can do (the constrained variant), and
+    the tires' contact.
+
+    A limit of 0 is no limit. Every limit is hard: if the terrain needs more
+    than a limit allows, the optimisation reports that limit as infeasible.
+    """
+
+    stroke_m: float = 0.0
+    """Cylinder stroke limit, |stroke| <= this [m] (e.g. 0.1016, 0.1524)."""
+    force_max_N: float = 0.0
+    """Largest cylinder push force [N]."""
+    force_min_N: float = 0.0
+    """Smallest cylinder force [N] when ``pushes_only`` is false and this is
+    negative a pull limit; with ``pushes_only`` the floor is 0."""
+    pushes_only: bool = False
+    """A single-acting cylinder: force >= 0 [-]."""
+    stroke_rate_m_s: float = 0.0
+    """Cylinder velocity limit, |d stroke/dt| <= this [m/s] (valve flow)."""
+    tire_contact: bool = True
+    """Keep every tire load >= 0 [-]. Not an actuator limit but physics: the
+    linear tire model would otherwise pull the wheel down onto the ground.
+    Off only to study the unconstrained ride-model optimum."""
+
+
+@dataclass
+class TrajoptConfig:
+    """The trajectory optimisation of ideal cylinder forces
+    (:mod:`sprayer_drake.trajopt`) and its replay in the full model.
+
+    Cost per knot: (corner height error / height_scale_m)^2 summed over the
+    corners, + force_weight * (force deviation / force_scale_N)^2
+    + force_rate_weight * (force change per second / force_rate_scale_N_s)^2
+    + cab_acceleration_weight * (seat vertical acceleration / 1 m/s^2)^2.
+    """
+
+    knot_period_s: float = 0.01
+    """Knot spacing [s] (<= 10 ms; see docs/trajopt.md)."""
+    height_scale_m: float = 0.001
+    """Corner height error that costs 1 [m]."""
+    force_weight: float = 1.0e-3
+    """Weight of the force deviation from static [-]."""
+    force_scale_N: float = 1.0e4
+    """Force deviation that costs ``force_weight`` [N]."""
+    force_rate_weight: float = 1.0e-2
+    """Weight of the force rate [-]."""
+    force_rate_scale_N_s: float = 1.0e5
+    """Force rate that costs ``force_rate_weight`` [N/s]."""
+    cab_acceleration_weight: float = 0.0
+    """Weight of the seat's vertical acceleration (1 m/s^2 costs this) [-];
+    0 = the paper's objective (terrain following only)."""
+    solver: str = "clarabel"
+    """QP solver: clarabel (interior point) or osqp (first order)."""
+    limits: TrajoptLimits = field(default_factory=TrajoptLimits)
+    replay_stroke_kp_N_m: float = 1.0e5
+    """Replay feedback: force per stroke error from the plan [N/m]."""
+    replay_stroke_kd_N_s_m: float = 2.6e4
+    """Replay feedback: force per stroke-rate error [N/(m/s)]."""
+
+
 def default_plant_config() -> MultibodyPlantConfig:
     """The plant settings justified in docs/simulation.md."""
     return MultibodyPlantConfig(
@@ -211,7 +273,9 @@ class Scenario:
     """'baseline' (air springs, dampers, hard stops) or 'optimized' (the
     paper's optimization subsystem: air springs and hard stops off, a
     free-floating cylinder, the sprung static load re-introduced at the
-    rims, see :class:`OptimizationConfig`)."""
+    rims, see :class:`OptimizationConfig`) or 'trajopt_replay' (the struts
+    are active cylinders replaying the forces the trajectory optimisation
+    computed for this run, see :class:`TrajoptConfig`)."""
     speed_m_s: float = 4.47
     """Set travel speed after the launch [m/s] (paper: 4.47 or 5.36)."""
     boom_control: bool = True
@@ -236,6 +300,8 @@ class Scenario:
     sensors: SensorConfig = field(default_factory=SensorConfig)
     boom_controller: BoomControllerConfig = field(
         default_factory=BoomControllerConfig)
+    trajopt: TrajoptConfig = field(default_factory=TrajoptConfig)
+    """Trajectory optimisation (used by ``suspension: trajopt_replay``)."""
     log_period_s: float = 0.002
     """RunLog sample period [s]; a whole multiple of plant.time_step."""
     metrics_start_s: float = 5.0
@@ -462,6 +528,7 @@ def validate_scenario(s: Scenario, source: str = "<scenario>") -> None:
     _validate_drive(s.drive, source)
     _validate_sensors(s.sensors, s.plant.time_step, source)
     _validate_boom_controller(s.boom_controller, source)
+    _validate_trajopt(s.trajopt, source)
 
     h = s.hard_stop
     _require(_positive(h.travel_m), f"must be > 0 m, got {h.travel_m}",
@@ -478,6 +545,34 @@ def validate_scenario(s: Scenario, source: str = "<scenario>") -> None:
     _require(min(area_at_stops) > 0,
              "makes the effective area non-positive within twice the hard-"
              "stop travel", source, "air_spring.effective_area_gradient_m")
+
+
+def _validate_trajopt(t: TrajoptConfig, source: str) -> None:
+    _require(_positive(t.knot_period_s) and t.knot_period_s <= 0.01 + 1e-12,
+             f"must lie in (0, 0.01] s, got {t.knot_period_s}", source,
+             "trajopt.knot_period_s")
+    for name in ("height_scale_m", "force_scale_N", "force_rate_scale_N_s"):
+        value = getattr(t, name)
+        _require(_positive(value), f"must be > 0, got {value}", source,
+                 f"trajopt.{name}")
+    for name in ("force_weight", "force_rate_weight",
+                 "cab_acceleration_weight", "replay_stroke_kp_N_m",
+                 "replay_stroke_kd_N_s_m"):
+        value = getattr(t, name)
+        _require(_non_negative(value), f"must be >= 0, got {value}", source,
+                 f"trajopt.{name}")
+    _require(t.solver in TRAJOPT_SOLVERS,
+             f"must be one of {', '.join(TRAJOPT_SOLVERS)}, got "
+             f"'{t.solver}'", source, "trajopt.solver")
+    lim = t.limits
+    for name in ("stroke_m", "force_max_N", "stroke_rate_m_s"):
+        value = getattr(lim, name)
+        _require(_non_negative(value),
+                 f"must be >= 0 (0 = no limit), got {value}", source,
+                 f"trajopt.limits.{name}")
+    _require(math.isfinite(lim.force_min_N) and lim.force_min_N <= 0.0,
+             f"must be <= 0 N (a pull limit; 0 = no limit), got "
+             f"{lim.force_min_N}", source, "trajopt.limits.force_min_N")
 
 
 def _validate_drive(d: DriveConfig, source: str) -> None:

@@ -19,6 +19,9 @@ CHECK_INTERVAL_S = 0.5
 MAX_PLAUSIBLE_SPEED_M_S = 60.0
 """A body faster than this has diverged [m/s]."""
 
+PLAN_FRAME = "trajopt_plan"
+"""File stem of the replayed plan in a run directory (``.parquet``)."""
+
 Progress = Callable[[float, float], None]
 """progress(simulated_time_s, duration_s)."""
 Action = tuple[float, Callable]
@@ -95,13 +98,22 @@ def run_diagram(sd: SprayerDiagram, progress: Progress | None = None,
         "static_tire_load_N": sd.static_loads.tire_load_N.tolist(),
         "static_strut_load_N": sd.static_loads.strut_load_N.tolist(),
     })
+    if sd.trajopt is not None:
+        log.attrs["trajopt"] = sd.trajopt.summary()
     return log
 
 
 def simulate(scenario: Scenario, progress: Progress | None = None,
-             meshcat=None) -> pd.DataFrame:
+             meshcat=None, *, frames: dict | None = None) -> pd.DataFrame:
     """Build and run ``scenario``; return its RunLog (pandas DataFrame).
 
     With a ``Meshcat``, the run is shown there and recorded:
-    ``meshcat.StaticHtml()`` afterwards is a self-contained replay."""
-    return run_diagram(build_diagram(scenario, meshcat), progress)
+    ``meshcat.StaticHtml()`` afterwards is a self-contained replay.
+    ``frames``, if given, receives the run's other tables by file stem
+    (``trajopt_plan``: the optimised plan a ``trajopt_replay`` run
+    replayed), for :func:`sprayer_drake.cli.write_run_outputs`."""
+    sd = build_diagram(scenario, meshcat)
+    log = run_diagram(sd, progress)
+    if frames is not None and sd.trajopt is not None:
+        frames[PLAN_FRAME] = sd.trajopt.plan
+    return log

@@ -535,8 +535,9 @@ def _execute(task: _Task) -> dict:
         if task.replay:
             from sprayer_drake.replay import replay_meshcat
             meshcat = replay_meshcat(scenario)
+        frames = {}
         log = simulate(scenario, lambda t, d: _send(
-            ("progress", task.run_id, t, d)), meshcat=meshcat)
+            ("progress", task.run_id, t, d)), meshcat=meshcat, frames=frames)
         metrics = compute_metrics(log, scenario.metrics_start_s)
         info = versions()
         info.update(log.attrs)
@@ -545,7 +546,7 @@ def _execute(task: _Task) -> dict:
         if meshcat is not None:     # before the outputs that mark it done
             atomic_write_bytes(Path(task.folder) / REPLAY_FILE,
                                meshcat.StaticHtml().encode())
-        write_run_outputs(Path(task.folder), log, metrics, info)
+        write_run_outputs(Path(task.folder), log, metrics, info, frames)
         return {"status": "done", "wall_time_s": info["wall_time_s"]}
     except Exception as exc:
         return {"status": "failed",

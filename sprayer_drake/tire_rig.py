@@ -47,7 +47,8 @@ class TireRigRun:
 
     log: pd.DataFrame
     """time_s, x_m (wheel centre), wheel_z_m, ground_z_m (terrain under the
-    wheel centre), tire_fz_N."""
+    wheel centre), tire_fz_N, drag_N (the force the rig's x drive applies
+    to keep the speed: the rolling resistance in steady rolling)."""
     load_N: float
     wall_s: float
 
@@ -109,6 +110,11 @@ def run_tire_rig(terrain: GridTerrain, *, x_start_m: float, y_m: float,
     load_log = builder.AddNamedSystem("tire_load_logger",
                                       VectorLogSink(1, log_period_s))
     builder.Connect(loads.GetOutputPort("tire_fz"), load_log.get_input_port())
+    drive_log = builder.AddNamedSystem(
+        "rig_drive_logger", VectorLogSink(plant.num_actuated_dofs(),
+                                          log_period_s))
+    builder.Connect(plant.get_net_actuation_output_port(),
+                    drive_log.get_input_port())
     diagram = builder.Build()
 
     simulator = Simulator(diagram)
@@ -134,5 +140,6 @@ def run_tire_rig(terrain: GridTerrain, *, x_start_m: float, y_m: float,
         "wheel_z_m": zq,
         "ground_z_m": terrain.height(xq, np.full_like(xq, y_m)),
         "tire_fz_N": load_log.FindLog(context).data()[0],
+        "drag_N": drive_log.FindLog(context).data()[actuator.input_start()],
     })
     return TireRigRun(log=log, load_N=load_N, wall_s=wall)
