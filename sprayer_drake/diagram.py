@@ -225,16 +225,25 @@ def _stand_on_terrain(plant: MultibodyPlant, model: SprayerModel,
     plant.SetDefaultFloatingBaseBodyPose(model.chassis, X_WC)
 
 
-def _add_cylinder_replay(builder, scenario: Scenario, terrain: GridTerrain):
+def _add_cylinder_replay(builder, plant, model, scenario: Scenario,
+                         terrain: GridTerrain):
     """Solve the scenario's cylinder-force QP and add the active cylinders
     that replay it; returns (the cylinders, the TrajoptResult)."""
-    from sprayer_drake.trajopt.problem import optimise_cylinder_forces
+    from sprayer_drake.trajopt.problem import CylinderForceProblem
     from sprayer_drake.trajopt.replay_cylinders import build_cylinder_replay
 
-    result = optimise_cylinder_forces(scenario, terrain=terrain)
+    problem = CylinderForceProblem(scenario, terrain=terrain)
+    result = problem.solve()
+    x_index = model.chassis.floating_positions_start() + 4
     cylinders = builder.AddSystem(build_cylinder_replay(
-        result.plan, scenario.trajopt.replay_stroke_kp_N_m,
+        result.plan, problem.road.x_m[0::2] + (
+            plant.GetDefaultFloatingBaseBodyPose(model.chassis)
+            .translation()[0] - scenario.initial_x_m),
+        scenario.drive.start_s, x_index, plant.num_multibody_states(),
+        scenario.trajopt.replay_stroke_kp_N_m,
         scenario.trajopt.replay_stroke_kd_N_s_m))
+    builder.Connect(plant.get_state_output_port(),
+                    cylinders.GetInputPort("plant_state"))
     return cylinders, result
 
 
@@ -313,7 +322,8 @@ def build_diagram(scenario: Scenario, meshcat=None) -> SprayerDiagram:
 
     trajopt, breakdown_names = None, SprayerDiagram.force_breakdown_names
     if scenario.suspension == "trajopt_replay":
-        suspension, trajopt = _add_cylinder_replay(builder, scenario, terrain)
+        suspension, trajopt = _add_cylinder_replay(builder, plant, model,
+                                                   scenario, terrain)
         from sprayer_drake.trajopt.replay_cylinders import BREAKDOWN_NAMES
         breakdown_names = BREAKDOWN_NAMES
     else:

@@ -319,3 +319,28 @@ def save_png(fig: Figure, path: str | Path) -> bytes:
     data = png_bytes(fig)
     atomic_write_bytes(path, data)
     return data
+
+
+def stroke_corner_figure(logs: Logs, *, title: str | None = None
+                         ) -> Figure | None:
+    """Suspension stroke of every corner, hard stops at +/-101.6 mm."""
+    fig = _corner_grid(logs, "stroke_", "_mm", "stroke [mm]\n(+ extension)",
+                       title or "Suspension stroke per corner", 1.0, True)
+    if fig is not None:
+        for ax in fig.axes:
+            for y in (-HARD_STOP_MM, HARD_STOP_MM):
+                ax.axhline(y, color="k", lw=0.6, ls="--")
+    return fig
+
+
+def corner_height_error_figure(logs: Logs, nominal_mm: float = 1614.0, *,
+                               title: str | None = None) -> Figure | None:
+    """Each chassis corner's height above the ground beneath it, minus
+    the nominal 1614 mm."""
+    shifted = {label: None if log is None else log.assign(**{
+        f"corner_error_{c}_mm": log[f"corner_height_{c}_mm"] - nominal_mm
+        for c in CORNERS if f"corner_height_{c}_mm" in log})
+        for label, log in logs.items()}
+    return _corner_grid(shifted, "corner_error_", "_mm",
+                        f"corner height - {nominal_mm:g} [mm]",
+                        title or "Chassis corner height error", 1.0, True)

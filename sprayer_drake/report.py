@@ -720,12 +720,19 @@ def write_report(out_dir: str | Path) -> dict[str, Path]:
         discussion.append("Comfort, weighted vs unweighted: "
                           + "; ".join(comfort_notes) + ".")
 
+    # -- trajectory-optimisation cross-check ---------------------------------
+    from sprayer_drake.crosscheck import write_section
+    crosscheck_entries = write_section(doc, study, by_id, discussion)
+
     # -- figures -------------------------------------------------------------
     doc.h(2, "Figures")
     entries = build_figures(study, runs)
+
     fig_dir = out / "figures"
     fig_dir.mkdir(parents=True, exist_ok=True)
-    names = set()
+    names = {entry.name for entry in crosscheck_entries}
+    for entry in crosscheck_entries:
+        atomic_write_bytes(fig_dir / entry.name, entry.png)
     for entry in entries:
         atomic_write_bytes(fig_dir / entry.name, entry.png)
         names.add(entry.name)

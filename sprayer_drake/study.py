@@ -65,7 +65,12 @@ from sprayer_drake.files import atomic_write_bytes
 from sprayer_drake.scenario import Scenario, scenario_from_dict
 
 STUDY_KEYS = ("name", "description", "defaults", "runs", "comparisons",
-              "paper", "replay")
+              "paper", "replay", "crosscheck")
+CROSSCHECK_KEYS = ("prismatic", "replay", "baseline", "limited")
+"""A trajectory-optimisation cross-check: the paper's prismatic method
+(an ``optimized`` run), the replay of the optimised forces (a
+``trajopt_replay`` run), optionally the baseline on the same terrain and
+replays of plans under limits (``trajopt.limits``)."""
 RUN_KEYS = ("id", "scenario", "description")
 REPLAY_FILE = "replay.html"
 COMPARISON_KEYS = ("baseline", "variant")
@@ -104,6 +109,16 @@ class Comparison:
     variant: str
 
 
+@dataclass(frozen=True)
+class CrossCheck:
+    """Runs compared by the trajectory-optimisation cross-check."""
+
+    prismatic: str
+    replay: str
+    baseline: str | None = None
+    limited: tuple[str, ...] = ()
+
+
 @dataclass
 class Study:
     """A validated study: what :func:`load_study` returns."""
@@ -120,6 +135,7 @@ class Study:
     """Published values, ``paper[run_id][metric_name]``."""
     replay: bool = False
     """Write a 3-D replay (``runs/<id>/replay.html``) of every run."""
+    crosscheck: list[CrossCheck] = field(default_factory=list)
 
     def run(self, run_id: str) -> StudyRun:
         for r in self.runs:
@@ -148,6 +164,10 @@ class Study:
             "comparisons_inferred": self.comparisons_inferred,
             "paper": self.paper,
             "replay": self.replay,
+            "crosscheck": [{"prismatic": c.prismatic, "replay": c.replay,
+                            "baseline": c.baseline,
+                            "limited": list(c.limited)}
+                           for c in self.crosscheck],
         }
 
 
@@ -387,10 +407,62 @@ def study_from_dict(data: Any, source: str = "<study>") -> Study:
     replay = data.get("replay", False)
     if not isinstance(replay, bool):
         fail(f"expected true or false, got {replay!r}", "replay")
+    for r in runs:
+        if r.scenario.suspension == "trajopt_replay" and "replay" not in r.id:
+            fail(f"{r.id!r} replays an optimised plan: its id must contain "
+                 "'replay'", f"runs[{ids.index(r.id)}].id")
+    crosscheck = _crosscheck(data.get("crosscheck"), runs, fail)
     return Study(name=name.strip(), description=description.strip(),
                  source=source, defaults=defaults, runs=runs,
                  comparisons=comparisons, comparisons_inferred=inferred,
-                 paper=paper, replay=replay)
+                 paper=paper, replay=replay, crosscheck=crosscheck)
+
+
+def _crosscheck(data: Any, runs: list[StudyRun], fail) -> list[CrossCheck]:
+    """Validate the ``crosscheck`` list (see :data:`CROSSCHECK_KEYS`)."""
+    if data is None:
+        return []
+    if not isinstance(data, list):
+        fail(f"expected a list of {{prismatic: ID, replay: ID, ...}}, got "
+             f"{_type_name(data)}", "crosscheck")
+    by_id = {r.id: r for r in runs}
+    need = {"prismatic": "optimized", "replay": "trajopt_replay",
+            "baseline": "baseline", "limited": "trajopt_replay"}
+    out = []
+    for i, item in enumerate(data):
+        where = f"crosscheck[{i}]"
+        if not isinstance(item, dict):
+            fail(f"expected a mapping, got {_type_name(item)}", where)
+        for key in item:
+            if key not in CROSSCHECK_KEYS:
+                fail(f"unknown field (known: {', '.join(CROSSCHECK_KEYS)})",
+                     f"{where}.{key}")
+        for key in ("prismatic", "replay"):
+            if item.get(key) is None:
+                fail("missing", f"{where}.{key}")
+        limited = item.get("limited") or []
+        if not isinstance(limited, list):
+            fail(f"expected a list of run ids, got {_type_name(limited)}",
+                 f"{where}.limited")
+        refs = [(key, item.get(key)) for key in ("prismatic", "replay",
+                                                 "baseline")]
+        refs += [(f"limited[{j}]", v) for j, v in enumerate(limited)]
+        for key, value in refs:
+            if value is None:
+                continue
+            if value not in by_id:
+                fail(f"{value!r} is not a run id", f"{where}.{key}")
+            kind = need[key.split("[")[0]]
+            if by_id[value].scenario.suspension != kind:
+                fail(f"{value!r} must be a suspension: {kind} run, it is "
+                     f"{by_id[value].scenario.suspension}", f"{where}.{key}")
+        terrains = {by_id[v].scenario.terrain for _, v in refs if v}
+        if len(terrains) > 1:
+            fail(f"the runs are on different terrains "
+                 f"({', '.join(sorted(terrains))})", where)
+        out.append(CrossCheck(item["prismatic"], item["replay"],
+                              item.get("baseline"), tuple(limited)))
+    return out
 
 
 def infer_comparisons(runs: Sequence[tuple[str, dict]]) -> list[Comparison]:

@@ -1,26 +1,31 @@
 """Active cylinders that replay an optimised force plan in the full model.
 
-Built from Drake primitives only (no Python in the step loop)::
+::
 
-    plan forces (zero-order hold, the plan's own hold) ──┐
-    plan stroke, stroke rate (first-order hold) ─────────┤ mux ─► gains ─►
-    strut_state (measured stroke, stroke rate) ──────────┘     strut_force
-                                                                force_breakdown
+    chassis x ──► plan_schedule ──► plan forces, stroke, stroke rate ──┐
+                  (the plan at the distance travelled)                 │
+    strut_state (measured stroke, stroke rate) ──────────────────────┤ mux
+                                                                       ▼
+           strut_force = F_plan + kp (s_plan - s) + kd (sdot_plan - sdot)
+           force_breakdown = (feedforward, feedback, 0)
 
-    strut_force = F_plan(t) + kp (s_plan - s) + kd (sdot_plan - sdot)
+The plan is scheduled by the distance the chassis has travelled, not by the
+clock: the drive lags the nominal launch by about 0.1 m, and at 5.36 m/s on
+a 17.5 % terrace slope a clock-scheduled plan would meet the ground
+~19 ms (~20 mm) early. During the stationary start the clock is used.
 
 The light stroke feedback keeps the open-loop plan from drifting: the
 cylinders alone have no stiffness, so any difference between the reduced
-model and the full one (boom dynamics, the hydroelastic tires' nonlinearity,
-lateral load) would otherwise integrate into the stroke. Its share of the
-force is logged (``cylinder_feedback_force_C_N``) and reported.
+model and the full one (boom dynamics, the hydroelastic tires'
+nonlinearity, lateral load) would otherwise integrate into the stroke. Its
+share of the force is logged (``cylinder_feedback_force_C_N``) and
+reported.
 """
 
 import numpy as np
 import pandas as pd
-from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import MatrixGain, Multiplexer, TrajectorySource
-from pydrake.trajectories import PiecewisePolynomial
+from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import MatrixGain, Multiplexer
 
 from sprayer_drake.air_spring import CORNERS
 
@@ -29,29 +34,70 @@ BREAKDOWN_NAMES = ("cylinder_feedforward_force", "cylinder_feedback_force",
 """RunLog column stems of the three force_breakdown blocks (None: unused)."""
 
 
-def plan_trajectories(plan: pd.DataFrame):
-    """(forces ZOH (4), stroke + rate FOH (8)) trajectories of a plan."""
-    t = plan["time_s"].to_numpy()
-    forces = np.vstack([plan[f"cylinder_force_{c}_N"] for c in CORNERS])
-    strokes = np.vstack([1e-3 * plan[f"stroke_{c}_mm"] for c in CORNERS]
-                        + [1e-3 * plan[f"stroke_rate_{c}_mm_s"]
-                           for c in CORNERS])
-    return (PiecewisePolynomial.ZeroOrderHold(t, forces),
-            PiecewisePolynomial.FirstOrderHold(t, strokes))
+class PlanSchedule(LeafSystem):
+    """The plan at the chassis' distance travelled.
+
+    Input ``chassis_x`` (1) [m]: world x of the chassis frame.
+    Output ``plan`` (12): cylinder forces [N] (held over each knot
+    interval, as the optimiser assumed), then planned strokes [m] and stroke
+    rates [m/s] (interpolated), FL, FR, RL, RR.
+
+    ``plan_x_m`` is the nominal distance travelled at each knot (non-
+    decreasing); ``start_s`` the end of the stationary start.
+    """
+
+    def __init__(self, plan: pd.DataFrame, plan_x_m: np.ndarray,
+                 start_s: float):
+        super().__init__()
+        self._t = plan["time_s"].to_numpy()
+        self._forces = np.column_stack([plan[f"cylinder_force_{c}_N"]
+                                        for c in CORNERS])
+        self._ref = np.column_stack(
+            [1e-3 * plan[f"stroke_{c}_mm"] for c in CORNERS]
+            + [1e-3 * plan[f"stroke_rate_{c}_mm_s"] for c in CORNERS])
+        moving = self._t > start_s
+        self._x0 = float(plan_x_m[0])
+        self._moving_x = np.asarray(plan_x_m, float)[moving] - self._x0
+        self._moving_t = self._t[moving]
+        self._start_s = start_s
+        self._x_port = self.DeclareVectorInputPort("chassis_x", 1)
+        self.DeclareVectorOutputPort("plan", 12, self._calc)
+
+    def plan_time_s(self, t: float, x: float) -> float:
+        """The plan's time for clock ``t`` and chassis x ``x``: the clock
+        until the launch, then the knot time whose nominal distance is the
+        distance travelled (never earlier than the launch)."""
+        if t <= self._start_s:
+            return t
+        travelled = x - self._x0
+        return max(self._start_s, float(np.interp(
+            travelled, self._moving_x, self._moving_t)))
+
+    def _calc(self, context, output: BasicVector):
+        tp = self.plan_time_s(context.get_time(),
+                              float(self._x_port.Eval(context)[0]))
+        k = int(np.clip(np.searchsorted(self._t, tp, side="right") - 1, 0,
+                        len(self._t) - 1))
+        ref = [np.interp(tp, self._t, col) for col in self._ref.T]
+        output.SetFromVector(np.concatenate([self._forces[k], ref]))
 
 
-def build_cylinder_replay(plan: pd.DataFrame, kp_N_m: float,
-                          kd_N_s_m: float):
-    """The ``active_cylinders`` diagram: input ``strut_state`` (8), outputs
-    ``strut_force`` (4) and ``force_breakdown`` (12: feedforward, feedback,
-    zeros) [N]."""
-    forces, strokes = plan_trajectories(plan)
+def build_cylinder_replay(plan: pd.DataFrame, plan_x_m: np.ndarray,
+                          start_s: float, chassis_x_index: int, n_state: int,
+                          kp_N_m: float, kd_N_s_m: float):
+    """The ``active_cylinders`` diagram: inputs ``strut_state`` (8) and
+    ``plant_state`` (n_state; x of the chassis at ``chassis_x_index``),
+    outputs ``strut_force`` (4) and ``force_breakdown`` (12: feedforward,
+    feedback, zeros) [N]."""
     builder = DiagramBuilder()
-    ff = builder.AddNamedSystem("plan_forces", TrajectorySource(forces))
-    ref = builder.AddNamedSystem("plan_strokes", TrajectorySource(strokes))
-    mux = builder.AddNamedSystem("cylinder_mux", Multiplexer([4, 8, 8]))
-    builder.Connect(ff.get_output_port(), mux.get_input_port(0))
-    builder.Connect(ref.get_output_port(), mux.get_input_port(1))
+    pick = np.zeros((1, n_state))
+    pick[0, chassis_x_index] = 1.0
+    chassis_x = builder.AddNamedSystem("chassis_x", MatrixGain(pick))
+    schedule = builder.AddNamedSystem("plan_schedule",
+                                      PlanSchedule(plan, plan_x_m, start_s))
+    builder.Connect(chassis_x.get_output_port(), schedule.get_input_port())
+    mux = builder.AddNamedSystem("cylinder_mux", Multiplexer([12, 8]))
+    builder.Connect(schedule.get_output_port(), mux.get_input_port(0))
     K = np.hstack([kp_N_m * np.eye(4), kd_N_s_m * np.eye(4)])
     I, Z = np.eye(4), np.zeros((4, 8))
     total = np.hstack([I, K, -K])
@@ -63,7 +109,8 @@ def build_cylinder_replay(plan: pd.DataFrame, kp_N_m: float,
                                    MatrixGain(breakdown))
     builder.Connect(mux.get_output_port(), force.get_input_port())
     builder.Connect(mux.get_output_port(), parts.get_input_port())
-    builder.ExportInput(mux.get_input_port(2), "strut_state")
+    builder.ExportInput(mux.get_input_port(1), "strut_state")
+    builder.ExportInput(chassis_x.get_input_port(), "plant_state")
     builder.ExportOutput(force.get_output_port(), "strut_force")
     builder.ExportOutput(parts.get_output_port(), "force_breakdown")
     diagram = builder.Build()
