@@ -242,11 +242,11 @@ class CylinderForceProblem:
         limits = self._add_limits(prog, X, U, w, without)
         return prog, X, U, limits
 
-    def _limit_rows(self, w):
-        """Each active limit as (name, value, matrix over [x_1..x_N] or U,
-        lower, upper, on) with ``on`` 'x' or 'u'."""
+    def _limit_rows(self):
+        """Each limit set in the config as (name, value, matrix, lower,
+        upper, on): ``on`` is 'q' (positions of x_1..x_N), 'v' (their
+        rates), 'u' (the forces) or 'tire' (built in :meth:`_add_limits`)."""
         lim, r = self.config.limits, self.ride
-        n = self.n
         T = r.stroke_matrix()
         out = []
         if lim.stroke_m > 0:
@@ -279,7 +279,7 @@ class CylinderForceProblem:
         n = self.n
         k_t, c_t = self.ride.tire.stiffness_N_m, self.ride.tire.damping_N_s_m
         Ft0 = self._static_tire_load_N()
-        for name, value, M, lo, hi, on in self._limit_rows(w):
+        for name, value, M, lo, hi, on in self._limit_rows():
             if name in without:
                 continue
             applied[name] = value
@@ -321,8 +321,8 @@ class CylinderForceProblem:
                                  np.concatenate([v for _, _, _, v in rows]))
 
     def _static_tire_load_N(self) -> np.ndarray:
-        g = 9.81
-        return self.ride.strut_static_load_N + self.ride.unsprung_mass_kg * g
+        r = self.ride
+        return r.strut_static_load_N + r.unsprung_mass_kg * r.gravity_m_s2
 
     # ----- solving --------------------------------------------------------
     def _solver(self):
@@ -382,7 +382,7 @@ class CylinderForceProblem:
             f"{others}", field="trajopt.limits")
 
     def _limit_names(self) -> list[str]:
-        return [row[0] for row in self._limit_rows(None)]
+        return [row[0] for row in self._limit_rows()]
 
     def _need_text(self, name, x, u):
         """'<limit> = <value> is too tight: without it ... up to <use>'."""

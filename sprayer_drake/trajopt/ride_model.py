@@ -86,6 +86,8 @@ class RideModel:
     """Tire section width [m] (the road envelope's width)."""
     tire: TireModel
     total_mass_kg: float
+    gravity_m_s2: float
+    """Magnitude of the plant's gravity [m/s^2]."""
 
     # ----- kinematics -----------------------------------------------------
     def point_heave_matrix(self, xy_m: np.ndarray) -> np.ndarray:
@@ -113,8 +115,8 @@ class RideModel:
         M[1:, 1:] = self.sprung_inertia_kg_m2[:2, :2]
         return M
 
-    def drive_pitch_moment_N_m(self, acceleration_m_s2, speed_m_s, grade,
-                               gravity_m_s2: float = 9.81) -> np.ndarray:
+    def drive_pitch_moment_N_m(self, acceleration_m_s2, speed_m_s, grade
+                               ) -> np.ndarray:
         """Pitch moment on the sprung mass from driving [N m].
 
         On a grade (rise per run, + uphill) gravity pulls back like an
@@ -127,13 +129,14 @@ class RideModel:
 
             M = -(m_s a_eff (h_s - r) + r (m a_eff + c_rr v m g))
         """
+        g = self.gravity_m_s2
         a = (np.asarray(acceleration_m_s2, dtype=float)
-             + gravity_m_s2 * np.asarray(grade, dtype=float))
+             + g * np.asarray(grade, dtype=float))
         v = np.asarray(speed_m_s, dtype=float)
         r = self.wheel_centre_height_m
         h_s = self.sprung_cg_m[2]
         m = self.total_mass_kg
-        drag = self.tire.rolling_resistance_s_m * v * m * gravity_m_s2
+        drag = self.tire.rolling_resistance_s_m * v * m * g
         return -(self.sprung_mass_kg * a * (h_s - r) + r * (m * a + drag))
 
     # ----- the linear system ---------------------------------------------
@@ -293,4 +296,5 @@ def ride_model_from_plant(plant: MultibodyPlant, model,
         seat_xy_m=model.seat.CalcPoseInWorld(context).translation()[:2],
         wheel_centre_height_m=wheel_z, tire_radius_m=tire_shape.radius_m,
         tire_width_m=tire_shape.width_m, tire=tire,
-        total_mass_kg=loads.total_mass_kg)
+        total_mass_kg=loads.total_mass_kg,
+        gravity_m_s2=float(-plant.gravity_field().gravity_vector()[2]))
