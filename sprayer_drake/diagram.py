@@ -18,6 +18,7 @@ All force laws run in small named systems; the loggers sample at the
 scenario's ``log_period_s`` and pull the Python systems only then.
 """
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -226,7 +227,7 @@ def _stand_on_terrain(plant: MultibodyPlant, model: SprayerModel,
 
 
 def _add_cylinder_replay(builder, plant, model, scenario: Scenario,
-                         terrain: GridTerrain):
+                         terrain: GridTerrain, static_loads: StaticLoads):
     """Solve the scenario's cylinder-force QP and add the active cylinders
     that replay it; returns (the cylinders, the TrajoptResult)."""
     from sprayer_drake.trajopt.problem import CylinderForceProblem
@@ -235,13 +236,20 @@ def _add_cylinder_replay(builder, plant, model, scenario: Scenario,
     problem = CylinderForceProblem(scenario, terrain=terrain)
     result = problem.solve()
     x_index = model.chassis.floating_positions_start() + 4
+    end_stops = None
+    travel = scenario.trajopt.limits.stroke_m
+    if travel > 0:
+        end_stops = ChassisSuspension(
+            AirSpringLaw(scenario.air_spring, static_loads.strut_load_N),
+            dataclasses.replace(scenario.hard_stop, travel_m=travel),
+            air_spring_enabled=False, hard_stops_enabled=True)
     cylinders = builder.AddSystem(build_cylinder_replay(
         result.plan, problem.road.x_m[0::2] + (
             plant.GetDefaultFloatingBaseBodyPose(model.chassis)
             .translation()[0] - scenario.initial_x_m),
         scenario.drive.start_s, x_index, plant.num_multibody_states(),
         scenario.trajopt.replay_stroke_kp_N_m,
-        scenario.trajopt.replay_stroke_kd_N_s_m))
+        scenario.trajopt.replay_stroke_kd_N_s_m, end_stops))
     builder.Connect(plant.get_state_output_port(),
                     cylinders.GetInputPort("plant_state"))
     return cylinders, result
@@ -322,8 +330,8 @@ def build_diagram(scenario: Scenario, meshcat=None) -> SprayerDiagram:
 
     trajopt, breakdown_names = None, SprayerDiagram.force_breakdown_names
     if scenario.suspension == "trajopt_replay":
-        suspension, trajopt = _add_cylinder_replay(builder, plant, model,
-                                                   scenario, terrain)
+        suspension, trajopt = _add_cylinder_replay(
+            builder, plant, model, scenario, terrain, static_loads)
         from sprayer_drake.trajopt.replay_cylinders import BREAKDOWN_NAMES
         breakdown_names = BREAKDOWN_NAMES
     else:

@@ -215,9 +215,14 @@ class TrajoptLimits:
     stroke_rate_m_s: float = 0.0
     """Cylinder velocity limit, |d stroke/dt| <= this [m/s] (valve flow)."""
     tire_contact: bool = True
-    """Keep every tire load >= 0 [-]. Not an actuator limit but physics: the
-    linear tire model would otherwise pull the wheel down onto the ground.
-    Off only to study the unconstrained ride-model optimum."""
+    """Keep every tire load >= ``tire_load_min_N`` [-]. Not an actuator
+    limit but physics: the linear tire model would otherwise pull the wheel
+    down onto the ground. Off only to study the unconstrained ride-model
+    optimum."""
+    tire_load_min_N: float = 4000.0
+    """Smallest tire load a plan may use [N]: ~10 % of the static load, so
+    no plan balances the machine on lifting wheels (a replay could not
+    follow it, nor could a real machine steer or brake)."""
 
 
 @dataclass
@@ -570,6 +575,9 @@ def _validate_trajopt(t: TrajoptConfig, source: str) -> None:
         _require(_non_negative(value),
                  f"must be >= 0 (0 = no limit), got {value}", source,
                  f"trajopt.limits.{name}")
+    _require(_non_negative(lim.tire_load_min_N),
+             f"must be >= 0 N, got {lim.tire_load_min_N}", source,
+             "trajopt.limits.tire_load_min_N")
     _require(math.isfinite(lim.force_min_N) and lim.force_min_N <= 0.0,
              f"must be <= 0 N (a pull limit; 0 = no limit), got "
              f"{lim.force_min_N}", source, "trajopt.limits.force_min_N")

@@ -172,11 +172,11 @@ def test_stroke_limit_holds_and_costs_terrain_following(ramp_plans):
     for c in CORNERS:
         # within the limit to the solver's tolerance (0.01 mm)
         assert limited.plan[f"stroke_{c}_mm"].abs().max() <= 152.4 + 0.01
-        # >= 0 to the solver's tolerance
-        assert limited.plan[f"tire_fz_{c}_N"].min() >= -1.0
+        # >= the 4 kN floor, to the solver's tolerance
+        assert limited.plan[f"tire_fz_{c}_N"].min() >= 4000.0 - 1.0
     assert limited.corner_height_rms_mm() > 10 * free.corner_height_rms_mm()
-    assert limited.limits == {"stroke_m": 0.1524, "tire_contact": 0.0}
-    assert free.limits == {"tire_contact": 0.0}
+    assert limited.limits == {"stroke_m": 0.1524, "tire_contact": 4000.0}
+    assert free.limits == {"tire_contact": 4000.0}
 
 
 def test_infeasible_stroke_limit_names_the_limit():

@@ -271,7 +271,8 @@ class CylinderForceProblem:
                 0.0 if lim.pushes_only else lim.force_min_N)
             out.append((name, value, np.eye(NU), lo, hi, "u"))
         if lim.tire_contact:
-            out.append(("tire_contact", 0.0, None, None, None, "tire"))
+            out.append(("tire_contact", lim.tire_load_min_N, None, None, None,
+                        "tire"))
         return out
 
     def _add_limits(self, prog, X, U, w, without: set):
@@ -284,14 +285,14 @@ class CylinderForceProblem:
                 continue
             applied[name] = value
             if on == "tire":
-                # tire load at knot k+1 >= 0, road at the knot
+                # tire load at knot k+1 >= the floor, road at the knot
                 level = self._reference_level_m()
                 road = self.road.tire_road_m[2::2] - level
                 rate = w[:, 4:8]
                 Mq = np.zeros((NU, NX))
                 Mq[:, 3:7] = -k_t * np.eye(4)
                 Mq[:, 10:14] = -c_t * np.eye(4)
-                rhs = -(Ft0[None, :] + k_t * road + c_t * rate)   # (n, 4)
+                rhs = value - (Ft0[None, :] + k_t * road + c_t * rate)
                 rows = [(Mq * MM / KN, rhs[k] / KN, np.inf, X[k + 1])
                         for k in range(n)]
                 self._add_block(prog, rows)
@@ -398,8 +399,9 @@ class CylinderForceProblem:
                     f"small (without it the plan moves at up to {use:.3f} "
                     "m/s)")
         if name == "tire_contact":
-            return ("tire_contact cannot hold (without it a tire would pull "
-                    "on the ground)")
+            return (f"tire_contact (every tire >= {lim.tire_load_min_N:.0f} "
+                    "N) cannot hold (without it a tire would carry less, or "
+                    "pull on the ground)")
         F = self.ride.strut_static_load_N + KN * u
         value = {"force_max_N": lim.force_max_N, "force_min_N":
                  lim.force_min_N, "pushes_only": 0.0}[name]

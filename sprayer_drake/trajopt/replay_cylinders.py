@@ -14,6 +14,10 @@ clock: the drive lags the nominal launch by about 0.1 m, and at 5.36 m/s on
 a 17.5 % terrace slope a clock-scheduled plan would meet the ground
 ~19 ms (~20 mm) early. During the stationary start the clock is used.
 
+A plan made under a stroke limit is replayed with end stops at that
+travel (the scenario's hard-stop stiffness and damping): the hardware the
+plan was made for has them.
+
 The light stroke feedback keeps the open-loop plan from drifting: the
 cylinders alone have no stiffness, so any difference between the reduced
 model and the full one (boom dynamics, the hydroelastic tires'
@@ -25,13 +29,13 @@ reported.
 import numpy as np
 import pandas as pd
 from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
-from pydrake.systems.primitives import MatrixGain, Multiplexer
+from pydrake.systems.primitives import Adder, MatrixGain, Multiplexer
 
 from sprayer_drake.air_spring import CORNERS
 
 BREAKDOWN_NAMES = ("cylinder_feedforward_force", "cylinder_feedback_force",
-                   None)
-"""RunLog column stems of the three force_breakdown blocks (None: unused)."""
+                   "hard_stop_force")
+"""RunLog column stems of the three force_breakdown blocks."""
 
 
 class PlanSchedule(LeafSystem):
@@ -84,11 +88,15 @@ class PlanSchedule(LeafSystem):
 
 def build_cylinder_replay(plan: pd.DataFrame, plan_x_m: np.ndarray,
                           start_s: float, chassis_x_index: int, n_state: int,
-                          kp_N_m: float, kd_N_s_m: float):
+                          kp_N_m: float, kd_N_s_m: float, end_stops=None):
     """The ``active_cylinders`` diagram: inputs ``strut_state`` (8) and
     ``plant_state`` (n_state; x of the chassis at ``chassis_x_index``),
     outputs ``strut_force`` (4) and ``force_breakdown`` (12: feedforward,
-    feedback, zeros) [N]."""
+    feedback, end stops) [N].
+
+    ``end_stops``, a :class:`~sprayer_drake.air_spring.ChassisSuspension`
+    with only its hard stops on, adds the cylinders' end stops (a plan made
+    for a stroke limit is replayed on hardware with that travel)."""
     builder = DiagramBuilder()
     pick = np.zeros((1, n_state))
     pick[0, chassis_x_index] = 1.0
@@ -111,8 +119,23 @@ def build_cylinder_replay(plan: pd.DataFrame, plan_x_m: np.ndarray,
     builder.Connect(mux.get_output_port(), parts.get_input_port())
     builder.ExportInput(mux.get_input_port(1), "strut_state")
     builder.ExportInput(chassis_x.get_input_port(), "plant_state")
-    builder.ExportOutput(force.get_output_port(), "strut_force")
-    builder.ExportOutput(parts.get_output_port(), "force_breakdown")
+    if end_stops is None:
+        builder.ExportOutput(force.get_output_port(), "strut_force")
+        builder.ExportOutput(parts.get_output_port(), "force_breakdown")
+    else:
+        stops = builder.AddNamedSystem("cylinder_end_stops", end_stops)
+        builder.ConnectInput("strut_state", stops.GetInputPort("strut_state"))
+        total_sum = builder.AddNamedSystem("cylinder_force_sum", Adder(2, 4))
+        parts_sum = builder.AddNamedSystem("cylinder_breakdown_sum",
+                                           Adder(2, 12))
+        builder.Connect(force.get_output_port(), total_sum.get_input_port(0))
+        builder.Connect(stops.GetOutputPort("strut_force"),
+                        total_sum.get_input_port(1))
+        builder.Connect(parts.get_output_port(), parts_sum.get_input_port(0))
+        builder.Connect(stops.GetOutputPort("force_breakdown"),
+                        parts_sum.get_input_port(1))
+        builder.ExportOutput(total_sum.get_output_port(), "strut_force")
+        builder.ExportOutput(parts_sum.get_output_port(), "force_breakdown")
     diagram = builder.Build()
     diagram.set_name("active_cylinders")
     return diagram

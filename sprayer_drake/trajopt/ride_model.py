@@ -108,12 +108,31 @@ class RideModel:
 
     @property
     def rigid_mass_matrix(self) -> np.ndarray:
-        """(3, 3) mass matrix of (z, phi, theta): mass, and the roll-pitch
-        block of the inertia about the centre of mass (yaw not modelled)."""
+        """(3, 3) mass matrix of (z, phi, theta).
+
+        The struts are prismatic joints: the wheels roll and pitch with the
+        chassis, and the tires hold the ground, so the sprung mass rolls and
+        pitches about the ground under its centre of mass, not about the
+        centre of mass: the roll-pitch inertia about the centre of mass
+        plus ``m_s h_s^2`` (the centre of mass moves sideways / fore-aft
+        by ``h_s`` times the angle). Yaw is not modelled."""
         M = np.zeros((3, 3))
         M[0, 0] = self.sprung_mass_kg
-        M[1:, 1:] = self.sprung_inertia_kg_m2[:2, :2]
+        M[1:, 1:] = self.sprung_inertia_kg_m2[:2, :2] + (
+            self.sprung_mass_kg * self.sprung_cg_m[2] ** 2 * np.eye(2))
         return M
+
+    @property
+    def rigid_gravity_stiffness(self) -> np.ndarray:
+        """(3, 3) stiffness of (z, phi, theta) from gravity [N/m, N m/rad]:
+        rolled or pitched by an angle, the centre of mass ``h_s`` above the
+        ground moves over the support by ``h_s`` times it, a moment
+        ``m_s g h_s`` per radian that tips further (negative stiffness: the
+        cylinders must hold it)."""
+        K = np.zeros((3, 3))
+        K[1, 1] = K[2, 2] = -(self.sprung_mass_kg * self.gravity_m_s2
+                              * self.sprung_cg_m[2])
+        return K
 
     def drive_pitch_moment_N_m(self, acceleration_m_s2, speed_m_s, grade
                                ) -> np.ndarray:
@@ -155,6 +174,7 @@ class RideModel:
         M[3:, 3:] = np.diag(self.unsprung_mass_kg)
         K = np.zeros((7, 7))
         C = np.zeros((7, 7))
+        K[:3, :3] = self.rigid_gravity_stiffness
         K[3:, 3:] = k * np.eye(4)
         C[3:, 3:] = c * np.eye(4)
         Bq = np.zeros((7, 4))
