@@ -142,9 +142,10 @@ def test_recovers_a_known_force_history(ride):
     u = np.column_stack([result.plan[f"cylinder_force_{c}_N"][:-1]
                          for c in CORNERS]) - ride.strut_static_load_N
     # The last forces of the horizon barely move any corner before it ends
-    # (a force acts on heights through two integrations), so they are not
-    # determined by the cost; compare all but the last 0.1 s.
-    inner = slice(0, n - 10)
+    # (a force acts on heights through two integrations, and the sprung
+    # mass tips with a 0.9 s time constant), so the cost does not determine
+    # them; compare all but the last second.
+    inner = slice(0, n - 100)
     err = np.sqrt(np.mean((u[inner] - u_true[inner]) ** 2))
     assert err < 0.01 * np.sqrt(np.mean(u_true ** 2))
     assert result.corner_height_rms_mm(
