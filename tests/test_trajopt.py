@@ -122,7 +122,9 @@ def _synthetic_problem(ride, u_true_N, dt, force_weight=1e-9):
     scenario = scenario_from_dict({
         "duration_s": n * dt,
         "trajopt": {"knot_period_s": dt, "force_weight": force_weight,
-                    "force_rate_weight": force_weight}})
+                    "force_rate_weight": force_weight,
+                    # the linear model alone: no contact floor
+                    "limits": {"tire_contact": False}}})
     scenario.optimization.equilibrium_m = float(ride.corner_height_m[0])
     return CylinderForceProblem(scenario, ride=ride, road=road)
 
@@ -142,10 +144,9 @@ def test_recovers_a_known_force_history(ride):
     u = np.column_stack([result.plan[f"cylinder_force_{c}_N"][:-1]
                          for c in CORNERS]) - ride.strut_static_load_N
     # The last forces of the horizon barely move any corner before it ends
-    # (a force acts on heights through two integrations, and the sprung
-    # mass tips with a 0.9 s time constant), so the cost does not determine
-    # them; compare all but the last second.
-    inner = slice(0, n - 100)
+    # (a force acts on heights through two integrations), so the cost does
+    # not determine them; compare all but the last 0.1 s.
+    inner = slice(0, n - 10)
     err = np.sqrt(np.mean((u[inner] - u_true[inner]) ** 2))
     assert err < 0.01 * np.sqrt(np.mean(u_true ** 2))
     assert result.corner_height_rms_mm(
