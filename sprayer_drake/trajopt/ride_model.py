@@ -110,28 +110,32 @@ class RideModel:
     def rigid_mass_matrix(self) -> np.ndarray:
         """(3, 3) mass matrix of (z, phi, theta).
 
-        The struts are prismatic joints: the wheels roll and pitch with the
-        chassis, and the tires hold the ground, so the sprung mass rolls and
-        pitches about the ground under its centre of mass, not about the
-        centre of mass: the roll-pitch inertia about the centre of mass
-        plus ``m_s h_s^2`` (the centre of mass moves sideways / fore-aft
-        by ``h_s`` times the angle). Yaw is not modelled."""
+        The struts are prismatic joints, so the wheels roll and pitch with
+        the chassis. Sideways the tires grip: the sprung mass rolls about
+        the ground under its centre of mass, which then moves sideways by
+        ``h_s`` times the roll angle, so the roll inertia is the one about
+        the centre of mass plus ``m_s h_s^2``. Fore and aft the wheels roll
+        freely (the drive governs speed, not position): the sprung mass
+        pitches about its centre of mass. Yaw is not modelled."""
         M = np.zeros((3, 3))
         M[0, 0] = self.sprung_mass_kg
-        M[1:, 1:] = self.sprung_inertia_kg_m2[:2, :2] + (
-            self.sprung_mass_kg * self.sprung_cg_m[2] ** 2 * np.eye(2))
+        M[1:, 1:] = self.sprung_inertia_kg_m2[:2, :2]
+        M[1, 1] += self.sprung_mass_kg * self.sprung_cg_m[2] ** 2
         return M
 
     @property
     def rigid_gravity_stiffness(self) -> np.ndarray:
-        """(3, 3) stiffness of (z, phi, theta) from gravity [N/m, N m/rad]:
-        rolled or pitched by an angle, the centre of mass ``h_s`` above the
-        ground moves over the support by ``h_s`` times it, a moment
-        ``m_s g h_s`` per radian that tips further (negative stiffness: the
-        cylinders must hold it)."""
+        """(3, 3) stiffness of (z, phi, theta) from gravity [N/m, N m/rad].
+
+        Rolled by an angle, the centre of mass ``h_s`` above the ground
+        moves over the tire contacts by ``h_s`` times it: a moment
+        ``m_s g h_s`` per radian that tips further (negative stiffness; the
+        cylinders must hold it). In pitch the same effect is the grade term
+        of :meth:`drive_pitch_moment_N_m` (gravity along the slope against
+        the traction at the ground), so it is not counted twice here."""
         K = np.zeros((3, 3))
-        K[1, 1] = K[2, 2] = -(self.sprung_mass_kg * self.gravity_m_s2
-                              * self.sprung_cg_m[2])
+        K[1, 1] = -(self.sprung_mass_kg * self.gravity_m_s2
+                    * self.sprung_cg_m[2])
         return K
 
     def drive_pitch_moment_N_m(self, acceleration_m_s2, speed_m_s, grade
