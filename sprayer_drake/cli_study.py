@@ -31,6 +31,17 @@ def _cmd_study(args) -> int:
     from sprayer_drake.study import load_study, run_study
 
     study = load_study(args.study)          # validates; InputError -> 2
+    if args.scheduler is not None:
+        if args.executor not in (None, "dask"):
+            raise InputError("needs --executor dask (or no --executor)",
+                             source="command line", field="--scheduler")
+        if not args.scheduler.startswith(("tcp://", "tls://", "ws://",
+                                          "wss://", "inproc://")):
+            raise InputError(f"expected an address like tcp://HOST:PORT, "
+                             f"got {args.scheduler!r}",
+                             source="command line", field="--scheduler")
+        args.executor = "dask"
+    args.executor = args.executor or "local"
     if args.replay:
         study.replay = True
     out = Path(args.out)
@@ -41,7 +52,8 @@ def _cmd_study(args) -> int:
         progress = False if args.no_progress else (
             True if sys.stderr.isatty() else "lines")
         result = run_study(study, out, workers=args.workers,
-                           resume=args.resume, progress=progress)
+                           resume=args.resume, progress=progress,
+                           executor=args.executor, scheduler=args.scheduler)
     except KeyboardInterrupt:
         print(f"sprayer-drake: interrupted; finished runs are kept in {out}"
               "/runs (continue with --resume)", file=sys.stderr)
@@ -97,6 +109,14 @@ def add_study_commands(subparsers, parser_class=None) -> None:
     study.add_argument("--workers", type=_positive_int, metavar="N",
                        help="parallel worker processes (default: one per "
                             "core)")
+    study.add_argument("--executor", choices=("local", "dask"),
+                       help="where the runs go: local worker processes "
+                            "(default) or a Dask distributed LocalCluster "
+                            "of --workers one-thread worker processes")
+    study.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                       help="run on an existing Dask cluster (implies "
+                            "--executor dask); its workers must see --out "
+                            "at the same path")
     study.add_argument("--resume", action="store_true",
                        help="keep runs already finished in DIR (same "
                             "scenario) and run only the others")

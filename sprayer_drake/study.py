@@ -41,6 +41,7 @@ from __future__ import annotations
 
 import copy
 import csv
+import dataclasses
 import io
 import json
 import math
@@ -52,7 +53,7 @@ import re
 import sys
 import time
 import traceback
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -64,8 +65,8 @@ from sprayer_drake.errors import InputError, SimulationFailed
 from sprayer_drake.files import atomic_write_bytes
 from sprayer_drake.scenario import Scenario, scenario_from_dict
 
-STUDY_KEYS = ("name", "description", "defaults", "runs", "comparisons",
-              "paper", "replay", "crosscheck")
+STUDY_KEYS = ("name", "description", "defaults", "runs", "sweep",
+              "comparisons", "paper", "replay", "crosscheck")
 CROSSCHECK_KEYS = ("prismatic", "replay", "baseline", "limited")
 """A trajectory-optimisation cross-check: the paper's prismatic method
 (an ``optimized`` run), the replay of the optimised forces (a
@@ -99,6 +100,8 @@ class StudyRun:
     scenario_given: dict = field(default_factory=dict)
     """The run's own ``scenario`` mapping, as written in the file."""
     description: str = ""
+    sweep_values: dict | None = None
+    """For a sweep point: its values by dotted scenario path."""
 
 
 @dataclass(frozen=True)
@@ -136,6 +139,8 @@ class Study:
     replay: bool = False
     """Write a 3-D replay (``runs/<id>/replay.html``) of every run."""
     crosscheck: list[CrossCheck] = field(default_factory=list)
+    sweep: Any = None
+    """The :class:`sprayer_drake.sweep.Sweep`, if the study has one."""
 
     def run(self, run_id: str) -> StudyRun:
         for r in self.runs:
@@ -157,8 +162,12 @@ class Study:
             "runs": [{"id": r.id, "description": r.description,
                       "scenario_given": r.scenario_given,
                       "scenario_input": r.scenario_input,
-                      "scenario": resolved_scenario(r.scenario)}
+                      "scenario": resolved_scenario(r.scenario),
+                      **({"sweep": r.sweep_values}
+                         if r.sweep_values is not None else {})}
                      for r in self.runs],
+            "sweep": self.sweep.to_dict() if self.sweep is not None
+            else None,
             "comparisons": [{"baseline": c.baseline, "variant": c.variant}
                             for c in self.comparisons],
             "comparisons_inferred": self.comparisons_inferred,
@@ -287,11 +296,14 @@ def study_from_dict(data: Any, source: str = "<study>") -> Study:
              f"{_type_name(defaults)}", "defaults")
 
     runs_data = data.get("runs")
+    has_sweep = data.get("sweep") is not None
+    if runs_data is None and not has_sweep:
+        fail("missing (a study needs at least one run, or a sweep)", "runs")
     if runs_data is None:
-        fail("missing (a study needs at least one run)", "runs")
+        runs_data = []
     if not isinstance(runs_data, list):
         fail(f"expected a list of runs, got {_type_name(runs_data)}", "runs")
-    if not runs_data:
+    if not runs_data and not has_sweep:
         fail("is empty (a study needs at least one run)", "runs")
 
     runs: list[StudyRun] = []
@@ -350,6 +362,10 @@ def study_from_dict(data: Any, source: str = "<study>") -> Study:
             raise InputError(exc.detail, source=source, field=bad) from None
         runs.append(StudyRun(run_id, scenario, merged, given,
                              run_description))
+    sweep = None
+    if has_sweep:
+        sweep = _sweep_runs(data["sweep"], defaults, runs, seen, source,
+                            fail)
     ids = [r.id for r in runs]
 
     comparisons: list[Comparison] = []
@@ -409,13 +425,62 @@ def study_from_dict(data: Any, source: str = "<study>") -> Study:
         fail(f"expected true or false, got {replay!r}", "replay")
     for r in runs:
         if r.scenario.suspension == "trajopt_replay" and "replay" not in r.id:
+            where = ("sweep.id" if r.sweep_values is not None
+                     else f"runs[{ids.index(r.id)}].id")
             fail(f"{r.id!r} replays an optimised plan: its id must contain "
-                 "'replay'", f"runs[{ids.index(r.id)}].id")
+                 "'replay'", where)
     crosscheck = _crosscheck(data.get("crosscheck"), runs, fail)
     return Study(name=name.strip(), description=description.strip(),
                  source=source, defaults=defaults, runs=runs,
                  comparisons=comparisons, comparisons_inferred=inferred,
-                 paper=paper, replay=replay, crosscheck=crosscheck)
+                 paper=paper, replay=replay, crosscheck=crosscheck,
+                 sweep=sweep)
+
+
+def _sweep_runs(data: Any, defaults: dict, runs: list[StudyRun],
+                seen: dict, source: str, fail):
+    """Parse ``sweep`` (:mod:`sprayer_drake.sweep`), validate every point's
+    scenario (before anything runs) and append one StudyRun per distinct
+    point to ``runs``; return the Sweep."""
+    from sprayer_drake.sweep import parse_sweep, point_mapping
+
+    sweep = parse_sweep(data, fail)
+    made: set[str] = set()
+    for index, (run_id, point) in enumerate(zip(sweep.ids, sweep.points)):
+        if run_id in made:               # a point that coincides: one run
+            continue
+        folded = run_id.casefold()
+        if folded in seen:
+            fail(f"point {index} gets the id {run_id!r}, already used by "
+                 f"{seen[folded][0]}", "sweep.id")
+        seen[folded] = (f"sweep point {index}", run_id)
+        given = point_mapping(sweep.scenario, point)
+        merged = deep_merge(defaults, given)
+        try:
+            scenario = scenario_from_dict(copy.deepcopy(merged), source)
+        except InputError as exc:
+            shown = ", ".join(f"{p}={v!r}" for p, v in point.items())
+            bad_path = next((p for p in point if exc.field is not None and (
+                exc.field == p or exc.field.startswith(p + "."))), None)
+            if bad_path is not None:
+                bad = f"sweep.parameters.{bad_path}"
+                message = (f"value {point[bad_path]!r} (point {index}, run "
+                           f"{run_id}): {exc.detail}")
+            else:
+                if exc.field is None:
+                    bad = "sweep.scenario"
+                elif _has_path(sweep.scenario, exc.field):
+                    bad = f"sweep.scenario.{exc.field}"
+                elif _has_path(defaults, exc.field):
+                    bad = f"defaults.{exc.field} (in sweep point {index})"
+                else:
+                    bad = f"sweep point {index} ({shown}): {exc.field}"
+                message = exc.detail
+            raise InputError(message, source=source, field=bad) from None
+        made.add(run_id)
+        runs.append(StudyRun(run_id, scenario, merged, given,
+                             sweep.description, dict(point)))
+    return sweep
 
 
 def _crosscheck(data: Any, runs: list[StudyRun], fail) -> list[CrossCheck]:
@@ -589,6 +654,28 @@ class _Task:
     folder: str
     study_name: str
     replay: bool = False
+    attempt: int = 1
+    """1 for the first try, 2 for the retry after a worker died."""
+
+
+KILL_ONCE_ENV = "SPRAYER_DRAKE_KILL_ONCE"
+"""Fault injection for the tests: ``RUN_ID:MARKER`` makes the worker that
+starts run RUN_ID kill itself (SIGKILL) if the file MARKER does not exist
+yet (it creates it first), i.e. once."""
+
+
+def _maybe_kill_self(run_id: str) -> None:
+    spec = os.environ.get(KILL_ONCE_ENV, "")
+    target, _, marker = spec.partition(":")
+    if not spec or target != run_id or not marker:
+        return
+    try:
+        fd = os.open(marker, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+    except FileExistsError:
+        return
+    os.close(fd)
+    import signal
+    os.kill(os.getpid(), signal.SIGKILL)
 
 
 def _execute(task: _Task) -> dict:
@@ -603,6 +690,7 @@ def _execute(task: _Task) -> dict:
         scenario = scenario_from_dict(copy.deepcopy(task.scenario_input),
                                       task.source)
         _send(("start", task.run_id, scenario.duration_s))
+        _maybe_kill_self(task.run_id)
         meshcat = None
         if task.replay:
             from sprayer_drake.replay import replay_meshcat
@@ -614,6 +702,7 @@ def _execute(task: _Task) -> dict:
         info = versions()
         info.update(log.attrs)
         info.update({"run_id": task.run_id, "study": task.study_name,
+                     "attempt": task.attempt, "worker_pid": os.getpid(),
                      "total_wall_time_s": time.perf_counter() - start})
         if meshcat is not None:     # before the outputs that mark it done
             atomic_write_bytes(Path(task.folder) / REPLAY_FILE,
@@ -626,6 +715,7 @@ def _execute(task: _Task) -> dict:
                 else type(exc).__name__,
                 "error_type": type(exc).__name__,
                 "time_s": getattr(exc, "time_s", None),
+                "attempt": task.attempt,
                 "traceback": None if isinstance(exc, SimulationFailed)
                 else traceback.format_exc(),
                 "total_wall_time_s": time.perf_counter() - start}
@@ -653,13 +743,33 @@ def default_workers() -> int:
         return max(1, os.cpu_count() or 1)
 
 
+def _clock(seconds: float) -> str:
+    seconds = max(0, int(round(seconds)))
+    h, rest = divmod(seconds, 3600)
+    m, s = divmod(rest, 60)
+    return f"{h}:{m:02d}:{s:02d}" if h else f"{m}:{s:02d}"
+
+
 class _Progress:
-    """tqdm bars: one overall, one per running run (simulated time)."""
+    """Runs done / running / failed and an estimate of the time left, as a
+    tqdm bar (with one bar per running run in simulated time when the
+    backend reports it) or as one line per finished run.
+
+    The estimate weighs each run by its cost (simulated seconds, twice for
+    the optimized configuration): time left = remaining cost / the cost
+    finished per wall second so far."""
 
     def __init__(self, mode: bool | str, total: int, workers: int,
-                 name: str):
+                 name: str, costs: dict[str, float] | None = None):
         self.enabled = mode is True
         self.lines = mode == "lines"
+        self.total = total
+        self.costs = costs or {}
+        self.total_cost = sum(self.costs.values()) or float(total)
+        self.done_cost = 0.0
+        self.done = self.failed = 0
+        self.running: set[str] = set()
+        self.started = time.perf_counter()
         self.bars: dict[str, Any] = {}
         self.free = list(range(1, workers + 1))
         self.positions: dict[str, int] = {}
@@ -672,9 +782,37 @@ class _Progress:
                 return
             self.tqdm = tqdm
             self.overall = tqdm(total=total, desc=f"study {name}",
-                                unit="run", position=0, dynamic_ncols=True)
+                                unit="run", position=0, dynamic_ncols=True,
+                                bar_format="{desc}: {n}/{total} runs "
+                                           "|{bar}| {postfix}")
+            self._postfix()
+
+    def eta_s(self) -> float | None:
+        """Estimated wall time left [s]; None before the first run ends."""
+        if self.done_cost <= 0:
+            return None
+        rate = self.done_cost / max(time.perf_counter() - self.started,
+                                    1e-9)
+        return max(self.total_cost - self.done_cost, 0.0) / rate
+
+    def status(self) -> str:
+        eta = self.eta_s()
+        left = "estimating time left" if eta is None else \
+            f"~{_clock(eta)} left"
+        return (f"{self.done}/{self.total} done, {len(self.running)} "
+                f"running, {self.failed} failed, {left}")
+
+    def _postfix(self) -> None:
+        if self.overall is not None:
+            self.overall.set_postfix_str(self.status(), refresh=True)
+
+    def submitted(self, run_id: str) -> None:
+        """The run is handed to a worker (at most one per worker is)."""
+        self.running.add(run_id)
+        self._postfix()
 
     def start(self, run_id: str, duration: float) -> None:
+        self.running.add(run_id)
         if not self.enabled or run_id in self.bars:
             return
         pos = self.free.pop(0) if self.free else len(self.positions) + 1
@@ -684,6 +822,7 @@ class _Progress:
             dynamic_ncols=True,
             bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f}"
                        " s simulated [{elapsed}<{remaining}]")
+        self._postfix()
 
     def advance(self, run_id: str, t: float) -> None:
         bar = self.bars.get(run_id)
@@ -691,17 +830,37 @@ class _Progress:
             bar.n = min(t, bar.total)
             bar.refresh()
 
-    def finish(self, run_id: str, message: str) -> None:
-        if self.lines:
-            print(message, file=sys.stderr, flush=True)
-        if not self.enabled:
-            return
+    def _close_bar(self, run_id: str) -> None:
         bar = self.bars.pop(run_id, None)
         if bar is not None:
             bar.close()
             self.free.append(self.positions.pop(run_id))
             self.free.sort()
+
+    def retry(self, run_id: str, message: str) -> None:
+        """The run's worker died; it goes back to the queue."""
+        self.running.discard(run_id)
+        if self.lines:
+            print(f"[{self.status()}] {message}", file=sys.stderr,
+                  flush=True)
+        if self.enabled:
+            self._close_bar(run_id)
+            self.tqdm.write(message, file=sys.stderr)
+            self._postfix()
+
+    def finish(self, run_id: str, message: str, ok: bool = True) -> None:
+        self.running.discard(run_id)
+        self.done += ok
+        self.failed += not ok
+        self.done_cost += self.costs.get(run_id, 1.0)
+        if self.lines:
+            print(f"[{self.status()}] {message}", file=sys.stderr,
+                  flush=True)
+        if not self.enabled:
+            return
+        self._close_bar(run_id)
         self.overall.update(1)
+        self._postfix()
         self.tqdm.write(message, file=sys.stderr)
 
     def close(self) -> None:
@@ -712,18 +871,35 @@ class _Progress:
             self.overall.close()
 
 
+EXECUTORS = ("local", "dask")
+
+
 def run_study(study: Study, out_dir: str | Path, workers: int | None = None,
               resume: bool = False, progress: bool | str = True,
-              report: bool = True) -> StudyResult:
+              report: bool = True, executor: str = "local",
+              scheduler: str | None = None) -> StudyResult:
     """Run every run of ``study`` in worker processes; write OUT (see the
     module docstring). A failing run is recorded in its ``failed.json`` and
     the others go on. With ``resume``, runs already finished in OUT (for the
     same scenario) are kept and not rerun. ``workers`` defaults to one per
     core. ``progress``: True for tqdm bars on stderr (overall, and one per
     running run in simulated time), ``"lines"`` for one line per finished
-    run, False for silence. ``report=False`` skips the report."""
+    run, False for silence. ``report=False`` skips the report.
+
+    ``executor``: ``"local"`` (a process pool on this machine) or
+    ``"dask"`` (a ``distributed.LocalCluster`` of ``workers`` one-thread
+    worker processes, or the existing cluster at ``scheduler``,
+    ``tcp://HOST:PORT``, whose workers must see OUT at the same path).
+    Either way each worker writes its run folder itself (atomically), and a
+    run whose worker died is retried once, then recorded as failed."""
     started = time.perf_counter()
     out = Path(out_dir)
+    if executor not in EXECUTORS:
+        raise InputError(f"must be one of {', '.join(EXECUTORS)}, got "
+                         f"{executor!r}", field="executor")
+    if scheduler is not None and executor != "dask":
+        raise InputError("needs the dask executor (--executor dask)",
+                         field="scheduler")
     if out.exists() and not out.is_dir():
         raise InputError("exists and is not a folder", source=str(out))
     if workers is not None and workers < 1:
@@ -754,12 +930,15 @@ def run_study(study: Study, out_dir: str | Path, workers: int | None = None,
         # longest first (the optimized configuration costs about twice the
         # baseline per simulated second), so the pool ends together; the
         # results do not depend on the order
-        cost = {r.id: r.scenario.duration_s
-                * (2.0 if r.scenario.suspension == "optimized" else 1.0)
-                for r in study.runs}
+        cost = {r.id: run_cost(r.scenario) for r in study.runs}
         tasks.sort(key=lambda task: -cost[task.run_id])
-        n = min(workers or default_workers(), len(tasks))
-        _run_tasks(study, tasks, n, outcomes, progress)
+        if executor == "dask":
+            backend = _DaskBackend(workers, scheduler)
+        else:
+            backend = _LocalBackend(min(workers or default_workers(),
+                                        len(tasks)))
+        _run_tasks(study, tasks, backend, outcomes, progress,
+                   {t.run_id: cost[t.run_id] for t in tasks})
 
     write_metrics_csv(study, out)
     if report:
@@ -767,6 +946,139 @@ def run_study(study: Study, out_dir: str | Path, workers: int | None = None,
         write_report(out)
     return StudyResult(out, {r.id: outcomes[r.id] for r in study.runs},
                        time.perf_counter() - started)
+
+
+def run_cost(scenario: Scenario) -> float:
+    """Relative cost of a run: simulated seconds, twice for the optimized
+    configuration (it costs about twice the baseline per second)."""
+    return scenario.duration_s * (2.0 if scenario.suspension == "optimized"
+                                  else 1.0)
+
+
+class _WorkerLost(Exception):
+    """The process running a task died (or the cluster lost it)."""
+
+
+class _LocalBackend:
+    """A ``concurrent.futures`` process pool (spawned workers); progress
+    events come back through a multiprocessing queue. A pool whose worker
+    died is broken for every run in it: those runs are reported lost and
+    the pool is replaced for the rest."""
+
+    reports_progress = True
+
+    def __init__(self, workers: int):
+        self.workers = workers
+        self.context = multiprocessing.get_context("spawn")
+        self.events = self.context.Queue()
+        self.pool = self._new_pool()
+
+    def _new_pool(self) -> ProcessPoolExecutor:
+        return ProcessPoolExecutor(max_workers=self.workers,
+                                   mp_context=self.context,
+                                   initializer=_init_worker,
+                                   initargs=(self.events,))
+
+    def submit(self, task: _Task):
+        try:
+            return self.pool.submit(_execute, task)
+        except BrokenProcessPool:
+            self.pool.shutdown(wait=False, cancel_futures=True)
+            self.pool = self._new_pool()
+            return self.pool.submit(_execute, task)
+
+    @staticmethod
+    def result(future) -> dict:
+        try:
+            return future.result()
+        except Exception as exc:      # the worker process itself died
+            raise _WorkerLost("worker process died while running this run"
+                              " or one beside it"
+                              + (f" ({exc})" if str(exc) else "")) from None
+
+    def events_now(self):
+        while True:
+            try:
+                yield self.events.get_nowait()
+            except (queue_module.Empty, OSError, ValueError):
+                return
+
+    def close(self) -> None:
+        self.pool.shutdown(wait=True)
+        self.events.close()
+        self.events.join_thread()
+
+    def abort(self) -> None:
+        _stop_pool(self.pool)
+
+
+class _DaskBackend:
+    """Dask ``distributed``: a LocalCluster of one-thread worker processes,
+    or an existing scheduler. The scheduler re-runs a task whose worker
+    died ``allowed-failures`` times before it gives up (KilledWorker); our
+    LocalCluster sets that to 0 so that, as with the local pool, the study
+    retries the run once itself (and counts the attempt). An existing
+    cluster keeps its own setting (dask's default: 3) and the study's one
+    retry comes on top."""
+
+    reports_progress = False
+
+    def __init__(self, workers: int | None, scheduler: str | None):
+        import logging
+
+        import dask
+        from distributed import Client, LocalCluster
+
+        self.cluster = None
+        if scheduler is None:
+            with dask.config.set({
+                    "distributed.scheduler.allowed-failures": 0,
+                    "distributed.worker.daemon": False}):
+                self.cluster = LocalCluster(
+                    n_workers=workers or default_workers(),
+                    threads_per_worker=1, processes=True,
+                    dashboard_address=None, memory_limit=0,
+                    silence_logs=logging.CRITICAL)
+            self.client = Client(self.cluster)
+        else:
+            try:
+                self.client = Client(scheduler, timeout="10s")
+            except (OSError, TimeoutError, ValueError) as exc:
+                raise InputError(f"cannot reach the Dask scheduler "
+                                 f"{scheduler!r} ({exc})",
+                                 source="command line",
+                                 field="--scheduler") from None
+        threads = sum(self.client.nthreads().values()) or 1
+        self.workers = min(workers or threads, threads) \
+            if scheduler is not None else (workers or default_workers())
+
+    def submit(self, task: _Task):
+        return self.client.submit(
+            _execute, task, pure=False,
+            key=f"run-{task.run_id}-attempt{task.attempt}")
+
+    @staticmethod
+    def result(future) -> dict:
+        try:
+            return future.result()
+        except Exception as exc:       # KilledWorker, a lost scheduler...
+            raise _WorkerLost(f"the Dask worker running it died "
+                              f"({type(exc).__name__}: {exc})") from None
+
+    @staticmethod
+    def events_now():
+        return iter(())
+
+    def close(self) -> None:
+        self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+
+    def abort(self) -> None:
+        try:
+            self.close()
+        except Exception:
+            pass
 
 
 def _stop_pool(pool: ProcessPoolExecutor) -> None:
@@ -781,26 +1093,22 @@ def _stop_pool(pool: ProcessPoolExecutor) -> None:
         process.join(timeout=5)
 
 
-def _run_tasks(study: Study, tasks: list[_Task], workers: int,
-               outcomes: dict[str, RunOutcome], progress: bool) -> None:
-    """Run ``tasks`` with at most ``workers`` in flight (so nothing sits in
-    a worker's queue when the study is interrupted); a pool whose worker
-    died is replaced for the remaining runs."""
-    context = multiprocessing.get_context("spawn")
-    events = context.Queue()
-    bars = _Progress(progress, len(tasks), workers, study.name)
+MAX_ATTEMPTS = 2
+"""A run whose worker dies is tried once more, then recorded as failed."""
 
-    def new_pool() -> ProcessPoolExecutor:
-        return ProcessPoolExecutor(max_workers=workers, mp_context=context,
-                                   initializer=_init_worker,
-                                   initargs=(events,))
+
+def _run_tasks(study: Study, tasks: list[_Task], backend,
+               outcomes: dict[str, RunOutcome], progress: bool | str,
+               costs: dict[str, float]) -> None:
+    """Run ``tasks`` on ``backend`` with at most one per worker in flight
+    (so nothing sits in a queue when the study is interrupted, and the
+    progress knows what is running). The worker writes the run folder; here
+    only failures are recorded, and lost runs are resubmitted once."""
+    workers = backend.workers
+    bars = _Progress(progress, len(tasks), workers, study.name, costs)
 
     def drain():
-        while True:
-            try:
-                event = events.get_nowait()
-            except (queue_module.Empty, OSError, ValueError):
-                return
+        for event in backend.events_now():
             if event[0] == "start":
                 bars.start(event[1], event[2])
             elif event[0] == "progress":
@@ -813,54 +1121,49 @@ def _run_tasks(study: Study, tasks: list[_Task], workers: int,
         if result["status"] == "done":
             outcome.status = "done"
             message = f"{task.run_id}: done ({outcome.wall_time_s:.1f} s)"
+            if task.attempt > 1:
+                message += f" on attempt {task.attempt}"
         else:
             outcome.status = "failed"
             outcome.error = result["error"]
             _write_failed(study, run, Path(task.folder), result)
             message = f"{task.run_id}: FAILED: {outcome.error}"
-        bars.finish(task.run_id, message)
+        bars.finish(task.run_id, message, ok=outcome.status == "done")
 
     waiting = list(tasks)
     in_flight: dict = {}
-    pool = new_pool()
-    restarts = 0
     try:
         while waiting or in_flight:
             while waiting and len(in_flight) < workers:
-                try:
-                    future = pool.submit(_execute, waiting[0])
-                except BrokenProcessPool:
-                    if restarts > len(tasks):
-                        raise
-                    restarts += 1
-                    pool.shutdown(wait=False, cancel_futures=True)
-                    pool = new_pool()
-                    continue
-                in_flight[future] = waiting.pop(0)
-            done, _ = wait(in_flight, timeout=0.2,
-                           return_when=FIRST_COMPLETED)
+                task = waiting.pop(0)
+                in_flight[backend.submit(task)] = task
+                bars.submitted(task.run_id)
+            time.sleep(0.05)
             drain()
-            for future in done:
+            for future in [f for f in in_flight if f.done()]:
                 task = in_flight.pop(future)
                 try:
-                    result = future.result()
-                except Exception as exc:   # the worker process itself died
-                    result = {
-                        "status": "failed", "error_type": type(exc).__name__,
-                        "error": "worker process died while running this run"
-                                 " or one beside it"
-                                 + (f" ({exc})" if str(exc) else "")
-                                 + "; rerun with --resume"}
+                    result = backend.result(future)
+                except _WorkerLost as exc:
+                    if task.attempt < MAX_ATTEMPTS:
+                        retry = dataclasses.replace(task,
+                                                    attempt=task.attempt + 1)
+                        waiting.insert(0, retry)
+                        bars.retry(task.run_id, f"{task.run_id}: {exc}; "
+                                   "retrying")
+                        continue
+                    result = {"status": "failed", "error_type": "WorkerLost",
+                              "attempt": task.attempt,
+                              "error": f"{exc}, on each of {task.attempt} "
+                                       "attempts; rerun with --resume"}
                 record(task, result)
         drain()
     except BaseException:
-        _stop_pool(pool)
+        backend.abort()
         bars.close()
         raise
-    pool.shutdown(wait=True)
+    backend.close()
     bars.close()
-    events.close()
-    events.join_thread()
 
 
 # --------------------------------------------------------------------------
