@@ -61,6 +61,9 @@ PAPER_FIGURES = {
     "aggressive": {"stroke": "12", "roll": "14", "pitch": "15",
                    "velocity": "13", "boom": "16"},
 }
+WIDE_TABLE_RUNS = 12
+"""With more finished runs, 'All metrics' lists runs as rows (headline
+metrics only) instead of one column per run."""
 CLOSE_PCT = 10.0
 """A value within this many percent of the paper's 'agrees'."""
 SCENARIO_SUMMARY_FIELDS = ("suspension", "terrain", "speed_m_s",
@@ -368,9 +371,11 @@ def _safe(text: str) -> str:
 def _groups(study: dict, runs: list[SavedRun]
             ) -> list[tuple[str, str, list[SavedRun], str]]:
     """(key, heading, runs, terrain): each comparison, then the remaining
-    runs grouped by terrain."""
+    runs grouped by terrain. Sweep points are left out (the sweep section
+    summarises them) unless they are in a comparison."""
     by_id = {r.id: r for r in runs}
-    groups, used = [], set()
+    groups = []
+    used = {r["id"] for r in study.get("runs", []) if "sweep" in r}
     for c in study.get("comparisons") or []:
         b, v = by_id.get(c["baseline"]), by_id.get(c["variant"])
         if b is None or v is None:
@@ -724,6 +729,11 @@ def write_report(out_dir: str | Path) -> dict[str, Path]:
     from sprayer_drake.crosscheck import write_section
     crosscheck_entries = write_section(doc, study, by_id, discussion)
 
+    # -- sweep, sensitivity, comfort vs boom stability ----------------------
+    from sprayer_drake import sweep_report
+    crosscheck_entries += sweep_report.write_section(doc, study, by_id,
+                                                     discussion)
+
     # -- figures -------------------------------------------------------------
     doc.h(2, "Figures")
     entries = build_figures(study, runs)
@@ -740,13 +750,23 @@ def write_report(out_dir: str | Path) -> dict[str, Path]:
     for old in fig_dir.glob("*.png"):
         if old.name not in names:
             old.unlink()
-    if not entries:
+    if not entries and study.get("sweep"):
+        doc.p("No time-series figure: sweep runs are summarised in the "
+              "sweep section above.")
+    elif not entries:
         doc.p("No figure: no run has a saved log.")
 
     # -- all metrics -----------------------------------------------------
     doc.h(2, "All metrics")
     done = [r for r in runs if r.metrics]
-    if done:
+    if len(done) > WIDE_TABLE_RUNS:
+        from sprayer_drake.sweep_report import HEADLINE
+        doc.p(f"{len(done)} finished runs: the headline metrics per run "
+              "(every metric of every run is in metrics.csv).")
+        doc.table(["run", *HEADLINE], [[r.id] + [fmt(r.metric(m))
+                                                 for m in HEADLINE]
+                                       for r in done])
+    elif done:
         metric_names = sorted({m for r in done for m in r.metrics})
         doc.table(["metric"] + [r.id for r in done],
                   [[m] + [fmt(r.metric(m)) for r in done]
