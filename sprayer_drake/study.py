@@ -1037,7 +1037,7 @@ class _DaskBackend:
                 self.cluster = LocalCluster(
                     n_workers=workers or default_workers(),
                     threads_per_worker=1, processes=True,
-                    dashboard_address=None, memory_limit=0,
+                    dashboard_address=":0", memory_limit=0,
                     silence_logs=logging.CRITICAL)
             self.client = Client(self.cluster)
         else:
