@@ -8,7 +8,8 @@ workers (one thread per worker process, as ``sprayer-drake study
 --executor dask``), each into a fresh folder, and prints the wall times,
 the runs per minute and the ratio of the throughputs. The wall time
 includes starting the cluster (a few seconds) and writing every run's
-outputs, not the report. The metrics of the two passes are compared
+outputs, not the report; the start and stop of an idle cluster of the same
+size is timed too and a second ratio printed without it. The metrics of the two passes are compared
 byte for byte, as a check.
 
 Run it on an otherwise idle machine (with N cores, up to N workers):
@@ -48,6 +49,23 @@ def timed(study, out: Path, workers: int) -> float:
     return wall
 
 
+def cluster_start_s(workers: int) -> float:
+    """Wall time to start and close an idle LocalCluster of ``workers``
+    (what run_study spends on the cluster besides the runs)."""
+    import logging
+
+    from distributed import Client, LocalCluster
+
+    t0 = time.perf_counter()
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1,
+                           processes=True, dashboard_address=":0",
+                           memory_limit=0, silence_logs=logging.CRITICAL)
+    client = Client(cluster)
+    client.close()
+    cluster.close()
+    return time.perf_counter() - t0
+
+
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=8)
@@ -65,11 +83,18 @@ def main(argv=None) -> None:
         print(f"{len(study.runs)} runs of {args.seconds:g} s on "
               f"{args.terrain}, Dask LocalCluster, one thread per worker")
         one = timed(study, root / "workers_1", 1)
+        start_one = cluster_start_s(1)
         print(f"  1 worker : {one:8.1f} s wall, "
-              f"{60 * len(study.runs) / one:6.2f} runs/min")
+              f"{60 * len(study.runs) / one:6.2f} runs/min "
+              f"(cluster start/stop {start_one:.1f} s of it)")
         many = timed(study, root / f"workers_{args.workers}", args.workers)
+        start_many = cluster_start_s(args.workers)
         print(f"  {args.workers} workers: {many:8.1f} s wall, "
-              f"{60 * len(study.runs) / many:6.2f} runs/min")
+              f"{60 * len(study.runs) / many:6.2f} runs/min "
+              f"(cluster start/stop {start_many:.1f} s of it)")
+        if many > start_many and one > start_one:
+            print(f"throughput ratio without the cluster start/stop: "
+                  f"{(one - start_one) / (many - start_many):.2f}x")
         same = all(
             (root / "workers_1" / "runs" / i / "metrics.json").read_bytes()
             == (root / f"workers_{args.workers}" / "runs" / i
