@@ -148,6 +148,46 @@ def parameter_figure(sweep: dict, by_id: dict):
     return fig
 
 
+def _spans_decades(values: list[float]) -> bool:
+    positive = [v for v in values if v > 0]
+    return bool(positive) and min(values) >= 0 and \
+        max(positive) / min(positive) >= 100
+
+
+def _scatter_sweep(fig, ax, pts, color_by, sweep_values) -> None:
+    """Sweep points coloured by the parameter ``color_by``: one legend entry
+    per value when there are few, else a colour bar (log10 when the values
+    span decades; 0 then sits a decade below the smallest positive)."""
+    values = [sweep_values[p[0]].get(color_by) for p in pts] \
+        if color_by is not None else []
+    numeric = values and all(isinstance(v, (int, float))
+                             and not isinstance(v, bool) for v in values)
+    distinct = list(dict.fromkeys(values))
+    if values and len(distinct) <= len(F.COLORS):
+        order = sorted(distinct, key=lambda v: (str(type(v)), v)) \
+            if numeric else distinct
+        for k, value in enumerate(order):
+            group = [p for p, v in zip(pts, values) if v == value]
+            ax.scatter([p[1] for p in group], [p[2] for p in group], s=30,
+                       color=F.COLORS[k], zorder=3,
+                       label=f"{color_by.split('.')[-1]} = "
+                             f"{_value_text(value)}")
+        return
+    if numeric:
+        c = [float(v) for v in values]
+        label = color_by
+        if _spans_decades(c):
+            floor = math.log10(min(v for v in c if v > 0)) - 1
+            c = [math.log10(v) if v > 0 else floor for v in c]
+            label = f"log10 {color_by}"
+        sc = ax.scatter([p[1] for p in pts], [p[2] for p in pts], c=c,
+                        cmap="viridis", s=28, zorder=3, label="sweep points")
+        fig.colorbar(sc, ax=ax).set_label(label, fontsize=7)
+        return
+    ax.scatter([p[1] for p in pts], [p[2] for p in pts], s=28, zorder=3,
+               color="tab:blue", label="sweep points")
+
+
 def tradeoff_figure(runs: list, sweep_ids: set[str], color_by: str | None,
                     sweep_values: dict[str, dict]):
     """Comfort (each of :data:`TRADEOFF_Y`) against boom height SD."""
@@ -156,7 +196,7 @@ def tradeoff_figure(runs: list, sweep_ids: set[str], color_by: str | None,
         for r in runs)]
     if not panels:
         return None, {}
-    fig, axes = F._new_figure(rows=1, height=4.6, width=5.2 * len(panels),
+    fig, axes = F._new_figure(rows=1, height=4.8, width=5.6 * len(panels),
                               sharex=False)
     if len(panels) > 1:      # side by side
         fig.clear()
@@ -170,23 +210,7 @@ def tradeoff_figure(runs: list, sweep_ids: set[str], color_by: str | None,
         fronts[ymetric] = front
         sweep_pts = [p for p in pts if p[0] in sweep_ids]
         if sweep_pts:
-            c = None
-            if color_by is not None:
-                c = [sweep_values[p[0]].get(color_by) for p in sweep_pts]
-                if all(isinstance(v, (int, float)) for v in c):
-                    c = [math.log10(v) if v > 0 else math.nan for v in c] \
-                        if min(c) >= 0 and max(c) > 0 and max(c) / max(
-                            min([v for v in c if v > 0] or [1]), 1e-300) \
-                        >= 100 else c
-                else:
-                    c = None
-            sc = ax.scatter([p[1] for p in sweep_pts],
-                            [p[2] for p in sweep_pts], c=c,
-                            cmap="viridis" if c is not None else None,
-                            s=28, label="sweep points", zorder=3)
-            if c is not None:
-                bar = fig.colorbar(sc, ax=ax)
-                bar.set_label(color_by, fontsize=7)
+            _scatter_sweep(fig, ax, sweep_pts, color_by, sweep_values)
         by = {p[0]: p for p in pts}
         fx = [by[i][1] for i in front]
         fy = [by[i][2] for i in front]
