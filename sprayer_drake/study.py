@@ -904,11 +904,8 @@ def run_study(study: Study, out_dir: str | Path, workers: int | None = None,
         raise InputError("exists and is not a folder", source=str(out))
     if workers is not None and workers < 1:
         raise InputError(f"must be >= 1, got {workers}", field="workers")
-    (out / "runs").mkdir(parents=True, exist_ok=True)
-    _write_json(out / "study.json", study.to_dict())
-
     outcomes: dict[str, RunOutcome] = {}
-    tasks: list[_Task] = []
+    todo: list[tuple[StudyRun, str]] = []
     for run in study.runs:
         folder = run_dir(out, run.id)
         scenario = resolved_scenario(run.scenario)
@@ -920,11 +917,30 @@ def run_study(study: Study, out_dir: str | Path, workers: int | None = None,
         note = ""
         if resume and run_is_finished(folder):
             note = "redone: the saved run had a different scenario"
-        folder.mkdir(parents=True, exist_ok=True)
-        _clear_run(folder)
-        outcomes[run.id] = RunOutcome(run.id, "pending", note=note)
-        tasks.append(_Task(run.id, run.scenario_input, study.source,
-                           str(folder), study.name, study.replay))
+        todo.append((run, note))
+
+    # the backend first: a scheduler that cannot be reached is bad input,
+    # and nothing is written yet
+    backend = None
+    if todo and executor == "dask":
+        backend = _DaskBackend(workers, scheduler)
+    elif todo:
+        backend = _LocalBackend(min(workers or default_workers(), len(todo)))
+    try:
+        (out / "runs").mkdir(parents=True, exist_ok=True)
+        _write_json(out / "study.json", study.to_dict())
+        tasks: list[_Task] = []
+        for run, note in todo:
+            folder = run_dir(out, run.id)
+            folder.mkdir(parents=True, exist_ok=True)
+            _clear_run(folder)
+            outcomes[run.id] = RunOutcome(run.id, "pending", note=note)
+            tasks.append(_Task(run.id, run.scenario_input, study.source,
+                               str(folder), study.name, study.replay))
+    except BaseException:
+        if backend is not None:
+            backend.abort()
+        raise
 
     if tasks:
         # longest first (the optimized configuration costs about twice the
@@ -932,11 +948,6 @@ def run_study(study: Study, out_dir: str | Path, workers: int | None = None,
         # results do not depend on the order
         cost = {r.id: run_cost(r.scenario) for r in study.runs}
         tasks.sort(key=lambda task: -cost[task.run_id])
-        if executor == "dask":
-            backend = _DaskBackend(workers, scheduler)
-        else:
-            backend = _LocalBackend(min(workers or default_workers(),
-                                        len(tasks)))
         _run_tasks(study, tasks, backend, outcomes, progress,
                    {t.run_id: cost[t.run_id] for t in tasks})
 
@@ -1044,8 +1055,11 @@ class _DaskBackend:
             try:
                 self.client = Client(scheduler, timeout="10s")
             except (OSError, TimeoutError, ValueError) as exc:
+                # (the message may span lines: keep the first)
+                first = (str(exc).strip().splitlines() or [""])[0]
                 raise InputError(f"cannot reach the Dask scheduler "
-                                 f"{scheduler!r} ({exc})",
+                                 f"{scheduler!r} ({type(exc).__name__}"
+                                 f"{': ' + first if first else ''})",
                                  source="command line",
                                  field="--scheduler") from None
         threads = sum(self.client.nthreads().values()) or 1

@@ -413,3 +413,33 @@ def test_comfort_vs_boom_shortened_runs_and_has_the_pareto_figure(tmp_path):
     assert "baseline_aggressive is " in md and "optimized_aggressive is " in md
     html = (out / "report.html").read_text()
     assert "data:image/png;base64," in html
+
+
+def test_existing_scheduler_gives_identical_metrics(local_grid, tmp_path):
+    """--scheduler: a cluster started outside the study (here a
+    LocalCluster in this process)."""
+    import logging
+
+    from distributed import LocalCluster
+
+    study, local = local_grid
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=":0", memory_limit=0,
+                      silence_logs=logging.CRITICAL) as cluster:
+        out = tmp_path / "external"
+        result = run_study(study, out, progress=False, report=False,
+                           executor="dask",
+                           scheduler=cluster.scheduler_address)
+    assert result.exit_code == 0
+    _same_metrics(study, local, out)
+
+
+def test_cli_unreachable_scheduler_exits_2_and_writes_nothing(tmp_path):
+    path = write(tmp_path, GRID)
+    out = tmp_path / "out"
+    result = run_cli("study", str(path), "--out", str(out), "--scheduler",
+                     "tcp://127.0.0.1:9")
+    assert result.returncode == 2, result.stderr
+    assert "--scheduler: cannot reach the Dask scheduler 'tcp://127.0.0.1:9'" \
+        in result.stderr and result.stderr.count("\n") == 1
+    assert not out.exists()
