@@ -971,10 +971,10 @@ class _WorkerLost(Exception):
 
 
 class _LocalBackend:
-    """A ``concurrent.futures`` process pool (spawned workers); progress
-    events come back through a multiprocessing queue. A pool whose worker
-    died is broken for every run in it: those runs are reported lost and
-    the pool is replaced for the rest."""
+    """Worker processes on this machine: one single-process
+    ``concurrent.futures`` pool per worker slot (spawned), so a worker that
+    dies breaks only its own pool and loses only its run; the slot gets a
+    new pool. Progress events come back through a multiprocessing queue."""
 
     reports_progress = True
 
@@ -982,29 +982,40 @@ class _LocalBackend:
         self.workers = workers
         self.context = multiprocessing.get_context("spawn")
         self.events = self.context.Queue()
-        self.pool = self._new_pool()
+        self.pools: list[ProcessPoolExecutor | None] = [None] * workers
+        self.slots: dict = {}          # future -> slot
 
     def _new_pool(self) -> ProcessPoolExecutor:
-        return ProcessPoolExecutor(max_workers=self.workers,
-                                   mp_context=self.context,
+        return ProcessPoolExecutor(max_workers=1, mp_context=self.context,
                                    initializer=_init_worker,
                                    initargs=(self.events,))
 
-    def submit(self, task: _Task):
-        try:
-            return self.pool.submit(_execute, task)
-        except BrokenProcessPool:
-            self.pool.shutdown(wait=False, cancel_futures=True)
-            self.pool = self._new_pool()
-            return self.pool.submit(_execute, task)
+    def _replace(self, slot: int) -> None:
+        pool = self.pools[slot]
+        if pool is not None:
+            pool.shutdown(wait=False, cancel_futures=True)
+        self.pools[slot] = self._new_pool()
 
-    @staticmethod
-    def result(future) -> dict:
+    def submit(self, task: _Task):
+        busy = set(self.slots.values())
+        slot = next(i for i in range(self.workers) if i not in busy)
+        if self.pools[slot] is None:
+            self.pools[slot] = self._new_pool()
+        try:
+            future = self.pools[slot].submit(_execute, task)
+        except BrokenProcessPool:
+            self._replace(slot)
+            future = self.pools[slot].submit(_execute, task)
+        self.slots[future] = slot
+        return future
+
+    def result(self, future) -> dict:
+        slot = self.slots.pop(future)
         try:
             return future.result()
         except Exception as exc:      # the worker process itself died
-            raise _WorkerLost("worker process died while running this run"
-                              " or one beside it"
+            self._replace(slot)
+            raise _WorkerLost("its worker process died"
                               + (f" ({exc})" if str(exc) else "")) from None
 
     def events_now(self):
@@ -1015,12 +1026,16 @@ class _LocalBackend:
                 return
 
     def close(self) -> None:
-        self.pool.shutdown(wait=True)
+        for pool in self.pools:
+            if pool is not None:
+                pool.shutdown(wait=True)
         self.events.close()
         self.events.join_thread()
 
     def abort(self) -> None:
-        _stop_pool(self.pool)
+        for pool in self.pools:
+            if pool is not None:
+                _stop_pool(pool)
 
 
 class _DaskBackend:

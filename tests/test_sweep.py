@@ -443,3 +443,21 @@ def test_cli_unreachable_scheduler_exits_2_and_writes_nothing(tmp_path):
     assert "--scheduler: cannot reach the Dask scheduler 'tcp://127.0.0.1:9'" \
         in result.stderr and result.stderr.count("\n") == 1
     assert not out.exists()
+
+
+def test_killed_local_worker_loses_only_its_run(local_grid, tmp_path,
+                                                monkeypatch):
+    """The same with the local process pool (one pool per worker slot)."""
+    study, local = local_grid
+    victim = study.run_ids[0]
+    marker = tmp_path / "killed.marker"
+    monkeypatch.setenv(KILL_ONCE_ENV, f"{victim}:{marker}")
+    out = tmp_path / "local_killed"
+    result = run_study(study, out, workers=2, progress=False, report=False)
+    assert marker.is_file() and result.exit_code == 0
+    attempts = {run_id: json.loads((out / "runs" / run_id / "run.json")
+                                   .read_text())["attempt"]
+                for run_id in study.run_ids}
+    assert attempts == {run_id: 2 if run_id == victim else 1
+                        for run_id in study.run_ids}
+    _same_metrics(study, local, out)
