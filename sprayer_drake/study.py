@@ -22,9 +22,13 @@ so every Scenario field works here. The whole study is validated by
 :class:`InputError` naming the file and the field
 (``studies/x.yaml: runs[2].id: 'a' used twice (also runs[0].id)``).
 
-Without ``comparisons``, each non-baseline run is paired with the baseline
-run whose resolved scenario differs from it only in ``suspension`` (or,
-failing that, the unique baseline run on the same terrain and speed).
+Without ``comparisons``, each non-baseline run (not a sweep point) is paired
+with the baseline run whose resolved scenario differs from it only in
+``suspension`` (or, failing that, the unique baseline run on the same
+terrain and speed).
+
+A ``sweep`` mapping generates more runs from parameters to vary (a grid, a
+list, a Sobol' or Latin-hypercube design): see :mod:`sprayer_drake.sweep`.
 
 :func:`run_study` runs the runs in worker processes and writes::
 
@@ -395,8 +399,11 @@ def study_from_dict(data: Any, source: str = "<study>") -> Study:
                 fail("baseline and variant are the same run", where)
             comparisons.append(Comparison(item["baseline"], item["variant"]))
     else:
+        # sweep points are not paired (name them in comparisons to pair
+        # them): each would get a Table 3 and a set of figures
         comparisons = infer_comparisons(
-            [(r.id, resolved_scenario(r.scenario)) for r in runs])
+            [(r.id, resolved_scenario(r.scenario)) for r in runs
+             if r.sweep_values is None])
 
     paper_data = data.get("paper") or {}
     if not isinstance(paper_data, dict):
