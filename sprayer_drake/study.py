@@ -663,6 +663,24 @@ class _Task:
     replay: bool = False
     attempt: int = 1
     """1 for the first try, 2 for the retry after a worker died."""
+    dask_events: bool = False
+    """Send progress events as Dask worker events (topic
+    :data:`PROGRESS_TOPIC`) instead of through a multiprocessing queue."""
+
+
+PROGRESS_TOPIC = "sprayer_drake_progress"
+
+
+class _DaskEvents:
+    """``put_nowait`` for :func:`_send` inside a Dask worker: the event goes
+    to the client as a worker event (``Worker.log_event``)."""
+
+    def __init__(self):
+        from distributed import get_worker
+        self.worker = get_worker()
+
+    def put_nowait(self, event: tuple) -> None:
+        self.worker.log_event(PROGRESS_TOPIC, list(event))
 
 
 KILL_ONCE_ENV = "SPRAYER_DRAKE_KILL_ONCE"
@@ -693,6 +711,12 @@ def _execute(task: _Task) -> dict:
     from sprayer_drake.simulate import simulate
 
     start = time.perf_counter()
+    if task.dask_events:
+        global _QUEUE
+        try:
+            _QUEUE = _DaskEvents()
+        except Exception:            # progress is never worth failing a run
+            _QUEUE = None
     try:
         scenario = scenario_from_dict(copy.deepcopy(task.scenario_input),
                                       task.source)
@@ -776,6 +800,7 @@ class _Progress:
         self.done_cost = 0.0
         self.done = self.failed = 0
         self.running: set[str] = set()
+        self.finished: set[str] = set()
         self.started = time.perf_counter()
         self.bars: dict[str, Any] = {}
         self.free = list(range(1, workers + 1))
@@ -819,6 +844,8 @@ class _Progress:
         self._postfix()
 
     def start(self, run_id: str, duration: float) -> None:
+        if run_id in self.finished:     # a late event (Dask delivers them
+            return                      # asynchronously)
         self.running.add(run_id)
         if not self.enabled or run_id in self.bars:
             return
@@ -857,6 +884,7 @@ class _Progress:
 
     def finish(self, run_id: str, message: str, ok: bool = True) -> None:
         self.running.discard(run_id)
+        self.finished.add(run_id)
         self.done += ok
         self.failed += not ok
         self.done_cost += self.costs.get(run_id, 1.0)
@@ -983,8 +1011,6 @@ class _LocalBackend:
     dies breaks only its own pool and loses only its run; the slot gets a
     new pool. Progress events come back through a multiprocessing queue."""
 
-    reports_progress = True
-
     def __init__(self, workers: int):
         self.workers = workers
         self.context = multiprocessing.get_context("spawn")
@@ -1054,8 +1080,6 @@ class _DaskBackend:
     cluster keeps its own setting (dask's default: 3) and the study's one
     retry comes on top."""
 
-    reports_progress = False
-
     def __init__(self, workers: int | None, scheduler: str | None):
         import logging
 
@@ -1084,11 +1108,15 @@ class _DaskBackend:
                                  f"{': ' + first if first else ''})",
                                  source="command line",
                                  field="--scheduler") from None
+        self.events = queue_module.SimpleQueue()
+        self.client.subscribe_topic(
+            PROGRESS_TOPIC, lambda event: self.events.put(tuple(event[1])))
         threads = sum(self.client.nthreads().values()) or 1
         self.workers = min(workers or threads, threads) \
             if scheduler is not None else (workers or default_workers())
 
     def submit(self, task: _Task):
+        task = dataclasses.replace(task, dask_events=True)
         return self.client.submit(
             _execute, task, pure=False,
             key=f"run-{task.run_id}-attempt{task.attempt}")
@@ -1101,11 +1129,18 @@ class _DaskBackend:
             raise _WorkerLost(f"the Dask worker running it died "
                               f"({type(exc).__name__}: {exc})") from None
 
-    @staticmethod
-    def events_now():
-        return iter(())
+    def events_now(self):
+        while True:
+            try:
+                yield self.events.get_nowait()
+            except queue_module.Empty:
+                return
 
     def close(self) -> None:
+        try:
+            self.client.unsubscribe_topic(PROGRESS_TOPIC)
+        except Exception:
+            pass
         self.client.close()
         if self.cluster is not None:
             self.cluster.close()
