@@ -1071,6 +1071,10 @@ class _LocalBackend:
                 _stop_pool(pool)
 
 
+SCHEDULER_TIMEOUT_S = 10.0
+"""How long to try to reach a ``--scheduler`` before giving up [s]."""
+
+
 class _DaskBackend:
     """Dask ``distributed``: a LocalCluster of one-thread worker processes,
     or an existing scheduler. The scheduler re-runs a task whose worker
@@ -1099,7 +1103,8 @@ class _DaskBackend:
             self.client = Client(self.cluster)
         else:
             try:
-                self.client = Client(scheduler, timeout="10s")
+                self.client = Client(scheduler,
+                                     timeout=f"{SCHEDULER_TIMEOUT_S}s")
             except (OSError, TimeoutError, ValueError) as exc:
                 # (the message may span lines: keep the first)
                 first = (str(exc).strip().splitlines() or [""])[0]

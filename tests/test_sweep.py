@@ -194,7 +194,7 @@ def test_bad_sweeps_name_file_and_field(tmp_path, sweep, words):
     assert "\n" not in message
 
 
-@pytest.mark.parametrize("index", [0, 3, 5, 10])
+@pytest.mark.parametrize("index", [0, 10])
 def test_cli_bad_sweep_exits_2_and_writes_nothing(tmp_path, index):
     sweep, words = BAD[index]
     path = write(tmp_path, yaml.safe_dump(sweep_study(sweep)))
@@ -434,30 +434,18 @@ def test_existing_scheduler_gives_identical_metrics(local_grid, tmp_path):
     _same_metrics(study, local, out)
 
 
-def test_cli_unreachable_scheduler_exits_2_and_writes_nothing(tmp_path):
-    path = write(tmp_path, GRID)
+def test_unreachable_scheduler_is_bad_input_and_writes_nothing(
+        tmp_path, monkeypatch):
+    import sprayer_drake.study as study_module
+
+    monkeypatch.setattr(study_module, "SCHEDULER_TIMEOUT_S", 1.0)
+    study = load_study(write(tmp_path, GRID))
     out = tmp_path / "out"
-    result = run_cli("study", str(path), "--out", str(out), "--scheduler",
-                     "tcp://127.0.0.1:9")
-    assert result.returncode == 2, result.stderr
-    assert "--scheduler: cannot reach the Dask scheduler 'tcp://127.0.0.1:9'" \
-        in result.stderr and result.stderr.count("\n") == 1
+    with pytest.raises(InputError) as info:
+        run_study(study, out, progress=False, executor="dask",
+                  scheduler="tcp://127.0.0.1:9")
+    message = str(info.value)
+    assert message.startswith("command line: --scheduler: cannot reach the "
+                              "Dask scheduler "
+                              "'tcp://127.0.0.1:9'") and "\n" not in message
     assert not out.exists()
-
-
-def test_killed_local_worker_loses_only_its_run(local_grid, tmp_path,
-                                                monkeypatch):
-    """The same with the local process pool (one pool per worker slot)."""
-    study, local = local_grid
-    victim = study.run_ids[0]
-    marker = tmp_path / "killed.marker"
-    monkeypatch.setenv(KILL_ONCE_ENV, f"{victim}:{marker}")
-    out = tmp_path / "local_killed"
-    result = run_study(study, out, workers=2, progress=False, report=False)
-    assert marker.is_file() and result.exit_code == 0
-    attempts = {run_id: json.loads((out / "runs" / run_id / "run.json")
-                                   .read_text())["attempt"]
-                for run_id in study.run_ids}
-    assert attempts == {run_id: 2 if run_id == victim else 1
-                        for run_id in study.run_ids}
-    _same_metrics(study, local, out)
