@@ -233,7 +233,7 @@ class TrajoptConfig:
     Cost per knot: (corner height error / height_scale_m)^2 summed over the
     corners, + force_weight * (force deviation / force_scale_N)^2
     + force_rate_weight * (force change per second / force_rate_scale_N_s)^2
-    + cab_acceleration_weight * (seat vertical acceleration / 1 m/s^2)^2.
+    + cab_acceleration_weight * (seat acceleration / 1 m/s^2)^2 (x, y, z).
     """
 
     knot_period_s: float = 0.01
@@ -249,8 +249,8 @@ class TrajoptConfig:
     force_rate_scale_N_s: float = 1.0e5
     """Force rate that costs ``force_rate_weight`` [N/s]."""
     cab_acceleration_weight: float = 0.0
-    """Weight of the seat's vertical acceleration (1 m/s^2 costs this) [-];
-    0 = the paper's objective (terrain following only)."""
+    """Weight of the seat's acceleration, all three axes (1 m/s^2 costs
+    this) [-]; 0 = the paper's objective (terrain following only)."""
     solver: str = "clarabel"
     """QP solver: clarabel (interior point) or osqp (first order)."""
     limits: TrajoptLimits = field(default_factory=TrajoptLimits)

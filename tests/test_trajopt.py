@@ -204,3 +204,18 @@ def test_replay_diagram_replaces_the_air_springs():
     from sprayer_drake.diagram import free_input_names
     assert free_input_names(sd.diagram) == sorted(sd.deliberately_free_inputs)
     assert sd.trajopt is not None and len(sd.trajopt.plan) == 201
+
+
+def test_cab_weight_trades_terrain_following_for_seat_acceleration():
+    """Weighting the seat acceleration lowers the planned seat acceleration
+    (all three axes) and costs corner-height error."""
+    base = dict(terrain="aggressive", speed_m_s=5.36, duration_s=20.0)
+    plans = [optimise_cylinder_forces(scenario_from_dict(dict(
+        base, trajopt={"cab_acceleration_weight": w}))) for w in (0.0, 1e3)]
+
+    def seat_rms(result):
+        p = result.plan[result.plan.time_s >= 5.0]
+        return float(np.sqrt(sum(np.mean(p[f"cab_acc_{a}_m_s2"] ** 2)
+                                 for a in "xyz")))
+    assert seat_rms(plans[1]) < 0.8 * seat_rms(plans[0])
+    assert plans[1].corner_height_rms_mm() > plans[0].corner_height_rms_mm()

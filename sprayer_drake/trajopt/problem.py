@@ -7,7 +7,7 @@ variables; the exact zero-order-hold discretisation of the linear dynamics
 links them (equality constraints); the road is a known input. The cost is
 the paper's objective, each chassis corner 1614 mm above the ground beneath
 it, plus small force and force-rate terms (and optionally the seat's
-vertical acceleration). Limits of a real active suspension (stroke, force,
+acceleration, three axes). Limits of a real active suspension (stroke, force,
 velocity, tire contact) are linear inequalities.
 
 Units inside the QP: states in mm and mrad (and per second), forces in kN,
@@ -55,7 +55,8 @@ class TrajoptResult:
     plan: pd.DataFrame
     """time_s; per corner cylinder_force_C_N, stroke_C_mm,
     stroke_rate_C_mm_s, corner_height_C_mm, tire_fz_C_N, road_C_mm;
-    chassis_roll_deg, chassis_pitch_deg, heave_mm, cab_acc_z_m_s2."""
+    chassis_roll_deg, chassis_pitch_deg, heave_mm, cab_acc_{x,y,z}_m_s2
+    (the seat point, small angles, gravity not included)."""
     knot_period_s: float
     solver: str
     build_s: float
@@ -231,9 +232,11 @@ class CylinderForceProblem:
                                       np.concatenate([U[k - 1], U[k]]),
                                       is_convex=True)
         if c.cab_acceleration_weight > 0:
-            row = self.ride.seat_heave_row() * MM / dt
-            a = np.concatenate([-row, row])
-            Qa = 2.0 * c.cab_acceleration_weight * np.outer(a, a)
+            # seat acceleration (x, y, z) over an interval from the rates of
+            # (z, phi, theta) at its two ends [m/s^2]
+            S = self.ride.seat_acceleration_matrix() * MM / dt
+            a = np.hstack([-S, S])
+            Qa = 2.0 * c.cab_acceleration_weight * a.T @ a
             for k in range(n):
                 prog.AddQuadraticCost(
                     Qa, np.zeros(6), np.concatenate([X[k, 7:10],
@@ -430,7 +433,8 @@ class CylinderForceProblem:
         tire = (self._static_tire_load_N()[None, :]
                 + r.tire.stiffness_N_m * (road - x[:, 3:7])
                 + r.tire.damping_N_s_m * (road_rate - x[:, 10:14]))
-        seat_v = x[:, 7:10] @ r.seat_heave_row()
+        seat_a = np.gradient(x[:, 7:10], self.dt, axis=0) @ \
+            r.seat_acceleration_matrix().T
         cols = {"time_s": self.t}
         for i, name in enumerate(CORNERS):
             cols[f"cylinder_force_{name}_N"] = F[:, i]
@@ -442,7 +446,8 @@ class CylinderForceProblem:
         cols["heave_mm"] = 1e3 * x[:, 0]
         cols["chassis_roll_deg"] = np.degrees(x[:, 1])
         cols["chassis_pitch_deg"] = np.degrees(x[:, 2])
-        cols["cab_acc_z_m_s2"] = np.gradient(seat_v, self.dt)
+        for i, axis in enumerate("xyz"):
+            cols[f"cab_acc_{axis}_m_s2"] = seat_a[:, i]
         plan = pd.DataFrame(cols)
         err = corner - self.scenario.optimization.equilibrium_m
         cost = {

@@ -76,8 +76,8 @@ class RideModel:
     """Static height of each corner frame above flat ground [m], (4,)."""
     strut_static_load_N: np.ndarray
     """Static cylinder force F0 per corner [N], (4,)."""
-    seat_xy_m: np.ndarray
-    """(x, y) of the operator seat point [m], (2,)."""
+    seat_m: np.ndarray
+    """(x, y, z) of the operator seat point in the model frame [m], (3,)."""
     wheel_centre_height_m: float
     """Static wheel-centre height above the ground [m]."""
     tire_radius_m: float
@@ -202,9 +202,17 @@ class RideModel:
         T[:, 3:7] = -np.eye(4)
         return T
 
-    def seat_heave_row(self) -> np.ndarray:
-        """(3,) map from (z, phi, theta) to the seat point's heave."""
-        return self.point_heave_matrix(self.seat_xy_m[None, :])[0]
+    def seat_acceleration_matrix(self) -> np.ndarray:
+        """(3, 3) map from the accelerations of (z, phi, theta) to the seat
+        point's (x, y, z) acceleration [m/s^2] (small angles): vertical from
+        heave, roll and pitch; sideways from roll about the ground,
+        ``-z_seat * phi''``; fore and aft from pitch about the centre of
+        mass, ``(z_seat - h_s) * theta''``."""
+        A = np.zeros((3, 3))
+        A[0, 2] = self.seat_m[2] - self.sprung_cg_m[2]
+        A[1, 1] = -self.seat_m[2]
+        A[2] = self.point_heave_matrix(self.seat_m[None, :2])[0]
+        return A
 
     def corner_matrix(self) -> np.ndarray:
         """(4, 14) map from x to corner-frame heave [m]."""
@@ -317,7 +325,7 @@ def ride_model_from_plant(plant: MultibodyPlant, model,
         unsprung_mass_kg=m_u, strut_xy_m=strut_xy,
         corner_xy_m=corner_xyz[:, :2], corner_height_m=corner_xyz[:, 2],
         strut_static_load_N=loads.strut_load_N,
-        seat_xy_m=model.seat.CalcPoseInWorld(context).translation()[:2],
+        seat_m=model.seat.CalcPoseInWorld(context).translation(),
         wheel_centre_height_m=wheel_z, tire_radius_m=tire_shape.radius_m,
         tire_width_m=tire_shape.width_m, tire=tire,
         total_mass_kg=loads.total_mass_kg,
