@@ -12,7 +12,8 @@
         ──► boom_height_controller ──► plant.desired_state (lift, tilts)
         (boom_control off: boom_cylinder_hold, the cylinders locked)
     plant.contact_results ──► tire_loads ──► tire_load_logger
-    loggers: state, tire_load, control (control_mux), actuation
+    loggers: state, tire_load, control (control_mux), actuation;
+    the trajopt replay also strut_force (its forces follow the plan in time)
 
 All force laws run in small named systems; the loggers sample at the
 scenario's ``log_period_s`` and pull the Python systems only then. The
@@ -21,6 +22,7 @@ logged state alone, so the RunLog computes them afterwards
 (:mod:`sprayer_drake.runlog`) instead of a Python call per logged step.
 """
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -97,6 +99,12 @@ class SprayerDiagram:
     plant's desired-state port and of the logged desired state."""
     deliberately_free_inputs: list[str] = field(default_factory=list)
     """Input ports left unconnected on purpose, as ``system/port``."""
+    force_breakdown_names: tuple = ("air_spring_force", "damper_force",
+                                    "hard_stop_force")
+    """RunLog column stems of the suspension's three force_breakdown blocks
+    (None: a block that is not logged)."""
+    trajopt: object = None
+    """The TrajoptResult replayed (``suspension: trajopt_replay``)."""
 
 
 def _strut_state_selector(plant: MultibodyPlant,
@@ -240,6 +248,35 @@ def _stand_on_terrain(plant: MultibodyPlant, model: SprayerModel,
     plant.SetDefaultFloatingBaseBodyPose(model.chassis, X_WC)
 
 
+def _add_cylinder_replay(builder, plant, model, scenario: Scenario,
+                         terrain: GridTerrain, static_loads: StaticLoads):
+    """Solve the scenario's cylinder-force QP and add the active cylinders
+    that replay it; returns (the cylinders, the TrajoptResult)."""
+    from sprayer_drake.trajopt.problem import CylinderForceProblem
+    from sprayer_drake.trajopt.replay_cylinders import build_cylinder_replay
+
+    problem = CylinderForceProblem(scenario, terrain=terrain)
+    result = problem.solve()
+    x_index = model.chassis.floating_positions_start() + 4
+    end_stops = None
+    travel = scenario.trajopt.limits.stroke_m
+    if travel > 0:
+        end_stops = ChassisSuspension(
+            AirSpringLaw(scenario.air_spring, static_loads.strut_load_N),
+            dataclasses.replace(scenario.hard_stop, travel_m=travel),
+            air_spring_enabled=False, hard_stops_enabled=True)
+    cylinders = builder.AddSystem(build_cylinder_replay(
+        result.plan, problem.road.x_m[0::2] + (
+            plant.GetDefaultFloatingBaseBodyPose(model.chassis)
+            .translation()[0] - scenario.initial_x_m),
+        scenario.drive.start_s, x_index, plant.num_multibody_states(),
+        scenario.trajopt.replay_stroke_kp_N_m,
+        scenario.trajopt.replay_stroke_kd_N_s_m, end_stops))
+    builder.Connect(plant.get_state_output_port(),
+                    cylinders.GetInputPort("plant_state"))
+    return cylinders, result
+
+
 def _free_input_ports(diagram: Diagram) -> list[InputPort]:
     connected = set(diagram.connection_map().keys())
     free = []
@@ -319,12 +356,20 @@ def build_diagram(scenario: Scenario, meshcat=None) -> SprayerDiagram:
         static_loads = compute_static_loads(
             plant, plant.CreateDefaultContext(), model)
 
-    # The paper's optimized configuration disables the air spring force and
-    # the hard stops: the strut becomes a free-floating cylinder.
-    suspension = builder.AddNamedSystem("chassis_suspension", ChassisSuspension(
-        AirSpringLaw(scenario.air_spring, static_loads.strut_load_N),
-        scenario.hard_stop, air_spring_enabled=not optimized,
-        hard_stops_enabled=not optimized))
+    trajopt, breakdown_names = None, SprayerDiagram.force_breakdown_names
+    if scenario.suspension == "trajopt_replay":
+        suspension, trajopt = _add_cylinder_replay(
+            builder, plant, model, scenario, terrain, static_loads)
+        from sprayer_drake.trajopt.replay_cylinders import BREAKDOWN_NAMES
+        breakdown_names = BREAKDOWN_NAMES
+    else:
+        # The paper's optimized configuration disables the air spring force
+        # and the hard stops: the strut becomes a free-floating cylinder.
+        suspension = builder.AddNamedSystem(
+            "chassis_suspension", ChassisSuspension(
+                AirSpringLaw(scenario.air_spring, static_loads.strut_load_N),
+                scenario.hard_stop, air_spring_enabled=not optimized,
+                hard_stops_enabled=not optimized))
     for c, corner in optimization.items():
         equilibrium = builder.AddNamedSystem(
             f"optimization_equilibrium_{c}", ConstantVectorSource(
@@ -404,11 +449,16 @@ def build_diagram(scenario: Scenario, meshcat=None) -> SprayerDiagram:
 
     period = scenario.log_period_s
     loggers = {}
-    for name, port in (
-            ("state_logger", plant.get_state_output_port()),
-            ("tire_load_logger", tire_loads.GetOutputPort("tire_fz")),
-            ("control_logger", controls.get_output_port()),
-            ("actuation_logger", plant.get_net_actuation_output_port())):
+    logged = [("state_logger", plant.get_state_output_port()),
+              ("tire_load_logger", tire_loads.GetOutputPort("tire_fz")),
+              ("control_logger", controls.get_output_port()),
+              ("actuation_logger", plant.get_net_actuation_output_port())]
+    if not isinstance(suspension, ChassisSuspension):
+        # the replay's forces follow its plan in time, not the state alone:
+        # log them (the air-spring law is recomputed by the RunLog)
+        logged.append(("strut_force_logger",
+                       suspension.GetOutputPort("force_breakdown")))
+    for name, port in logged:
         logger = builder.AddNamedSystem(name, VectorLogSink(port.size(),
                                                             period))
         builder.Connect(port, logger.get_input_port())
@@ -425,4 +475,5 @@ def build_diagram(scenario: Scenario, meshcat=None) -> SprayerDiagram:
         total_mass_kg=plant.CalcTotalMass(plant.CreateDefaultContext()),
         sensor_names=tuple(m.name for m in mounts),
         cylinder_order=tuple(_pd_joint_order(plant, model)),
-        deliberately_free_inputs=_plant_ports_left_free(plant, model))
+        deliberately_free_inputs=_plant_ports_left_free(plant, model),
+        force_breakdown_names=breakdown_names, trajopt=trajopt)

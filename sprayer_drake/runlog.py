@@ -86,14 +86,18 @@ def make_runlog(sd, ctx) -> pd.DataFrame:
         "chassis_pitch_rate_deg_s": np.degrees(w_C[:, 1]),
     }
 
-    # the force law is a function of the logged strut state alone: the
-    # same numbers the suspension system applied at each logged step
-    strut_q = np.column_stack([q[:, j.position_start()]
-                               for j in model.strut_joints])
-    strut_v = np.column_stack([v[:, j.velocity_start()]
-                               for j in model.strut_joints])
-    spring, damper, stops = (np.broadcast_to(f, strut_q.shape) for f in
-                             sd.suspension.forces(strut_q, strut_v))
+    if "strut_force_logger" in sd.loggers:
+        forces = sd.loggers["strut_force_logger"].FindLog(ctx).data().T
+        blocks = [forces[:, 0:4], forces[:, 4:8], forces[:, 8:12]]
+    else:
+        # the force law is a function of the logged strut state alone: the
+        # same numbers the suspension system applied at each logged step
+        strut_q = np.column_stack([q[:, j.position_start()]
+                                   for j in model.strut_joints])
+        strut_v = np.column_stack([v[:, j.velocity_start()]
+                                   for j in model.strut_joints])
+        blocks = [np.broadcast_to(f, strut_q.shape) for f in
+                  sd.suspension.forces(strut_q, strut_v)]
     tire_fz = sd.loggers["tire_load_logger"].FindLog(ctx).data().T
     for i, c in enumerate(CORNERS):
         corner = model.corners[c]
@@ -106,10 +110,10 @@ def make_runlog(sd, ctx) -> pd.DataFrame:
         cols[f"stroke_rate_{c}_mm_s"] = 1e3 * v[:, joint.velocity_start()]
         cols[f"tire_fz_{c}_N"] = tire_fz[:, i]
         cols[f"corner_height_{c}_mm"] = 1e3 * (p_W_corner[:, 2] - ground)
-        cols[f"cylinder_force_{c}_N"] = spring[:, i] + damper[:, i] + stops[:, i]
-        cols[f"air_spring_force_{c}_N"] = spring[:, i]
-        cols[f"damper_force_{c}_N"] = damper[:, i]
-        cols[f"hard_stop_force_{c}_N"] = stops[:, i]
+        cols[f"cylinder_force_{c}_N"] = sum(b[:, i] for b in blocks)
+        for stem, block in zip(sd.force_breakdown_names, blocks):
+            if stem is not None:
+                cols[f"{stem}_{c}_N"] = block[:, i]
 
     actuation = sd.loggers["actuation_logger"].FindLog(ctx).data().T
     for c, opt in sd.optimization.items():
