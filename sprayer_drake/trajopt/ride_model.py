@@ -233,25 +233,34 @@ def sprung_and_unsprung_bodies(plant: MultibodyPlant, model):
 
 @lru_cache(maxsize=8)
 def calibrate_tire(load_N: float, relaxation_time_s: float,
-                   speed_m_s: float) -> TireModel:
-    """The compliant-hydroelastic tire (corner.sdf) measured on the
-    single-tire rig on flat ground.
+                   speed_m_s: float, tire_hint_m: float = 0.0) -> TireModel:
+    """The compliant-hydroelastic tire (corner.sdf, or its mesh at
+    ``tire_hint_m`` > 0 [m]) measured on the single-tire rig on flat ground.
 
-    - vertical stiffness: settle at 0.9 and 1.1 x ``load_N``, the secant;
+    - vertical stiffness: settle at 0.8, 0.9, 1.0, 1.1 and 1.2 x ``load_N``,
+      the least-squares slope of load against deflection. The tire's
+      polygonal mesh makes the local slope vary by about +-20 % over a few
+      millimetres (a facet entering the patch), so a two-point secant over
+      +-10 % is noisy; +-20 % (about +-5 mm) is also the dynamic range the
+      ride model works in;
     - damping: SAP's linear dissipation, ``relaxation_time_s`` x stiffness;
     - rolling resistance: the rig's drive force rolling at ``speed_m_s``
       (mean over the last 1.5 s of 3 s), per load per speed.
     """
+    factors = (0.8, 0.9, 1.0, 1.1, 1.2)
     deflection = {}
-    for factor in (0.9, 1.0, 1.1):
+    for factor in factors:
         run = run_tire_rig(flat(), x_start_m=0.0, y_m=0.0, speed_m_s=0.0,
-                           duration_s=1.0, load_N=factor * load_N)
+                           duration_s=1.0, load_N=factor * load_N,
+                           tire_hint_m=tire_hint_m)
         tail = run.log[run.log.time_s >= 0.8]
         deflection[factor] = TIRE_RADIUS_M - float(
             (tail.wheel_z_m - tail.ground_z_m).mean())
-    k = 0.2 * load_N / (deflection[1.1] - deflection[0.9])
+    k = float(np.polyfit([deflection[f] for f in factors],
+                         [f * load_N for f in factors], 1)[0])
     run = run_tire_rig(flat(), x_start_m=0.0, y_m=0.0, speed_m_s=speed_m_s,
-                       duration_s=3.0, load_N=load_N)
+                       duration_s=3.0, load_N=load_N,
+                       tire_hint_m=tire_hint_m)
     drag = float(run.log[run.log.time_s >= 1.5].drag_N.mean())
     return TireModel(stiffness_N_m=k, damping_N_s_m=relaxation_time_s * k,
                      static_deflection_m=deflection[1.0],
@@ -293,14 +302,17 @@ def ride_model_from_scenario(scenario: Scenario) -> RideModel:
     plant.Finalize()
     return ride_model_from_plant(plant, model,
                                  tire_geometry(scene_graph, model),
-                                 scenario.speed_m_s)
+                                 scenario.speed_m_s,
+                                 scenario.resolution.tire_hint_m)
 
 
 def ride_model_from_plant(plant: MultibodyPlant, model,
                           tire_shape: TireGeometry,
-                          speed_m_s: float) -> RideModel:
+                          speed_m_s: float,
+                          tire_hint_m: float = 0.0) -> RideModel:
     """Reduce a finalized plant holding the sprayer alone (design pose);
-    the tire's rolling resistance is measured at ``speed_m_s``."""
+    the tire's rolling resistance is measured at ``speed_m_s``, on the
+    tire mesh at ``tire_hint_m`` [m] (0: the SDF's)."""
     context = plant.CreateDefaultContext()
     world = plant.world_frame()
     sprung, unsprung = sprung_and_unsprung_bodies(plant, model)
@@ -317,7 +329,8 @@ def ride_model_from_plant(plant: MultibodyPlant, model,
         context, model.corners[c].wheel).translation()[2] for c in CORNERS]))
     loads = compute_static_loads(plant, context, model)
     tire = calibrate_tire(round(float(np.mean(loads.tire_load_N)), 0),
-                          tire_shape.relaxation_time_s, float(speed_m_s))
+                          tire_shape.relaxation_time_s, float(speed_m_s),
+                          float(tire_hint_m))
     # The design pose stands the tires at their static deflection, so the
     # wheel-centre height is the loaded radius.
     return RideModel(
