@@ -344,7 +344,7 @@ def _is_schema(tp: Any) -> bool:
     return dataclasses.is_dataclass(tp) or hasattr(tp, "__fields__")
 
 
-def _as_number(value: Any) -> float | None:
+def as_number(value: Any) -> float | None:
     """A YAML number, including 1e6-style strings (YAML 1.1 reads ``1e6``
     without a dot as a string); None if it is not one."""
     if isinstance(value, bool):
@@ -377,7 +377,7 @@ def _check_tree(data: Any, schema: Any, where: str, source: str) -> None:
         if _is_schema(tp):
             _check_tree(value, tp, dotted, source)
         elif tp is float:
-            number = _as_number(value)
+            number = as_number(value)
             if number is None:
                 raise InputError(f"expected a number, got {value!r}",
                                  source=source, field=dotted)
@@ -391,7 +391,7 @@ def _check_tree(data: Any, schema: Any, where: str, source: str) -> None:
                 raise InputError(f"expected a mapping, got {value!r}",
                                  source=source, field=dotted)
             for name, item in value.items():
-                number = _as_number(item)
+                number = as_number(item)
                 if number is None:
                     raise InputError(f"expected a number, got {item!r}",
                                      source=source, field=f"{dotted}.{name}")

@@ -47,7 +47,7 @@ from typing import Any
 import numpy as np
 
 from sprayer_drake.errors import InputError
-from sprayer_drake.scenario import Scenario
+from sprayer_drake.scenario import Scenario, as_number
 
 SWEEP_KEYS = ("id", "description", "design", "scenario", "parameters",
               "samples", "seed")
@@ -161,18 +161,6 @@ def set_path(data: dict, path: str, value: Any) -> None:
 # Values and ids
 # --------------------------------------------------------------------------
 
-def _number(value: Any) -> float | None:
-    if isinstance(value, bool):
-        return None
-    if isinstance(value, (int, float)):
-        return float(value)
-    if isinstance(value, str):
-        try:
-            return float(value)
-        except ValueError:
-            return None
-    return None
-
 
 def _plain(value: Any) -> Any:
     """JSON-stable form of a value (numpy scalars, -0.0)."""
@@ -237,7 +225,7 @@ def _type_name(value: Any) -> str:
 def _convert(value: Any, tp: Any, fail, where: str) -> Any:
     """A sweep value for a field of type ``tp`` (as the scenario reads it)."""
     if tp is float:
-        number = _number(value)
+        number = as_number(value)
         if number is None or not math.isfinite(number):
             fail(f"expected a finite number, got {value!r}", where)
         return number
@@ -280,7 +268,7 @@ def _values(spec: Any, tp: Any, fail, where: str) -> list:
         if tp not in (float, int):
             fail("a range needs a numeric field; give a list of values",
                  where)
-        start, stop = _number(spec["start"]), _number(spec["stop"])
+        start, stop = as_number(spec["start"]), as_number(spec["stop"])
         for key, v in (("start", start), ("stop", stop)):
             if v is None or not math.isfinite(v):
                 fail(f"expected a finite number, got {spec[key]!r}",
@@ -326,7 +314,7 @@ def _bounds(spec: Any, tp: Any, fail, where: str) -> tuple[float, float, str]:
     for key in ("min", "max"):
         if key not in spec:
             fail("missing", f"{where}.{key}")
-        v = _number(spec[key])
+        v = as_number(spec[key])
         if v is None or not math.isfinite(v):
             fail(f"expected a finite number, got {spec[key]!r}",
                  f"{where}.{key}")
