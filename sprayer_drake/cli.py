@@ -152,9 +152,11 @@ def make_parser() -> argparse.ArgumentParser:
     sim.add_argument("--scenario", metavar="FILE",
                      help="scenario YAML (fields of sprayer_drake.Scenario); "
                           "default: the built-in defaults")
-    sim.add_argument("--suspension", choices=("baseline", "optimized"),
-                     help="baseline (air springs, hard stops) or optimized "
-                          "(the paper's optimization subsystem) "
+    sim.add_argument("--suspension", metavar="NAME",
+                     help="baseline (air springs, hard stops), optimized "
+                          "(the paper's optimization subsystem) or "
+                          "trajopt_replay (the cylinder forces of the "
+                          "trajectory optimisation, replayed) "
                           "(default: baseline)")
     sim.add_argument("--terrain", metavar="SPEC",
                      help="terrain: flat, single_ramp, aggressive, "
