@@ -47,7 +47,7 @@ def test_help_explains_every_option():
     (["--duration", "soon"], "invalid float value"),
     (["--terrain", "moon"], "unknown terrain"),
     (["--terrain", "missing/field.yaml"], "terrain file does not exist"),
-    (["--suspension", "magic"], "invalid choice"),
+    (["--suspension", "magic"], "suspension: must be one of baseline, optimized, trajopt_replay"),
     (["--time-step", "-0.002"], "plant.time_step: must be > 0"),
 ])
 def test_bad_input_exits_2_with_one_line(tmp_path, args, words):
