@@ -223,7 +223,8 @@ def main():
         from sprayer_drake.terrain import load_terrain
         from sprayer_drake.terrain_library import (
             FRONT_AXLE_X_M, TRACK_HALF_M, distance_travelled_m)
-        scenario = load_scenario(None, dict(overrides, terrain="aggressive"))
+        # the floor rolls on the same terrain as the full model
+        scenario = load_scenario(None, {"terrain": "aggressive", **overrides})
         terrain = load_terrain(scenario.terrain)
         x0 = FRONT_AXLE_X_M + float(distance_travelled_m(args.start, 5.36))
         walls = []

@@ -1,6 +1,6 @@
 # The trade-off the paper found between operator comfort and boom stability
 # (issue 10), mapped instead of read at one point: the trajectory
-# optimisation's cost weight on the seat's vertical acceleration
+# optimisation's cost weight on the seat's acceleration (x, y, z)
 # (trajopt.cab_acceleration_weight; 0 = the paper's terrain following only)
 # swept over decades, each plan replayed in the full model with boom control
 # on, beside the paper's two points (baseline and optimized suspension).
@@ -14,7 +14,7 @@ description: >-
   against boom height SD at the right outer sensor on the aggressive
   terrain at 5.36 m/s: the baseline and the paper's optimized suspension,
   and replays of ideal cylinder forces planned with an increasing weight
-  on the seat's vertical acceleration. Boom control on, 5 s stationary
+  on the seat's acceleration (all three axes). Boom control on, 5 s stationary
   start, metrics from 5 s.
 defaults:
   terrain: aggressive
@@ -33,7 +33,7 @@ sweep:
   id: replay_cabw
   description: >-
     Replays of the cylinder-force plan for each cab-acceleration weight
-    (1 m/s^2 of seat vertical acceleration costs the weight; a corner
+    (1 m/s^2 of seat acceleration, any axis, costs the weight; a corner
     height error of 1 mm costs 1).
   design: list
   scenario: {suspension: trajopt_replay}
