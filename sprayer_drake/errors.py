@@ -19,6 +19,13 @@ class InputError(ValueError):
         super().__init__(f"{where}: {message}" if where else message)
 
 
+def type_name(value) -> str:
+    """How an error message names the YAML type of ``value``."""
+    return {dict: "a mapping", list: "a list", str: "a string",
+            bool: "true/false", int: "a number", float: "a number",
+            type(None): "nothing"}.get(type(value), type(value).__name__)
+
+
 class SimulationFailed(RuntimeError):
     """A simulation diverged (non-finite state) or the solver gave up."""
 

@@ -65,9 +65,9 @@ from typing import Any, Iterable, Sequence
 
 import yaml
 
-from sprayer_drake.errors import InputError, SimulationFailed
+from sprayer_drake.errors import InputError, SimulationFailed, type_name
 from sprayer_drake.files import atomic_write_bytes
-from sprayer_drake.scenario import Scenario, scenario_from_dict
+from sprayer_drake.scenario import Scenario, as_number, scenario_from_dict
 
 STUDY_KEYS = ("name", "description", "defaults", "runs", "sweep",
               "comparisons", "paper", "replay", "crosscheck")
@@ -215,25 +215,6 @@ _UniqueKeyLoader.add_constructor(
     yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_unique_mapping)
 
 
-def _type_name(value: Any) -> str:
-    return {dict: "a mapping", list: "a list", str: "a string",
-            bool: "true/false", int: "a number", float: "a number",
-            type(None): "nothing"}.get(type(value), type(value).__name__)
-
-
-def _number(value: Any) -> float | None:
-    if isinstance(value, bool):
-        return None
-    if isinstance(value, (int, float)):
-        return float(value)
-    if isinstance(value, str):       # YAML 1.1 reads 1e6 as a string
-        try:
-            return float(value)
-        except ValueError:
-            return None
-    return None
-
-
 def _has_path(data: Any, dotted: str) -> bool:
     node = data
     for part in dotted.split("."):
@@ -279,7 +260,7 @@ def study_from_dict(data: Any, source: str = "<study>") -> Study:
 
     if not isinstance(data, dict):
         fail(f"expected a mapping with keys {', '.join(STUDY_KEYS)}, got "
-             f"{_type_name(data)}")
+             f"{type_name(data)}")
     for key in data:
         if key not in STUDY_KEYS:
             fail(f"unknown field (known: {', '.join(STUDY_KEYS)})", str(key))
@@ -291,13 +272,13 @@ def study_from_dict(data: Any, source: str = "<study>") -> Study:
         fail(f"expected a non-empty string, got {name!r}", "name")
     description = data.get("description", "") or ""
     if not isinstance(description, str):
-        fail(f"expected a string, got {_type_name(description)}",
+        fail(f"expected a string, got {type_name(description)}",
              "description")
 
     defaults = data.get("defaults") or {}
     if not isinstance(defaults, dict):
         fail(f"expected a mapping of scenario fields, got "
-             f"{_type_name(defaults)}", "defaults")
+             f"{type_name(defaults)}", "defaults")
 
     runs_data = data.get("runs")
     has_sweep = data.get("sweep") is not None
@@ -306,7 +287,7 @@ def study_from_dict(data: Any, source: str = "<study>") -> Study:
     if runs_data is None:
         runs_data = []
     if not isinstance(runs_data, list):
-        fail(f"expected a list of runs, got {_type_name(runs_data)}", "runs")
+        fail(f"expected a list of runs, got {type_name(runs_data)}", "runs")
     if not runs_data and not has_sweep:
         fail("is empty (a study needs at least one run)", "runs")
 
@@ -316,7 +297,7 @@ def study_from_dict(data: Any, source: str = "<study>") -> Study:
         where = f"runs[{i}]"
         if not isinstance(item, dict):
             fail(f"expected a mapping with id and scenario, got "
-                 f"{_type_name(item)}", where)
+                 f"{type_name(item)}", where)
         for key in item:
             if key not in RUN_KEYS:
                 fail(f"unknown field (known: {', '.join(RUN_KEYS)})",
@@ -325,7 +306,7 @@ def study_from_dict(data: Any, source: str = "<study>") -> Study:
         if run_id is None:
             fail("missing (every run needs an id)", f"{where}.id")
         if not isinstance(run_id, str):
-            fail(f"expected a string, got {_type_name(run_id)} {run_id!r}",
+            fail(f"expected a string, got {type_name(run_id)} {run_id!r}",
                  f"{where}.id")
         if not RUN_ID_PATTERN.match(run_id):
             fail(f"{run_id!r} is not a safe folder name (letters, digits, "
@@ -342,14 +323,14 @@ def study_from_dict(data: Any, source: str = "<study>") -> Study:
         seen[folded] = (f"{where}.id", run_id)
         run_description = item.get("description", "") or ""
         if not isinstance(run_description, str):
-            fail(f"expected a string, got {_type_name(run_description)}",
+            fail(f"expected a string, got {type_name(run_description)}",
                  f"{where}.description")
         mapping = item.get("scenario")
         if mapping is None:
             mapping = {}
         if not isinstance(mapping, dict):
             fail(f"expected a mapping of scenario fields, got "
-                 f"{_type_name(mapping)}", f"{where}.scenario")
+                 f"{type_name(mapping)}", f"{where}.scenario")
         given = copy.deepcopy(mapping)
         merged = deep_merge(defaults, mapping)
         try:
@@ -378,12 +359,12 @@ def study_from_dict(data: Any, source: str = "<study>") -> Study:
     if comparisons_data is not None:
         if not isinstance(comparisons_data, list):
             fail(f"expected a list of {{baseline: ID, variant: ID}}, got "
-                 f"{_type_name(comparisons_data)}", "comparisons")
+                 f"{type_name(comparisons_data)}", "comparisons")
         for i, item in enumerate(comparisons_data):
             where = f"comparisons[{i}]"
             if not isinstance(item, dict):
                 fail("expected a mapping {baseline: ID, variant: ID}, got "
-                     f"{_type_name(item)}", where)
+                     f"{type_name(item)}", where)
             for key in item:
                 if key not in COMPARISON_KEYS:
                     fail(f"unknown field (known: "
@@ -408,7 +389,7 @@ def study_from_dict(data: Any, source: str = "<study>") -> Study:
     paper_data = data.get("paper") or {}
     if not isinstance(paper_data, dict):
         fail(f"expected a mapping of run id -> metric values, got "
-             f"{_type_name(paper_data)}", "paper")
+             f"{type_name(paper_data)}", "paper")
     paper: dict[str, dict[str, float]] = {}
     for run_id, values in paper_data.items():
         where = f"paper.{run_id}"
@@ -416,12 +397,12 @@ def study_from_dict(data: Any, source: str = "<study>") -> Study:
             fail(f"not a run id (runs: {', '.join(ids)})", where)
         if not isinstance(values, dict):
             fail(f"expected a mapping of metric name -> number, got "
-                 f"{_type_name(values)}", where)
+                 f"{type_name(values)}", where)
         paper[run_id] = {}
         for metric, value in values.items():
             if not isinstance(metric, str):
                 fail(f"metric names are strings, got {metric!r}", where)
-            number = _number(value)
+            number = as_number(value)
             if number is None or not math.isfinite(number):
                 fail(f"expected a finite number, got {value!r}",
                      f"{where}.{metric}")
@@ -496,7 +477,7 @@ def _crosscheck(data: Any, runs: list[StudyRun], fail) -> list[CrossCheck]:
         return []
     if not isinstance(data, list):
         fail(f"expected a list of {{prismatic: ID, replay: ID, ...}}, got "
-             f"{_type_name(data)}", "crosscheck")
+             f"{type_name(data)}", "crosscheck")
     by_id = {r.id: r for r in runs}
     need = {"prismatic": "optimized", "replay": "trajopt_replay",
             "baseline": "baseline", "limited": "trajopt_replay"}
@@ -504,7 +485,7 @@ def _crosscheck(data: Any, runs: list[StudyRun], fail) -> list[CrossCheck]:
     for i, item in enumerate(data):
         where = f"crosscheck[{i}]"
         if not isinstance(item, dict):
-            fail(f"expected a mapping, got {_type_name(item)}", where)
+            fail(f"expected a mapping, got {type_name(item)}", where)
         for key in item:
             if key not in CROSSCHECK_KEYS:
                 fail(f"unknown field (known: {', '.join(CROSSCHECK_KEYS)})",
@@ -514,7 +495,7 @@ def _crosscheck(data: Any, runs: list[StudyRun], fail) -> list[CrossCheck]:
                 fail("missing", f"{where}.{key}")
         limited = item.get("limited") or []
         if not isinstance(limited, list):
-            fail(f"expected a list of run ids, got {_type_name(limited)}",
+            fail(f"expected a list of run ids, got {type_name(limited)}",
                  f"{where}.limited")
         refs = [(key, item.get(key)) for key in ("prismatic", "replay",
                                                  "baseline")]

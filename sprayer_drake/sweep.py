@@ -46,7 +46,7 @@ from typing import Any
 
 import numpy as np
 
-from sprayer_drake.errors import InputError
+from sprayer_drake.errors import InputError, type_name
 from sprayer_drake.scenario import Scenario, as_number
 
 SWEEP_KEYS = ("id", "description", "design", "scenario", "parameters",
@@ -216,11 +216,6 @@ def point_id(prefix: str, paths: list[str], values: dict) -> str:
 # Parsing
 # --------------------------------------------------------------------------
 
-def _type_name(value: Any) -> str:
-    return {dict: "a mapping", list: "a list", str: "a string",
-            bool: "true/false", int: "a number", float: "a number",
-            type(None): "nothing"}.get(type(value), type(value).__name__)
-
 
 def _convert(value: Any, tp: Any, fail, where: str) -> Any:
     """A sweep value for a field of type ``tp`` (as the scenario reads it)."""
@@ -239,7 +234,7 @@ def _convert(value: Any, tp: Any, fail, where: str) -> Any:
         return value
     if tp is str:
         if not isinstance(value, str):
-            fail(f"expected a string, got {_type_name(value)} {value!r}",
+            fail(f"expected a string, got {type_name(value)} {value!r}",
                  where)
         return value
     fail(f"a field of type {getattr(tp, '__name__', tp)} cannot be swept",
@@ -291,7 +286,7 @@ def _values(spec: Any, tp: Any, fail, where: str) -> list:
         return out
     if not isinstance(spec, list):
         fail(f"expected a list of values or {{start, stop, num}}, got "
-             f"{_type_name(spec)}", where)
+             f"{type_name(spec)}", where)
     if not spec:
         fail("is empty (give at least one value)", where)
     return [_convert(v, tp, fail, f"{where}[{i}]")
@@ -305,7 +300,7 @@ def _bounds(spec: Any, tp: Any, fail, where: str) -> tuple[float, float, str]:
              where)
     if not isinstance(spec, dict):
         fail(f"expected {{min, max}} for a sampled design, got "
-             f"{_type_name(spec)}", where)
+             f"{type_name(spec)}", where)
     for key in spec:
         if key not in BOUND_KEYS:
             fail(f"unknown field (known: {', '.join(BOUND_KEYS)})",
@@ -366,7 +361,7 @@ def parse_sweep(data: Any, fail, where: str = "sweep") -> Sweep:
     ``fail(message, field)`` raises the InputError."""
     if not isinstance(data, dict):
         fail(f"expected a mapping with keys {', '.join(SWEEP_KEYS)}, got "
-             f"{_type_name(data)}", where)
+             f"{type_name(data)}", where)
     for key in data:
         if key not in SWEEP_KEYS:
             fail(f"unknown field (known: {', '.join(SWEEP_KEYS)})",
@@ -379,7 +374,7 @@ def parse_sweep(data: Any, fail, where: str = "sweep") -> Sweep:
              f"{where}.id")
     description = data.get("description", "") or ""
     if not isinstance(description, str):
-        fail(f"expected a string, got {_type_name(description)}",
+        fail(f"expected a string, got {type_name(description)}",
              f"{where}.description")
     design = data.get("design")
     if design is None:
@@ -390,14 +385,14 @@ def parse_sweep(data: Any, fail, where: str = "sweep") -> Sweep:
     scenario = data.get("scenario") or {}
     if not isinstance(scenario, dict):
         fail(f"expected a mapping of scenario fields, got "
-             f"{_type_name(scenario)}", f"{where}.scenario")
+             f"{type_name(scenario)}", f"{where}.scenario")
     params = data.get("parameters")
     if params is None:
         fail("missing (a mapping of dotted scenario paths to values)",
              f"{where}.parameters")
     if not isinstance(params, dict):
         fail(f"expected a mapping of dotted scenario paths, got "
-             f"{_type_name(params)}", f"{where}.parameters")
+             f"{type_name(params)}", f"{where}.parameters")
     if not params:
         fail("is empty (name at least one scenario field to vary)",
              f"{where}.parameters")

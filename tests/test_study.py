@@ -69,6 +69,24 @@ def test_shipped_smoke_study_loads():
                for r in study.runs)
 
 
+@pytest.mark.parametrize("path", sorted((PROJECT_ROOT / "studies").glob(
+    "*.yaml")), ids=lambda p: p.name)
+def test_every_shipped_study_validates(path):
+    """Every run of every study in studies/ is a valid scenario (nothing
+    runs: a study is validated whole before anything does)."""
+    study = load_study(path)
+    assert study.runs
+    assert len({r.id for r in study.runs}) == len(study.runs)
+
+
+def test_sensitivity_study_is_a_sobol_design_of_three_parameters():
+    study = load_study(PROJECT_ROOT / "studies" / "sensitivity_ramp.yaml")
+    assert len(study.runs) == 8 * (3 + 2)
+    assert {r.scenario.terrain for r in study.runs} == {"single_ramp"}
+    rebound = [r.scenario.air_spring.damping_rebound_N_s_m for r in study.runs]
+    assert 8000 <= min(rebound) < max(rebound) <= 32000
+
+
 def test_paper_study_names_the_matrix():
     """The paper study as written (its optimized runs need the lead's
     'suspension: optimized'; only the file's structure is checked)."""
