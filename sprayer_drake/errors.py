@@ -26,6 +26,18 @@ def type_name(value) -> str:
             type(None): "nothing"}.get(type(value), type(value).__name__)
 
 
+def require_mapping(data, known, fail, where: str, expected: str) -> None:
+    """``fail(message, field)`` unless ``data`` is a mapping whose keys are
+    all in ``known``; ``expected`` says what the mapping should hold (for
+    the message when it is not one)."""
+    if not isinstance(data, dict):
+        fail(f"expected {expected}, got {type_name(data)}", where)
+    for key in data:
+        if key not in known:
+            fail(f"unknown field (known: {', '.join(known)})",
+                 f"{where}.{key}")
+
+
 class SimulationFailed(RuntimeError):
     """A simulation diverged (non-finite state) or the solver gave up."""
 

@@ -65,7 +65,8 @@ from typing import Any, Iterable, Sequence
 
 import yaml
 
-from sprayer_drake.errors import InputError, SimulationFailed, type_name
+from sprayer_drake.errors import (InputError, SimulationFailed,
+                                  require_mapping, type_name)
 from sprayer_drake.files import atomic_write_bytes
 from sprayer_drake.scenario import Scenario, as_number, scenario_from_dict
 
@@ -295,13 +296,8 @@ def study_from_dict(data: Any, source: str = "<study>") -> Study:
     seen: dict[str, tuple[str, str]] = {}   # casefolded id -> (where, id)
     for i, item in enumerate(runs_data):
         where = f"runs[{i}]"
-        if not isinstance(item, dict):
-            fail(f"expected a mapping with id and scenario, got "
-                 f"{type_name(item)}", where)
-        for key in item:
-            if key not in RUN_KEYS:
-                fail(f"unknown field (known: {', '.join(RUN_KEYS)})",
-                     f"{where}.{key}")
+        require_mapping(item, RUN_KEYS, fail, where,
+                        "a mapping with id and scenario")
         run_id = item.get("id")
         if run_id is None:
             fail("missing (every run needs an id)", f"{where}.id")
@@ -362,13 +358,8 @@ def study_from_dict(data: Any, source: str = "<study>") -> Study:
                  f"{type_name(comparisons_data)}", "comparisons")
         for i, item in enumerate(comparisons_data):
             where = f"comparisons[{i}]"
-            if not isinstance(item, dict):
-                fail("expected a mapping {baseline: ID, variant: ID}, got "
-                     f"{type_name(item)}", where)
-            for key in item:
-                if key not in COMPARISON_KEYS:
-                    fail(f"unknown field (known: "
-                         f"{', '.join(COMPARISON_KEYS)})", f"{where}.{key}")
+            require_mapping(item, COMPARISON_KEYS, fail, where,
+                            "a mapping {baseline: ID, variant: ID}")
             for key in COMPARISON_KEYS:
                 value = item.get(key)
                 if value is None:
@@ -484,12 +475,7 @@ def _crosscheck(data: Any, runs: list[StudyRun], fail) -> list[CrossCheck]:
     out = []
     for i, item in enumerate(data):
         where = f"crosscheck[{i}]"
-        if not isinstance(item, dict):
-            fail(f"expected a mapping, got {type_name(item)}", where)
-        for key in item:
-            if key not in CROSSCHECK_KEYS:
-                fail(f"unknown field (known: {', '.join(CROSSCHECK_KEYS)})",
-                     f"{where}.{key}")
+        require_mapping(item, CROSSCHECK_KEYS, fail, where, "a mapping")
         for key in ("prismatic", "replay"):
             if item.get(key) is None:
                 fail("missing", f"{where}.{key}")

@@ -46,7 +46,7 @@ from typing import Any
 
 import numpy as np
 
-from sprayer_drake.errors import InputError, type_name
+from sprayer_drake.errors import InputError, require_mapping, type_name
 from sprayer_drake.scenario import Scenario, as_number
 
 SWEEP_KEYS = ("id", "description", "design", "scenario", "parameters",
@@ -298,13 +298,8 @@ def _bounds(spec: Any, tp: Any, fail, where: str) -> tuple[float, float, str]:
         fail(f"a sampled design needs a numeric field; this one is "
              f"{getattr(tp, '__name__', tp)} (use design: grid or list)",
              where)
-    if not isinstance(spec, dict):
-        fail(f"expected {{min, max}} for a sampled design, got "
-             f"{type_name(spec)}", where)
-    for key in spec:
-        if key not in BOUND_KEYS:
-            fail(f"unknown field (known: {', '.join(BOUND_KEYS)})",
-                 f"{where}.{key}")
+    require_mapping(spec, BOUND_KEYS, fail, where,
+                    "{min, max} for a sampled design")
     bounds = []
     for key in ("min", "max"):
         if key not in spec:
@@ -359,13 +354,8 @@ def parse_sweep(data: Any, fail, where: str = "sweep") -> Sweep:
     """Validate a ``sweep`` mapping and generate its points (no scenario
     validation yet: see :func:`sprayer_drake.study.study_from_dict`).
     ``fail(message, field)`` raises the InputError."""
-    if not isinstance(data, dict):
-        fail(f"expected a mapping with keys {', '.join(SWEEP_KEYS)}, got "
-             f"{type_name(data)}", where)
-    for key in data:
-        if key not in SWEEP_KEYS:
-            fail(f"unknown field (known: {', '.join(SWEEP_KEYS)})",
-                 f"{where}.{key}")
+    require_mapping(data, SWEEP_KEYS, fail, where,
+                    f"a mapping with keys {', '.join(SWEEP_KEYS)}")
     prefix = data.get("id", "sweep")
     if not isinstance(prefix, str) or not re.match(
             rf"^[A-Za-z0-9][A-Za-z0-9._-]{{0,{PREFIX_MAX - 1}}}$", prefix):
