@@ -36,13 +36,10 @@ def write_run_outputs(out: Path, log, metrics: dict, run_info: dict,
     """
     import io
 
-    for stem, frame in (frames or {}).items():
+    for stem, frame in [*(frames or {}).items(), ("log", log)]:
         buffer = io.BytesIO()
         frame.to_parquet(buffer, index=False)
         atomic_write_bytes(out / f"{stem}.parquet", buffer.getvalue())
-    buffer = io.BytesIO()
-    log.to_parquet(buffer, index=False)
-    atomic_write_bytes(out / "log.parquet", buffer.getvalue())
     atomic_write_bytes(out / "metrics.json",
                         (json.dumps(metrics, indent=2, sort_keys=True)
                          + "\n").encode())
