@@ -80,9 +80,15 @@ class PlanSchedule(LeafSystem):
     def _calc(self, context, output: BasicVector):
         tp = self.plan_time_s(context.get_time(),
                               float(self._x_port.Eval(context)[0]))
-        k = int(np.clip(np.searchsorted(self._t, tp, side="right") - 1, 0,
-                        len(self._t) - 1))
-        ref = [np.interp(tp, self._t, col) for col in self._ref.T]
+        t = self._t
+        k = int(np.clip(np.searchsorted(t, tp, side="right") - 1, 0,
+                        len(t) - 1))
+        # the references interpolated linearly between knots k and k + 1,
+        # all eight at once (np.interp's formula; this runs every step)
+        i = min(k, len(t) - 2)
+        dt = min(max(tp - t[i], 0.0), t[i + 1] - t[i])
+        ref = self._ref[i] + (self._ref[i + 1] - self._ref[i]) / (
+            t[i + 1] - t[i]) * dt
         output.SetFromVector(np.concatenate([self._forces[k], ref]))
 
 
