@@ -37,7 +37,6 @@ import time
 from collections import defaultdict
 
 import numpy as np
-from pydrake.geometry import HydroelasticContactRepresentation
 from pydrake.systems.analysis import Simulator
 
 from sprayer_drake import air_spring, boom_control, drive, sensors, tire_loads

@@ -28,16 +28,17 @@ import pandas as pd
 from scipy.signal import butter, filtfilt, welch
 
 from sprayer_drake import figures as F
+from sprayer_drake.air_spring import CORNERS
+from sprayer_drake.metrics import corner_height_rms_mm, rms
+from sprayer_drake.simulate import PLAN_FRAME
 
-CORNERS = ("FL", "FR", "RL", "RR")
 LOW_PASS_HZ = 5.0
 """Low-pass corner of the second comparison [Hz]: above the sprung and
 wheel-hop modes' content that a cylinder must supply (<= 2 Hz sprung,
-7.5 Hz wheel hop), below the prismatic joint's rattle."""
+7.3 Hz wheel hop), below the prismatic joint's rattle."""
 HIGH_BAND_HZ = 2.0
 """Variance above this share is 'high-frequency' in the evidence [Hz]."""
-NOMINAL_MM = 1614.0
-PLAN_FILE = "trajopt_plan.parquet"
+PLAN_FILE = f"{PLAN_FRAME}.parquet"
 SERIES = (("cylinder_force", "_N", "cylinder force", "N"),
           ("stroke", "_mm", "stroke", "mm"))
 
@@ -91,8 +92,8 @@ class Pair:
 
 def compare(x: np.ndarray, y: np.ndarray, fs_hz: float) -> Pair:
     xl, yl = low_pass(x, fs_hz), low_pass(y, fs_hz)
-    return Pair(correlation(x, y), float(np.sqrt(np.mean((x - y) ** 2))),
-                correlation(xl, yl), float(np.sqrt(np.mean((xl - yl) ** 2))))
+    return Pair(correlation(x, y), rms(x - y), correlation(xl, yl),
+                rms(xl - yl))
 
 
 def window(frame: pd.DataFrame, start_s: float) -> pd.DataFrame:
@@ -100,13 +101,9 @@ def window(frame: pd.DataFrame, start_s: float) -> pd.DataFrame:
 
 
 def corner_rms_mm(frame: pd.DataFrame | None, start_s: float) -> float | None:
-    """RMS over the corners of (corner height - 1614 mm) from start_s."""
-    if frame is None:
-        return None
-    w = window(frame, start_s)
-    err = np.concatenate([w[f"corner_height_{c}_mm"] - NOMINAL_MM
-                          for c in CORNERS])
-    return float(np.sqrt(np.mean(err ** 2)))
+    """RMS over the corners of (corner height - 1614 mm) from start_s; None
+    without a frame."""
+    return None if frame is None else corner_height_rms_mm(frame, start_s)
 
 
 def series_table(a: pd.DataFrame, b: pd.DataFrame, c: pd.DataFrame,
@@ -266,7 +263,7 @@ def write_section(doc, study: dict, by_id: dict, discussion: list[str]
                     fmt(r.metric("roll_rms_deg")),
                     fmt(r.metric("max_tire_load_N"))] for r in runs])
 
-        logs = {f"(a) {a.id}": a.log(), f"(b) plan": b, f"(c) {c.id}":
+        logs = {f"(a) {a.id}": a.log(), "(b) plan": b, f"(c) {c.id}":
                 c.log()}
         key = f"crosscheck_{terrain}"
         for kind, fig, caption in (
@@ -308,8 +305,8 @@ def _feedback_text(log: pd.DataFrame, start_s: float) -> str:
                          - w[f"cylinder_feedforward_force_{c}_N"].mean()
                          for c in CORNERS])
     return (f" In the replay the stroke feedback supplies "
-            f"{np.sqrt(np.mean(fb ** 2)):.0f} N RMS against the plan's "
-            f"{np.sqrt(np.mean(ff ** 2)):.0f} N RMS force variation.")
+            f"{rms(fb):.0f} N RMS against the plan's "
+            f"{rms(ff):.0f} N RMS force variation.")
 
 
 def _explain_forces(table, a, b, c, start_s, terrain) -> list[str]:

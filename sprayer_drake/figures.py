@@ -34,7 +34,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from sprayer_drake.files import atomic_write_bytes
-from sprayer_drake.metrics import metrics_window
+from sprayer_drake.metrics import CORNER_HEIGHT_TARGET_MM, metrics_window
 
 CORNERS = ("FL", "FR", "RL", "RR")
 HARD_STOP_MM = 101.6
@@ -333,7 +333,8 @@ def stroke_corner_figure(logs: Logs, *, title: str | None = None
     return fig
 
 
-def corner_height_error_figure(logs: Logs, nominal_mm: float = 1614.0, *,
+def corner_height_error_figure(logs: Logs,
+                               nominal_mm: float = CORNER_HEIGHT_TARGET_MM, *,
                                title: str | None = None) -> Figure | None:
     """Each chassis corner's height above the ground beneath it, minus
     the nominal 1614 mm."""

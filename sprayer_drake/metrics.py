@@ -13,6 +13,9 @@ from sprayer_drake.air_spring import CORNERS
 
 STROKE_LIMITS_MM = {"101_6": 101.6, "152_4": 152.4}
 SETTLED_WINDOW_S = 1.0
+CORNER_HEIGHT_TARGET_MM = 1614.0
+"""The chassis corner height above the ground the paper's optimization
+subsystem holds (its Table 1) [mm]."""
 
 
 def metrics_window(log: pd.DataFrame, start_s: float) -> tuple[float, float]:
@@ -34,6 +37,16 @@ def rms_accel_comfort(ax, ay, az) -> float:
     of each zero-mean (unweighted) cab acceleration axis."""
     return float(np.sqrt(sum(rms(np.asarray(a) - np.mean(a)) ** 2
                              for a in (ax, ay, az))))
+
+
+def corner_height_rms_mm(frame: pd.DataFrame, start_s: float = -np.inf,
+                         target_mm: float = CORNER_HEIGHT_TARGET_MM) -> float:
+    """RMS of (corner height - ``target_mm``) over all four corners pooled,
+    from ``start_s`` on [mm]; ``frame`` has ``time_s`` and
+    ``corner_height_<C>_mm`` columns (a RunLog or a trajopt plan)."""
+    w = frame[frame["time_s"] >= start_s]
+    return rms(np.concatenate([w[f"corner_height_{c}_mm"] - target_mm
+                               for c in CORNERS]))
 
 
 def stroke_in_range_pct(strokes_mm: np.ndarray, limit_mm: float) -> float:

@@ -32,6 +32,7 @@ from pydrake.solvers import (
 
 from sprayer_drake.air_spring import CORNERS
 from sprayer_drake.errors import InputError
+from sprayer_drake.metrics import CORNER_HEIGHT_TARGET_MM, corner_height_rms_mm
 from sprayer_drake.scenario import Scenario, TrajoptConfig
 from sprayer_drake.terrain import GridTerrain, load_terrain
 from sprayer_drake.trajopt.ride_model import RideModel, ride_model_from_scenario
@@ -77,11 +78,10 @@ class TrajoptResult:
                 "limits": dict(self.limits),
                 "corner_height_rms_mm": self.corner_height_rms_mm()}
 
-    def corner_height_rms_mm(self, nominal_mm: float = 1614.0) -> float:
+    def corner_height_rms_mm(self, nominal_mm: float = CORNER_HEIGHT_TARGET_MM
+                             ) -> float:
         """RMS of every corner's height error over the plan [mm]."""
-        err = np.concatenate([self.plan[f"corner_height_{c}_mm"] - nominal_mm
-                              for c in CORNERS])
-        return float(np.sqrt(np.mean(err ** 2)))
+        return corner_height_rms_mm(self.plan, target_mm=nominal_mm)
 
 
 @contextlib.contextmanager
