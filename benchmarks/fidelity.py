@@ -36,15 +36,16 @@ RUNS = {
                                  duration_s=35.0),
 }
 REFERENCE = {
-    "plant.time_step": 0.001,
+    "plant.time_step": 0.0005,
     "log_period_s": 0.002,
     "resolution.tire_hint_m": 0.05,
     "resolution.optimization_tire_hint_m": 0.01,
     "terrain_grid": "dx=0.1:dy=0.2",
 }
-"""The reference: tire mesh hint 0.05 m (half the old default), 1 ms time
-step (half the old default), the aggressive field on its old 0.1 x 0.2 m
-grid, 2 ms logging (500 Hz)."""
+"""The reference: tire mesh hint 0.05 m (a quarter of the default), 0.5 ms
+time step (a quarter of the default; 1 ms is not converged in the comfort
+RMS: benchmarks/convergence.py, docs/performance.md), the aggressive field
+on its old 0.1 x 0.2 m grid, 2 ms logging (500 Hz)."""
 FLOOR = {"max_tire_load_N": 1.0, "rms_accel_comfort_m_s2": 1e-3,
          "boom_height_std_mm": 1.0, "stroke_in_range_pct_101_6": 0.01,
          "stroke_in_range_pct_152_4": 0.01, "peak_roll_deg": 0.01}
@@ -99,15 +100,54 @@ def resample(log, step: int):
     return coarse
 
 
-def run_one(config: str, name: str, out: Path, fresh: bool) -> dict:
-    path = out / f"{config}_{name}.json"
+BANDS_HZ = ((0.0, 20.0), (20.0, 80.0), (80.0, 250.0))
+"""Bands of the comfort RMS split: the ride band, the rest of ISO 2631-1's
+0.5-80 Hz range, and the band up to the 500 Hz log's Nyquist frequency (the
+controllers' 100 Hz updates sit in it)."""
+
+
+def band_rms(acc, fs: float, bands=BANDS_HZ) -> list[float]:
+    """RMS [m/s^2] of the zero-mean ``acc`` (sampled at ``fs`` [Hz]) in each
+    band [Hz] (lower edge inclusive; the last band includes Nyquist), from
+    its one-sided power spectrum: the squares sum to the square of the
+    zero-mean RMS (Parseval)."""
+    a = np.asarray(acc, float) - np.mean(acc)
+    power = np.abs(np.fft.rfft(a)) ** 2 / len(a) ** 2
+    power[1:] *= 2.0
+    if len(a) % 2 == 0:
+        power[-1] /= 2.0
+    f = np.fft.rfftfreq(len(a), 1.0 / fs)
+    return [float(np.sqrt(power[(f >= lo) & ((f < hi) | (hi >= f[-1]))]
+                          .sum())) for lo, hi in bands]
+
+
+def comfort_bands(log, start_s: float) -> list[float]:
+    """The comfort RMS (paper eq. 1, root of the sum of squares over the
+    three cab axes) in each of :data:`BANDS_HZ` [m/s^2]."""
+    w = log[log["time_s"] >= start_s]
+    fs = 1.0 / float(np.median(np.diff(w["time_s"])))
+    per_axis = np.array([band_rms(w[f"cab_acc_{a}_m_s2"], fs)
+                         for a in "xyz"])
+    return np.sqrt((per_axis ** 2).sum(axis=0)).tolist()
+
+
+def run_one(config: str, name: str, out: Path, fresh: bool,
+            extra: dict | None = None) -> dict:
+    """Metrics of run ``name`` in ``config`` (with ``extra`` overrides),
+    from ``out`` if it was run before. Files are named by configuration,
+    run and time step, so the same run asked for twice is run once."""
+    overrides = overrides_for(config, RUNS[name])
+    overrides.update(extra or {})
+    scenario = load_scenario(None, overrides)
+    step_ms = f"{scenario.plant.time_step * 1e3:g}ms"
+    path = out / f"{config}_{name}_{step_ms}.json"
     if path.is_file() and not fresh:
         return json.loads(path.read_text())
-    scenario = load_scenario(None, overrides_for(config, RUNS[name]))
     t0 = time.perf_counter()
     log = simulate(scenario)
     wall = time.perf_counter() - t0
     m = headline(log, scenario.metrics_start_s)
+    m["comfort_bands_m_s2"] = comfort_bands(log, scenario.metrics_start_s)
     if scenario.log_period_s < FAST_LOG_PERIOD_S:
         # the same run as a 250 Hz record (the fast default's log rate)
         step = int(round(FAST_LOG_PERIOD_S / scenario.log_period_s))
@@ -116,9 +156,9 @@ def run_one(config: str, name: str, out: Path, fresh: bool) -> dict:
     m["wall_s"] = wall
     m["sim_wall_s"] = log.attrs["wall_time_s"]
     out.mkdir(parents=True, exist_ok=True)
-    log.to_parquet(out / f"{config}_{name}.parquet")
+    log.to_parquet(path.with_suffix(".parquet"))
     path.write_text(json.dumps(m, indent=1))
-    print(f"  {config} {name}: {wall:.1f} s wall", flush=True)
+    print(f"  {config} {name} ({step_ms}): {wall:.1f} s wall", flush=True)
     return m
 
 
