@@ -135,11 +135,13 @@ def run_one(config: str, name: str, out: Path, fresh: bool,
             extra: dict | None = None) -> dict:
     """Metrics of run ``name`` in ``config`` (with ``extra`` overrides),
     from ``out`` if it was run before. Files are named by configuration,
-    run and time step, so the same run asked for twice is run once."""
+    run, time step and log period, so the same run asked for twice is run
+    once (other ``extra`` overrides need their own ``out``)."""
     overrides = overrides_for(config, RUNS[name])
     overrides.update(extra or {})
     scenario = load_scenario(None, overrides)
-    step_ms = f"{scenario.plant.time_step * 1e3:g}ms"
+    step_ms = (f"{scenario.plant.time_step * 1e3:g}ms_log"
+               f"{scenario.log_period_s * 1e3:g}ms")
     path = out / f"{config}_{name}_{step_ms}.json"
     if path.is_file() and not fresh:
         return json.loads(path.read_text())
