@@ -22,14 +22,21 @@ runs:
     description: Table 2, test 2
     scenario: {suspension: baseline, terrain: aggressive, speed_m_s: 5.36,
                duration_s: 35}
+  # The optimized configuration's stiff subsystem (5e9 Pa optimization
+  # tires on 1e8 N/m joints) needs more than the 2 ms default to give its
+  # comfort RMS and peak tire load within 2 % of the 0.5 ms reference
+  # (docs/performance.md, "Is the reference converged?"): on the ramp a
+  # 0.5 ms step (at 2 ms: comfort +85 %, peak load -6 %), on the
+  # aggressive field the uniform 0.1 x 0.2 m grid, whose cell edges the
+  # small tires do not rattle on (adaptive grid: comfort +11 %).
   - id: optimized_single_ramp
     description: Table 2, test 3
     scenario: {suspension: optimized, terrain: single_ramp, speed_m_s: 4.47,
-               duration_s: 25}
+               duration_s: 25, plant: {time_step: 0.0005}}
   - id: optimized_aggressive
     description: Table 2, test 4
-    scenario: {suspension: optimized, terrain: aggressive, speed_m_s: 5.36,
-               duration_s: 35}
+    scenario: {suspension: optimized, terrain: "aggressive:dx=0.1:dy=0.2",
+               speed_m_s: 5.36, duration_s: 35}
 comparisons:
   - {baseline: baseline_single_ramp, variant: optimized_single_ramp}
   - {baseline: baseline_aggressive, variant: optimized_aggressive}

@@ -98,8 +98,10 @@ def test_paper_study_names_the_matrix():
         "suspension": "baseline", "terrain": "single_ramp",
         "speed_m_s": 4.47, "duration_s": 25}
     assert runs["optimized_aggressive"] == {
-        "suspension": "optimized", "terrain": "aggressive",
+        "suspension": "optimized", "terrain": "aggressive:dx=0.1:dy=0.2",
         "speed_m_s": 5.36, "duration_s": 35}
+    # the step the optimized configuration's metrics need on the ramp
+    assert runs["optimized_single_ramp"]["plant"] == {"time_step": 0.0005}
     assert data["defaults"]["boom_control"] is True
     assert data["defaults"]["boom_target_height_m"] == 1.27
     assert data["paper"]["optimized_aggressive"][
