@@ -38,6 +38,15 @@ def require_mapping(data, known, fail, where: str, expected: str) -> None:
                  f"{where}.{key}")
 
 
+def optional_string(data: dict, key: str, fail, field: str) -> str:
+    """``data[key]`` as a string ("" when absent or empty), or
+    ``fail(message, field)`` when it is not one."""
+    value = data.get(key, "") or ""
+    if not isinstance(value, str):
+        fail(f"expected a string, got {type_name(value)}", field)
+    return value
+
+
 class SimulationFailed(RuntimeError):
     """A simulation diverged (non-finite state) or the solver gave up."""
 

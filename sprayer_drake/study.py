@@ -66,7 +66,7 @@ from typing import Any, Iterable, Sequence
 import yaml
 
 from sprayer_drake.errors import (InputError, SimulationFailed,
-                                  require_mapping, type_name)
+                                  optional_string, require_mapping, type_name)
 from sprayer_drake.files import atomic_write_bytes
 from sprayer_drake.scenario import Scenario, as_number, scenario_from_dict
 
@@ -271,10 +271,7 @@ def study_from_dict(data: Any, source: str = "<study>") -> Study:
         fail("missing (every study needs a name)", "name")
     if not isinstance(name, str) or not name.strip():
         fail(f"expected a non-empty string, got {name!r}", "name")
-    description = data.get("description", "") or ""
-    if not isinstance(description, str):
-        fail(f"expected a string, got {type_name(description)}",
-             "description")
+    description = optional_string(data, "description", fail, "description")
 
     defaults = data.get("defaults") or {}
     if not isinstance(defaults, dict):
@@ -317,10 +314,8 @@ def study_from_dict(data: Any, source: str = "<study>") -> Study:
             fail(f"{run_id!r} clashes with {first_id!r} ({first_where}): "
                  "ids must differ in more than letter case", f"{where}.id")
         seen[folded] = (f"{where}.id", run_id)
-        run_description = item.get("description", "") or ""
-        if not isinstance(run_description, str):
-            fail(f"expected a string, got {type_name(run_description)}",
-                 f"{where}.description")
+        run_description = optional_string(item, "description", fail,
+                                          f"{where}.description")
         mapping = item.get("scenario")
         if mapping is None:
             mapping = {}

@@ -46,7 +46,8 @@ from typing import Any
 
 import numpy as np
 
-from sprayer_drake.errors import InputError, require_mapping, type_name
+from sprayer_drake.errors import (InputError, optional_string,
+                                  require_mapping, type_name)
 from sprayer_drake.scenario import Scenario, as_number
 
 SWEEP_KEYS = ("id", "description", "design", "scenario", "parameters",
@@ -362,10 +363,8 @@ def parse_sweep(data: Any, fail, where: str = "sweep") -> Sweep:
         fail(f"{prefix!r} is not a short folder-name prefix (letters, "
              f"digits, '.', '_', '-'; at most {PREFIX_MAX} characters)",
              f"{where}.id")
-    description = data.get("description", "") or ""
-    if not isinstance(description, str):
-        fail(f"expected a string, got {type_name(description)}",
-             f"{where}.description")
+    description = optional_string(data, "description", fail,
+                                  f"{where}.description")
     design = data.get("design")
     if design is None:
         fail(f"missing (one of {', '.join(DESIGNS)})", f"{where}.design")
