@@ -1,18 +1,11 @@
 """End to end through the command line, and its errors."""
 
 import json
-import subprocess
-import sys
 
 import pandas as pd
 import pytest
 
-
-
-def run_cli(*args):
-    """The installed console script, as a user runs it."""
-    return subprocess.run([sys.executable, "-m", "sprayer_drake.cli", *args],
-                          capture_output=True, text=True)
+from cli_helpers import run_cli
 
 
 def test_simulate_writes_log_and_metrics(tmp_path):

@@ -9,6 +9,7 @@ import sys
 
 import pytest
 
+from cli_helpers import assert_study_rejected, run_cli, write
 from sprayer_drake.errors import InputError
 from sprayer_drake.paths import PROJECT_ROOT
 from sprayer_drake.study import (
@@ -31,17 +32,6 @@ runs:
   - id: b
     scenario: {air_spring: {damping_rebound_N_s_m: 20000}}
 """
-
-
-def run_cli(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "sprayer_drake.cli", *args],
-                          capture_output=True, text=True, cwd=cwd)
-
-
-def write(tmp_path, text, name="s.yaml"):
-    path = tmp_path / name
-    path.write_text(text)
-    return path
 
 
 # --------------------------------------------------------------------------
@@ -166,13 +156,7 @@ def test_missing_study_file(tmp_path):
      "runs[0].scenario.terrain: unknown terrain"),
 ])
 def test_cli_bad_study_exits_2_and_writes_nothing(tmp_path, text, words):
-    path = write(tmp_path, text)
-    out = tmp_path / "out"
-    result = run_cli("study", str(path), "--out", str(out))
-    assert result.returncode == 2, result.stderr
-    assert result.stderr.startswith(f"sprayer-drake: error: {path}: ")
-    assert words in result.stderr and result.stderr.count("\n") == 1
-    assert not out.exists()
+    assert_study_rejected(write(tmp_path, text), tmp_path / "out", words)
 
 
 def test_cli_bad_workers_exits_2(tmp_path):
@@ -279,8 +263,6 @@ def test_killed_study_resumes_to_identical_metrics(smoke_run, tmp_path):
     to the uninterrupted run's and the finished run is not redone."""
     import os
     import signal
-    import subprocess
-    import sys
     import time
 
     study, out, _ = smoke_run

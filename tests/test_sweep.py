@@ -5,13 +5,12 @@ sections of the report, the progress line.
 Every simulated run here is at most 0.6 s on flat ground."""
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 import yaml
 
+from cli_helpers import assert_study_rejected, run_cli, write
 from sprayer_drake.errors import InputError
 from sprayer_drake.paths import PROJECT_ROOT
 from sprayer_drake.study import (
@@ -36,17 +35,6 @@ sweep:
   parameters:
     air_spring.damping_rebound_N_s_m: [12000, 16000, 20000]
 """
-
-
-def write(tmp_path, text, name="s.yaml"):
-    path = tmp_path / name
-    path.write_text(text)
-    return path
-
-
-def run_cli(*args):
-    return subprocess.run([sys.executable, "-m", "sprayer_drake.cli", *args],
-                          capture_output=True, text=True)
 
 
 def sweep_study(sweep: dict, **extra) -> dict:
@@ -198,12 +186,7 @@ def test_bad_sweeps_name_file_and_field(tmp_path, sweep, words):
 def test_cli_bad_sweep_exits_2_and_writes_nothing(tmp_path, index):
     sweep, words = BAD[index]
     path = write(tmp_path, yaml.safe_dump(sweep_study(sweep)))
-    out = tmp_path / "out"
-    result = run_cli("study", str(path), "--out", str(out))
-    assert result.returncode == 2, result.stderr
-    assert result.stderr.startswith(f"sprayer-drake: error: {path}: ")
-    assert words in result.stderr and result.stderr.count("\n") == 1
-    assert not out.exists()
+    assert_study_rejected(path, tmp_path / "out", words)
 
 
 def test_cli_bad_scheduler_exits_2(tmp_path):
