@@ -102,6 +102,8 @@ def _cmd_simulate(args) -> int:
     if meshcat is not None:
         atomic_write_bytes(out / "replay.html", meshcat.StaticHtml().encode())
     print(_summary(log, metrics, out))
+    for caveat in log.attrs["numerics_caveats"]:
+        print(f"sprayer-drake: note: {caveat}", file=sys.stderr)
     return EXIT_OK
 
 

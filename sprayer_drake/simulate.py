@@ -11,6 +11,7 @@ from pydrake.systems.analysis import Simulator
 
 from sprayer_drake.diagram import SprayerDiagram, build_diagram
 from sprayer_drake.errors import SimulationFailed
+from sprayer_drake.numerics import numerics_caveats
 from sprayer_drake.runlog import make_runlog
 from sprayer_drake.scenario import Scenario
 
@@ -97,6 +98,7 @@ def run_diagram(sd: SprayerDiagram, progress: Progress | None = None,
             -sd.plant.gravity_field().gravity_vector()[2]),
         "static_tire_load_N": sd.static_loads.tire_load_N.tolist(),
         "static_strut_load_N": sd.static_loads.strut_load_N.tolist(),
+        "numerics_caveats": numerics_caveats(sd.scenario),
     })
     if sd.trajopt is not None:
         log.attrs["trajopt"] = sd.trajopt.summary()

@@ -26,6 +26,19 @@ def test_simulate_writes_log_and_metrics(tmp_path):
         "log.parquet", "metrics.json", "run.json"]
 
 
+def test_optimized_run_notes_its_unconverged_metrics(tmp_path):
+    out = tmp_path / "run"
+    result = run_cli("simulate", "--suspension", "optimized", "--terrain",
+                     "single_ramp", "--duration", "0.3", "--out", str(out))
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.count("\n") == 1
+    (note,) = [line for line in result.stderr.splitlines()
+               if line.startswith("sprayer-drake: note: ")]
+    assert "not converged at a 2 ms step" in note
+    run = json.loads((out / "run.json").read_text())
+    assert run["numerics_caveats"] == [note.split("note: ", 1)[1]]
+
+
 def test_help_explains_every_option():
     result = run_cli("simulate", "--help")
     assert result.returncode == 0

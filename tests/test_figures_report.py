@@ -10,7 +10,9 @@ import pytest
 from sprayer_drake import figures as F
 from sprayer_drake.cli import write_run_outputs
 from sprayer_drake.metrics import compute_metrics
+from sprayer_drake.numerics import numerics_caveats
 from sprayer_drake.report import load_saved, rel_change, write_report
+from sprayer_drake.scenario import Scenario
 
 CORNERS = ("FL", "FR", "RL", "RR")
 SENSORS = ("L_outer", "L_inner", "center", "R_inner", "R_outer")
@@ -73,7 +75,10 @@ def save_run(out, run_id, log, suspension):
     write_run_outputs(out / "runs" / run_id, log, metrics,
                       {"scenario": scenario, "wall_time_s": 1.5,
                        "real_time_factor": 6.7, "drake_version": "1.51.1",
-                       "python_version": "3.11", "package_version": "0.1.0"})
+                       "python_version": "3.11", "package_version": "0.1.0",
+                       "numerics_caveats": numerics_caveats(Scenario(
+                           suspension=suspension,
+                           terrain=scenario["terrain"]))})
     return scenario, metrics
 
 
@@ -214,6 +219,11 @@ def test_report_content(synthetic_study):
         or "the opposite direction" in discussion
     assert "1 run(s) failed (optimized_single_ramp)" in discussion
     assert "baseline_single_ramp has not been run" not in discussion
+    # the optimized run on the adaptive aggressive grid is flagged, alone
+    numerics = [line for line in md.splitlines()
+                if line.startswith("- ") and "not converged" in line]
+    assert len(numerics) == 1
+    assert numerics[0].startswith("- optimized_aggressive: ")
 
 
 def test_report_sign_column_follows_the_numbers(synthetic_study, logs):
