@@ -19,13 +19,18 @@ defaults otherwise) this prints
   - contact solver and the rest of Drake's step: what is left;
 - the single-tire floor: one compliant-hydroelastic tire (``corner.sdf``)
   rolled over the same terrain mesh at the same speed, along the right
-  wheel track, for the same window, in the same process;
+  wheel track, for the same window, in the same process, with its own
+  contact geometry sampled the same way;
 - the ratio full model / (number of tires x single tire): 4 tires in the
   baseline, 8 in the optimized configuration (4 regular + 4 optimization
-  tires, each counted as one regular tire).
+  tires, each counted as one regular tire);
+- the cost per contact polygon and step of the geometry and of the rest,
+  full model against the floor: where the ratio's excess over 1 is.
 
 Every figure is the best of ``--repeat`` runs (the other core of this
-2-core machine may be busy).
+2-core machine may be busy); the repeats interleave the floor and the
+full-model runs, so the ratio's two sides see the same spells of a shared
+host.
 
     python benchmarks/speed.py [--start 5] [--end 25] [--repeat 2]
         [--config baseline,optimized] [--set plant.time_step=0.004 ...]
@@ -35,6 +40,7 @@ import argparse
 import functools
 import time
 from collections import defaultdict
+from types import SimpleNamespace
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
@@ -43,6 +49,7 @@ from sprayer_drake import air_spring, boom_control, drive, sensors, tire_loads
 from sprayer_drake.diagram import build_diagram
 from sprayer_drake.runlog import make_runlog
 from sprayer_drake.scenario import load_scenario
+from sprayer_drake.terrain_library import TRACK_HALF_M
 from sprayer_drake.tire_rig import run_tire_rig
 
 PYTHON_SYSTEMS = {
@@ -107,30 +114,74 @@ def instrument():
                 setattr(cls, m, _wrap(name, getattr(cls, m)))
 
 
-def contact_geometry_s(sd, root_context) -> float:
-    """Best-of-repeats wall time of one ComputeContactSurfaces call [s]."""
+def contact_surfaces(sd, root_context):
+    """The contact surfaces of ``sd`` (anything with ``plant`` and
+    ``scene_graph``) at the live context."""
     sg_context = sd.scene_graph.GetMyContextFromRoot(root_context)
     query = sd.scene_graph.get_query_output_port().Eval(sg_context)
-    representation = sd.plant.get_contact_surface_representation()
+    return query.ComputeContactSurfaces(
+        sd.plant.get_contact_surface_representation())
+
+
+def contact_geometry_s(sd, root_context) -> float:
+    """Best-of-repeats wall time of one ComputeContactSurfaces call [s]."""
     best = np.inf
     for _ in range(GEOMETRY_REPEATS):
         t0 = time.perf_counter()
-        query.ComputeContactSurfaces(representation)
+        contact_surfaces(sd, root_context)
         best = min(best, time.perf_counter() - t0)
     return best
 
 
 def count_contact(sd, root_context):
-    sg_context = sd.scene_graph.GetMyContextFromRoot(root_context)
-    query = sd.scene_graph.get_query_output_port().Eval(sg_context)
-    surfaces = query.ComputeContactSurfaces(
-        sd.plant.get_contact_surface_representation())
+    surfaces = contact_surfaces(sd, root_context)
     regular = {g for c in sd.model.corners.values()
                for g in c.tire_geometries}
     faces = sum(s.num_faces() for s in surfaces)
     on_regular = sum(s.num_faces() for s in surfaces
                      if s.id_M() in regular or s.id_N() in regular)
     return len(surfaces), faces, on_regular
+
+
+def advance_sampled(simulator, end, sample) -> float:
+    """Advance ``simulator`` to ``end`` in SAMPLE_PERIOD_S chunks, calling
+    ``sample(context)`` after each; return the stepping wall time [s] (the
+    sampling not included)."""
+    context = simulator.get_mutable_context()
+    window = 0.0
+    t = context.get_time()
+    while t < end - 1e-9:
+        t = min(t + SAMPLE_PERIOD_S, end)
+        t0 = time.perf_counter()
+        simulator.AdvanceTo(t)
+        window += time.perf_counter() - t0
+        sample(context)
+    return window
+
+
+def run_floor(terrain, x0, seconds, scenario):
+    """The single-tire floor: stepping wall time [s], mean geometry call
+    [s] and mean contact polygons of the rig over ``seconds``."""
+    geometry, faces = [], []
+
+    def advance(simulator):
+        diagram = simulator.get_system()
+        rig = SimpleNamespace(plant=diagram.GetSubsystemByName("plant"),
+                              scene_graph=diagram.GetSubsystemByName(
+                                  "scene_graph"))
+
+        def sample(context):
+            geometry.append(contact_geometry_s(rig, context))
+            faces.append(sum(s.num_faces()
+                             for s in contact_surfaces(rig, context)))
+        return advance_sampled(simulator, seconds, sample)
+
+    run = run_tire_rig(terrain, x_start_m=x0, y_m=-TRACK_HALF_M,
+                       speed_m_s=5.36, duration_s=seconds,
+                       plant_config=scenario.plant,
+                       tire_hint_m=scenario.resolution.tire_hint_m,
+                       advance=advance)
+    return run.wall_s, float(np.mean(geometry)), float(np.mean(faces))
 
 
 def run_full(overrides, start, end, logged=True):
@@ -153,34 +204,34 @@ def run_full(overrides, start, end, logged=True):
     TIMERS.enabled = logged
     geometry_per_call = []
     faces = []
-    window = 0.0
-    sampling = 0.0
-    t = start
-    while t < end - 1e-9:
-        t = min(t + SAMPLE_PERIOD_S, end)
+    sampling = [0.0]
+
+    def sample(context):
+        if not logged:
+            return
+        TIMERS.enabled = False
         t0 = time.perf_counter()
-        simulator.AdvanceTo(t)
-        window += time.perf_counter() - t0
-        if logged:
-            TIMERS.enabled = False
-            t0 = time.perf_counter()
-            geometry_per_call.append(contact_geometry_s(sd, context))
-            faces.append(count_contact(sd, context)[1:])
-            sampling += time.perf_counter() - t0
-            TIMERS.enabled = True
+        geometry_per_call.append(contact_geometry_s(sd, context))
+        faces.append(count_contact(sd, context)[1:])
+        sampling[0] += time.perf_counter() - t0
+        TIMERS.enabled = True
+
+    window = advance_sampled(simulator, end, sample)
     TIMERS.enabled = False
     t0 = time.perf_counter()
     if logged:
         make_runlog(sd, context)
     runlog_s = time.perf_counter() - t0
     # the geometry sampling is not part of the run
-    process = time.perf_counter() - t_process - sampling
+    process = time.perf_counter() - t_process - sampling[0]
     steps = round((end - start) / scenario.plant.time_step)
     n_tires = 4 + 4 * (scenario.suspension == "optimized")
     return dict(
         scenario=scenario, build_s=build_s, window_s=window,
         process_s=process, runlog_s=runlog_s, steps=steps,
         geometry_s=float(np.mean(geometry_per_call)) * steps
+        if geometry_per_call else 0.0,
+        geometry_call_s=float(np.mean(geometry_per_call))
         if geometry_per_call else 0.0,
         faces=np.mean(faces, axis=0) if faces else np.zeros(2),
         python=dict(TIMERS.total), calls=dict(TIMERS.calls),
@@ -217,41 +268,51 @@ def main():
           f"{args.end:g} s ({seconds:g} s simulated); best of {args.repeat};"
           f" overrides {overrides or 'none'}")
 
-    floor = None
+    # Repeats interleave the floor and the full-model runs, so a slow
+    # spell of the (shared) host weighs on both sides of the ratio alike.
+    configs = args.config.split(",")
+    floor_runs = []
+    logged = {c: [] for c in configs}
+    bare = {c: [] for c in configs}
     if not args.no_floor:
         from sprayer_drake.terrain import load_terrain
         from sprayer_drake.terrain_library import (
-            FRONT_AXLE_X_M, TRACK_HALF_M, distance_travelled_m)
+            FRONT_AXLE_X_M, distance_travelled_m)
         # the floor rolls on the same terrain as the full model
-        scenario = load_scenario(None, {"terrain": "aggressive", **overrides})
-        terrain = load_terrain(scenario.terrain)
+        floor_scenario = load_scenario(None, {"terrain": "aggressive",
+                                              **overrides})
+        terrain = load_terrain(floor_scenario.terrain)
         x0 = FRONT_AXLE_X_M + float(distance_travelled_m(args.start, 5.36))
-        walls = []
-        for _ in range(args.repeat):
-            run = run_tire_rig(terrain, x_start_m=x0, y_m=-TRACK_HALF_M,
-                               speed_m_s=5.36, duration_s=seconds,
-                               plant_config=scenario.plant,
-                               tire_hint_m=scenario.resolution.tire_hint_m)
-            walls.append(run.wall_s)
-        floor = min(walls) / seconds
+    for _ in range(args.repeat):
+        if not args.no_floor:
+            floor_runs.append(run_floor(terrain, x0, seconds, floor_scenario))
+        for config in configs:
+            o = dict(overrides, suspension=config)
+            logged[config].append(run_full(o, args.start, args.end))
+            if not args.logged_only:
+                bare[config].append(run_full(o, args.start, args.end,
+                                             logged=False))
+
+    floor = None
+    if floor_runs:
+        wall, floor_call_s, floor_faces = min(floor_runs)
+        floor = wall / seconds
+        steps_per_s = 1.0 / floor_scenario.plant.time_step
+        floor_rest = floor - floor_call_s * steps_per_s
         print(f"single-tire floor (corner.sdf on the aggressive mesh, "
               f"x {x0:.1f} .. {x0 + 5.36 * seconds:.1f} m, "
-              f"{scenario.plant.time_step * 1e3:g} ms): {floor:.3f} s wall "
-              f"per simulated s")
+              f"{floor_scenario.plant.time_step * 1e3:g} ms): {floor:.3f} s "
+              f"wall per simulated s; {floor_faces:.0f} contact polygons; "
+              f"geometry {floor_call_s * steps_per_s:.3f} s/s, the rest "
+              f"{floor_rest:.3f} s/s")
 
-    for config in args.config.split(","):
-        o = dict(overrides, suspension=config)
-        logged = [run_full(o, args.start, args.end) for _ in
-                  range(args.repeat)]
-        bare = [] if args.logged_only else [
-            run_full(o, args.start, args.end, logged=False)
-            for _ in range(args.repeat)]
-        r = best(logged, "window_s")
-        r_bare = best(bare, "window_s") if bare else None
-        p = best(logged, "process_s")
+    for config in configs:
+        r = best(logged[config], "window_s")
+        r_bare = best(bare[config], "window_s") if bare[config] else None
+        p = best(logged[config], "process_s")
         per_s = r["window_s"] / seconds
         python_s = sum(r["python"].values())
-        logging_s = (r["window_s"] - r_bare["window_s"]) if bare else None
+        logging_s = (r["window_s"] - r_bare["window_s"]) if r_bare else None
         s = r["scenario"]
         print(f"\n{config}: time step {s.plant.time_step * 1e3:g} ms, log "
               f"period {s.log_period_s * 1e3:g} ms, {r['n_tires']} tires, "
@@ -264,7 +325,7 @@ def main():
         print(f"  window: {r['window_s']:.2f} s wall, {per_s:.3f} s per "
               f"simulated s, real-time factor {1 / per_s:.2f}" + (
                   f"; without loggers {r_bare['window_s'] / seconds:.3f} s/s"
-                  f" (RTF {seconds / r_bare['window_s']:.2f})" if bare
+                  f" (RTF {seconds / r_bare['window_s']:.2f})" if r_bare
                   else ""))
         print("  breakdown per simulated s:")
         rows = [("contact geometry (ComputeContactSurfaces)",
@@ -288,7 +349,24 @@ def main():
         if floor is not None:
             ratio = per_s / (r["n_tires"] * floor)
             print(f"  full model / ({r['n_tires']} x single tire) = "
-                  f"{per_s:.3f} / {r['n_tires'] * floor:.3f} = {ratio:.2f}")
+                  f"{per_s:.3f} / {r['n_tires'] * floor:.3f} = {ratio:.2f}"
+                  + (f"; without loggers {r_bare['window_s'] / seconds:.3f}"
+                     f" / {r['n_tires'] * floor:.3f} = "
+                     f"{r_bare['window_s'] / seconds / (r['n_tires'] * floor):.2f}"
+                     if r_bare else ""))
+            # per contact polygon and step: the same geometry work in both,
+            # the rest grows with the tree the polygons' Jacobians span
+            polygons = r["faces"][0]
+            full_rest_us = rest / r["steps"] / polygons * 1e6
+            rig_rest_us = floor_rest / steps_per_s / floor_faces * 1e6
+            full_geo_us = r["geometry_call_s"] / polygons * 1e6
+            rig_geo_us = floor_call_s / floor_faces * 1e6
+            print(f"  per contact polygon and step, full model / floor: "
+                  f"geometry {full_geo_us:.2f} / {rig_geo_us:.2f} us "
+                  f"({full_geo_us / rig_geo_us:.2f}x), the rest "
+                  f"{full_rest_us:.2f} / {rig_rest_us:.2f} us "
+                  f"({full_rest_us / rig_rest_us:.2f}x; the floor's rest "
+                  f"holds its own 100 Hz tire-load callback and loggers)")
 
 
 if __name__ == "__main__":

@@ -10,6 +10,7 @@ as the cost floor of one hydroelastic tire.
 
 import time
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 import pandas as pd
@@ -58,9 +59,15 @@ def run_tire_rig(terrain: GridTerrain, *, x_start_m: float, y_m: float,
                  load_N: float = 40000.0,
                  plant_config: MultibodyPlantConfig | None = None,
                  log_period_s: float = 0.01,
-                 tire_hint_m: float = 0.0) -> TireRigRun:
+                 tire_hint_m: float = 0.0,
+                 advance: Callable[[Simulator], float] | None = None
+                 ) -> TireRigRun:
     """Roll one tire over ``terrain`` along y = ``y_m`` from ``x_start_m``
-    (``tire_hint_m`` > 0 replaces the tire's mesh resolution hint [m])."""
+    (``tire_hint_m`` > 0 replaces the tire's mesh resolution hint [m]).
+
+    ``advance``, if given, takes the initialised simulator to
+    ``duration_s`` in its own way (e.g. a benchmark sampling the contact
+    geometry on the way) and returns the wall time it counts [s]."""
     from sprayer_drake.diagram import set_resolution_hint
 
     config = plant_config or default_plant_config()
@@ -131,9 +138,12 @@ def run_tire_rig(terrain: GridTerrain, *, x_start_m: float, y_m: float,
     rig_z.set_translation(pc, ground + TIRE_RADIUS_M - 0.05)
     wheel_joint = plant.GetJointByName("wheel_joint", corner)
     wheel_joint.set_angular_rate(pc, speed_m_s / TIRE_RADIUS_M)
-    t0 = time.perf_counter()
-    simulator.AdvanceTo(duration_s)
-    wall = time.perf_counter() - t0
+    if advance is None:
+        t0 = time.perf_counter()
+        simulator.AdvanceTo(duration_s)
+        wall = time.perf_counter() - t0
+    else:
+        wall = advance(simulator)
 
     data = state_log.FindLog(context)
     x = data.data().T
