@@ -48,8 +48,8 @@ def numerics_caveats(scenario: Scenario) -> list[str]:
         if step <= CONVERGED_STEP_RAMP_S * (1 + 1e-9):
             return []
         return [f"{unconverged} are not converged at a {_ms(step)} step on "
-                f"the single ramp (+85 % / -6 % at 2 ms against a 0.5 ms "
-                f"reference); use plant.time_step: {CONVERGED_STEP_RAMP_S:g}"
+                f"the single ramp (comfort RMS +85 %, max tire load -6 % at 2 ms "
+                f"against a 0.5 ms reference); use plant.time_step: {CONVERGED_STEP_RAMP_S:g}"
                 f" for them ({WHERE})"]
     if terrain == "aggressive":
         return [f"{unconverged} are not converged on the adaptive aggressive "

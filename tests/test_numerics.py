@@ -15,7 +15,9 @@ def caveats(**overrides):
 @pytest.mark.parametrize("terrain", [
     "flat", "single_ramp", "aggressive", "aggressive:dx=0.3:dy=0.4",
     "iso8608:C"])
-def test_baseline_is_covered_everywhere(terrain):
+def test_baseline_gets_no_note(terrain):
+    """Within 2 % at the defaults on both measured terrains (the baseline
+    has no stiff subsystem to rattle)."""
     assert caveats(suspension="baseline", terrain=terrain) == []
 
 
