@@ -641,12 +641,14 @@ def write_report(out_dir: str | Path) -> dict[str, Path]:
             f" ({fmt(_paper(study, r.id, m))})"
             if _paper(study, r.id, m) is not None else "")
             for m in TABLE3_METRICS] for r in runs])
-    caveats = [f"{r.id}: {c}" for r in runs
-               for c in (r.info or {}).get("numerics_caveats", [])]
-    if caveats:
+    flagged: dict[str, list[str]] = {}     # caveat -> the runs it is on
+    for r in runs:
+        for c in (r.info or {}).get("numerics_caveats", []):
+            flagged.setdefault(c, []).append(r.id)
+    if flagged:
         doc.p("Numerics: the measured convergence studies do not cover "
               "every run's settings:")
-        doc.items(caveats)
+        doc.items([f"{', '.join(ids)}: {c}" for c, ids in flagged.items()])
     doc.p("Windows: metrics use t >= metrics_start_s (5 s: the end of the "
           "stationary initialisation); the paper does not state its window. "
           "Changes are (variant - baseline) / |baseline|.")

@@ -246,3 +246,13 @@ def test_report_without_study_json_infers_from_runs(tmp_path, logs):
     assert study["comparisons"] == [{"baseline": "b", "variant": "o"}]
     paths = write_report(tmp_path)
     assert "b → o" in paths["markdown"].read_text()
+
+
+def test_report_lists_a_shared_numerics_caveat_once(tmp_path, logs):
+    save_run(tmp_path, "b", logs["baseline_aggressive"], "baseline")
+    save_run(tmp_path, "o1", logs["optimized_aggressive"], "optimized")
+    save_run(tmp_path, "o2", logs["optimized_aggressive"], "optimized")
+    md = write_report(tmp_path)["markdown"].read_text()
+    notes = [line for line in md.splitlines()
+             if line.startswith("- ") and "not converged" in line]
+    assert len(notes) == 1 and notes[0].startswith("- o1, o2: ")
