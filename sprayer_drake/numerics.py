@@ -9,9 +9,10 @@ docs/optimization.md, "Numerics"):
 
 - single ramp: comfort RMS +85 % at 2 ms and +14 % at 1 ms, max tire load
   -6 % / -2 %; within 2 % at 0.5 ms;
-- aggressive field: the default adaptive grid is not enough at any step
-  (comfort RMS +11 % at 2 ms, +10.5 % at 0.5 ms); the uniform
-  0.1 x 0.2 m grid at 2 ms is within 2 % (+1.6 %).
+- aggressive field: for the comfort RMS the default adaptive grid is not
+  enough at any step (+11 % at 2 ms, +10.5 % at 0.5 ms; the max tire load
+  is within 2 % at 2 ms, -1.65 %); the uniform 0.1 x 0.2 m grid at 2 ms
+  is within 2 % (comfort +1.6 %).
 
 :func:`numerics_caveats` turns those measurements into notes for a
 scenario, so a run at settings that were measured to be unconverged, or
@@ -42,20 +43,21 @@ def numerics_caveats(scenario: Scenario) -> list[str]:
         return []
     step = scenario.plant.time_step
     terrain = scenario.terrain
-    unconverged = ("the optimized configuration's comfort RMS and max tire "
-                   "load")
+    which = "the optimized configuration's"
     if terrain == "single_ramp":
         if step <= CONVERGED_STEP_RAMP_S * (1 + 1e-9):
             return []
-        return [f"{unconverged} are not converged at a {_ms(step)} step on "
-                f"the single ramp (comfort RMS +85 %, max tire load -6 % at 2 ms "
-                f"against a 0.5 ms reference); use plant.time_step: {CONVERGED_STEP_RAMP_S:g}"
-                f" for them ({WHERE})"]
+        return [f"{which} comfort RMS and max tire load are not converged "
+                f"at a {_ms(step)} step on the single ramp (comfort RMS "
+                f"+85 %, max tire load -6 % at 2 ms against a 0.5 ms "
+                f"reference); use plant.time_step: {CONVERGED_STEP_RAMP_S:g} "
+                f"for them ({WHERE})"]
     if terrain == "aggressive":
-        return [f"{unconverged} are not converged on the adaptive aggressive "
-                f"grid (comfort RMS +11 % at 2 ms, +10.5 % at 0.5 ms); use "
-                f"terrain: aggressive:dx={CONVERGED_AGGRESSIVE_GRID_M[0]:g}:"
-                f"dy={CONVERGED_AGGRESSIVE_GRID_M[1]:g} for them ({WHERE})"]
+        return [f"{which} comfort RMS is not converged on the adaptive "
+                f"aggressive grid (+11 % at 2 ms, +10.5 % at 0.5 ms; its max "
+                f"tire load is within 2 %); use terrain: "
+                f"aggressive:dx={CONVERGED_AGGRESSIVE_GRID_M[0]:g}:"
+                f"dy={CONVERGED_AGGRESSIVE_GRID_M[1]:g} for it ({WHERE})"]
     if terrain.startswith("aggressive:"):
         from sprayer_drake.terrain_files import parse_aggressive_spec
         grid = parse_aggressive_spec(terrain)
@@ -63,8 +65,9 @@ def numerics_caveats(scenario: Scenario) -> list[str]:
                 zip(grid, CONVERGED_AGGRESSIVE_GRID_M))
                 and step <= CONVERGED_STEP_AGGRESSIVE_S * (1 + 1e-9)):
             return []
-    return [f"{unconverged} were not checked for convergence on terrain "
-            f"'{terrain}' at a {_ms(step)} step, and are not converged at "
-            f"the 2 ms default on the two terrains that were; compare them "
-            f"with a run at plant.time_step: {CONVERGED_STEP_RAMP_S:g} "
+    return [f"{which} comfort RMS and max tire load were not checked for "
+            f"convergence on terrain '{terrain}' at a {_ms(step)} step (at "
+            f"the 2 ms default they are not converged on the single ramp, "
+            f"nor the comfort RMS on the adaptive aggressive grid); compare "
+            f"them with a run at plant.time_step: {CONVERGED_STEP_RAMP_S:g} "
             f"({WHERE})"]
