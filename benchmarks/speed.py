@@ -313,6 +313,7 @@ def main():
         per_s = r["window_s"] / seconds
         python_s = sum(r["python"].values())
         logging_s = (r["window_s"] - r_bare["window_s"]) if r_bare else None
+        bare_per_s = r_bare["window_s"] / seconds if r_bare else None
         s = r["scenario"]
         print(f"\n{config}: time step {s.plant.time_step * 1e3:g} ms, log "
               f"period {s.log_period_s * 1e3:g} ms, {r['n_tires']} tires, "
@@ -324,9 +325,8 @@ def main():
               f"{args.end / p['process_s']:.2f}")
         print(f"  window: {r['window_s']:.2f} s wall, {per_s:.3f} s per "
               f"simulated s, real-time factor {1 / per_s:.2f}" + (
-                  f"; without loggers {r_bare['window_s'] / seconds:.3f} s/s"
-                  f" (RTF {seconds / r_bare['window_s']:.2f})" if r_bare
-                  else ""))
+                  f"; without loggers {bare_per_s:.3f} s/s"
+                  f" (RTF {1 / bare_per_s:.2f})" if r_bare else ""))
         print("  breakdown per simulated s:")
         rows = [("contact geometry (ComputeContactSurfaces)",
                  r["geometry_s"])]
@@ -347,13 +347,13 @@ def main():
         print(f"    (python total {python_s / seconds:.3f} s/s; logging "
               f"overlaps the python rows that loggers pull)")
         if floor is not None:
-            ratio = per_s / (r["n_tires"] * floor)
+            tires_floor = r["n_tires"] * floor
             print(f"  full model / ({r['n_tires']} x single tire) = "
-                  f"{per_s:.3f} / {r['n_tires'] * floor:.3f} = {ratio:.2f}"
-                  + (f"; without loggers {r_bare['window_s'] / seconds:.3f}"
-                     f" / {r['n_tires'] * floor:.3f} = "
-                     f"{r_bare['window_s'] / seconds / (r['n_tires'] * floor):.2f}"
-                     if r_bare else ""))
+                  f"{per_s:.3f} / {tires_floor:.3f} = "
+                  f"{per_s / tires_floor:.2f}" + (
+                      f"; without loggers {bare_per_s:.3f} / "
+                      f"{tires_floor:.3f} = {bare_per_s / tires_floor:.2f}"
+                      if r_bare else ""))
             # per contact polygon and step: the same geometry work in both,
             # the rest grows with the tree the polygons' Jacobians span
             polygons = r["faces"][0]
