@@ -14,14 +14,14 @@ them (``--fresh`` runs again).
 
 import argparse
 import json
-
-import numpy as np
 import time
 from pathlib import Path
 
-from sprayer_drake.metrics import compute_metrics
+import numpy as np
+
+from sprayer_drake.analysis.metrics import compute_metrics
 from sprayer_drake.scenario import load_scenario
-from sprayer_drake.simulate import simulate
+from sprayer_drake.sim.simulate import simulate
 
 RUNS = {
     "baseline_single_ramp": dict(suspension="baseline", terrain="single_ramp",

@@ -16,8 +16,8 @@ import time
 
 from pydrake.systems.analysis import Simulator
 
-from sprayer_drake.diagram import build_diagram
 from sprayer_drake.scenario import Scenario, default_plant_config
+from sprayer_drake.sim.diagram import build_diagram
 
 
 def real_time_factor(contact_model: str, seconds: float, warmup: float):

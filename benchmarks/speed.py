@@ -45,12 +45,21 @@ from types import SimpleNamespace
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
-from sprayer_drake import air_spring, boom_control, drive, sensors, tire_loads
-from sprayer_drake.diagram import build_diagram
-from sprayer_drake.runlog import make_runlog
+from sprayer_drake.boom import control as boom_control
+from sprayer_drake.boom import sensors
+from sprayer_drake.core.protocol import (
+    FRONT_AXLE_X_M,
+    TRACK_HALF_M,
+    distance_travelled_m,
+)
+from sprayer_drake.machine import contact as tire_loads
+from sprayer_drake.machine import drive
+from sprayer_drake.machine.tire_rig import run_tire_rig
 from sprayer_drake.scenario import load_scenario
-from sprayer_drake.terrain_library import TRACK_HALF_M
-from sprayer_drake.tire_rig import run_tire_rig
+from sprayer_drake.sim.diagram import build_diagram
+from sprayer_drake.sim.runlog import make_runlog
+from sprayer_drake.suspension import air_spring
+from sprayer_drake.terrain import load_terrain
 
 PYTHON_SYSTEMS = {
     "chassis_suspension": (air_spring.ChassisSuspension,
@@ -275,9 +284,6 @@ def main():
     logged = {c: [] for c in configs}
     bare = {c: [] for c in configs}
     if not args.no_floor:
-        from sprayer_drake.terrain import load_terrain
-        from sprayer_drake.terrain_library import (
-            FRONT_AXLE_X_M, distance_travelled_m)
         # the floor rolls on the same terrain as the full model
         floor_scenario = load_scenario(None, {"terrain": "aggressive",
                                               **overrides})

@@ -24,7 +24,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from sprayer_drake.study import run_study, study_from_dict
+from sprayer_drake.study.runner import run_study
+from sprayer_drake.study.spec import study_from_dict
 
 
 def make_study(runs: int, seconds: float, terrain: str):

@@ -13,8 +13,8 @@ import os
 import tempfile
 import time
 
-from sprayer_drake.terrain_library import iso8608
-from sprayer_drake.tire_rig import run_tire_rig
+from sprayer_drake.machine.tire_rig import run_tire_rig
+from sprayer_drake.terrain.iso8608 import iso8608
 
 
 def main():

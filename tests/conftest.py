@@ -3,7 +3,7 @@
 import pytest
 
 from sprayer_drake.scenario import Scenario, default_plant_config
-from sprayer_drake.simulate import simulate
+from sprayer_drake.sim.simulate import simulate
 
 SETTLE_S = 3.0
 """The acceptance settle time from the initial pose [s]."""
@@ -40,9 +40,9 @@ def flat_drive():
 def boom_step_run(new_target_m=1.0, step_s=6.0, duration_s=16.0):
     """Standing still (drive start moved past the end), step the boom
     target from 1.27 m to ``new_target_m`` at ``step_s``."""
-    from sprayer_drake.diagram import build_diagram
     from sprayer_drake.scenario import DriveConfig
-    from sprayer_drake.simulate import run_diagram
+    from sprayer_drake.sim.diagram import build_diagram
+    from sprayer_drake.sim.simulate import run_diagram
 
     built = build_diagram(Scenario(terrain="flat", duration_s=duration_s,
                                    drive=DriveConfig(start_s=1e3)))

@@ -3,12 +3,12 @@
 import numpy as np
 import pytest
 
-from sprayer_drake.air_spring import (
+from sprayer_drake.scenario import AirSpringConfig, HardStopConfig
+from sprayer_drake.suspension.air_spring import (
     AirSpringLaw,
     ChassisSuspension,
     hard_stop_force_N,
 )
-from sprayer_drake.scenario import AirSpringConfig, HardStopConfig
 
 LOADS = np.array([33000.0, 33500.0, 34000.0, 34500.0])
 

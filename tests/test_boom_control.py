@@ -6,9 +6,9 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, VectorLogSink
 
-from sprayer_drake.boom_control import pid_step
+from sprayer_drake.boom.control import pid_step
+from sprayer_drake.boom.sensors import UltrasonicSensors
 from sprayer_drake.scenario import PidGains, SensorConfig
-from sprayer_drake.sensors import UltrasonicSensors
 
 H = 0.01
 
@@ -141,7 +141,7 @@ def test_boom_target_step_response(boom_step):
 
 
 def test_boom_control_lowers_ramp_height_variation(ramp_control_on_off):
-    from sprayer_drake.metrics import compute_metrics
+    from sprayer_drake.analysis.metrics import compute_metrics
     on = compute_metrics(ramp_control_on_off[True])
     off = compute_metrics(ramp_control_on_off[False])
     assert on["boom_height_std_mm"] < off["boom_height_std_mm"]

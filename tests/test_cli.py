@@ -4,8 +4,9 @@ import json
 
 import pandas as pd
 import pytest
+from cli_helpers import run_cli, write
 
-from cli_helpers import run_cli
+from sprayer_drake import compute_metrics, load_scenario, simulate
 
 
 def test_simulate_writes_log_and_metrics(tmp_path):
@@ -24,6 +25,21 @@ def test_simulate_writes_log_and_metrics(tmp_path):
     assert run["scenario"]["terrain"] == "flat"
     assert sorted(p.name for p in out.iterdir()) == [
         "log.parquet", "metrics.json", "run.json"]
+
+
+def test_python_api_gives_the_cli_metrics(tmp_path):
+    """compute_metrics(log), with no window given, uses the scenario's own
+    metrics_start_s, as `simulate` does for metrics.json."""
+    scenario = write(tmp_path, "terrain: flat\nduration_s: 0.6\n"
+                               "metrics_start_s: 0.3\n")
+    out = tmp_path / "run"
+    result = run_cli("simulate", "--scenario", str(scenario), "--out",
+                     str(out))
+    assert result.returncode == 0, result.stderr
+    cli_metrics = json.loads((out / "metrics.json").read_text())
+    api_metrics = compute_metrics(simulate(load_scenario(scenario)))
+    assert cli_metrics["window_start_s"] == 0.3
+    assert api_metrics == cli_metrics
 
 
 def test_optimized_run_notes_its_unconverged_metrics(tmp_path):

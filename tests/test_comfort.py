@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from sprayer_drake.comfort import (
+from sprayer_drake.analysis.comfort import (
     comfort_reaction,
     crest_factor,
     mtvv,

@@ -8,13 +8,14 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from sprayer_drake.crosscheck import compare, high_band_share
-from sprayer_drake.errors import InputError
-from sprayer_drake.paths import PROJECT_ROOT
-from sprayer_drake.report import write_report
-from sprayer_drake.study import load_study, run_study
+from sprayer_drake.core.errors import InputError
+from sprayer_drake.core.paths import data_dir
+from sprayer_drake.study.report import write_report
+from sprayer_drake.study.report.crosscheck import compare, high_band_share
+from sprayer_drake.study.runner import run_study
+from sprayer_drake.study.spec import load_study
 
-CROSSCHECK = PROJECT_ROOT / "studies" / "trajopt_crosscheck.yaml"
+CROSSCHECK = data_dir("studies") / "trajopt_crosscheck.yaml"
 
 SMALL = """\
 name: small_crosscheck

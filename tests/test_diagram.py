@@ -3,8 +3,8 @@
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from sprayer_drake.diagram import build_diagram, free_input_names
 from sprayer_drake.scenario import Scenario
+from sprayer_drake.sim.diagram import build_diagram, free_input_names
 
 NAMED_SUBSYSTEMS = {
     "plant", "scene_graph", "chassis_suspension", "strut_state_selector",

@@ -3,7 +3,11 @@
 import numpy as np
 import pytest
 
-from sprayer_drake.drive import LOADED_RADIUS_M, DriveController, speed_reference
+from sprayer_drake.machine.drive import (
+    LOADED_RADIUS_M,
+    DriveController,
+    speed_reference,
+)
 from sprayer_drake.scenario import DriveConfig
 
 CONFIG = DriveConfig()

@@ -7,12 +7,13 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from sprayer_drake import figures as F
-from sprayer_drake.cli import write_run_outputs
-from sprayer_drake.metrics import compute_metrics
-from sprayer_drake.numerics import numerics_caveats
-from sprayer_drake.report import load_saved, rel_change, write_report
+from sprayer_drake.analysis import figures as F
+from sprayer_drake.analysis.metrics import compute_metrics
+from sprayer_drake.results.outputs import write_run_outputs
 from sprayer_drake.scenario import Scenario
+from sprayer_drake.sim.numerics import numerics_caveats
+from sprayer_drake.study.report import load_saved, write_report
+from sprayer_drake.study.report.numbers import rel_change
 
 CORNERS = ("FL", "FR", "RL", "RR")
 SENSORS = ("L_outer", "L_inner", "center", "R_inner", "R_outer")

@@ -4,14 +4,14 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from sprayer_drake.air_spring import CORNERS
-from sprayer_drake.metrics import (
+from sprayer_drake.analysis.metrics import (
     compute_metrics,
     metrics_window,
     rms,
     rms_accel_comfort,
     stroke_in_range_pct,
 )
+from sprayer_drake.core.naming import CORNERS
 
 
 def test_rms_of_a_sine():
@@ -78,7 +78,7 @@ def test_short_run_is_measured_over_its_last_second():
 
 def test_iso2631_metrics_of_a_vertical_sine():
     """A 4 Hz, 1 m/s^2 vertical sine at the seat: a_v = |Wk(4 Hz)|/sqrt(2)."""
-    from sprayer_drake.comfort import weighting_response
+    from sprayer_drake.analysis.comfort import weighting_response
     log = synthetic_log(duration=40.0, fs=200.0)
     t = log["time_s"].to_numpy()
     log["cab_acc_z_m_s2"] = np.sin(2 * np.pi * 4.0 * t)

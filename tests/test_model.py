@@ -11,13 +11,15 @@ from pydrake.multibody.plant import (
 )
 from pydrake.systems.framework import DiagramBuilder
 
-from sprayer_drake.air_spring import CORNERS
-from sprayer_drake.model import (
+from sprayer_drake.core.naming import CORNERS
+from sprayer_drake.core.paths import data_dir, resolve_url
+from sprayer_drake.machine.model import (
     add_sprayer,
     compute_static_loads,
     static_tire_loads_N,
 )
-from sprayer_drake.paths import SDF_DIR, resolve_url
+
+SDF_DIR = data_dir("sdf")
 
 
 @pytest.fixture(scope="module")
@@ -115,6 +117,6 @@ def test_static_tire_loads_on_a_known_rectangle():
 
 
 def test_missing_model_file_is_an_input_error():
-    from sprayer_drake.errors import InputError
+    from sprayer_drake.core.errors import InputError
     with pytest.raises(InputError, match="does not exist"):
         add_sprayer(MultibodyPlant(0.002), "/no/such/model.sdf")

@@ -2,10 +2,9 @@
 
 import pytest
 
-from sprayer_drake.numerics import numerics_caveats
-from sprayer_drake.paths import PROJECT_ROOT
 from sprayer_drake.scenario import load_scenario
-from sprayer_drake.study import load_study
+from sprayer_drake.sim.numerics import numerics_caveats
+from sprayer_drake.study.spec import load_study
 
 
 def caveats(**overrides):
@@ -52,10 +51,9 @@ def test_unmeasured_terrain_is_named():
 
 
 def test_the_paper_study_is_covered_and_the_default_studies_are_not():
-    paper = load_study(PROJECT_ROOT / "studies" / "paper_2023.yaml")
+    paper = load_study("paper_2023")
     assert [r.id for r in paper.runs if numerics_caveats(r.scenario)] == []
-    crosscheck = load_study(PROJECT_ROOT / "studies" /
-                            "trajopt_crosscheck.yaml")
+    crosscheck = load_study("trajopt_crosscheck")
     flagged = {r.scenario.suspension for r in crosscheck.runs
                if numerics_caveats(r.scenario)}
     assert flagged == {"optimized"}

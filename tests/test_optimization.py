@@ -3,15 +3,15 @@ and exactly how its diagram differs from the baseline's."""
 
 import numpy as np
 import pytest
+from conftest import SETTLE_S
 from pydrake.multibody.tree import BodyIndex
 
-from conftest import SETTLE_S
-from sprayer_drake.air_spring import CORNERS
-from sprayer_drake.diagram import build_diagram
+from sprayer_drake.core.naming import CORNERS
 from sprayer_drake.scenario import Scenario
-from sprayer_drake.simulate import simulate
+from sprayer_drake.sim.diagram import build_diagram
+from sprayer_drake.sim.simulate import simulate
 from sprayer_drake.terrain import load_terrain
-from sprayer_drake.terrain_library import RAMP_HEIGHT_M
+from sprayer_drake.terrain.library import RAMP_HEIGHT_M
 
 TRAVEL_MM = 101.6
 
@@ -54,7 +54,7 @@ def test_ramp_stroke_mirrors_the_ramp(ramp_optimized):
     assert np.median(stroke[plateau]) == pytest.approx(-355.6, rel=0.1)
     assert stroke.min() < -TRAVEL_MM
     # and extends back once past the ramp (x of the ramp's end + 5 m)
-    from sprayer_drake.terrain_library import RAMP_FOOT_X_M, RAMP_LENGTH_M
+    from sprayer_drake.terrain.library import RAMP_FOOT_X_M, RAMP_LENGTH_M
     after = x_fr > RAMP_FOOT_X_M + RAMP_LENGTH_M + 5.0
     assert np.abs(np.median(stroke[after])) < 20.0
 

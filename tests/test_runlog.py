@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from pydrake.math import RollPitchYaw, RotationMatrix
 
-from sprayer_drake.air_spring import CORNERS
-from sprayer_drake.runlog import roll_pitch_rad, rotation_matrices
+from sprayer_drake.core.naming import CORNERS
+from sprayer_drake.sim.runlog import roll_pitch_rad, rotation_matrices
 
 SCHEMA = (["time_s", "x_m", "speed_m_s", "chassis_roll_deg",
            "chassis_pitch_deg", "chassis_roll_rate_deg_s",

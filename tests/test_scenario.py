@@ -1,8 +1,10 @@
 """Units: scenario loading and the one-line errors for bad input."""
 
+from pathlib import Path
+
 import pytest
 
-from sprayer_drake.errors import InputError
+from sprayer_drake.core.errors import InputError
 from sprayer_drake.scenario import Scenario, load_scenario
 
 
@@ -24,8 +26,8 @@ def test_defaults_and_partial_file(tmp_path):
 
 
 def test_shipped_scenarios_load():
-    from sprayer_drake.paths import PROJECT_ROOT
-    files = sorted((PROJECT_ROOT / "scenarios").glob("*.yaml"))
+    files = sorted((Path(__file__).resolve().parents[1] / "scenarios")
+                   .glob("*.yaml"))
     assert files
     for f in files:
         load_scenario(f)

@@ -2,9 +2,9 @@
 
 import numpy as np
 import pytest
-
 from conftest import SETTLE_S
-from sprayer_drake.air_spring import CORNERS
+
+from sprayer_drake.core.naming import CORNERS
 
 NOMINAL_CORNER_HEIGHT_MM = 1614.0
 

@@ -8,21 +8,18 @@ import subprocess
 import sys
 
 import pytest
-
 from cli_helpers import assert_study_rejected, run_cli, write
-from sprayer_drake.errors import InputError
-from sprayer_drake.paths import PROJECT_ROOT
-from sprayer_drake.study import (
-    deep_merge,
-    infer_comparisons,
-    load_study,
-    resolved_scenario,
-    run_is_finished,
-    run_study,
-)
 
-SMOKE = PROJECT_ROOT / "studies" / "smoke.yaml"
-PAPER = PROJECT_ROOT / "studies" / "paper_2023.yaml"
+from sprayer_drake.core.errors import InputError
+from sprayer_drake.core.paths import data_dir
+from sprayer_drake.results.store import run_is_finished
+from sprayer_drake.scenario.load import resolved_scenario
+from sprayer_drake.study.comparisons import infer_comparisons
+from sprayer_drake.study.runner import run_study
+from sprayer_drake.study.spec import deep_merge, load_study
+
+SMOKE = data_dir("studies") / "smoke.yaml"
+PAPER = data_dir("studies") / "paper_2023.yaml"
 
 GOOD = """\
 name: t
@@ -59,7 +56,7 @@ def test_shipped_smoke_study_loads():
                for r in study.runs)
 
 
-@pytest.mark.parametrize("path", sorted((PROJECT_ROOT / "studies").glob(
+@pytest.mark.parametrize("path", sorted(data_dir("studies").glob(
     "*.yaml")), ids=lambda p: p.name)
 def test_every_shipped_study_validates(path):
     """Every run of every study in studies/ is a valid scenario (nothing
@@ -70,7 +67,7 @@ def test_every_shipped_study_validates(path):
 
 
 def test_sensitivity_study_is_a_sobol_design_of_three_parameters():
-    study = load_study(PROJECT_ROOT / "studies" / "sensitivity_ramp.yaml")
+    study = load_study(data_dir("studies") / "sensitivity_ramp.yaml")
     assert len(study.runs) == 8 * (3 + 2)
     assert {r.scenario.terrain for r in study.runs} == {"single_ramp"}
     rebound = [r.scenario.air_spring.damping_rebound_N_s_m for r in study.runs]

@@ -9,22 +9,19 @@ from pathlib import Path
 
 import pytest
 import yaml
-
 from cli_helpers import assert_study_rejected, run_cli, write
-from sprayer_drake.errors import InputError
-from sprayer_drake.paths import PROJECT_ROOT
-from sprayer_drake.study import (
-    KILL_ONCE_ENV,
-    _Progress,
-    _run_tasks,
-    _WorkerLost,
-    load_study,
-    run_study,
-    study_from_dict,
-)
-from sprayer_drake.sweep import point_id
 
-COMFORT_VS_BOOM = PROJECT_ROOT / "studies" / "comfort_vs_boom.yaml"
+from sprayer_drake.core.errors import InputError
+from sprayer_drake.core.paths import data_dir
+from sprayer_drake.study import backends
+from sprayer_drake.study.backends import WorkerLost
+from sprayer_drake.study.progress import Progress
+from sprayer_drake.study.runner import RunOutcome, _run_tasks, run_study
+from sprayer_drake.study.spec import load_study, study_from_dict
+from sprayer_drake.study.sweep import point_id
+from sprayer_drake.study.worker import KILL_ONCE_ENV, Task
+
+COMFORT_VS_BOOM = data_dir("studies") / "comfort_vs_boom.yaml"
 
 GRID = """\
 name: g
@@ -236,7 +233,7 @@ class _AlwaysDying:
 
     @staticmethod
     def result(future):
-        raise _WorkerLost("the worker died")
+        raise WorkerLost("the worker died")
 
     @staticmethod
     def events_now():
@@ -249,15 +246,13 @@ class _AlwaysDying:
 
 
 def test_a_run_whose_worker_dies_twice_is_failed(tmp_path):
-    from sprayer_drake.study import RunOutcome, _Task
-
     study = load_study(write(tmp_path, GRID))
     run = study.runs[0]
     folder = tmp_path / "runs" / run.id
     folder.mkdir(parents=True)
     outcomes = {run.id: RunOutcome(run.id, "pending")}
     backend = _AlwaysDying()
-    _run_tasks(study, [_Task(run.id, run.scenario_input, study.source,
+    _run_tasks(study, [Task(run.id, run.scenario_input, study.source,
                              str(folder), study.name)], backend, outcomes,
                False, {run.id: 0.4})
     assert backend.submitted == [(run.id, 1), (run.id, 2)]
@@ -268,7 +263,7 @@ def test_a_run_whose_worker_dies_twice_is_failed(tmp_path):
 
 
 def test_progress_lines_show_done_running_failed_and_time_left(capsys):
-    bars = _Progress("lines", 3, 2, "p", {"a": 1.0, "b": 1.0, "c": 2.0})
+    bars = Progress("lines", 3, 2, "p", {"a": 1.0, "b": 1.0, "c": 2.0})
     bars.submitted("a")
     bars.submitted("b")
     assert bars.status() == ("0/3 done, 2 running, 0 failed, estimating "
@@ -419,9 +414,7 @@ def test_existing_scheduler_gives_identical_metrics(local_grid, tmp_path):
 
 def test_unreachable_scheduler_is_bad_input_and_writes_nothing(
         tmp_path, monkeypatch):
-    import sprayer_drake.study as study_module
-
-    monkeypatch.setattr(study_module, "SCHEDULER_TIMEOUT_S", 1.0)
+    monkeypatch.setattr(backends, "SCHEDULER_TIMEOUT_S", 1.0)
     study = load_study(write(tmp_path, GRID))
     out = tmp_path / "out"
     with pytest.raises(InputError) as info:

@@ -4,27 +4,29 @@ mesh/height agreement, tires rolling on every terrain, bad input."""
 import numpy as np
 import pytest
 
-from sprayer_drake.errors import InputError
-from sprayer_drake.terrain import (
-    MESH_HALF_WIDTH_M,
-    GridTerrain,
-    grid_triangles,
-    load_terrain,
-    read_obj,
-)
-from sprayer_drake.terrain_library import (
+from sprayer_drake.core.errors import InputError
+from sprayer_drake.core.paths import data_dir
+from sprayer_drake.core.protocol import distance_travelled_m
+from sprayer_drake.machine.tire_rig import TIRE_RADIUS_M, run_tire_rig
+from sprayer_drake.terrain import GridTerrain, load_terrain
+from sprayer_drake.terrain.aggressive import (
     AGGRESSIVE_SPEED_M_S,
-    ISO8608_GD_N0,
-    RAMP_FOOT_X_M,
     TERRACE_CROSSING_S,
     TERRACE_SKEW_DEG,
     aggressive_height,
-    distance_travelled_m,
-    iso8608,
-    iso8608_expected_track_psd,
     terrace_crest_x_m,
 )
-from sprayer_drake.tire_rig import TIRE_RADIUS_M, run_tire_rig
+from sprayer_drake.terrain.grid import (
+    MESH_HALF_WIDTH_M,
+    grid_triangles,
+    read_obj,
+)
+from sprayer_drake.terrain.iso8608 import (
+    ISO8608_GD_N0,
+    iso8608,
+    iso8608_expected_track_psd,
+)
+from sprayer_drake.terrain.library import RAMP_FOOT_X_M
 
 RIGHT_TRACK_Y, LEFT_TRACK_Y = -1.524, 1.524
 TIRE_HALF_WIDTH = 0.19
@@ -344,8 +346,7 @@ def test_terrain_yaml(tmp_path):
 
 
 def test_shipped_terrain_files_load():
-    from sprayer_drake.paths import PROJECT_ROOT
-    files = sorted((PROJECT_ROOT / "terrain").glob("*.yaml"))
+    files = sorted(data_dir("terrain").glob("*.yaml"))
     assert files
     for f in files:
         assert isinstance(load_terrain(str(f)), GridTerrain)

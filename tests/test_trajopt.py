@@ -8,10 +8,10 @@ from pydrake.multibody.plant import AddMultibodyPlant
 from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.framework import DiagramBuilder
 
-from sprayer_drake.air_spring import CORNERS
-from sprayer_drake.diagram import build_diagram
-from sprayer_drake.model import add_sprayer, compute_static_loads
+from sprayer_drake.core.naming import CORNERS
+from sprayer_drake.machine.model import add_sprayer, compute_static_loads
 from sprayer_drake.scenario import Scenario, scenario_from_dict
+from sprayer_drake.sim.diagram import build_diagram
 from sprayer_drake.trajopt import (
     CylinderForceProblem,
     TrajoptInfeasible,
@@ -197,13 +197,17 @@ def test_infeasible_stroke_limit_names_the_limit():
 
 
 def test_replay_diagram_replaces_the_air_springs():
-    sd = build_diagram(scenario_from_dict(dict(
-        RAMP, suspension="trajopt_replay", duration_s=2.0)))
+    scenario = scenario_from_dict(dict(RAMP, suspension="trajopt_replay",
+                                       duration_s=2.0))
+    with pytest.raises(ValueError, match="replays a solved plan"):
+        build_diagram(scenario)        # the builder solves no QP itself
+    plan = optimise_cylinder_forces(scenario)
+    sd = build_diagram(scenario, plan=plan)
     names = {s.get_name() for s in sd.diagram.GetSystems()}
     assert "active_cylinders" in names and "chassis_suspension" not in names
-    from sprayer_drake.diagram import free_input_names
+    from sprayer_drake.sim.diagram import free_input_names
     assert free_input_names(sd.diagram) == sorted(sd.deliberately_free_inputs)
-    assert sd.trajopt is not None and len(sd.trajopt.plan) == 201
+    assert sd.trajopt is plan and len(sd.trajopt.plan) == 201
 
 
 def test_cab_weight_trades_terrain_following_for_seat_acceleration():

@@ -5,8 +5,10 @@ plant) with Drake's MathematicalProgram, and their replay in the full model.
 - :mod:`.ride_model`: the seven-degree-of-freedom ride model and its
   parameters from the MultibodyPlant;
 - :mod:`.road`: the terrain under the tires and corners along the path;
-- :mod:`.problem`: the QP (costs, limits, infeasibility diagnosis);
-- :mod:`.replay_cylinders`: the forces replayed as active cylinders.
+- :mod:`.problem`: the QP (costs, limits, infeasibility diagnosis).
+
+The replay of a solved plan in the full model is a suspension variant
+(:mod:`sprayer_drake.suspension.cylinder_replay`).
 """
 
 from sprayer_drake.trajopt.problem import (

@@ -30,12 +30,17 @@ from pydrake.solvers import (
     SolverOptions,
 )
 
-from sprayer_drake.air_spring import CORNERS
-from sprayer_drake.errors import InputError
-from sprayer_drake.metrics import CORNER_HEIGHT_TARGET_MM, corner_height_rms_mm
-from sprayer_drake.scenario import Scenario, TrajoptConfig
-from sprayer_drake.terrain import GridTerrain, load_terrain
-from sprayer_drake.trajopt.ride_model import RideModel, ride_model_from_scenario
+from sprayer_drake.analysis.metrics import corner_height_rms_mm
+from sprayer_drake.core.errors import InputError
+from sprayer_drake.core.naming import CORNERS
+from sprayer_drake.core.protocol import CORNER_HEIGHT_TARGET_MM
+from sprayer_drake.scenario.config import Scenario, TrajoptConfig
+from sprayer_drake.terrain.grid import GridTerrain
+from sprayer_drake.terrain.specs import load_terrain
+from sprayer_drake.trajopt.ride_model import (
+    RideModel,
+    ride_model_from_scenario,
+)
 from sprayer_drake.trajopt.road import RoadInputs, road_inputs
 
 KN = 1.0e3
@@ -69,6 +74,9 @@ class TrajoptResult:
     """Cost terms at the optimum (height, force, force_rate, cab)."""
     limits: dict = field(default_factory=dict)
     """The limits applied (name -> value)."""
+    knot_x_m: np.ndarray | None = None
+    """World x of the chassis frame at each knot on the nominal path [m]
+    (the replay schedules the plan by the distance travelled)."""
 
     def summary(self) -> dict:
         """JSON-ready facts of the solve (for run.json and reports)."""
@@ -462,10 +470,14 @@ class CylinderForceProblem:
         return TrajoptResult(plan=plan, knot_period_s=self.dt,
                              solver=solver_name, build_s=build_s,
                              solve_s=solve_s, n_variables=n_vars, cost=cost,
-                             limits=limits)
+                             limits=limits, knot_x_m=self.road.x_m[0::2])
 
 
 def optimise_cylinder_forces(scenario: Scenario, **kwargs) -> TrajoptResult:
     """Solve the cylinder-force QP of ``scenario`` (its terrain, speed,
-    duration, machine and ``trajopt`` settings)."""
+    duration, machine and ``trajopt`` settings); ``kwargs`` go to
+    :class:`CylinderForceProblem` (``terrain``, ``ride``, ``road``).
+
+    Raises :class:`TrajoptInfeasible` (an InputError naming the limit) if
+    the limits leave no trajectory."""
     return CylinderForceProblem(scenario, **kwargs).solve()

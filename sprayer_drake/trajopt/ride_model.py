@@ -24,14 +24,15 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
-from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
 from pydrake.multibody.tree import BodyIndex
+from pydrake.systems.framework import DiagramBuilder
 
-from sprayer_drake.air_spring import CORNERS
-from sprayer_drake.model import add_sprayer, compute_static_loads
-from sprayer_drake.scenario import Scenario
-from sprayer_drake.terrain_library import flat
-from sprayer_drake.tire_rig import TIRE_RADIUS_M, run_tire_rig
+from sprayer_drake.core.naming import CORNERS
+from sprayer_drake.machine.model import add_sprayer, compute_static_loads
+from sprayer_drake.machine.tire_rig import TIRE_RADIUS_M, run_tire_rig
+from sprayer_drake.scenario.config import Scenario
+from sprayer_drake.terrain.library import flat
 
 N_CORNERS = len(CORNERS)
 
@@ -293,9 +294,6 @@ def tire_geometry(scene_graph, model) -> TireGeometry:
 
 def ride_model_from_scenario(scenario: Scenario) -> RideModel:
     """The ride model of the scenario's machine (its SDF, its plant)."""
-    from pydrake.multibody.plant import AddMultibodyPlant
-    from pydrake.systems.framework import DiagramBuilder
-
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(scenario.plant, builder)
     model = add_sprayer(plant, scenario.model_url)

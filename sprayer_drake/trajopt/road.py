@@ -3,7 +3,7 @@ under each tire and the ground under each chassis corner, along the run's
 nominal path.
 
 The machine drives straight along +x with the drive's speed profile
-(:func:`sprayer_drake.terrain_library.distance_travelled_m`: still until
+(:func:`sprayer_drake.core.protocol.distance_travelled_m`: still until
 ``drive.start_s``, then ``drive.acceleration_m_s2`` up to ``speed_m_s``).
 
 A 0.93 m tire does not follow the ground point by point: it bridges dips
@@ -17,8 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sprayer_drake.terrain import GridTerrain
-from sprayer_drake.terrain_library import distance_travelled_m
+from sprayer_drake.core.protocol import distance_travelled_m
+from sprayer_drake.terrain.grid import GridTerrain
 
 ENVELOPE_STEP_M = 0.02
 """Sampling of the ground under the ring when forming the envelope [m]."""

@@ -1,0 +1,164 @@
+"""Scalar metrics of a RunLog (names and meanings: docs/schema.md).
+
+Each metric uses the samples from ``start_s`` on (the scenario's
+``metrics_start_s``: the end of the paper's 5 s initialisation). A run too
+short to reach ``start_s`` is measured over its final second instead, and
+the window used is reported with the metrics.
+"""
+
+import numpy as np
+import pandas as pd
+
+from sprayer_drake.analysis import comfort
+from sprayer_drake.core.naming import CORNERS
+from sprayer_drake.core.protocol import (
+    CORNER_HEIGHT_TARGET_MM,
+    EXTENDED_RANGE_MM,
+    HARD_STOP_MM,
+    INITIALISATION_S,
+)
+
+STROKE_LIMITS_MM = {"101_6": HARD_STOP_MM, "152_4": EXTENDED_RANGE_MM}
+SETTLED_WINDOW_S = 1.0
+
+
+def metrics_window(log: pd.DataFrame, start_s: float) -> tuple[float, float]:
+    """[first, last] time the metrics use [s]."""
+    t = log["time_s"].to_numpy()
+    if t[-1] > start_s:
+        return start_s, float(t[-1])
+    return max(float(t[0]), float(t[-1]) - SETTLED_WINDOW_S), float(t[-1])
+
+
+def rms(signal) -> float:
+    """Root mean square of a signal."""
+    x = np.asarray(signal, dtype=float)
+    return float(np.sqrt(np.mean(x * x)))
+
+
+def rms_accel_comfort(ax, ay, az) -> float:
+    """The paper's equation 1 [m/s^2]: root of the sum of squares of the RMS
+    of each zero-mean (unweighted) cab acceleration axis."""
+    return float(np.sqrt(sum(rms(np.asarray(a) - np.mean(a)) ** 2
+                             for a in (ax, ay, az))))
+
+
+def corner_height_rms_mm(frame: pd.DataFrame, start_s: float = -np.inf,
+                         target_mm: float = CORNER_HEIGHT_TARGET_MM) -> float:
+    """RMS of (corner height - ``target_mm``) over all four corners pooled,
+    from ``start_s`` on [mm]; ``frame`` has ``time_s`` and
+    ``corner_height_<C>_mm`` columns (a RunLog or a trajopt plan)."""
+    w = frame[frame["time_s"] >= start_s]
+    return rms(np.concatenate([w[f"corner_height_{c}_mm"] - target_mm
+                               for c in CORNERS]))
+
+
+def stroke_in_range_pct(strokes_mm: np.ndarray, limit_mm: float) -> float:
+    """Share of samples (all corners pooled) with |stroke| <= limit [%]."""
+    return float(100.0 * np.mean(np.abs(strokes_mm) <= limit_mm))
+
+
+def iso2631_metrics(log: pd.DataFrame, window: np.ndarray) -> dict:
+    """ISO 2631-1 comfort at the seat: the whole run is weighted (it starts
+    at rest), then the window's samples are evaluated."""
+    t = log["time_s"].to_numpy()
+    if len(t) < 2 or window.sum() < 2:
+        return {}
+    fs = 1.0 / float(np.median(np.diff(t)))
+    weighted = {
+        axis: comfort.weighted_acceleration(
+            log[f"cab_acc_{axis}_m_s2"].to_numpy(), fs,
+            "Wk" if axis == "z" else "Wd")[window]
+        for axis in "xyz"}
+    aw = {axis: rms(a) for axis, a in weighted.items()}
+    az = weighted["z"]
+    out = {
+        "iso2631_av_m_s2": float(np.sqrt(sum(v * v for v in aw.values()))),
+        "iso2631_awx_m_s2": aw["x"],
+        "iso2631_awy_m_s2": aw["y"],
+        "iso2631_awz_m_s2": aw["z"],
+        "iso2631_vdv_z_m_s1_75": comfort.vdv_of_weighted(az, fs),
+    }
+    if aw["z"] > 0:
+        out["iso2631_crest_factor_z"] = comfort.crest_factor_of_weighted(az)
+    return out
+
+
+LIFTOFF_LOAD_N = 1.0
+"""An optimization tire carrying less than this is off the terrain [N]."""
+
+
+def opt_tire_liftoff_s(w: pd.DataFrame) -> float:
+    """Time any optimization tire carried no load [s] (the paper's
+    figure 5 weakness): samples with some opt tire below LIFTOFF_LOAD_N,
+    times the sample period."""
+    if len(w) < 2:
+        return 0.0
+    loads = np.column_stack([w[f"opt_tire_fz_{c}_N"] for c in CORNERS])
+    off = np.any(loads < LIFTOFF_LOAD_N, axis=1)
+    dt = float(np.median(np.diff(w["time_s"].to_numpy())))
+    return float(off.sum() * dt)
+
+
+def metrics_start_s(log: pd.DataFrame) -> float:
+    """Where a log's metrics window starts [s]: its scenario's
+    ``metrics_start_s`` (``log.attrs["scenario"]``, as :func:`simulate`
+    records it), else the paper's 5 s."""
+    scenario = log.attrs.get("scenario") or {}
+    return float(scenario.get("metrics_start_s", INITIALISATION_S))
+
+
+def compute_metrics(log: pd.DataFrame, start_s: float | None = None
+                    ) -> dict[str, float]:
+    """The metrics of one run (docs/schema.md, "Metrics"), plus per-corner
+    settled values: a mapping of metric name to value, units in the names
+    (``_N``, ``_m_s2``, ``_mm``, ``_deg``, ``_pct_``...).
+
+    ``log`` is a RunLog (:func:`~sprayer_drake.sim.simulate.simulate`).
+    The window starts at ``start_s`` [s], by default the log's scenario's
+    ``metrics_start_s`` (so this gives what ``sprayer-drake simulate``
+    writes to ``metrics.json``); a run too short to reach it is measured
+    over its last second, and ``window_start_s`` / ``window_end_s`` say so.
+    Raises ``KeyError`` if a RunLog column is missing."""
+    if start_s is None:
+        start_s = metrics_start_s(log)
+    t0, t1 = metrics_window(log, start_s)
+    in_window = ((log["time_s"] >= t0) & (log["time_s"] <= t1)).to_numpy()
+    w = log[in_window]
+    strokes = np.concatenate([w[f"stroke_{c}_mm"] for c in CORNERS])
+    rates = np.concatenate([w[f"stroke_rate_{c}_mm_s"] for c in CORNERS])
+    out = {
+        "window_start_s": t0,
+        "window_end_s": t1,
+        "max_tire_load_N": float(max(w[f"tire_fz_{c}_N"].max()
+                                     for c in CORNERS)),
+        "rms_accel_comfort_m_s2": rms_accel_comfort(
+            w["cab_acc_x_m_s2"], w["cab_acc_y_m_s2"], w["cab_acc_z_m_s2"]),
+        "stroke_rate_p95_mm_s": float(np.percentile(np.abs(rates), 95)),
+        "roll_rms_deg": rms(w["chassis_roll_deg"]),
+        "pitch_rms_deg": rms(w["chassis_pitch_deg"]),
+        "roll_rate_rms_deg_s": rms(w["chassis_roll_rate_deg_s"]),
+        "pitch_rate_rms_deg_s": rms(w["chassis_pitch_rate_deg_s"]),
+        "cylinder_force_max_N": float(max(
+            w[f"cylinder_force_{c}_N"].abs().max() for c in CORNERS)),
+    }
+    out.update(iso2631_metrics(log, in_window))
+    for key, limit in STROKE_LIMITS_MM.items():
+        out[f"stroke_in_range_pct_{key}"] = stroke_in_range_pct(strokes, limit)
+    sensors = [c[len("boom_height_"):-len("_mm")] for c in log.columns
+               if c.startswith("boom_height_") and c.endswith("_mm")]
+    for s in sensors:
+        out[f"boom_height_std_{s}_mm"] = float(w[f"boom_height_{s}_mm"].std())
+    if "R_outer" in sensors:
+        out["boom_height_std_mm"] = out["boom_height_std_R_outer_mm"]
+    if all(f"opt_tire_fz_{c}_N" in log.columns for c in CORNERS):
+        out["opt_tire_liftoff_s"] = opt_tire_liftoff_s(w)
+    for c in CORNERS:
+        out[f"corner_height_mean_{c}_mm"] = float(
+            w[f"corner_height_{c}_mm"].mean())
+        out[f"stroke_mean_{c}_mm"] = float(w[f"stroke_{c}_mm"].mean())
+        out[f"tire_fz_mean_{c}_N"] = float(w[f"tire_fz_{c}_N"].mean())
+        if f"opt_tire_fz_{c}_N" in w.columns:
+            out[f"opt_tire_fz_mean_{c}_N"] = float(
+                w[f"opt_tire_fz_{c}_N"].mean())
+    return out

@@ -1,0 +1,70 @@
+"""``sprayer-drake simulate``: run one scenario and write its outputs."""
+
+import argparse
+import sys
+from pathlib import Path
+
+from sprayer_drake.analysis.metrics import compute_metrics
+from sprayer_drake.cli.exit_codes import EXIT_FAILED, EXIT_OK
+from sprayer_drake.core.errors import SimulationFailed
+from sprayer_drake.core.files import atomic_write_bytes
+from sprayer_drake.core.naming import CORNERS
+from sprayer_drake.results.outputs import write_run_outputs
+from sprayer_drake.scenario.load import load_scenario
+from sprayer_drake.sim.replay import replay_meshcat
+from sprayer_drake.sim.simulate import simulate
+
+
+def _summary(log, metrics: dict, out: Path) -> str:
+    heights = "/".join(f"{metrics[f'corner_height_mean_{c}_mm']:.1f}"
+                       for c in CORNERS)
+    strokes = "/".join(f"{metrics[f'stroke_mean_{c}_mm']:+.1f}"
+                       for c in CORNERS)
+    load_kN = sum(metrics.get(f"{kind}tire_fz_mean_{c}_N", 0.0)
+                  for kind in ("", "opt_") for c in CORNERS
+                  ) / 1e3
+    weight_kN = log.attrs["total_weight_N"] / 1e3
+    s = log.attrs["scenario"]
+    return (f"{s['suspension']} on {s['terrain']}: {s['duration_s']:g} s "
+            f"simulated in {log.attrs['wall_time_s']:.1f} s "
+            f"(real-time factor {log.attrs['real_time_factor']:.2f}); "
+            f"corners FL/FR/RL/RR {heights} mm, strokes {strokes} mm, "
+            f"tire loads {load_kN:.1f} kN for {weight_kN:.1f} kN weight "
+            f"(t {metrics['window_start_s']:g}-{metrics['window_end_s']:g} s)"
+            f" -> {out}")
+
+
+def run_simulate(args: argparse.Namespace) -> int:
+    """Run the scenario the options name; return the exit code."""
+    overrides = {}
+    if args.boom_control is not None:
+        args.boom_control = args.boom_control == "on"
+    for name, key in (("suspension", "suspension"), ("terrain", "terrain"),
+                      ("duration", "duration_s"), ("speed", "speed_m_s"),
+                      ("boom_control", "boom_control"),
+                      ("boom_target", "boom_target_height_m"),
+                      ("time_step", "plant.time_step"),
+                      ("log_period", "log_period_s"),
+                      ("contact_model", "plant.contact_model")):
+        value = getattr(args, name)
+        if value is not None:
+            overrides[key] = value
+    scenario = load_scenario(args.scenario, overrides)
+    meshcat = None
+    if args.replay:
+        meshcat = replay_meshcat(scenario)
+    frames = {}
+    try:
+        log = simulate(scenario, meshcat=meshcat, frames=frames)
+    except SimulationFailed as exc:
+        print(f"sprayer-drake: {exc}; nothing written", file=sys.stderr)
+        return EXIT_FAILED
+    metrics = compute_metrics(log, scenario.metrics_start_s)
+    out = Path(args.out)
+    write_run_outputs(out, log, metrics, dict(log.attrs), frames)
+    if meshcat is not None:
+        atomic_write_bytes(out / "replay.html", meshcat.StaticHtml().encode())
+    print(_summary(log, metrics, out))
+    for caveat in log.attrs["numerics_caveats"]:
+        print(f"sprayer-drake: note: {caveat}", file=sys.stderr)
+    return EXIT_OK

@@ -1,0 +1,140 @@
+"""Command line for studies: ``sprayer-drake study`` and ``report``.
+
+``sprayer_drake.cli.main.make_parser`` calls :func:`add_study_commands`.
+
+Exit codes (as for ``simulate``): 0 every run done; 1 at least one run
+failed (the others are saved, the report lists the failures); 2 bad input
+(one line on stderr naming the file and field; nothing written).
+"""
+
+import argparse
+import sys
+from pathlib import Path
+
+from sprayer_drake.cli.exit_codes import EXIT_INTERRUPTED, EXIT_OK
+from sprayer_drake.core.errors import InputError
+from sprayer_drake.core.paths import shipped_names
+from sprayer_drake.study.report import write_report
+from sprayer_drake.study.runner import run_study
+from sprayer_drake.study.spec import load_study
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
+    return value
+
+
+def _cmd_study(args) -> int:
+    study = load_study(args.study)          # validates; InputError -> 2
+    if args.scheduler is not None:
+        if args.executor not in (None, "dask"):
+            raise InputError("needs --executor dask (or no --executor)",
+                             source="command line", field="--scheduler")
+        if not args.scheduler.startswith(("tcp://", "tls://", "ws://",
+                                          "wss://", "inproc://")):
+            raise InputError(f"expected an address like tcp://HOST:PORT, "
+                             f"got {args.scheduler!r}",
+                             source="command line", field="--scheduler")
+        args.executor = "dask"
+    args.executor = args.executor or "local"
+    if args.replay:
+        study.replay = True
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise InputError("exists and is not a folder", source="command line",
+                         field="--out")
+    try:
+        progress = False if args.no_progress else (
+            True if sys.stderr.isatty() else "lines")
+        result = run_study(study, out, workers=args.workers,
+                           resume=args.resume, progress=progress,
+                           executor=args.executor, scheduler=args.scheduler)
+    except KeyboardInterrupt:
+        print(f"sprayer-drake: interrupted; finished runs are kept in {out}"
+              "/runs (continue with --resume)", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    for run_id in result.failed:
+        print(f"sprayer-drake: run '{run_id}' failed: "
+              f"{result.outcomes[run_id].error} (see {out}/runs/{run_id}/"
+              "failed.json)", file=sys.stderr)
+    for outcome in result.outcomes.values():
+        if outcome.note:
+            print(f"sprayer-drake: run '{outcome.id}': {outcome.note}",
+                  file=sys.stderr)
+    print(f"study {study.name}: {len(result.outcomes)} runs "
+          f"({result.count('done')} simulated, {result.count('resumed')} "
+          f"kept from before, {len(result.failed)} failed) in "
+          f"{result.elapsed_s:.1f} s"
+          f" -> {out / 'metrics.csv'}, {out / 'report.html'}")
+    return result.exit_code
+
+
+def _cmd_report(args) -> int:
+    paths = write_report(args.dir)
+    n = len(list(paths["figures"].glob("*.png")))
+    print(f"report: {paths['html']}, {paths['markdown']} ({n} figures in "
+          f"{paths['figures']})")
+    return EXIT_OK
+
+
+def add_study_commands(subparsers, parser_class=None) -> None:
+    """Add ``study`` and ``report`` to an argparse ``subparsers`` action.
+
+    ``parser_class`` is the parser class of the caller's sub-commands (its
+    ``error`` raises InputError); the sub-parsers are made with it."""
+    if parser_class is not None and subparsers._parser_class is not \
+            parser_class:
+        # add_parser() builds the subparsers' own class: make it the
+        # caller's (one-line errors, exit 2).
+        subparsers._parser_class = parser_class
+    study = subparsers.add_parser(
+        "study", help="run a study (many scenarios) and write its report",
+        description="Run every run of a study YAML in parallel worker "
+                    "processes and write DIR/runs/<id>/{log.parquet,"
+                    "metrics.json,run.json} (or failed.json), "
+                    "DIR/metrics.csv (one row per run), DIR/study.json and "
+                    "the report DIR/report.{html,md} with DIR/figures. "
+                    "Exit code 1 if any run failed, 2 for bad input.")
+    study.add_argument("study", metavar="STUDY",
+                       help="study definition: a YAML file, or the name of "
+                            "a study shipped with the package ("
+                            + ", ".join(shipped_names("studies")) + ")")
+    study.add_argument("--out", required=True, metavar="DIR",
+                       help="output folder (created if missing)")
+    study.add_argument("--workers", type=_positive_int, metavar="N",
+                       help="parallel worker processes (default: one per "
+                            "core)")
+    study.add_argument("--executor", choices=("local", "dask"),
+                       help="where the runs go: local worker processes "
+                            "(default) or a Dask distributed LocalCluster "
+                            "of --workers one-thread worker processes")
+    study.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                       help="run on an existing Dask cluster (implies "
+                            "--executor dask); its workers must see --out "
+                            "at the same path")
+    study.add_argument("--resume", action="store_true",
+                       help="keep runs already finished in DIR (same "
+                            "scenario) and run only the others")
+    study.add_argument("--replay", action="store_true",
+                       help="write runs/<id>/replay.html, a self-contained "
+                            "3-D replay of each run, linked from the report "
+                            "(also `replay: true` in the study file)")
+    study.add_argument("--no-progress", action="store_true",
+                       help="no progress bars (without a terminal, one "
+                            "line per finished run is printed instead)")
+    study.set_defaults(func=_cmd_study)
+
+    report = subparsers.add_parser(
+        "report", help="rebuild a study's report from its saved runs",
+        description="Rebuild DIR/report.html (self-contained), "
+                    "DIR/report.md and DIR/figures/*.png from the runs "
+                    "saved in DIR/runs (no simulation).")
+    report.add_argument("dir", metavar="DIR",
+                        help="a study output folder (from 'study --out')")
+    report.set_defaults(func=_cmd_report)

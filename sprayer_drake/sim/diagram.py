@@ -1,0 +1,334 @@
+"""Build the Drake diagram of one scenario, in one place.
+
+::
+
+    plant.state ──► strut_state_selector ──► the suspension variant's
+                                             force system (chassis_suspension,
+                                             or active_cylinders)
+                                                 │ strut_force (4)
+                                                 ▼
+                  strut_actuation_map ──► actuation_sum ──► plant.actuation
+    plant.state ──► chassis_motion ──► drive_controller ──► wheel_torque_map ─┘
+                  boom_cylinder_preload ──────────────────────────────────┘
+    plant.body_poses ──► boom_height_geometry ──► ultrasonic_sensors
+        ──► boom_height_controller ──► plant.desired_state (lift, tilts)
+        (boom_control off: boom_cylinder_hold, the cylinders locked)
+    plant.contact_results ──► tire_loads ──► tire_load_logger
+    loggers: state, tire_load, control (control_mux), actuation;
+    the trajopt replay also strut_force (its forces follow the plan in time)
+
+All force laws run in small named systems; the loggers sample at the
+scenario's ``log_period_s`` and pull the Python systems only then. The
+strut force breakdown and the true boom heights are functions of the
+logged state alone, so the RunLog computes them afterwards
+(:mod:`sprayer_drake.sim.runlog`) instead of a Python call per logged step.
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.geometry import (
+    MeshcatVisualizer,
+    MeshcatVisualizerParams,
+    Role,
+    SceneGraph,
+)
+from pydrake.math import RigidTransform
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
+from pydrake.multibody.tree import ModelInstanceIndex
+from pydrake.systems.framework import Diagram, DiagramBuilder, InputPort
+from pydrake.systems.primitives import (
+    Adder,
+    ConstantVectorSource,
+    MatrixGain,
+    Multiplexer,
+    VectorLogSink,
+)
+
+from sprayer_drake.boom.assembly import add_boom_control, boom_cylinder_preload
+from sprayer_drake.boom.sensors import BoomHeightGeometry
+from sprayer_drake.core.naming import CORNERS
+from sprayer_drake.machine.contact import TireLoads, set_resolution_hint
+from sprayer_drake.machine.drive import ChassisMotion, DriveController
+from sprayer_drake.machine.model import SprayerModel, StaticLoads, add_sprayer
+from sprayer_drake.scenario.config import Scenario
+from sprayer_drake.suspension.variants import (
+    SuspensionVariant,
+    suspension_variant,
+)
+from sprayer_drake.terrain.grid import GridTerrain
+from sprayer_drake.terrain.specs import load_terrain
+from sprayer_drake.trajopt.problem import TrajoptResult
+
+REPLAY_PERIOD_S = 1.0 / 30.0
+"""Meshcat frame period, live and in replays [s]."""
+
+
+@dataclass
+class SprayerDiagram:
+    """The built diagram and the pieces a caller needs."""
+
+    scenario: Scenario
+    diagram: Diagram
+    plant: MultibodyPlant
+    scene_graph: SceneGraph
+    model: SprayerModel
+    terrain: GridTerrain
+    static_loads: StaticLoads
+    suspension: object
+    """The force system on the struts (its ports: SuspensionVariant)."""
+    loggers: dict[str, VectorLogSink]
+    variant: SuspensionVariant = None
+    """The suspension configuration that built ``suspension``."""
+    boom_geometry: BoomHeightGeometry = None
+    """The true boom heights (the RunLog evaluates it on the logged state)."""
+    visualizer: object = None
+    """The MeshcatVisualizer, when built with a Meshcat."""
+    total_mass_kg: float = 0.0
+    """Mass of everything in the plant [kg] (optimized: with the ballast)."""
+    optimization: dict = field(default_factory=dict)
+    """Corner -> OptimizationCorner in the optimized configuration."""
+    sensor_names: tuple[str, ...] = ()
+    """Boom-height sensors, in the order of the height ports and logs."""
+    cylinder_order: tuple[str, ...] = ()
+    """Boom cylinder loops (lift, tilt_left, tilt_right) in the order of the
+    plant's desired-state port and of the logged desired state."""
+    deliberately_free_inputs: list[str] = field(default_factory=list)
+    """Input ports left unconnected on purpose, as ``system/port``."""
+    force_breakdown_names: tuple = SuspensionVariant.breakdown_names
+    """RunLog column stems of the suspension's three force_breakdown blocks
+    (None: a block that is not logged)."""
+    trajopt: object = None
+    """The TrajoptResult replayed (``suspension: trajopt_replay``)."""
+
+
+def _strut_state_selector(plant: MultibodyPlant,
+                          model: SprayerModel) -> np.ndarray:
+    """(8, nx) matrix picking strut positions then velocities from x."""
+    nq = plant.num_positions()
+    S = np.zeros((8, plant.num_multibody_states()))
+    for i, joint in enumerate(model.strut_joints):
+        S[i, joint.position_start()] = 1.0
+        S[4 + i, nq + joint.velocity_start()] = 1.0
+    return S
+
+
+def _strut_actuation_map(plant: MultibodyPlant,
+                         model: SprayerModel) -> np.ndarray:
+    """(n_actuators, 4) matrix placing strut forces into the actuation u."""
+    B = np.zeros((plant.num_actuated_dofs(), 4))
+    for i, c in enumerate(CORNERS):
+        B[model.corners[c].strut_actuator.input_start(), i] = 1.0
+    return B
+
+
+def _wheel_actuation_map(plant: MultibodyPlant,
+                         model: SprayerModel) -> np.ndarray:
+    """(n_actuators, 4) matrix placing wheel torques into the actuation u."""
+    B = np.zeros((plant.num_actuated_dofs(), 4))
+    for i, c in enumerate(CORNERS):
+        instance = model.corners[c].wheel.model_instance()
+        actuator = plant.GetJointActuatorByName("wheel_joint", instance)
+        B[actuator.input_start(), i] = 1.0
+    return B
+
+
+def _add_drive(builder, plant, model, scenario, static_loads):
+    motion = builder.AddNamedSystem("chassis_motion",
+                                    ChassisMotion(plant, model.chassis))
+    builder.Connect(plant.get_state_output_port(),
+                    motion.GetInputPort("plant_state"))
+    wheels = model.strut_positions_xy(plant, plant.CreateDefaultContext())
+    track = float(np.mean(wheels[[0, 2], 1] - wheels[[1, 3], 1]))
+    drive = builder.AddNamedSystem("drive_controller", DriveController(
+        scenario.drive, scenario.speed_m_s, static_loads.total_mass_kg,
+        track))
+    builder.Connect(motion.GetOutputPort("chassis_motion"),
+                    drive.GetInputPort("chassis_motion"))
+    return drive
+
+
+def _stand_on_terrain(plant: MultibodyPlant, model: SprayerModel,
+                      terrain: GridTerrain) -> None:
+    """Raise the default pose by the mean terrain height under the wheels,
+    so the machine starts standing on the terrain, level; the 5 s
+    initialisation settles it onto uneven ground."""
+    wheels = model.strut_positions_xy(plant, plant.CreateDefaultContext())
+    dz = float(np.mean(terrain.height(wheels[:, 0], wheels[:, 1])))
+    X_WC = plant.GetDefaultFloatingBaseBodyPose(model.chassis)
+    X_WC.set_translation(X_WC.translation() + [0.0, 0.0, dz])
+    plant.SetDefaultFloatingBaseBodyPose(model.chassis, X_WC)
+
+
+def _free_input_ports(diagram: Diagram) -> list[InputPort]:
+    connected = set(diagram.connection_map().keys())
+    free = []
+    for system in diagram.GetSystems():
+        for i in range(system.num_input_ports()):
+            port = system.get_input_port(i)
+            if (system, port.get_index()) not in connected:
+                free.append(port)
+    return free
+
+
+def free_input_names(diagram: Diagram) -> list[str]:
+    """``system/port`` of every subsystem input that nothing feeds."""
+    return sorted(f"{p.get_system().get_name()}/{p.get_name()}"
+                  for p in _free_input_ports(diagram))
+
+
+def _plant_ports_left_free(plant: MultibodyPlant,
+                           model: SprayerModel) -> list[str]:
+    """Plant inputs that stay free by design.
+
+    - applied generalized / spatial forces: no external loads on the machine;
+    - per-instance actuation ports: the full actuation port is used instead;
+    - desired-state ports of instances without PD-controlled actuators
+      (world, default, the corners): they have nothing to control.
+
+    The plant's other inputs (the full actuation, the sprayer's and the
+    optimization tires' desired states) are all driven.
+    """
+    names = ["applied_generalized_force", "applied_spatial_force"]
+    for i in range(plant.num_model_instances()):
+        instance = ModelInstanceIndex(i)
+        names.append(plant.get_actuation_input_port(instance).get_name())
+        if not any(plant.get_joint_actuator(a).has_controller()
+                   for a in plant.GetJointActuatorIndices(instance)):
+            names.append(
+                plant.get_desired_state_input_port(instance).get_name())
+    return sorted(f"plant/{n}" for n in names)
+
+
+def build_diagram(scenario: Scenario, meshcat=None, *,
+                  plan: TrajoptResult | None = None,
+                  terrain: GridTerrain | None = None) -> SprayerDiagram:
+    """Build the sprayer diagram for ``scenario``; return it with the
+    handles a caller needs (:class:`SprayerDiagram`).
+
+    The plant holds the terrain and the SDF model (placed at
+    ``initial_x_m`` [m] on the terrain); the scenario's suspension variant
+    (:mod:`sprayer_drake.suspension.variants`) adds its parts; the air
+    springs carry the static strut loads computed from the plant's own mass
+    properties.
+
+    - ``meshcat``: a ``pydrake.geometry.Meshcat``; a
+      ``meshcat_visualizer`` then shows the machine, the terrain and
+      (optimized) the optimization tires, live in a notebook or recorded
+      for a replay (:func:`sprayer_drake.sim.simulate.simulate`).
+    - ``plan``: the solved cylinder-force plan a ``trajopt_replay``
+      scenario replays (:func:`sprayer_drake.trajopt.optimise_cylinder_forces`;
+      :func:`~sprayer_drake.sim.simulate.simulate` solves it itself).
+    - ``terrain``: the scenario's terrain, if already loaded.
+
+    Raises :class:`~sprayer_drake.core.errors.InputError` for a bad model
+    or terrain file, and ``ValueError`` for a ``trajopt_replay`` scenario
+    without a plan.
+    """
+    variant = suspension_variant(scenario, plan)
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(scenario.plant, builder)
+    plant.set_name("plant")
+    scene_graph.set_name("scene_graph")
+
+    terrain = terrain or load_terrain(scenario.terrain)
+    terrain.register(plant)
+    model = add_sprayer(plant, scenario.model_url,
+                        RigidTransform([scenario.initial_x_m, 0.0, 0.0]))
+    variant.add_to_plant(plant, model)
+    set_resolution_hint(plant, scene_graph, [
+        g for c in CORNERS for g in model.corners[c].tire_geometries],
+        scenario.resolution.tire_hint_m)
+    set_resolution_hint(plant, scene_graph, [
+        g for geometries, _ in variant.extra_tires for g in geometries],
+        scenario.resolution.optimization_tire_hint_m)
+    plant.Finalize()
+    _stand_on_terrain(plant, model, terrain)
+    static_loads = variant.static_loads(plant, model)
+
+    suspension = variant.add_strut_forces(builder, plant, model, static_loads)
+    variant.connect(builder, plant, suspension)
+    selector = builder.AddNamedSystem(
+        "strut_state_selector", MatrixGain(_strut_state_selector(plant, model)))
+    strut_map = builder.AddNamedSystem(
+        "strut_actuation_map", MatrixGain(_strut_actuation_map(plant, model)))
+    builder.Connect(plant.get_state_output_port(), selector.get_input_port())
+    builder.Connect(selector.get_output_port(),
+                    suspension.GetInputPort("strut_state"))
+    builder.Connect(suspension.GetOutputPort("strut_force"),
+                    strut_map.get_input_port())
+
+    preload = builder.AddNamedSystem(
+        "boom_cylinder_preload",
+        ConstantVectorSource(boom_cylinder_preload(plant, model)))
+
+    drive = _add_drive(builder, plant, model, scenario, static_loads)
+    wheel_map = builder.AddNamedSystem(
+        "wheel_torque_map", MatrixGain(_wheel_actuation_map(plant, model)))
+    builder.Connect(drive.GetOutputPort("wheel_torque"),
+                    wheel_map.get_input_port())
+
+    actuation = builder.AddNamedSystem(
+        "actuation_sum", Adder(3, plant.num_actuated_dofs()))
+    builder.Connect(strut_map.get_output_port(), actuation.get_input_port(0))
+    builder.Connect(wheel_map.get_output_port(), actuation.get_input_port(1))
+    builder.Connect(preload.get_output_port(), actuation.get_input_port(2))
+    builder.Connect(actuation.get_output_port(),
+                    plant.get_actuation_input_port())
+
+    tires = [(model.corners[c].tire_geometries, model.corners[c].wheel)
+             for c in CORNERS] + variant.extra_tires
+    tire_loads = builder.AddNamedSystem("tire_loads", TireLoads(
+        [g for g, _ in tires], [b for _, b in tires]))
+    builder.Connect(plant.get_contact_results_output_port(),
+                    tire_loads.GetInputPort("contact_results"))
+
+    boom = add_boom_control(builder, plant, model, scenario, terrain)
+    controls = builder.AddNamedSystem("control_mux", Multiplexer(
+        [4, 1, len(boom.mounts), 1, 6]))
+    for i, port in enumerate((
+            drive.GetOutputPort("wheel_torque"),
+            drive.GetOutputPort("speed_reference"),
+            boom.sensors.GetOutputPort("measured_height"),
+            boom.sensors.GetOutputPort("valid"),
+            boom.cylinders.get_output_port(0))):
+        builder.Connect(port, controls.get_input_port(i))
+
+    visualizer = None
+    if meshcat is not None:
+        visualizer = MeshcatVisualizer.AddToBuilder(
+            builder, scene_graph, meshcat, MeshcatVisualizerParams(
+                role=Role.kIllustration, publish_period=REPLAY_PERIOD_S))
+        visualizer.set_name("meshcat_visualizer")
+
+    period = scenario.log_period_s
+    loggers = {}
+    logged = [("state_logger", plant.get_state_output_port()),
+              ("tire_load_logger", tire_loads.GetOutputPort("tire_fz")),
+              ("control_logger", controls.get_output_port()),
+              ("actuation_logger", plant.get_net_actuation_output_port())]
+    if variant.logs_force_breakdown:
+        # forces that are not a function of the logged state alone (a plan
+        # followed in time): log them (the air-spring law is recomputed by
+        # the RunLog)
+        logged.append(("strut_force_logger",
+                       suspension.GetOutputPort("force_breakdown")))
+    for name, port in logged:
+        logger = builder.AddNamedSystem(name, VectorLogSink(port.size(),
+                                                            period))
+        builder.Connect(port, logger.get_input_port())
+        loggers[name] = logger
+
+    diagram = builder.Build()
+    diagram.set_name("sprayer")
+    return SprayerDiagram(
+        scenario=scenario, diagram=diagram, plant=plant,
+        scene_graph=scene_graph, model=model, terrain=terrain,
+        static_loads=static_loads, suspension=suspension, loggers=loggers,
+        variant=variant, boom_geometry=boom.geometry,
+        optimization=variant.optimization, visualizer=visualizer,
+        total_mass_kg=plant.CalcTotalMass(plant.CreateDefaultContext()),
+        sensor_names=tuple(m.name for m in boom.mounts),
+        cylinder_order=boom.cylinder_order,
+        deliberately_free_inputs=_plant_ports_left_free(plant, model),
+        force_breakdown_names=variant.breakdown_names, trajopt=plan)

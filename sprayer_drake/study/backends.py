@@ -1,0 +1,197 @@
+"""Where a study's runs go: worker processes on this machine
+(:class:`LocalBackend`) or a Dask cluster (:class:`DaskBackend`). Both
+submit :class:`~sprayer_drake.study.worker.Task` s, return each result, and
+report a worker that died as :class:`WorkerLost`."""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import multiprocessing
+import os
+import queue as queue_module
+from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
+
+import dask
+from distributed import Client, LocalCluster
+
+from sprayer_drake.core.errors import InputError
+from sprayer_drake.study.worker import (
+    PROGRESS_TOPIC,
+    Task,
+    execute,
+    init_worker,
+)
+
+EXECUTORS = ("local", "dask")
+
+
+def default_workers() -> int:
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:
+        return max(1, os.cpu_count() or 1)
+
+
+class WorkerLost(Exception):
+    """The process running a task died (or the cluster lost it)."""
+
+
+class LocalBackend:
+    """Worker processes on this machine: one single-process
+    ``concurrent.futures`` pool per worker slot (spawned), so a worker that
+    dies breaks only its own pool and loses only its run; the slot gets a
+    new pool. Progress events come back through a multiprocessing queue."""
+
+    def __init__(self, workers: int):
+        self.workers = workers
+        self.context = multiprocessing.get_context("spawn")
+        self.events = self.context.Queue()
+        self.pools: list[ProcessPoolExecutor | None] = [None] * workers
+        self.slots: dict = {}          # future -> slot
+
+    def _new_pool(self) -> ProcessPoolExecutor:
+        return ProcessPoolExecutor(max_workers=1, mp_context=self.context,
+                                   initializer=init_worker,
+                                   initargs=(self.events,))
+
+    def _replace(self, slot: int) -> None:
+        pool = self.pools[slot]
+        if pool is not None:
+            pool.shutdown(wait=False, cancel_futures=True)
+        self.pools[slot] = self._new_pool()
+
+    def submit(self, task: Task):
+        busy = set(self.slots.values())
+        slot = next(i for i in range(self.workers) if i not in busy)
+        if self.pools[slot] is None:
+            self.pools[slot] = self._new_pool()
+        try:
+            future = self.pools[slot].submit(execute, task)
+        except BrokenProcessPool:
+            self._replace(slot)
+            future = self.pools[slot].submit(execute, task)
+        self.slots[future] = slot
+        return future
+
+    def result(self, future) -> dict:
+        slot = self.slots.pop(future)
+        try:
+            return future.result()
+        except Exception as exc:      # the worker process itself died
+            self._replace(slot)
+            raise WorkerLost("its worker process died"
+                              + (f" ({exc})" if str(exc) else "")) from None
+
+    def events_now(self):
+        while True:
+            try:
+                yield self.events.get_nowait()
+            except (queue_module.Empty, OSError, ValueError):
+                return
+
+    def close(self) -> None:
+        for pool in self.pools:
+            if pool is not None:
+                pool.shutdown(wait=True)
+        self.events.close()
+        self.events.join_thread()
+
+    def abort(self) -> None:
+        for pool in self.pools:
+            if pool is not None:
+                stop_pool(pool)
+
+
+SCHEDULER_TIMEOUT_S = 10.0
+"""How long to try to reach a ``--scheduler`` before giving up [s]."""
+
+
+class DaskBackend:
+    """Dask ``distributed``: a LocalCluster of one-thread worker processes,
+    or an existing scheduler. The scheduler re-runs a task whose worker
+    died ``allowed-failures`` times before it gives up (KilledWorker); our
+    LocalCluster sets that to 0 so that, as with the local pool, the study
+    retries the run once itself (and counts the attempt). An existing
+    cluster keeps its own setting (dask's default: 3) and the study's one
+    retry comes on top."""
+
+    def __init__(self, workers: int | None, scheduler: str | None):
+        self.cluster = None
+        if scheduler is None:
+            with dask.config.set({
+                    "distributed.scheduler.allowed-failures": 0,
+                    "distributed.worker.daemon": False}):
+                self.cluster = LocalCluster(
+                    n_workers=workers or default_workers(),
+                    threads_per_worker=1, processes=True,
+                    dashboard_address=":0", memory_limit=0,
+                    silence_logs=logging.CRITICAL)
+            self.client = Client(self.cluster)
+        else:
+            try:
+                self.client = Client(scheduler,
+                                     timeout=f"{SCHEDULER_TIMEOUT_S}s")
+            except (OSError, TimeoutError, ValueError) as exc:
+                # (the message may span lines: keep the first)
+                first = (str(exc).strip().splitlines() or [""])[0]
+                raise InputError(f"cannot reach the Dask scheduler "
+                                 f"{scheduler!r} ({type(exc).__name__}"
+                                 f"{': ' + first if first else ''})",
+                                 source="command line",
+                                 field="--scheduler") from None
+        self.events = queue_module.SimpleQueue()
+        self.client.subscribe_topic(
+            PROGRESS_TOPIC, lambda event: self.events.put(tuple(event[1])))
+        threads = sum(self.client.nthreads().values()) or 1
+        self.workers = min(workers or threads, threads) \
+            if scheduler is not None else (workers or default_workers())
+
+    def submit(self, task: Task):
+        task = dataclasses.replace(task, dask_events=True)
+        return self.client.submit(
+            execute, task, pure=False,
+            key=f"run-{task.run_id}-attempt{task.attempt}")
+
+    @staticmethod
+    def result(future) -> dict:
+        try:
+            return future.result()
+        except Exception as exc:       # KilledWorker, a lost scheduler...
+            raise WorkerLost(f"the Dask worker running it died "
+                              f"({type(exc).__name__}: {exc})") from None
+
+    def events_now(self):
+        while True:
+            try:
+                yield self.events.get_nowait()
+            except queue_module.Empty:
+                return
+
+    def close(self) -> None:
+        try:
+            self.client.unsubscribe_topic(PROGRESS_TOPIC)
+        except Exception:
+            pass
+        self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+
+    def abort(self) -> None:
+        try:
+            self.close()
+        except Exception:
+            pass
+
+
+def stop_pool(pool: ProcessPoolExecutor) -> None:
+    """Shut ``pool`` down now: cancel what has not started, end the workers
+    (an interrupted study must not go on simulating in the background)."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        if process.is_alive():
+            process.terminate()
+    for process in processes:
+        process.join(timeout=5)

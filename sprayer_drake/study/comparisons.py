@@ -1,0 +1,140 @@
+"""Which runs of a study are compared: baseline -> variant pairs (given, or
+inferred from the scenarios) and the trajectory-optimisation cross-checks."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Sequence
+
+from sprayer_drake.core.errors import require_mapping, type_name
+from sprayer_drake.scenario.load import resolved_scenario
+
+COMPARISON_KEYS = ("baseline", "variant")
+CROSSCHECK_KEYS = ("prismatic", "replay", "baseline", "limited")
+"""A trajectory-optimisation cross-check: the paper's prismatic method
+(an ``optimized`` run), the replay of the optimised forces (a
+``trajopt_replay`` run), optionally the baseline on the same terrain and
+replays of plans under limits (``trajopt.limits``)."""
+BASELINE = "baseline"
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """A baseline run and a variant of it (e.g. the optimized suspension)."""
+
+    baseline: str
+    variant: str
+
+
+@dataclass(frozen=True)
+class CrossCheck:
+    """Runs compared by the trajectory-optimisation cross-check."""
+
+    prismatic: str
+    replay: str
+    baseline: str | None = None
+    limited: tuple[str, ...] = ()
+
+
+def parse_comparisons(data: Any, runs: list, fail
+                      ) -> tuple[list[Comparison], bool]:
+    """Validate a study's ``comparisons`` list (None: pair the runs
+    automatically, :func:`infer_comparisons`); return (the comparisons,
+    whether they were inferred)."""
+    ids = [r.id for r in runs]
+    comparisons: list[Comparison] = []
+    inferred = data is None
+    if data is not None:
+        if not isinstance(data, list):
+            fail(f"expected a list of {{baseline: ID, variant: ID}}, got "
+                 f"{type_name(data)}", "comparisons")
+        for i, item in enumerate(data):
+            where = f"comparisons[{i}]"
+            require_mapping(item, COMPARISON_KEYS, fail, where,
+                            "a mapping {baseline: ID, variant: ID}")
+            for key in COMPARISON_KEYS:
+                value = item.get(key)
+                if value is None:
+                    fail("missing", f"{where}.{key}")
+                if value not in ids:
+                    fail(f"{value!r} is not a run id (runs: "
+                         f"{', '.join(ids)})", f"{where}.{key}")
+            if item["baseline"] == item["variant"]:
+                fail("baseline and variant are the same run", where)
+            comparisons.append(Comparison(item["baseline"], item["variant"]))
+    else:
+        # sweep points are not paired (name them in comparisons to pair
+        # them): each would get a Table 3 and a set of figures
+        comparisons = infer_comparisons(
+            [(r.id, resolved_scenario(r.scenario)) for r in runs
+             if r.sweep_values is None])
+    return comparisons, inferred
+
+
+def parse_crosscheck(data: Any, runs: list, fail) -> list[CrossCheck]:
+    """Validate the ``crosscheck`` list (see :data:`CROSSCHECK_KEYS`)."""
+    if data is None:
+        return []
+    if not isinstance(data, list):
+        fail(f"expected a list of {{prismatic: ID, replay: ID, ...}}, got "
+             f"{type_name(data)}", "crosscheck")
+    by_id = {r.id: r for r in runs}
+    need = {"prismatic": "optimized", "replay": "trajopt_replay",
+            "baseline": "baseline", "limited": "trajopt_replay"}
+    out = []
+    for i, item in enumerate(data):
+        where = f"crosscheck[{i}]"
+        require_mapping(item, CROSSCHECK_KEYS, fail, where, "a mapping")
+        for key in ("prismatic", "replay"):
+            if item.get(key) is None:
+                fail("missing", f"{where}.{key}")
+        limited = item.get("limited") or []
+        if not isinstance(limited, list):
+            fail(f"expected a list of run ids, got {type_name(limited)}",
+                 f"{where}.limited")
+        refs = [(key, item.get(key)) for key in ("prismatic", "replay",
+                                                 "baseline")]
+        refs += [(f"limited[{j}]", v) for j, v in enumerate(limited)]
+        for key, value in refs:
+            if value is None:
+                continue
+            if value not in by_id:
+                fail(f"{value!r} is not a run id", f"{where}.{key}")
+            kind = need[key.split("[")[0]]
+            if by_id[value].scenario.suspension != kind:
+                fail(f"{value!r} must be a suspension: {kind} run, it is "
+                     f"{by_id[value].scenario.suspension}", f"{where}.{key}")
+        terrains = {by_id[v].scenario.terrain for _, v in refs if v}
+        if len(terrains) > 1:
+            fail(f"the runs are on different terrains "
+                 f"({', '.join(sorted(terrains))})", where)
+        out.append(CrossCheck(item["prismatic"], item["replay"],
+                              item.get("baseline"), tuple(limited)))
+    return out
+
+
+def infer_comparisons(runs: Sequence[tuple[str, dict]]) -> list[Comparison]:
+    """Pair each non-baseline run with a baseline run.
+
+    ``runs`` is ``(id, resolved scenario dict)`` in study order. A variant's
+    partner is the baseline run whose scenario equals the variant's apart
+    from ``suspension``; failing that, the only baseline run with the same
+    ``terrain`` (and ``speed_m_s`` where the scenario has one). Unpaired
+    runs stay unpaired.
+    """
+    def strip(s: dict) -> dict:
+        return {k: v for k, v in s.items() if k != "suspension"}
+
+    baselines = [(i, s) for i, s in runs if s.get("suspension") == BASELINE]
+    out = []
+    for run_id, s in runs:
+        if s.get("suspension") == BASELINE:
+            continue
+        same = [b for b, bs in baselines if strip(bs) == strip(s)]
+        if len(same) != 1:
+            same = [b for b, bs in baselines
+                    if bs.get("terrain") == s.get("terrain")
+                    and bs.get("speed_m_s") == s.get("speed_m_s")]
+        if len(same) == 1:
+            out.append(Comparison(same[0], run_id))
+    return out

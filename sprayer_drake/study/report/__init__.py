@@ -1,0 +1,119 @@
+"""The study report, rebuilt from saved runs only.
+
+:func:`write_report` reads ``OUT/study.json`` (if present) and
+``OUT/runs/<id>/{metrics.json,run.json,log.parquet,failed.json}`` and
+writes
+
+* ``OUT/figures/*.png`` (see :mod:`sprayer_drake.analysis.figures`);
+* ``OUT/report.md``, which references the figures;
+* ``OUT/report.html``, self-contained (figures embedded as base64 PNG, no
+  external files, no network).
+
+Contents, one module per section: the study definition (:mod:`.header`);
+the paper's Table 3 beside ours with the baseline -> variant changes and
+whether our change has the paper's sign (:mod:`.table3`); stroke coverage
+against the paper's 81.0 % / 95.4 % (:mod:`.coverage`); ISO 2631-1
+comfort beside the paper's equation 1 (:mod:`.comfort`); the
+trajectory-optimisation cross-check (:mod:`.crosscheck`); sweeps,
+sensitivity and the comfort vs boom trade-off (:mod:`.sweep`); the figures
+(:mod:`.figures`); every metric, run times and versions, failed runs
+(:mod:`.runs`); and a Discussion generated from the numbers.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from sprayer_drake.core.files import atomic_write_bytes
+from sprayer_drake.study.report import crosscheck, sweep
+from sprayer_drake.study.report.comfort import write_comfort
+from sprayer_drake.study.report.context import ReportContext
+from sprayer_drake.study.report.coverage import write_coverage
+from sprayer_drake.study.report.document import FigureEntry
+from sprayer_drake.study.report.figures import build_figures
+from sprayer_drake.study.report.header import write_header
+from sprayer_drake.study.report.numbers import CLOSE_PCT
+from sprayer_drake.study.report.runs import write_runs
+from sprayer_drake.study.report.saved import load_saved
+from sprayer_drake.study.report.table3 import write_table3
+
+__all__ = ["load_saved", "write_report"]
+
+
+def write_report(out_dir: str | Path) -> dict[str, Path]:
+    """Rebuild ``OUT/report.html``, ``OUT/report.md`` and ``OUT/figures``
+    from the saved runs; return their paths (keys ``markdown``, ``html``,
+    ``figures``). InputError if OUT holds no runs."""
+    out = Path(out_dir)
+    study, runs = load_saved(out)
+    ctx = ReportContext(out, study, runs)
+    write_header(ctx)
+    write_table3(ctx)
+    write_coverage(ctx)
+    write_comfort(ctx)
+    section_figures = crosscheck.write_section(ctx.doc, study, ctx.by_id,
+                                               ctx.discussion)
+    section_figures += sweep.write_section(ctx.doc, study, ctx.by_id,
+                                           ctx.discussion)
+    fig_dir = _write_figures(ctx, section_figures)
+    write_runs(ctx)
+    _write_discussion(ctx)
+
+    name = study.get("name") or out.name
+    md_path, html_path = out / "report.md", out / "report.html"
+    atomic_write_bytes(md_path, ctx.doc.markdown().encode())
+    atomic_write_bytes(html_path, ctx.doc.html(f"Study {name}").encode())
+    return {"markdown": md_path, "html": html_path, "figures": fig_dir}
+
+
+def _write_figures(ctx: ReportContext,
+                   section_figures: list[FigureEntry]) -> Path:
+    """The Figures section; every figure (the sections' too) written to
+    ``OUT/figures``, and figures of an earlier report removed."""
+    doc = ctx.doc
+    doc.h(2, "Figures")
+    entries = build_figures(ctx.study, ctx.runs)
+    fig_dir = ctx.out / "figures"
+    fig_dir.mkdir(parents=True, exist_ok=True)
+    names = {entry.name for entry in section_figures}
+    for entry in section_figures:
+        atomic_write_bytes(fig_dir / entry.name, entry.png)
+    for entry in entries:
+        atomic_write_bytes(fig_dir / entry.name, entry.png)
+        names.add(entry.name)
+        doc.figure(entry)
+    for old in fig_dir.glob("*.png"):
+        if old.name not in names:
+            old.unlink()
+    if not entries and ctx.study.get("sweep"):
+        doc.p("No time-series figure: sweep runs are summarised in the "
+              "sweep section above.")
+    elif not entries:
+        doc.p("No figure: no run has a saved log.")
+    return fig_dir
+
+
+def _write_discussion(ctx: ReportContext) -> None:
+    """The Discussion: the tally in numbers, then every sentence the
+    sections added."""
+    doc, tally = ctx.doc, ctx.tally
+    doc.h(2, "Discussion")
+    summary = []
+    if tally.total_sign:
+        summary.append(f"{tally.agree_sign} of {tally.total_sign} published "
+                       "baseline → variant changes have our sign")
+    if tally.total_values:
+        summary.append(f"{tally.close_values} of {tally.total_values} "
+                       f"published values are within {CLOSE_PCT:g} % of "
+                       "ours")
+    if summary:
+        doc.p("In numbers: " + "; ".join(summary) + ".")
+    else:
+        doc.p("The study gives no published values to compare with.")
+    if any(r.terrain == "aggressive" for r in ctx.runs) and ctx.paper_values:
+        ctx.discussion.append(
+            "The aggressive terrain here is designed after the paper's "
+            "figure 7 (its geometry is not published; docs/terrain.md), so "
+            "absolute values on it are not expected to match the paper's; "
+            "the signs of the changes are the sturdier comparison.")
+    doc.items(ctx.discussion)

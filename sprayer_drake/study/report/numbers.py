@@ -1,0 +1,87 @@
+"""Numbers and words of the report: formatting, relative changes, and
+what the paper's values and ours say beside each other."""
+
+from __future__ import annotations
+
+import math
+
+from sprayer_drake.analysis.comfort import comfort_reaction as _reaction
+
+METRIC_LABELS = {
+    "max_tire_load_N": "Maximum vertical tire load [N]",
+    "rms_accel_comfort_m_s2": "RMS acceleration comfort, eq. 1 [m/s²]",
+    "boom_height_std_mm": "Boom height std, right outer sensor [mm]",
+    "stroke_in_range_pct_101_6": "Stroke within ±101.6 mm [%]",
+    "stroke_in_range_pct_152_4": "Stroke within ±152.4 mm [%]",
+    "iso2631_av_m_s2": "ISO 2631-1 vibration total value a_v [m/s²]",
+}
+CLOSE_PCT = 10.0
+"""A value within this many percent of the paper's 'agrees'."""
+
+
+def fmt(value: float | None, unit_hint: str = "") -> str:
+    """A number for a table: thousands with separators, small with 3
+    significant digits; None -> em dash."""
+    if value is None or (isinstance(value, float) and not math.isfinite(
+            value)):
+        return "—" if value is None else str(value)
+    a = abs(value)
+    if a >= 1000:
+        return f"{value:,.0f}"
+    if a >= 100:
+        return f"{value:.1f}"
+    if a >= 1:
+        return f"{value:.2f}"
+    if a == 0:
+        return "0"
+    return f"{value:.3g}"
+
+
+def pct(value: float | None) -> str:
+    return "—" if value is None else f"{value:+.1f} %"
+
+
+def rel_change(a: float | None, b: float | None) -> float | None:
+    """(b - a) / |a| in percent; None if undefined."""
+    if a is None or b is None or not (math.isfinite(a) and math.isfinite(b)):
+        return None
+    if a == 0:
+        return None
+    return 100.0 * (b - a) / abs(a)
+
+
+def sign(x: float) -> int:
+    return (x > 0) - (x < 0)
+
+
+def same_sign(ours: float | None, paper: float | None) -> str:
+    if ours is None or paper is None:
+        return "—"
+    return "yes" if sign(ours) == sign(paper) else "no"
+
+
+def agreement(ours: float, paper: float) -> str:
+    dev = rel_change(paper, ours)
+    if dev is None:
+        return f"ours {fmt(ours)} vs the paper's {fmt(paper)}"
+    if abs(dev) <= CLOSE_PCT:
+        return (f"ours {fmt(ours)} vs the paper's {fmt(paper)}: agrees "
+                f"within {CLOSE_PCT:g} % ({dev:+.1f} %)")
+    if ours > 0 and paper > 0 and (ours / paper >= 2 or paper / ours >= 2):
+        ratio = ours / paper
+        word = f"ours is {ratio:.1f} times the paper's" if ratio >= 1 else \
+            f"the paper's is {1 / ratio:.1f} times ours"
+        return f"ours {fmt(ours)} vs the paper's {fmt(paper)}: {word}"
+    return (f"ours {fmt(ours)} vs the paper's {fmt(paper)}: differs by "
+            f"{dev:+.1f} %")
+
+
+def label(metric: str) -> str:
+    return METRIC_LABELS.get(metric, metric)
+
+
+def comfort_reaction(a: float | None) -> str:
+    """ISO 2631-1 Annex C's reading of ``a`` [m/s^2]; an em dash for none."""
+    if a is None or not math.isfinite(a) or a < 0:
+        return "—"
+    return _reaction(a)

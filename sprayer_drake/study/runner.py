@@ -1,0 +1,228 @@
+"""Running a study: every run in worker processes (or on Dask), resumable,
+each worker writing its own run folder, then ``metrics.csv`` and the
+report::
+
+    OUT/study.json                 the resolved study (written first)
+    OUT/runs/<id>/...              each run (sprayer_drake.results.store)
+    OUT/metrics.csv                one row per run id (sorted)
+    OUT/report.html, report.md, figures/   (sprayer_drake.study.report)
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from sprayer_drake.core.errors import InputError
+from sprayer_drake.results.outputs import write_json, write_metrics_csv
+from sprayer_drake.results.store import clear_run, run_dir, run_is_finished
+from sprayer_drake.scenario.config import Scenario
+from sprayer_drake.scenario.load import resolved_scenario
+from sprayer_drake.study.backends import (
+    EXECUTORS,
+    DaskBackend,
+    LocalBackend,
+    WorkerLost,
+    default_workers,
+)
+from sprayer_drake.study.progress import Progress
+from sprayer_drake.study.report import write_report
+from sprayer_drake.study.spec import Study, StudyRun
+from sprayer_drake.study.worker import Task, write_failed
+
+
+@dataclass
+class RunOutcome:
+    """What happened to one run in :func:`run_study`."""
+
+    id: str
+    status: str
+    """'done' (ran now), 'resumed' (finished before; skipped), 'failed'."""
+    wall_time_s: float | None = None
+    error: str | None = None
+    note: str = ""
+
+
+@dataclass
+class StudyResult:
+    out_dir: Path
+    outcomes: dict[str, RunOutcome]
+    elapsed_s: float = 0.0
+
+    @property
+    def failed(self) -> list[str]:
+        return [i for i, o in self.outcomes.items() if o.status == "failed"]
+
+    @property
+    def exit_code(self) -> int:
+        return 1 if self.failed else 0
+
+    def count(self, status: str) -> int:
+        return sum(o.status == status for o in self.outcomes.values())
+
+
+def run_study(study: Study, out_dir: str | Path, workers: int | None = None,
+              resume: bool = False, progress: bool | str = True,
+              report: bool = True, executor: str = "local",
+              scheduler: str | None = None) -> StudyResult:
+    """Run every run of ``study`` in worker processes; write OUT (see the
+    module docstring). A failing run is recorded in its ``failed.json`` and
+    the others go on. With ``resume``, runs already finished in OUT (for the
+    same scenario) are kept and not rerun. ``workers`` defaults to one per
+    core. ``progress``: True for tqdm bars on stderr (overall, and one per
+    running run in simulated time), ``"lines"`` for one line per finished
+    run, False for silence. ``report=False`` skips the report.
+
+    ``executor``: ``"local"`` (a process pool on this machine) or
+    ``"dask"`` (a ``distributed.LocalCluster`` of ``workers`` one-thread
+    worker processes, or the existing cluster at ``scheduler``,
+    ``tcp://HOST:PORT``, whose workers must see OUT at the same path).
+    Either way each worker writes its run folder itself (atomically), and a
+    run whose worker died is retried once, then recorded as failed."""
+    started = time.perf_counter()
+    out = Path(out_dir)
+    if executor not in EXECUTORS:
+        raise InputError(f"must be one of {', '.join(EXECUTORS)}, got "
+                         f"{executor!r}", field="executor")
+    if scheduler is not None and executor != "dask":
+        raise InputError("needs the dask executor (--executor dask)",
+                         field="scheduler")
+    if out.exists() and not out.is_dir():
+        raise InputError("exists and is not a folder", source=str(out))
+    if workers is not None and workers < 1:
+        raise InputError(f"must be >= 1, got {workers}", field="workers")
+    outcomes: dict[str, RunOutcome] = {}
+    todo: list[tuple[StudyRun, str]] = []
+    for run in study.runs:
+        folder = run_dir(out, run.id)
+        scenario = resolved_scenario(run.scenario)
+        if resume and run_is_finished(folder, scenario):
+            saved = json.loads((folder / "run.json").read_text())
+            outcomes[run.id] = RunOutcome(run.id, "resumed",
+                                          saved.get("wall_time_s"))
+            continue
+        note = ""
+        if resume and run_is_finished(folder):
+            note = "redone: the saved run had a different scenario"
+        todo.append((run, note))
+
+    # the backend first: a scheduler that cannot be reached is bad input,
+    # and nothing is written yet
+    backend = None
+    if todo and executor == "dask":
+        backend = DaskBackend(workers, scheduler)
+    elif todo:
+        backend = LocalBackend(min(workers or default_workers(), len(todo)))
+    try:
+        (out / "runs").mkdir(parents=True, exist_ok=True)
+        write_json(out / "study.json", study.to_dict())
+        tasks: list[Task] = []
+        for run, note in todo:
+            folder = run_dir(out, run.id)
+            folder.mkdir(parents=True, exist_ok=True)
+            clear_run(folder)
+            outcomes[run.id] = RunOutcome(run.id, "pending", note=note)
+            tasks.append(Task(run.id, run.scenario_input, study.source,
+                               str(folder), study.name, study.replay))
+    except BaseException:
+        if backend is not None:
+            backend.abort()
+        raise
+
+    if tasks:
+        # longest first (the optimized configuration costs about twice the
+        # baseline per simulated second), so the pool ends together; the
+        # results do not depend on the order
+        cost = {r.id: run_cost(r.scenario) for r in study.runs}
+        tasks.sort(key=lambda task: -cost[task.run_id])
+        _run_tasks(study, tasks, backend, outcomes, progress,
+                   {t.run_id: cost[t.run_id] for t in tasks})
+
+    write_metrics_csv(study.run_ids, out)
+    if report:
+        write_report(out)
+    return StudyResult(out, {r.id: outcomes[r.id] for r in study.runs},
+                       time.perf_counter() - started)
+
+
+def run_cost(scenario: Scenario) -> float:
+    """Relative cost of a run: simulated seconds, twice for the optimized
+    configuration (it costs about twice the baseline per second)."""
+    return scenario.duration_s * (2.0 if scenario.suspension == "optimized"
+                                  else 1.0)
+
+
+MAX_ATTEMPTS = 2
+"""A run whose worker dies is tried once more, then recorded as failed."""
+
+
+def _run_tasks(study: Study, tasks: list[Task], backend,
+               outcomes: dict[str, RunOutcome], progress: bool | str,
+               costs: dict[str, float]) -> None:
+    """Run ``tasks`` on ``backend`` with at most one per worker in flight
+    (so nothing sits in a queue when the study is interrupted, and the
+    progress knows what is running). The worker writes the run folder; here
+    only failures are recorded, and lost runs are resubmitted once."""
+    workers = backend.workers
+    bars = Progress(progress, len(tasks), workers, study.name, costs)
+
+    def drain():
+        for event in backend.events_now():
+            if event[0] == "start":
+                bars.start(event[1], event[2])
+            elif event[0] == "progress":
+                bars.advance(event[1], event[2])
+
+    def record(task: Task, result: dict) -> None:
+        run = study.run(task.run_id)
+        outcome = outcomes[task.run_id]
+        outcome.wall_time_s = result.get("wall_time_s")
+        if result["status"] == "done":
+            outcome.status = "done"
+            message = f"{task.run_id}: done ({outcome.wall_time_s:.1f} s)"
+            if task.attempt > 1:
+                message += f" on attempt {task.attempt}"
+        else:
+            outcome.status = "failed"
+            outcome.error = result["error"]
+            write_failed(study.name, run, Path(task.folder), result)
+            message = f"{task.run_id}: FAILED: {outcome.error}"
+        bars.finish(task.run_id, message, ok=outcome.status == "done")
+
+    waiting = list(tasks)
+    in_flight: dict = {}
+    try:
+        while waiting or in_flight:
+            while waiting and len(in_flight) < workers:
+                task = waiting.pop(0)
+                in_flight[backend.submit(task)] = task
+                bars.submitted(task.run_id)
+            time.sleep(0.05)
+            drain()
+            for future in [f for f in in_flight if f.done()]:
+                task = in_flight.pop(future)
+                try:
+                    result = backend.result(future)
+                except WorkerLost as exc:
+                    if task.attempt < MAX_ATTEMPTS:
+                        retry = dataclasses.replace(task,
+                                                    attempt=task.attempt + 1)
+                        waiting.insert(0, retry)
+                        bars.retry(task.run_id, f"{task.run_id}: {exc}; "
+                                   "retrying")
+                        continue
+                    result = {"status": "failed", "error_type": "WorkerLost",
+                              "attempt": task.attempt,
+                              "error": f"{exc}, on each of {task.attempt} "
+                                       "attempts; rerun with --resume"}
+                record(task, result)
+        drain()
+    except BaseException:
+        backend.abort()
+        bars.close()
+        raise
+    backend.close()
+    bars.close()

@@ -1,0 +1,178 @@
+"""Chassis suspension force law: nonlinear air spring, damper, hard stops.
+
+Sign convention (all four corners): stroke ``s`` [m] is the strut joint
+position, 0 at nominal, positive = extension. A force ``F`` [N] along the
+strut is positive when it pushes the strut apart (holds the chassis up).
+
+Air spring (polytropic gas over a piston of stroke-dependent area)::
+
+    A(s) = A0 + A1*s                      effective area         [m^2]
+    V(s) = V0 + A0*s + A1*s**2/2          gas volume, dV/ds = A  [m^3]
+    p(s) = p0 * (V0 / V(s))**n            absolute pressure      [Pa]
+    F_air(s) = (p(s) - p_atm) * A(s)
+
+The charge ``p0`` is set so that ``F_air(0)`` equals the static strut load of
+the corner (the leveling valve's job on the machine). Because ``dV/ds = A``
+the force is the gradient of the gas energy: the spring is conservative.
+
+Damper: ``F_d = -c * ds/dt`` with ``c`` = rebound coefficient while the strut
+extends and compression coefficient while it compresses.
+
+Hard stops at ``|s| = travel``: ``F = -k*(s - travel) - c*ds/dt`` beyond the
+extension stop (clipped so it never pulls), ``F = k*(-travel - s) - c*ds/dt``
+beyond the compression stop (clipped so it never pushes the strut shut).
+They engage exactly at ``+/- travel`` and are zero inside.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from sprayer_drake.scenario.config import AirSpringConfig, HardStopConfig
+
+
+@dataclass(frozen=True)
+class AirSpringLaw:
+    """Air spring + damper of the four corners (vectorised over corners)."""
+
+    config: AirSpringConfig
+    static_load_N: np.ndarray
+    """Strut force at nominal stroke per corner [N] (shape (4,))."""
+
+    @property
+    def charge_pressure_Pa(self) -> np.ndarray:
+        """Absolute gas pressure at nominal stroke per corner [Pa]."""
+        c = self.config
+        return c.atmospheric_pressure_Pa + (
+            np.asarray(self.static_load_N) / c.effective_area_m2)
+
+    def area_m2(self, stroke_m):
+        c = self.config
+        return c.effective_area_m2 + c.effective_area_gradient_m * stroke_m
+
+    def volume_m3(self, stroke_m):
+        c = self.config
+        return (c.gas_volume_nominal_m3 + c.effective_area_m2 * stroke_m
+                + 0.5 * c.effective_area_gradient_m * stroke_m ** 2)
+
+    def pressure_Pa(self, stroke_m):
+        """Absolute gas pressure [Pa]. Raises if the gas volume vanishes."""
+        c = self.config
+        volume = self.volume_m3(stroke_m)
+        if np.any(volume <= 0.0):
+            raise ValueError(
+                "air spring compressed to zero gas volume: stroke "
+                f"{1e3 * np.min(stroke_m):.2f} mm is beyond what the spring "
+                "holds")
+        return self.charge_pressure_Pa * (
+            c.gas_volume_nominal_m3 / volume) ** c.polytropic_exponent
+
+    def spring_force_N(self, stroke_m):
+        """Air spring force along the strut [N] at ``stroke_m`` [m]."""
+        c = self.config
+        return (self.pressure_Pa(stroke_m) - c.atmospheric_pressure_Pa) * (
+            self.area_m2(stroke_m))
+
+    def spring_rate_N_m(self, stroke_m):
+        """Local stiffness -dF/ds [N/m] (positive for a stable spring)."""
+        c = self.config
+        p = self.pressure_Pa(stroke_m)
+        area = self.area_m2(stroke_m)
+        dp_ds = -c.polytropic_exponent * p * area / self.volume_m3(stroke_m)
+        return -(dp_ds * area
+                 + (p - c.atmospheric_pressure_Pa)
+                 * c.effective_area_gradient_m)
+
+    def damper_force_N(self, stroke_rate_m_s):
+        """Damper force along the strut [N] at ``stroke_rate_m_s`` [m/s]."""
+        c = self.config
+        coefficient = np.where(np.asarray(stroke_rate_m_s) > 0.0,
+                               c.damping_rebound_N_s_m,
+                               c.damping_compression_N_s_m)
+        return -coefficient * stroke_rate_m_s
+
+
+def hard_stop_force_N(config: HardStopConfig, stroke_m, stroke_rate_m_s):
+    """Force of the extension and compression hard stops [N]."""
+    s = np.asarray(stroke_m, dtype=float)
+    v = np.asarray(stroke_rate_m_s, dtype=float)
+    k, c, travel = config.stiffness_N_m, config.damping_N_s_m, config.travel_m
+    extension = np.minimum(0.0, -k * (s - travel) - c * v)
+    compression = np.maximum(0.0, k * (-travel - s) - c * v)
+    return (np.where(s > travel, extension, 0.0)
+            + np.where(s < -travel, compression, 0.0))
+
+
+class ChassisSuspension(LeafSystem):
+    """The four struts' force law as one Drake system.
+
+    Input port ``strut_state`` (8): strokes [m] FL, FR, RL, RR, then stroke
+    rates [m/s] in the same order.
+
+    Output ports:
+      - ``strut_force`` (4) [N]: total force along each strut (positive
+        extends), fed to the strut joint actuators.
+      - ``force_breakdown`` (12) [N]: air spring (4), damper (4), hard stops
+        (4), for logging.
+
+    ``air_spring_enabled`` and ``hard_stops_enabled`` switch the parts off
+    (the paper's optimization configuration disables both).
+    """
+
+    def __init__(self, law: AirSpringLaw, hard_stop: HardStopConfig, *,
+                 air_spring_enabled: bool = True,
+                 hard_stops_enabled: bool = True):
+        super().__init__()
+        self.law = law
+        self.hard_stop = hard_stop
+        self.air_spring_enabled = air_spring_enabled
+        self.hard_stops_enabled = hard_stops_enabled
+        c = law.config
+        self._constants = (
+            c.effective_area_m2, c.effective_area_gradient_m,
+            c.gas_volume_nominal_m3, c.polytropic_exponent,
+            c.atmospheric_pressure_Pa, law.charge_pressure_Pa,
+            c.damping_rebound_N_s_m, c.damping_compression_N_s_m)
+        self._state_port = self.DeclareVectorInputPort("strut_state", 8)
+        self.DeclareVectorOutputPort("strut_force", 4, self._calc_force)
+        self.DeclareVectorOutputPort("force_breakdown", 12,
+                                     self._calc_breakdown)
+
+    def forces(self, stroke_m: np.ndarray, stroke_rate_m_s: np.ndarray):
+        """(air spring, damper, hard stop) forces [N], each shape (4,) (or
+        (N, 4) for N samples).
+
+        The same expressions as :class:`AirSpringLaw` and
+        :func:`hard_stop_force_N` with the constants taken out once: this
+        runs every plant step."""
+        s = np.asarray(stroke_m, dtype=float)
+        v = np.asarray(stroke_rate_m_s, dtype=float)
+        zero = np.zeros(s.shape)
+        if self.air_spring_enabled:
+            A0, A1, V0, n, p_atm, p0, c_reb, c_comp = self._constants
+            volume = V0 + A0 * s + 0.5 * A1 * s ** 2
+            if volume.min() <= 0.0:
+                self.law.pressure_Pa(s)          # raises, naming the stroke
+            pressure = p0 * (V0 / volume) ** n
+            spring = (pressure - p_atm) * (A0 + A1 * s)
+            damper = -np.where(v > 0.0, c_reb, c_comp) * v
+        else:
+            spring, damper = zero, zero
+        if self.hard_stops_enabled and (
+                np.abs(s).max() > self.hard_stop.travel_m):
+            stops = hard_stop_force_N(self.hard_stop, s, v)
+        else:
+            stops = zero        # inside the travel the stops are exactly 0
+        return spring, damper, stops
+
+    def _evaluate(self, context):
+        x = self._state_port.Eval(context)
+        return self.forces(x[:4], x[4:])
+
+    def _calc_force(self, context, output: BasicVector):
+        spring, damper, stops = self._evaluate(context)
+        output.SetFromVector(spring + damper + stops)
+
+    def _calc_breakdown(self, context, output: BasicVector):
+        output.SetFromVector(np.concatenate(self._evaluate(context)))

@@ -1,0 +1,113 @@
+"""Terrain files: heightmap CSV files and terrain YAML files (their formats
+in :mod:`sprayer_drake.terrain.specs`)."""
+
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from sprayer_drake.core.errors import InputError
+from sprayer_drake.terrain.grid import GridTerrain
+from sprayer_drake.terrain.iso8608 import iso8608, parse_iso8608_spec
+from sprayer_drake.terrain.library import NAMED_TERRAINS
+
+HEIGHTMAP_KEYS = ("x0_m", "y0_m", "dx_m", "dy_m")
+YAML_KEYS = {
+    "flat": {"kind"}, "flat_box": {"kind"}, "single_ramp": {"kind"},
+    "aggressive": {"kind"},
+    "iso8608": {"kind", "class", "seed", "length_m", "width_m"},
+    "heightmap": {"kind", "file"},
+}
+
+
+def _error(message, source, field="terrain"):
+    return InputError(message, source=source, field=field)
+
+
+def read_heightmap_csv(path: Path) -> GridTerrain:
+    """A heightmap CSV (see the module docstring) as a GridTerrain."""
+    header, rows = {}, []
+    with open(path) as f:
+        for number, line in enumerate(f, start=1):
+            text = line.strip()
+            if not text:
+                continue
+            if text.startswith("#"):
+                key, sep, value = text[1:].partition(":")
+                if sep and key.strip() in HEIGHTMAP_KEYS:
+                    try:
+                        header[key.strip()] = float(value)
+                    except ValueError:
+                        raise _error(f"line {number}: header {key.strip()} "
+                                     f"is not a number", str(path))
+                continue
+            try:
+                values = [float(v) for v in text.split(",")]
+            except ValueError:
+                raise _error(f"line {number}: not a comma-separated row of "
+                             "numbers", str(path))
+            if rows and len(values) != len(rows[0]):
+                raise _error(f"line {number}: ragged row, {len(values)} "
+                             f"values where the first row has {len(rows[0])}",
+                             str(path))
+            if not all(np.isfinite(values)):
+                raise _error(f"line {number}: NaN or infinite height",
+                             str(path))
+            rows.append(values)
+    missing = [k for k in HEIGHTMAP_KEYS if k not in header]
+    if missing:
+        raise _error(f"header lacks {', '.join(missing)} (need '# key: value'"
+                     f" lines for {', '.join(HEIGHTMAP_KEYS)})", str(path))
+    if header["dx_m"] <= 0 or header["dy_m"] <= 0:
+        raise _error("dx_m and dy_m must be > 0", str(path))
+    if len(rows) < 2 or len(rows[0]) < 2:
+        raise _error("a heightmap needs at least 2 rows and 2 columns",
+                     str(path))
+    z_yx = np.array(rows)
+    ny, nx = z_yx.shape
+    xs = header["x0_m"] + header["dx_m"] * np.arange(nx)
+    ys = header["y0_m"] + header["dy_m"] * np.arange(ny)
+    return GridTerrain(f"heightmap:{path.name}", xs, ys, z_yx.T,
+                       description=f"heightmap {path}")
+
+
+def read_terrain_yaml(path: Path) -> GridTerrain:
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise _error(f"not valid YAML ({str(exc).splitlines()[0]})",
+                     str(path))
+    if not isinstance(data, dict) or "kind" not in data:
+        raise _error("a terrain file is a mapping with a 'kind'", str(path))
+    kind = data["kind"]
+    if kind not in YAML_KEYS:
+        raise _error(f"unknown kind '{kind}' (known: "
+                     f"{', '.join(YAML_KEYS)})", str(path), "kind")
+    unknown = sorted(set(data) - YAML_KEYS[kind])
+    if unknown:
+        raise _error(f"unknown field for kind {kind} (known: "
+                     f"{', '.join(sorted(YAML_KEYS[kind]))})", str(path),
+                     unknown[0])
+    if kind in NAMED_TERRAINS:
+        return NAMED_TERRAINS[kind]()
+    if kind == "heightmap":
+        if "file" not in data:
+            raise _error("heightmap needs 'file'", str(path), "file")
+        csv = (path.parent / str(data["file"])).resolve()
+        if not csv.is_file():
+            raise _error(f"heightmap file does not exist ({csv})", str(path),
+                         "file")
+        return read_heightmap_csv(csv)
+    road_class = str(data.get("class", ""))
+    spec = f"iso8608:{road_class}:seed={data.get('seed', 0)}"
+    road_class, seed = parse_iso8608_spec(spec)
+    kwargs = {}
+    for key in ("length_m", "width_m"):
+        if key in data:
+            value = data[key]
+            if isinstance(value, bool) or not isinstance(value, (int, float)) \
+                    or value <= 0:
+                raise _error(f"must be a positive number, got {value!r}",
+                             str(path), key)
+            kwargs[key] = float(value)
+    return iso8608(road_class, seed, **kwargs)
