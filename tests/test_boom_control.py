@@ -146,3 +146,55 @@ def test_boom_control_lowers_ramp_height_variation(ramp_control_on_off):
     off = compute_metrics(ramp_control_on_off[False])
     assert on["boom_height_std_mm"] < off["boom_height_std_mm"]
     assert on["boom_height_std_center_mm"] < off["boom_height_std_center_mm"]
+
+
+def cylinder_setpoints(hold: str, duration: float = 0.1, period=0.001):
+    """The lift cylinder's desired position, sampled every ``period``, for
+    the controller alone fed a constant 0.3 m error (sensors valid)."""
+    from sprayer_drake.boom.control import (
+        BoomHeightController,
+        CylinderGeometry,
+    )
+    from sprayer_drake.scenario import BoomControllerConfig
+
+    config = BoomControllerConfig(setpoint_hold=hold)
+    geometry = {c: CylinderGeometry(-1.0, 1.0, 5.0)
+                for c in ("lift", "tilt_left", "tilt_right")}
+    builder = DiagramBuilder()
+    controller = builder.AddSystem(BoomHeightController(
+        config, ["L_outer", "L_inner", "center", "R_inner", "R_outer"],
+        geometry, 1.27))
+    heights = builder.AddSystem(ConstantVectorSource(np.full(5, 0.97)))
+    valid = builder.AddSystem(ConstantVectorSource([1.0]))
+    builder.Connect(heights.get_output_port(),
+                    controller.GetInputPort("measured_height"))
+    builder.Connect(valid.get_output_port(), controller.GetInputPort("valid"))
+    log = builder.AddSystem(VectorLogSink(6, period))
+    builder.Connect(controller.GetOutputPort("cylinder_desired_state"),
+                    log.get_input_port())
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    simulator.AdvanceTo(duration)
+    data = log.FindLog(simulator.get_context())
+    return data.sample_times(), data.data()[0], data.data()[3]
+
+
+def test_first_order_hold_ramps_the_cylinder_setpoint():
+    """The default set-point moves continuously at the delivered rate
+    between the 10 ms updates (the oil column sees no 100 Hz steps); the
+    zero-order hold steps every update. Both reach the same positions at
+    the update instants but one update late."""
+    t, q, v = cylinder_setpoints("first_order")
+    steps = np.abs(np.diff(q))
+    assert steps.max() < 1.5 * np.abs(v).max() * 0.001   # no jump: a ramp
+    assert steps.max() > 0.0
+    # the slope of the set-point is the rate it reports (within the one
+    # sample a logger lags an update by)
+    slope = np.diff(q) / 0.001
+    agree = np.isclose(slope, v[1:], rtol=1e-6, atol=1e-9)
+    assert agree.mean() > 0.8
+    t0, q0, _ = cylinder_setpoints("zero_order")
+    jumps = np.abs(np.diff(q0))
+    assert jumps.max() > 5 * steps.max()        # the ZOH's 10 ms staircase
+    held = jumps[jumps > 0]
+    assert len(held) <= len(t0) // 10 + 1

@@ -3,14 +3,12 @@
 import numpy as np
 import pytest
 
-from sprayer_drake.machine.drive import (
-    LOADED_RADIUS_M,
-    DriveController,
-    speed_reference,
-)
+from sprayer_drake.machine.drive import DriveController, speed_reference
 from sprayer_drake.scenario import DriveConfig
 
 CONFIG = DriveConfig()
+LOADED_RADIUS_M = 0.872
+"""The lever of the motor torque in these tests [m]."""
 
 
 def test_speed_profile_sits_then_ramps_then_holds():
@@ -22,7 +20,8 @@ def test_speed_profile_sits_then_ramps_then_holds():
 
 
 def controller(**overrides):
-    return DriveController(DriveConfig(**overrides), 4.47, 16390.0, 3.048)
+    return DriveController(DriveConfig(**overrides), 4.47, 15650.0, 3.048,
+                           LOADED_RADIUS_M)
 
 
 def test_torque_limit_and_power_limit():

@@ -39,6 +39,9 @@ def synthetic_log(optimized: bool, seed: int = 0, duration_s: float = 10.0,
             "cab_acc_y_m_s2": rng.normal(0, 0.4, t.size),
             "cab_acc_z_m_s2": rng.normal(0, 1.5 if optimized else 1.0,
                                          t.size)}
+    for axis in "xyz":
+        cols[f"cab_specific_force_{axis}_m_s2"] = (
+            cols[f"cab_acc_{axis}_m_s2"] + (9.81 if axis == "z" else 0.0))
     cols["chassis_roll_rate_deg_s"] = np.gradient(cols["chassis_roll_deg"], t)
     cols["chassis_pitch_rate_deg_s"] = np.gradient(cols["chassis_pitch_deg"],
                                                    t)

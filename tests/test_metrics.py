@@ -4,6 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from sprayer_drake.analysis.comfort import weighting_response
 from sprayer_drake.analysis.metrics import (
     compute_metrics,
     metrics_window,
@@ -35,6 +36,9 @@ def test_stroke_in_range():
     assert stroke_in_range_pct(strokes, 152.4) == pytest.approx(87.5)
 
 
+G = 9.81
+
+
 def synthetic_log(duration=10.0, fs=100.0):
     t = np.arange(0, duration + 1e-9, 1 / fs)
     cols = {"time_s": t, "x_m": t, "speed_m_s": np.ones_like(t),
@@ -53,7 +57,16 @@ def synthetic_log(duration=10.0, fs=100.0):
         cols[f"tire_fz_{c}_N"] = np.where(t >= 5, 40e3 + i, 99e3)
         cols[f"corner_height_{c}_mm"] = np.full_like(t, 1614.0)
         cols[f"cylinder_force_{c}_N"] = np.full_like(t, -30e3 * (i + 1))
-    return pd.DataFrame(cols)
+    return with_level_seat_accelerometer(pd.DataFrame(cols))
+
+
+def with_level_seat_accelerometer(log):
+    """The specific-force columns of a cab that stays level: the kinematic
+    acceleration with +g along z."""
+    for axis in "xyz":
+        log[f"cab_specific_force_{axis}_m_s2"] = (
+            log[f"cab_acc_{axis}_m_s2"] + (G if axis == "z" else 0.0))
+    return log
 
 
 def test_metrics_use_the_window_after_initialisation():
@@ -78,11 +91,10 @@ def test_short_run_is_measured_over_its_last_second():
 
 def test_iso2631_metrics_of_a_vertical_sine():
     """A 4 Hz, 1 m/s^2 vertical sine at the seat: a_v = |Wk(4 Hz)|/sqrt(2)."""
-    from sprayer_drake.analysis.comfort import weighting_response
     log = synthetic_log(duration=40.0, fs=200.0)
     t = log["time_s"].to_numpy()
     log["cab_acc_z_m_s2"] = np.sin(2 * np.pi * 4.0 * t)
-    m = compute_metrics(log, start_s=5.0)
+    m = compute_metrics(with_level_seat_accelerometer(log), start_s=5.0)
     expected = abs(weighting_response(4.0, "Wk")) / np.sqrt(2)
     assert m["iso2631_av_m_s2"] == pytest.approx(expected, rel=0.01)
     assert m["iso2631_awx_m_s2"] == 0.0
@@ -90,3 +102,62 @@ def test_iso2631_metrics_of_a_vertical_sine():
     # unweighted equation 1 sees the full 1/sqrt(2)
     assert m["rms_accel_comfort_m_s2"] == pytest.approx(1 / np.sqrt(2),
                                                         rel=1e-3)
+    assert m["iso2631_mtvv_z_m_s2"] == pytest.approx(expected, rel=0.02)
+    assert m["iso2631_av_kinematic_m_s2"] == pytest.approx(
+        m["iso2631_av_m_s2"])       # a level cab: gravity is only an offset
+
+
+def test_comfort_is_measured_on_what_a_seat_accelerometer_reads():
+    """A cab rocking +/-5 deg in roll at 1 Hz with no translation: the
+    kinematic acceleration is zero, the accelerometer's lateral reading is
+    g sin(roll), and equation 1 and ISO 2631-1 see it."""
+    log = synthetic_log(duration=40.0, fs=200.0)
+    t = log["time_s"].to_numpy()
+    roll = np.radians(5.0) * np.sin(2 * np.pi * t)
+    log["cab_acc_z_m_s2"] = 0.0
+    log["cab_specific_force_x_m_s2"] = 0.0
+    log["cab_specific_force_y_m_s2"] = G * np.sin(roll)
+    log["cab_specific_force_z_m_s2"] = G * np.cos(roll)
+    m = compute_metrics(log, start_s=5.0)
+    assert m["rms_accel_comfort_kinematic_m_s2"] == 0.0
+    lateral = G * np.sin(np.radians(5.0)) / np.sqrt(2)     # 0.605 m/s^2
+    assert m["rms_accel_comfort_m_s2"] == pytest.approx(lateral, rel=0.01)
+    assert m["iso2631_awy_m_s2"] == pytest.approx(
+        lateral * abs(weighting_response(1.0, "Wd")), rel=0.02)
+    assert m["iso2631_av_kinematic_m_s2"] == 0.0
+
+
+def test_stop_episodes_are_counted_merged_and_timed():
+    """Two spells at the extension stop 0.1 s apart are one episode; a
+    third, 5 s later, another; the compression stop is never reached."""
+    log = synthetic_log(duration=20.0, fs=100.0)
+    t = log["time_s"].to_numpy()
+    stroke = np.zeros_like(t)
+    stroke[(t >= 8.0) & (t < 8.5)] = 105.0
+    stroke[(t >= 8.6) & (t < 9.0)] = 103.0          # a bounce: same episode
+    stroke[(t >= 14.0) & (t < 14.2)] = 101.6        # at the stop counts
+    log["stroke_FR_mm"] = stroke
+    m = compute_metrics(log, start_s=5.0)
+    assert m["extension_stop_episodes_FR"] == 2
+    assert m["extension_stop_episode_1_FR_s"] == pytest.approx(
+        0.5 * (8.0 + 8.99))
+    assert m["extension_stop_episode_2_FR_s"] == pytest.approx(
+        0.5 * (14.0 + 14.19))
+    assert "extension_stop_episode_3_FR_s" not in m
+    assert m["extension_stop_s_FR"] == pytest.approx(0.5 + 0.4 + 0.2)
+    assert m["compression_stop_episodes_FR"] == 0
+    # FL's synthetic stroke is 0, RR's a constant 150 mm: one long episode
+    assert m["extension_stop_episodes_FL"] == 0
+    assert m["extension_stop_episodes_RR"] == 1
+
+
+def test_every_metric_a_run_produces_is_a_known_name(settled_flat,
+                                                     settled_flat_optimized):
+    """The names a calibration target may use (metric_names) cover every
+    metric of a baseline and an optimized run, and no more than that."""
+    from sprayer_drake.analysis.metrics import metric_names
+    known = metric_names()
+    for log in (settled_flat, settled_flat_optimized):
+        names = compute_metrics(log)
+        assert [n for n in names if not known(n)] == []
+    assert not known("max_tire_load") and not known("stroke_mean_XX_mm")

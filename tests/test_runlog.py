@@ -57,3 +57,8 @@ def test_cab_acceleration_excludes_gravity(settled_flat):
     for axis in "xyz":
         assert late[f"cab_acc_{axis}_m_s2"].abs().max() < 0.1
     assert abs(late["cab_acc_z_m_s2"].mean()) < 0.01
+    # the seat accelerometer reads gravity's reaction: +g along the cab's z
+    assert late["cab_specific_force_z_m_s2"].mean() == pytest.approx(
+        9.81, abs=0.01)
+    for axis in "xy":
+        assert late[f"cab_specific_force_{axis}_m_s2"].abs().max() < 0.1

@@ -350,3 +350,79 @@ def test_shipped_terrain_files_load():
     assert files
     for f in files:
         assert isinstance(load_terrain(str(f)), GridTerrain)
+
+
+# ---------------------------------------------------------------------------
+# the aggressive family
+# ---------------------------------------------------------------------------
+def test_the_family_defaults_are_the_designed_field(aggressive):
+    from sprayer_drake.terrain.aggressive import aggressive as build
+    from sprayer_drake.terrain.aggressive_config import AggressiveFieldConfig
+    again = build(config=AggressiveFieldConfig())
+    np.testing.assert_array_equal(again.xs, aggressive.xs)
+    np.testing.assert_array_equal(again.z, aggressive.z)
+
+
+def test_a_terrace_parameter_changes_only_its_terrace():
+    """Raising the first crest by 0.3 m raises the surface at that crest by
+    exactly 0.3 m and leaves the second terrace and the field alone."""
+    from sprayer_drake.terrain.aggressive import aggressive_height
+    from sprayer_drake.terrain.aggressive_config import (
+        AggressiveFieldConfig,
+        Terrace,
+    )
+    higher = AggressiveFieldConfig(first_terrace=Terrace(
+        crossing_s=17.5, skew_deg=25.0, crest_height_m=0.8))
+    first, second = terrace_crest_x_m()
+    x = np.array([first, second, 5.0, 150.0])
+    y = np.zeros_like(x)
+    change = (aggressive_height(x, y, config=higher)
+              - aggressive_height(x, y))
+    np.testing.assert_allclose(change, [0.3, 0.0, 0.0, 0.0], atol=1e-12)
+
+
+def test_aggressive_terrain_by_dotted_path_and_as_a_file(tmp_path):
+    from sprayer_drake import load_scenario
+    from sprayer_drake.scenario.terrain import scenario_terrain
+    from sprayer_drake.terrain.aggressive import aggressive_height
+    scenario = load_scenario(None, {
+        "terrain": "aggressive",
+        "aggressive_terrain.second_terrace.crest_height_m": 0.9})
+    by_path = scenario_terrain(scenario)
+    (tmp_path / "field.yaml").write_text(
+        "kind: aggressive\nsecond_terrace: {crest_height_m: 0.9}\n"
+        "dx_m: 0.1\ndy_m: 0.2\n")
+    from_file = load_terrain(str(tmp_path / "field.yaml"))
+    crest = terrace_crest_x_m()[1]
+    for terrain in (by_path, from_file):
+        assert terrain.height(np.array([crest]), np.array([0.0]))[0] == \
+            pytest.approx(0.9 + aggressive_height(crest, 0.0,
+                                                  terraces=False), abs=1e-3)
+    assert from_file.name == "field:dx=0.1:dy=0.2"
+    assert np.allclose(np.diff(from_file.xs), 0.1)
+
+
+@pytest.mark.parametrize("text, words", [
+    ("kind: aggressive\nfirst_terrace: {height: 1}\n", "first_terrace.height:"
+     " unknown field"),
+    ("kind: aggressive\nlong_wave: {wavelength_x_m: 0}\n",
+     "long_wave.wavelength_x_m: must be > 0 m"),
+    ("kind: aggressive\nsecond_terrace: {skew_deg: 80}\n",
+     "second_terrace.skew_deg: must lie in [-60, 60] deg"),
+    ("kind: aggressive\ndx_m: 0\n", "dx_m: must lie in (0, 5] m"),
+    ("kind: aggressive\nfade_in_m: soon\n", "fade_in_m: expected a number"),
+])
+def test_bad_aggressive_file_names_the_field(tmp_path, text, words):
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    with pytest.raises(InputError) as info:
+        load_terrain(str(path))
+    assert words in str(info.value) and str(path) in str(info.value)
+
+
+def test_a_file_field_and_scenario_parameters_do_not_mix(tmp_path):
+    from sprayer_drake import load_scenario
+    (tmp_path / "field.yaml").write_text("kind: aggressive\n")
+    with pytest.raises(InputError, match="not both"):
+        load_scenario(None, {"terrain": str(tmp_path / "field.yaml"),
+                             "aggressive_terrain.fade_in_m": 5.0})

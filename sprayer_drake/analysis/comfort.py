@@ -469,6 +469,17 @@ def running_rms(acc, fs: float, weighting: str, tau_s: float = 1.0, *,
     return np.sqrt(_running_ms_linear(a2, m))
 
 
+def mtvv_of_weighted(aw, fs: float, tau_s: float = 1.0) -> float:
+    """MTVV [m/s^2] of an already weighted acceleration ``aw`` sampled at
+    ``fs`` [Hz]: the largest linear running r.m.s. over ``tau_s`` [s] (the
+    record's r.m.s. if it is shorter than that)."""
+    a2 = np.asarray(aw, dtype=float) ** 2
+    m = max(1, round(_check_positive(tau_s, "tau_s") * fs))
+    if m > a2.size:
+        return _rms(np.sqrt(a2))
+    return float(np.sqrt(np.max(_running_ms_linear(a2, m))))
+
+
 def mtvv(acc, fs: float, weighting: str, tau_s: float = 1.0, *,
          method: str = "linear", edge: str = "zero") -> float:
     """Maximum transient vibration value [m/s^2] (ISO 2631-1, equation 4).

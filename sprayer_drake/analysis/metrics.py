@@ -6,6 +6,8 @@ short to reach ``start_s`` is measured over its final second instead, and
 the window used is reported with the metrics.
 """
 
+import re
+
 import numpy as np
 import pandas as pd
 
@@ -20,6 +22,16 @@ from sprayer_drake.core.protocol import (
 
 STROKE_LIMITS_MM = {"101_6": HARD_STOP_MM, "152_4": EXTENDED_RANGE_MM}
 SETTLED_WINDOW_S = 1.0
+SEAT_SIGNALS = {"specific_force": "cab_specific_force_{axis}_m_s2",
+                "kinematic": "cab_acc_{axis}_m_s2"}
+"""The two seat signals of a RunLog: what a seat accelerometer reads (the
+specific force, gravity's share included) and the seat point's kinematic
+acceleration (gravity left out)."""
+COMFORT_SIGNAL = "specific_force"
+"""The signal the comfort metrics (the paper's equation 1 and ISO 2631-1)
+are computed on: a seat accelerometer's reading, as field measurements and
+the paper's zero-centred series are (docs/schema.md, "Comfort"). The
+other signal's values carry its name (``..._kinematic_m_s2``)."""
 
 
 def metrics_window(log: pd.DataFrame, start_s: float) -> tuple[float, float]:
@@ -58,30 +70,116 @@ def stroke_in_range_pct(strokes_mm: np.ndarray, limit_mm: float) -> float:
     return float(100.0 * np.mean(np.abs(strokes_mm) <= limit_mm))
 
 
-def iso2631_metrics(log: pd.DataFrame, window: np.ndarray) -> dict:
-    """ISO 2631-1 comfort at the seat: the whole run is weighted (it starts
-    at rest), then the window's samples are evaluated."""
+def seat_signal(log: pd.DataFrame, signal: str = COMFORT_SIGNAL
+                ) -> list[np.ndarray]:
+    """The x, y, z seat series of ``signal`` (:data:`SEAT_SIGNALS`)."""
+    return [log[SEAT_SIGNALS[signal].format(axis=axis)].to_numpy()
+            for axis in "xyz"]
+
+
+def iso2631_metrics(log: pd.DataFrame, window: np.ndarray,
+                    signal: str = COMFORT_SIGNAL) -> dict:
+    """ISO 2631-1 comfort at the seat, on ``signal``: the whole run is
+    weighted (it starts at rest), then the window's samples are evaluated:
+    a_w per axis and a_v (comfort factors 1), and per axis the crest factor,
+    the VDV and the MTVV (running r.m.s., 1 s), which the standard asks for
+    beside a_w when the crest factor exceeds 9."""
     t = log["time_s"].to_numpy()
     if len(t) < 2 or window.sum() < 2:
         return {}
     fs = 1.0 / float(np.median(np.diff(t)))
     weighted = {
         axis: comfort.weighted_acceleration(
-            log[f"cab_acc_{axis}_m_s2"].to_numpy(), fs,
-            "Wk" if axis == "z" else "Wd")[window]
-        for axis in "xyz"}
+            acc, fs, "Wk" if axis == "z" else "Wd")[window]
+        for axis, acc in zip("xyz", seat_signal(log, signal))}
     aw = {axis: rms(a) for axis, a in weighted.items()}
-    az = weighted["z"]
-    out = {
-        "iso2631_av_m_s2": float(np.sqrt(sum(v * v for v in aw.values()))),
-        "iso2631_awx_m_s2": aw["x"],
-        "iso2631_awy_m_s2": aw["y"],
-        "iso2631_awz_m_s2": aw["z"],
-        "iso2631_vdv_z_m_s1_75": comfort.vdv_of_weighted(az, fs),
-    }
-    if aw["z"] > 0:
-        out["iso2631_crest_factor_z"] = comfort.crest_factor_of_weighted(az)
+    out = {"iso2631_av_m_s2": float(np.sqrt(sum(v * v
+                                                for v in aw.values())))}
+    for axis, a in weighted.items():
+        out[f"iso2631_aw{axis}_m_s2"] = aw[axis]
+        out[f"iso2631_vdv_{axis}_m_s1_75"] = comfort.vdv_of_weighted(a, fs)
+        out[f"iso2631_mtvv_{axis}_m_s2"] = comfort.mtvv_of_weighted(a, fs)
+        if aw[axis] > 0:
+            out[f"iso2631_crest_factor_{axis}"] = \
+                comfort.crest_factor_of_weighted(a)
     return out
+
+
+STOP_EPISODE_GAP_S = 0.3
+"""Two spells at a hard stop less than this apart are one episode (the
+strut bounces on the stop) [s]."""
+STOP_EPISODES_REPORTED = 3
+"""The first this many episodes per stop get their own time metric."""
+
+
+def stop_episodes(time_s: np.ndarray, at_stop: np.ndarray,
+                  gap_s: float = STOP_EPISODE_GAP_S
+                  ) -> list[tuple[float, float]]:
+    """(start, end) times [s] of the episodes in which ``at_stop`` holds,
+    spells closer than ``gap_s`` merged."""
+    episodes: list[list[float]] = []
+    for t, on in zip(time_s, at_stop):
+        if not on:
+            continue
+        if episodes and t - episodes[-1][1] <= gap_s:
+            episodes[-1][1] = t
+        else:
+            episodes.append([t, t])
+    return [(a, b) for a, b in episodes]
+
+
+def stop_metrics(w: pd.DataFrame, travel_mm: float) -> dict:
+    """Per corner and stop (``extension``, ``compression``): the number of
+    episodes at the stop (|stroke| at or beyond ``travel_mm``), the time
+    spent there [s], and the mid time of each of the first
+    :data:`STOP_EPISODES_REPORTED` episodes [s] (the paper's FR extension
+    stop: two episodes, near 17 and 28 s)."""
+    t = w["time_s"].to_numpy()
+    dt = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
+    out = {}
+    for c in CORNERS:
+        stroke = w[f"stroke_{c}_mm"].to_numpy()
+        for side, at_stop in (("extension", stroke >= travel_mm),
+                              ("compression", stroke <= -travel_mm)):
+            episodes = stop_episodes(t, at_stop)
+            out[f"{side}_stop_episodes_{c}"] = len(episodes)
+            out[f"{side}_stop_s_{c}"] = float(at_stop.sum() * dt)
+            for k, (a, b) in enumerate(episodes[:STOP_EPISODES_REPORTED]):
+                out[f"{side}_stop_episode_{k + 1}_{c}_s"] = float(
+                    0.5 * (a + b))
+    return out
+
+
+def hard_stop_travel_mm(log: pd.DataFrame) -> float:
+    """The stops' travel of a log's scenario [mm] (the paper's 101.6 mm
+    when the log does not say)."""
+    scenario = log.attrs.get("scenario") or {}
+    travel = (scenario.get("hard_stop") or {}).get("travel_m")
+    return HARD_STOP_MM if travel is None else 1e3 * float(travel)
+
+
+_CORNER = "(FL|FR|RL|RR)"
+METRIC_PATTERNS = (
+    r"window_(start|end)_s", r"max_tire_load_N",
+    r"rms_accel_comfort(_kinematic)?_m_s2", r"iso2631_av(_kinematic)?_m_s2",
+    r"iso2631_aw[xyz]_m_s2", r"iso2631_vdv_[xyz]_m_s1_75",
+    r"iso2631_mtvv_[xyz]_m_s2", r"iso2631_crest_factor_[xyz]",
+    r"boom_height_std(_\w+)?_mm", r"stroke_in_range_pct_(101_6|152_4)",
+    r"stroke_rate_p95_mm_s", r"(roll|pitch)_rms_deg",
+    r"(roll|pitch)_rate_rms_deg_s", r"cylinder_force_max_N",
+    rf"(extension|compression)_stop_episodes_{_CORNER}",
+    rf"(extension|compression)_stop_s_{_CORNER}",
+    rf"(extension|compression)_stop_episode_[1-9]_{_CORNER}_s",
+    rf"corner_height_mean_{_CORNER}_mm", rf"stroke_mean_{_CORNER}_mm",
+    rf"(opt_)?tire_fz_mean_{_CORNER}_N", r"opt_tire_liftoff_s")
+"""Every name :func:`compute_metrics` can produce (docs/schema.md)."""
+
+
+def metric_names():
+    """A predicate: is ``name`` a metric :func:`compute_metrics` can
+    produce?"""
+    pattern = re.compile("|".join(f"(?:{p})" for p in METRIC_PATTERNS))
+    return lambda name: pattern.fullmatch(name) is not None
 
 
 LIFTOFF_LOAD_N = 1.0
@@ -132,8 +230,9 @@ def compute_metrics(log: pd.DataFrame, start_s: float | None = None
         "window_end_s": t1,
         "max_tire_load_N": float(max(w[f"tire_fz_{c}_N"].max()
                                      for c in CORNERS)),
-        "rms_accel_comfort_m_s2": rms_accel_comfort(
-            w["cab_acc_x_m_s2"], w["cab_acc_y_m_s2"], w["cab_acc_z_m_s2"]),
+        "rms_accel_comfort_m_s2": rms_accel_comfort(*seat_signal(w)),
+        "rms_accel_comfort_kinematic_m_s2": rms_accel_comfort(
+            *seat_signal(w, "kinematic")),
         "stroke_rate_p95_mm_s": float(np.percentile(np.abs(rates), 95)),
         "roll_rms_deg": rms(w["chassis_roll_deg"]),
         "pitch_rms_deg": rms(w["chassis_pitch_deg"]),
@@ -143,8 +242,12 @@ def compute_metrics(log: pd.DataFrame, start_s: float | None = None
             w[f"cylinder_force_{c}_N"].abs().max() for c in CORNERS)),
     }
     out.update(iso2631_metrics(log, in_window))
+    kinematic = iso2631_metrics(log, in_window, "kinematic")
+    if kinematic:
+        out["iso2631_av_kinematic_m_s2"] = kinematic["iso2631_av_m_s2"]
     for key, limit in STROKE_LIMITS_MM.items():
         out[f"stroke_in_range_pct_{key}"] = stroke_in_range_pct(strokes, limit)
+    out.update(stop_metrics(w, hard_stop_travel_mm(log)))
     sensors = [c[len("boom_height_"):-len("_mm")] for c in log.columns
                if c.startswith("boom_height_") and c.endswith("_mm")]
     for s in sensors:

@@ -43,6 +43,12 @@ then per cylinder::
     v   <- v + h/(tau + h) * (rate command - v)          valve lag
     q_d <- clip(q_d + h v, joint limits)
 
+Between updates the set-point the oil column follows is, by default
+(``setpoint_hold: first_order``), ramped at the delivered rate:
+``q_d(t) = q_k + v_k (t - t_k)``, continuous in time, as a valve-driven
+cylinder moves; q_k is then where the previous ramp ended. With
+``zero_order`` it is held at q_k and steps every update.
+
 While the sensors are not yet valid (initialisation) the loops hold:
 u = 0, I = D = 0, and the cylinders stay where they are.
 """
@@ -113,14 +119,16 @@ class BoomHeightController(LeafSystem):
         self._valid = self.DeclareVectorInputPort("valid", 1)
         self._target = self.DeclareNumericParameter(
             BasicVector([target_height_m]))
+        self._ramped = config.setpoint_hold == "first_order"
         # per loop: I, D, y_prev, u; per cylinder: rate command, valve rate
-        # v, cylinder position q_d
-        self.DeclareDiscreteState(4 * len(LOOPS) + 3 * len(CYLINDERS))
+        # v, cylinder position q_d; then the time of the last update
+        self.DeclareDiscreteState(4 * len(LOOPS) + 3 * len(CYLINDERS) + 1)
         self.DeclarePeriodicDiscreteUpdateEvent(config.update_period_s, 0.0,
                                                 self._update)
         self.DeclareVectorOutputPort(
             "cylinder_desired_state", 6, self._output_desired,
-            prerequisites_of_calc={self.xd_ticket()})
+            prerequisites_of_calc={self.xd_ticket(), self.time_ticket()}
+            if self._ramped else {self.xd_ticket()})
         self.DeclareVectorOutputPort(
             "command", 6, self._output_command,
             prerequisites_of_calc={self.xd_ticket()})
@@ -149,12 +157,25 @@ class BoomHeightController(LeafSystem):
         x = context.get_discrete_state_vector().CopyToVector()
         n = 4 * len(LOOPS)
         return (x[:n].reshape(len(LOOPS), 4),
-                x[n:].reshape(len(CYLINDERS), 3))
+                x[n:-1].reshape(len(CYLINDERS), 3), x[-1])
+
+    def _limits(self) -> tuple[np.ndarray, np.ndarray]:
+        return (np.array([self.geometry[c].q_min for c in CYLINDERS]),
+                np.array([self.geometry[c].q_max for c in CYLINDERS]))
+
+    def _ramp(self, cylinders: np.ndarray, dt: float):
+        """(positions, rates) of the cylinders ``dt`` [s] after the last
+        update, on the ramp at the delivered rates; a cylinder that the
+        ramp takes to a joint limit rests there (rate 0)."""
+        lo, hi = self._limits()
+        free = cylinders[:, 2] + dt * cylinders[:, 1]
+        q = np.clip(free, lo, hi)
+        return q, np.where(q == free, cylinders[:, 1], 0.0)
 
     def _update(self, context, discrete_state):
         h = self.config.update_period_s
         tau = self.config.valve_time_constant_s
-        loops, cylinders = self._split(context)
+        loops, cylinders, t_last = self._split(context)
         heights = self._height.Eval(context)
         valid = self._valid.Eval(context)[0] > 0.5
         target = context.get_numeric_parameter(self._target).GetAtIndex(0)
@@ -174,26 +195,36 @@ class BoomHeightController(LeafSystem):
         rate = {"lift": u["lift"],
                 "tilt_left": (u["wing"] + u["roll"]) / left.lever_m,
                 "tilt_right": -(u["wing"] - u["roll"]) / right.lever_m}
+        t = context.get_time()
+        if self._ramped:
+            # the cylinders where the previous ramp has taken them by now
+            cylinders[:, 2], cylinders[:, 1] = self._ramp(cylinders,
+                                                          t - t_last)
         for k, cylinder in enumerate(CYLINDERS):
             g = self.geometry[cylinder]
             cylinders[k, 0] = rate[cylinder]
             cylinders[k, 1] += h / (tau + h) * (rate[cylinder]
                                                 - cylinders[k, 1])
+            if self._ramped:
+                continue             # the ramp from q_k starts now
             q = cylinders[k, 2] + h * cylinders[k, 1]
             if not g.q_min <= q <= g.q_max:
                 q = float(np.clip(q, g.q_min, g.q_max))
                 cylinders[k, 1] = 0.0
             cylinders[k, 2] = q
         discrete_state.get_mutable_vector().SetFromVector(
-            np.concatenate([loops.ravel(), cylinders.ravel()]))
+            np.concatenate([loops.ravel(), cylinders.ravel(), [t]]))
 
     def _output_desired(self, context, output: BasicVector):
-        _, cylinders = self._split(context)
+        _, cylinders, t_last = self._split(context)
         order = [CYLINDERS.index(j) for j in self.joint_order]
-        output.SetFromVector(np.concatenate([cylinders[order, 2],
-                                             cylinders[order, 1]]))
+        if self._ramped:
+            q, v = self._ramp(cylinders, context.get_time() - t_last)
+        else:
+            q, v = cylinders[:, 2], cylinders[:, 1]
+        output.SetFromVector(np.concatenate([q[order], v[order]]))
 
     def _output_command(self, context, output: BasicVector):
-        _, cylinders = self._split(context)
+        _, cylinders, _ = self._split(context)
         output.SetFromVector(np.concatenate([cylinders[:, 0],
                                              cylinders[:, 1]]))

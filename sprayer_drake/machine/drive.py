@@ -20,6 +20,9 @@ with T the track)::
 
 Wheel torque = (F/4 -/+ dF) * loaded radius (left/right), clipped to the
 motor torque limit; F is first clipped so that F * v <= the power limit.
+The loaded radius is the wheel-centre height of the machine at its design
+pose (the plant's, :func:`sprayer_drake.sim.diagram.build_diagram` passes
+it).
 Before ``start_s`` the reference is 0: the drive holds the machine still.
 """
 
@@ -27,10 +30,6 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from sprayer_drake.scenario.config import DriveConfig
-
-LOADED_RADIUS_M = 0.8705
-"""Wheel centre height at rest, the lever of the motor torque [m]
-(sdf/sprayer.sdf: 0.931 m free radius - 60.5 mm static deflection)."""
 
 
 def speed_reference(t, config: DriveConfig, speed_m_s: float):
@@ -54,12 +53,17 @@ class DriveController(LeafSystem):
     """
 
     def __init__(self, config: DriveConfig, speed_m_s: float,
-                 total_mass_kg: float, track_m: float):
+                 total_mass_kg: float, track_m: float,
+                 loaded_radius_m: float):
+        """``speed_m_s`` the set speed [m/s], ``total_mass_kg`` the mass
+        the launch accelerates [kg], ``track_m`` the track [m],
+        ``loaded_radius_m`` the lever of the motor torque [m]."""
         super().__init__()
         self.config = config
         self.speed_m_s = speed_m_s
         self.mass = total_mass_kg
         self.track = track_m
+        self.loaded_radius_m = loaded_radius_m
         self._motion = self.DeclareVectorInputPort("chassis_motion", 4)
         # state: [speed error integral, torque FL, FR, RL, RR, v_ref]
         self._state = self.DeclareDiscreteState(6)
@@ -81,7 +85,7 @@ class DriveController(LeafSystem):
         integral = integral + error * c.update_period_s
         force = (self.mass * float(a_ref) + c.speed_kp_N_s_m * error
                  + c.speed_ki_N_m * integral)
-        max_force = 4.0 * c.wheel_torque_limit_N_m / LOADED_RADIUS_M
+        max_force = 4.0 * c.wheel_torque_limit_N_m / self.loaded_radius_m
         if abs(v) > 1e-3:
             max_force = min(max_force, c.power_limit_W / abs(v))
         clipped = float(np.clip(force, -max_force, max_force))
@@ -99,7 +103,8 @@ class DriveController(LeafSystem):
         per_wheel = clipped / 4.0
         forces = np.array([per_wheel - delta, per_wheel + delta,
                            per_wheel - delta, per_wheel + delta])
-        torque = np.clip(forces * LOADED_RADIUS_M, -c.wheel_torque_limit_N_m,
+        torque = np.clip(forces * self.loaded_radius_m,
+                         -c.wheel_torque_limit_N_m,
                          c.wheel_torque_limit_N_m)
         return torque, integral, float(v_ref)
 

@@ -51,6 +51,9 @@ class SprayerModel:
     seat: Frame
     corners: dict[str, Corner]
     sensor_frames: dict[str, Frame]
+    chassis_design_height_m: float = 0.0
+    """Chassis frame above the ground at the design pose [m] (the SDF's
+    model frame is the ground under mid-wheelbase)."""
 
     @property
     def strut_joints(self) -> list[PrismaticJoint]:
@@ -61,6 +64,16 @@ class SprayerModel:
         return np.array([
             self.corners[c].spindle.default_mass()
             + self.corners[c].wheel.default_mass() for c in CORNERS])
+
+    def wheel_centre_heights_m(self, plant: MultibodyPlant) -> np.ndarray:
+        """Wheel-centre height above the ground at the design pose [m],
+        shape (4,): each tire's loaded radius (sdf/sprayer.sdf)."""
+        context = plant.CreateDefaultContext()
+        X_WC = plant.EvalBodyPoseInWorld(context, self.chassis)
+        return np.array([
+            (X_WC.inverse() @ plant.EvalBodyPoseInWorld(
+                context, self.corners[c].wheel)).translation()[2]
+            for c in CORNERS]) + self.chassis_design_height_m
 
     def strut_positions_xy(self, plant: MultibodyPlant,
                            context: Context) -> np.ndarray:
@@ -94,7 +107,9 @@ def add_sprayer(plant: MultibodyPlant, model_url: str,
         raise InputError("expected exactly one top-level model",
                          source=model_url, field="model_url")
     model = _collect_handles(plant, top[0])
-    X_WC = X_WModel @ plant.GetDefaultFloatingBaseBodyPose(model.chassis)
+    X_MC = plant.GetDefaultFloatingBaseBodyPose(model.chassis)
+    model.chassis_design_height_m = float(X_MC.translation()[2])
+    X_WC = X_WModel @ X_MC
     plant.SetDefaultFloatingBaseBodyPose(model.chassis, X_WC)
     return model
 

@@ -22,6 +22,7 @@ from sprayer_drake.core.protocol import (
     ASSUMED_ACCELERATION_M_S2,
     INITIALISATION_S,
 )
+from sprayer_drake.terrain.aggressive_config import AggressiveFieldConfig
 
 SUSPENSIONS = ("baseline", "optimized", "trajopt_replay")
 TRAJOPT_SOLVERS = ("clarabel", "osqp")
@@ -161,6 +162,15 @@ class BoomControllerConfig:
     """Proportional valve first-order lag [s] (4 Hz bandwidth)."""
     update_period_s: float = 0.01
     """Controller period [s] (100 Hz)."""
+    setpoint_hold: str = "first_order"
+    """How the cylinder position set-point moves between controller updates:
+    ``first_order`` ramps it at the delivered valve rate (the oil column
+    sees a continuous target, as a valve-driven cylinder does);
+    ``zero_order`` holds it, stepping every update (a 100 Hz sawtooth of
+    force on the 1e7 N/m oil column; docs/control.md)."""
+
+
+SETPOINT_HOLDS = ("first_order", "zero_order")
 
 
 @dataclass
@@ -293,6 +303,11 @@ class Scenario:
     """Boom height control target above the terrain [m] (paper: 1270 mm)."""
     terrain: str = "flat"
     """Terrain spec, see :func:`sprayer_drake.terrain.load_terrain`."""
+    aggressive_terrain: AggressiveFieldConfig = field(
+        default_factory=AggressiveFieldConfig)
+    """The aggressive field's parameters, used when ``terrain`` is
+    ``aggressive`` (or ``aggressive:dx=..:dy=..``); default: the designed
+    field (docs/terrain.md)."""
     duration_s: float = 5.0
     """Simulated time [s]."""
     model_url: str = "package://sprayer/sprayer.sdf"

@@ -11,83 +11,19 @@ file and field.
 
 import dataclasses
 import json
-import typing
 from pathlib import Path
-from typing import Any
 
 import yaml
-from pydrake.common.yaml import yaml_load_typed
 
-from sprayer_drake.core.errors import InputError, as_number
+from sprayer_drake.core.errors import InputError
+from sprayer_drake.core.schema import load_typed
 from sprayer_drake.scenario.config import Scenario
 from sprayer_drake.scenario.validate import validate_scenario
 
 
-def _schema_fields(schema: Any) -> dict[str, Any]:
-    """Field name -> type for a dataclass or a pydrake struct."""
-    if dataclasses.is_dataclass(schema):
-        return {f.name: f.type for f in dataclasses.fields(schema)}
-    if hasattr(schema, "__fields__"):
-        return {f.name: f.type for f in schema.__fields__}
-    raise TypeError(f"not a schema: {schema!r}")
-
-
-def _is_schema(tp: Any) -> bool:
-    return dataclasses.is_dataclass(tp) or hasattr(tp, "__fields__")
-
-
-def _check_tree(data: Any, schema: Any, where: str, source: str) -> None:
-    """Unknown keys and wrong types -> InputError naming the dotted field.
-
-    Numbers are normalised to float in place."""
-    if not isinstance(data, dict):
-        raise InputError(f"expected a mapping of fields, got {data!r}",
-                         source=source, field=where or None)
-    known = _schema_fields(schema)
-    for key, value in data.items():
-        dotted = f"{where}.{key}" if where else str(key)
-        if key not in known:
-            raise InputError(
-                f"unknown field (known: {', '.join(sorted(known))})",
-                source=source, field=dotted)
-        tp = known[key]
-        if _is_schema(tp):
-            _check_tree(value, tp, dotted, source)
-        elif tp is float:
-            number = as_number(value)
-            if number is None:
-                raise InputError(f"expected a number, got {value!r}",
-                                 source=source, field=dotted)
-            data[key] = number
-        elif tp is int:
-            if isinstance(value, bool) or not isinstance(value, int):
-                raise InputError(f"expected a whole number, got {value!r}",
-                                 source=source, field=dotted)
-        elif typing.get_origin(tp) is dict:
-            if not isinstance(value, dict):
-                raise InputError(f"expected a mapping, got {value!r}",
-                                 source=source, field=dotted)
-            for name, item in value.items():
-                number = as_number(item)
-                if number is None:
-                    raise InputError(f"expected a number, got {item!r}",
-                                     source=source, field=f"{dotted}.{name}")
-                value[name] = number
-        elif tp is bool:
-            if not isinstance(value, bool):
-                raise InputError(f"expected true or false, got {value!r}",
-                                 source=source, field=dotted)
-        elif tp is str:
-            if not isinstance(value, str):
-                raise InputError(f"expected a string, got {value!r}",
-                                 source=source, field=dotted)
-
-
 def scenario_from_dict(data: dict, source: str = "<scenario>") -> Scenario:
     """Build and validate a Scenario from a (partial) mapping."""
-    _check_tree(data, Scenario, "", source)
-    text = yaml.safe_dump(data) if data else "{}\n"
-    scenario = yaml_load_typed(schema=Scenario, data=text, defaults=Scenario())
+    scenario = load_typed(Scenario, data, source, Scenario())
     validate_scenario(scenario, source)
     return scenario
 

@@ -9,6 +9,7 @@ from sprayer_drake.core.paths import resolve_model_url
 from sprayer_drake.scenario.config import (
     CONTACT_APPROXIMATIONS,
     CONTACT_MODELS,
+    SETPOINT_HOLDS,
     SUSPENSIONS,
     TRAJOPT_SOLVERS,
     BoomControllerConfig,
@@ -17,6 +18,7 @@ from sprayer_drake.scenario.config import (
     SensorConfig,
     TrajoptConfig,
 )
+from sprayer_drake.terrain.aggressive import check_aggressive_config
 from sprayer_drake.terrain.specs import validate_terrain_spec
 
 
@@ -39,7 +41,10 @@ def validate_scenario(s: Scenario, source: str = "<scenario>") -> None:
              f"must be one of {', '.join(SUSPENSIONS)}, got '{s.suspension}'",
              source, "suspension")
     try:
-        validate_terrain_spec(s.terrain)
+        fault = check_aggressive_config(s.aggressive_terrain)
+        if fault is not None:
+            raise InputError(fault[1], field=f"aggressive_terrain.{fault[0]}")
+        validate_terrain_spec(s.terrain, s.aggressive_terrain)
         resolve_model_url(s.model_url)
     except InputError as exc:
         where = f" ({exc.source})" if exc.source else ""
@@ -229,3 +234,6 @@ def _validate_boom_controller(b: BoomControllerConfig, source: str) -> None:
         value = getattr(b, name)
         _require(_positive(value), f"must be > 0, got {value}", source,
                  f"boom_controller.{name}")
+    _require(b.setpoint_hold in SETPOINT_HOLDS,
+             f"must be one of {', '.join(SETPOINT_HOLDS)}, got "
+             f"'{b.setpoint_hold}'", source, "boom_controller.setpoint_hold")

@@ -52,12 +52,12 @@ from sprayer_drake.machine.contact import TireLoads, set_resolution_hint
 from sprayer_drake.machine.drive import ChassisMotion, DriveController
 from sprayer_drake.machine.model import SprayerModel, StaticLoads, add_sprayer
 from sprayer_drake.scenario.config import Scenario
+from sprayer_drake.scenario.terrain import scenario_terrain
 from sprayer_drake.suspension.variants import (
     SuspensionVariant,
     suspension_variant,
 )
 from sprayer_drake.terrain.grid import GridTerrain
-from sprayer_drake.terrain.specs import load_terrain
 from sprayer_drake.trajopt.problem import TrajoptResult
 
 REPLAY_PERIOD_S = 1.0 / 30.0
@@ -142,7 +142,7 @@ def _add_drive(builder, plant, model, scenario, static_loads):
     track = float(np.mean(wheels[[0, 2], 1] - wheels[[1, 3], 1]))
     drive = builder.AddNamedSystem("drive_controller", DriveController(
         scenario.drive, scenario.speed_m_s, static_loads.total_mass_kg,
-        track))
+        track, float(np.mean(model.wheel_centre_heights_m(plant)))))
     builder.Connect(motion.GetOutputPort("chassis_motion"),
                     drive.GetInputPort("chassis_motion"))
     return drive
@@ -231,7 +231,7 @@ def build_diagram(scenario: Scenario, meshcat=None, *,
     plant.set_name("plant")
     scene_graph.set_name("scene_graph")
 
-    terrain = terrain or load_terrain(scenario.terrain)
+    terrain = terrain or scenario_terrain(scenario)
     terrain.register(plant)
     model = add_sprayer(plant, scenario.model_url,
                         RigidTransform([scenario.initial_x_m, 0.0, 0.0]))

@@ -21,7 +21,7 @@ is within 2 % at the defaults on both terrains and gets no note.
 """
 
 from sprayer_drake.scenario.config import Scenario
-from sprayer_drake.terrain.aggressive import parse_aggressive_spec
+from sprayer_drake.terrain.aggressive import DESIGNED, parse_aggressive_spec
 
 CONVERGED_STEP_RAMP_S = 0.0005
 """Largest step measured to converge the optimized single-ramp run [s]."""
@@ -44,6 +44,9 @@ def numerics_caveats(scenario: Scenario) -> list[str]:
         return []
     step = scenario.plant.time_step
     terrain = scenario.terrain
+    if scenario.aggressive_terrain != DESIGNED and (
+            terrain.partition(":")[0] == "aggressive"):
+        terrain = "aggressive (with its own aggressive_terrain)"
     which = "the optimized configuration's"
     if terrain == "single_ramp":
         if step <= CONVERGED_STEP_RAMP_S * (1 + 1e-9):

@@ -167,9 +167,14 @@ def make_runlog(sd, ctx) -> pd.DataFrame:
         a_seat_W = np.zeros_like(v_seat_W)
     R_W_cab = R_WC @ R_C_cab
     a_cab = _apply_transpose(R_W_cab, a_seat_W)
-    cols["cab_acc_x_m_s2"] = a_cab[:, 0]
-    cols["cab_acc_y_m_s2"] = a_cab[:, 1]
-    cols["cab_acc_z_m_s2"] = a_cab[:, 2]
+    # What a seat accelerometer reads: the specific force a - g, in the cab
+    # frame (at rest, level: +g along z; tilted, g's share along x and y).
+    g_W = plant.gravity_field().gravity_vector()
+    f_cab = _apply_transpose(R_W_cab, a_seat_W - g_W[None, :])
+    for i, axis in enumerate("xyz"):
+        cols[f"cab_acc_{axis}_m_s2"] = a_cab[:, i]
+    for i, axis in enumerate("xyz"):
+        cols[f"cab_specific_force_{axis}_m_s2"] = f_cab[:, i]
 
     log = pd.DataFrame(cols)
     log.attrs["schema_version"] = RUNLOG_SCHEMA_VERSION

@@ -15,11 +15,11 @@ from sprayer_drake.results.provenance import package_version
 from sprayer_drake.results.store import PLAN_FRAME
 from sprayer_drake.scenario.config import Scenario
 from sprayer_drake.scenario.load import scenario_as_dict
+from sprayer_drake.scenario.terrain import scenario_terrain
 from sprayer_drake.sim.diagram import SprayerDiagram, build_diagram
 from sprayer_drake.sim.numerics import numerics_caveats
 from sprayer_drake.sim.runlog import make_runlog
 from sprayer_drake.suspension.variants import SUSPENSION_VARIANTS
-from sprayer_drake.terrain.specs import load_terrain
 from sprayer_drake.trajopt.problem import optimise_cylinder_forces
 
 CHECK_INTERVAL_S = 0.5
@@ -119,7 +119,7 @@ def simulate(scenario: Scenario, progress: Progress | None = None,
     :class:`~sprayer_drake.core.errors.InputError` for bad input found
     while building (a model or terrain file, infeasible trajectory-
     optimisation limits)."""
-    terrain = load_terrain(scenario.terrain)
+    terrain = scenario_terrain(scenario)
     plan = None
     if SUSPENSION_VARIANTS[scenario.suspension].needs_plan:
         plan = optimise_cylinder_forces(scenario, terrain=terrain)

@@ -1,20 +1,33 @@
 """Terrain files: heightmap CSV files and terrain YAML files (their formats
-in :mod:`sprayer_drake.terrain.specs`)."""
+in :mod:`sprayer_drake.terrain.specs`), including the parametric
+``kind: aggressive`` field."""
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
 import yaml
 
-from sprayer_drake.core.errors import InputError
-from sprayer_drake.terrain.grid import GridTerrain
+from sprayer_drake.core.errors import InputError, as_number
+from sprayer_drake.core.schema import load_typed
+from sprayer_drake.terrain.aggressive import (
+    aggressive,
+    check_aggressive_config,
+)
+from sprayer_drake.terrain.aggressive_config import AggressiveFieldConfig
+from sprayer_drake.terrain.grid import GRID_SPACING_M, GridTerrain
 from sprayer_drake.terrain.iso8608 import iso8608, parse_iso8608_spec
 from sprayer_drake.terrain.library import NAMED_TERRAINS
 
 HEIGHTMAP_KEYS = ("x0_m", "y0_m", "dx_m", "dy_m")
+AGGRESSIVE_GRID_KEYS = ("dx_m", "dy_m")
+"""Optional grid of a ``kind: aggressive`` file (both: a uniform grid of
+that spacing [m]; neither: the adaptive grid)."""
 YAML_KEYS = {
     "flat": {"kind"}, "flat_box": {"kind"}, "single_ramp": {"kind"},
-    "aggressive": {"kind"},
+    "aggressive": {"kind", *AGGRESSIVE_GRID_KEYS,
+                   *(f.name for f in dataclasses.fields(
+                       AggressiveFieldConfig))},
     "iso8608": {"kind", "class", "seed", "length_m", "width_m"},
     "heightmap": {"kind", "file"},
 }
@@ -71,7 +84,8 @@ def read_heightmap_csv(path: Path) -> GridTerrain:
                        description=f"heightmap {path}")
 
 
-def read_terrain_yaml(path: Path) -> GridTerrain:
+def read_terrain_data(path: Path) -> dict:
+    """A terrain YAML file's mapping, its ``kind`` and fields checked."""
     try:
         data = yaml.safe_load(path.read_text())
     except yaml.YAMLError as exc:
@@ -88,6 +102,54 @@ def read_terrain_yaml(path: Path) -> GridTerrain:
         raise _error(f"unknown field for kind {kind} (known: "
                      f"{', '.join(sorted(YAML_KEYS[kind]))})", str(path),
                      unknown[0])
+    return data
+
+
+def aggressive_config_of(data: dict, source: str) -> AggressiveFieldConfig:
+    """The field parameters of a ``kind: aggressive`` terrain mapping,
+    checked (InputError naming the field)."""
+    fields = {k: v for k, v in data.items() if k not in AGGRESSIVE_GRID_KEYS
+              and k != "kind"}
+    config = load_typed(AggressiveFieldConfig, fields, source,
+                        AggressiveFieldConfig())
+    fault = check_aggressive_config(config)
+    if fault is not None:
+        raise _error(fault[1], source, fault[0])
+    return config
+
+
+def _grid_of(data: dict, source: str) -> tuple[float, float] | None:
+    """``dx_m`` / ``dy_m`` of a ``kind: aggressive`` mapping: a uniform
+    grid, or None (the adaptive one) if neither is given."""
+    if not any(k in data for k in AGGRESSIVE_GRID_KEYS):
+        return None
+    spacing = []
+    for key, default in zip(AGGRESSIVE_GRID_KEYS, GRID_SPACING_M):
+        value = as_number(data.get(key, default))
+        if value is None or not 0.0 < value <= 5.0:
+            raise _error(f"must lie in (0, 5] m, got {data.get(key)!r}",
+                         source, key)
+        spacing.append(value)
+    return tuple(spacing)
+
+
+def read_terrain_yaml(path: Path,
+                      spacing_m: tuple[float, float] | None = None
+                      ) -> GridTerrain:
+    """The terrain a terrain YAML file describes; ``spacing_m`` (dx, dy)
+    [m] puts a ``kind: aggressive`` field on a uniform grid (as its own
+    ``dx_m``/``dy_m`` would)."""
+    data = read_terrain_data(path)
+    kind = data["kind"]
+    if spacing_m is not None and kind != "aggressive":
+        raise _error(f"grid options apply to kind aggressive, not {kind}",
+                     str(path))
+    if kind == "aggressive":
+        config = aggressive_config_of(data, str(path))
+        spacing = spacing_m or _grid_of(data, str(path))
+        name = path.stem + (f":dx={spacing[0]:g}:dy={spacing[1]:g}"
+                            if spacing else "")
+        return aggressive(spacing, config=config, name=name)
     if kind in NAMED_TERRAINS:
         return NAMED_TERRAINS[kind]()
     if kind == "heightmap":

@@ -35,8 +35,8 @@ from sprayer_drake.core.errors import InputError
 from sprayer_drake.core.naming import CORNERS
 from sprayer_drake.core.protocol import CORNER_HEIGHT_TARGET_MM
 from sprayer_drake.scenario.config import Scenario, TrajoptConfig
+from sprayer_drake.scenario.terrain import scenario_terrain
 from sprayer_drake.terrain.grid import GridTerrain
-from sprayer_drake.terrain.specs import load_terrain
 from sprayer_drake.trajopt.ride_model import (
     RideModel,
     ride_model_from_scenario,
@@ -134,7 +134,7 @@ class CylinderForceProblem:
         self.dt = scenario.duration_s / self.n
         self.t = np.arange(self.n + 1) * self.dt
         if road is None:
-            terrain = terrain or load_terrain(scenario.terrain)
+            terrain = terrain or scenario_terrain(scenario)
             self.road = self._road(terrain)
         else:
             self.road = road
