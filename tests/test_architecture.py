@@ -12,7 +12,8 @@ import sprayer_drake
 PACKAGE_DIR = Path(sprayer_drake.__file__).resolve().parent
 
 LAYERS = ("core", "terrain", "scenario", "machine", "suspension", "boom",
-          "analysis", "results", "trajopt", "sim", "study", "cli")
+          "analysis", "results", "trajopt", "sim", "study", "calibration",
+          "cli")
 """The subpackages from the bottom up: each imports only from itself and
 the layers before it. The package's own ``__init__`` (the public API) sits
 above them all."""

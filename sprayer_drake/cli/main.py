@@ -9,10 +9,12 @@ line on stderr, nothing written).
 import argparse
 import sys
 
+from sprayer_drake.cli.calibrate import add_calibrate_command
 from sprayer_drake.cli.exit_codes import EXIT_INPUT
 from sprayer_drake.cli.simulate import run_simulate
-from sprayer_drake.cli.study import add_study_commands
+from sprayer_drake.cli.study import add_study_commands, positive_int
 from sprayer_drake.cli.terrain import run_terrain_show
+from sprayer_drake.cli.validate import add_validate_command
 from sprayer_drake.core.errors import InputError
 
 
@@ -92,6 +94,8 @@ def make_parser() -> argparse.ArgumentParser:
                            "at most -20..250)")
     show.set_defaults(func=run_terrain_show)
     add_study_commands(sub, _Parser)
+    add_validate_command(sub)
+    add_calibrate_command(sub, positive_int)
     return parser
 
 

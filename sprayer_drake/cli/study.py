@@ -19,7 +19,7 @@ from sprayer_drake.study.runner import run_study
 from sprayer_drake.study.spec import load_study
 
 
-def _positive_int(text: str) -> int:
+def positive_int(text: str) -> int:
     try:
         value = int(text)
     except ValueError:
@@ -107,7 +107,7 @@ def add_study_commands(subparsers, parser_class=None) -> None:
                             + ", ".join(shipped_names("studies")) + ")")
     study.add_argument("--out", required=True, metavar="DIR",
                        help="output folder (created if missing)")
-    study.add_argument("--workers", type=_positive_int, metavar="N",
+    study.add_argument("--workers", type=positive_int, metavar="N",
                        help="parallel worker processes (default: one per "
                             "core)")
     study.add_argument("--executor", choices=("local", "dask"),

@@ -50,7 +50,7 @@ def require_mapping(data, known, fail, where: str, expected: str) -> None:
     for key in data:
         if key not in known:
             fail(f"unknown field (known: {', '.join(known)})",
-                 f"{where}.{key}")
+                 f"{where}.{key}" if where else str(key))
 
 
 def optional_string(data: dict, key: str, fail, field: str) -> str:

@@ -1,0 +1,69 @@
+"""``sprayer-drake calibrate``: identify parameters against targets."""
+
+import argparse
+import sys
+from pathlib import Path
+
+from sprayer_drake.calibration.runner import run_calibration
+from sprayer_drake.calibration.spec import load_calibration
+from sprayer_drake.cli.exit_codes import EXIT_INTERRUPTED, EXIT_OK
+from sprayer_drake.core.errors import InputError
+
+
+def run_calibrate(args: argparse.Namespace) -> int:
+    """Run the calibration the options name; return the exit code."""
+    calibration = load_calibration(args.calibration)    # InputError -> 2
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise InputError("exists and is not a folder", source="command line",
+                         field="--out")
+    if args.scheduler is not None:
+        args.executor = "dask"
+    try:
+        result = run_calibration(
+            calibration, out, workers=args.workers,
+            executor=args.executor or "local", scheduler=args.scheduler,
+            resume=args.resume,
+            progress=False if args.no_progress else "lines")
+    except KeyboardInterrupt:
+        print(f"sprayer-drake: interrupted; finished evaluations are kept in "
+              f"{out} (continue with --resume)", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    best = result.best
+    print(f"calibration {calibration.name}: {len(result.evaluations)} "
+          f"evaluations ({result.failed} failed) in {result.elapsed_s:.0f} "
+          f"s; best {best.label}, objective {best.objective:.4g} -> "
+          f"{out / 'best_scenario.yaml'}, {out / 'report.html'}")
+    return EXIT_OK
+
+
+def add_calibrate_command(subparsers, positive_int) -> None:
+    """Add ``calibrate`` to an argparse ``subparsers`` action."""
+    parser = subparsers.add_parser(
+        "calibrate", help="identify scenario or terrain parameters",
+        description="Identify the parameters a calibration file names "
+                    "(scenario or terrain fields, within bounds) against "
+                    "its target metrics and measured time series, with "
+                    "Optuna (trials stored in DIR/optuna.db); every "
+                    "evaluation is a study run. Writes DIR/history.csv, "
+                    "DIR/best_scenario.yaml (and best_terrain.yaml), "
+                    "DIR/calibration.json and DIR/report.{html,md}.")
+    parser.add_argument("calibration", metavar="CALIBRATION.yaml",
+                        help="the calibration file (see "
+                             "studies/calibrate_aggressive_paper.yaml)")
+    parser.add_argument("--out", required=True, metavar="DIR",
+                        help="output folder (created if missing)")
+    parser.add_argument("--workers", type=positive_int, metavar="N",
+                        help="parallel worker processes (default: one per "
+                             "core)")
+    parser.add_argument("--executor", choices=("local", "dask"),
+                        help="local worker processes (default) or a Dask "
+                             "LocalCluster")
+    parser.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                        help="run on an existing Dask cluster")
+    parser.add_argument("--resume", action="store_true",
+                        help="continue a calibration in DIR: finished "
+                             "evaluations are kept, not redone")
+    parser.add_argument("--no-progress", action="store_true",
+                        help="no progress lines")
+    parser.set_defaults(func=run_calibrate)
