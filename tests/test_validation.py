@@ -167,3 +167,38 @@ def test_bad_reference_exits_2_and_writes_nothing(short_run, tmp_path,
     assert result.returncode == 2, result.stderr
     assert words in result.stderr and result.stderr.count("\n") == 1
     assert not out.exists()
+
+
+def test_a_study_validates_its_run_in_the_report(short_run, tmp_path):
+    """A study's validation entry: the run (the same scenario as the
+    reference's) passes, and the report shows the table and the overlay."""
+    from sprayer_drake.study.runner import run_study
+    from sprayer_drake.study.spec import load_study
+
+    log = pd.read_parquet(short_run / "log.parquet")
+    log[["time_s", "stroke_FL_mm"]].to_csv(tmp_path / "ref.csv", index=False)
+    (tmp_path / "study.yaml").write_text(
+        "name: v\nruns:\n  - id: flat\n    scenario: {terrain: flat, "
+        "duration_s: 0.6}\nvalidation:\n  - run: flat\n    reference: "
+        "ref.csv\n    channels: [stroke_FL_mm]\n")
+    study = load_study(tmp_path / "study.yaml")
+    out = tmp_path / "out"
+    run_study(study, out, workers=1, progress=False)
+    report = (out / "report.md").read_text()
+    assert "## Validation against reference time series" in report
+    assert "1 of 1 channels pass Adams & Darr (stroke_FL_mm)" in report
+    assert (out / "figures" / "validation__flat__stroke_FL_mm.png").is_file()
+
+
+def test_a_study_validation_entry_is_checked_before_running(tmp_path):
+    from sprayer_drake.core.errors import InputError
+    from sprayer_drake.study.spec import load_study
+
+    (tmp_path / "ref.csv").write_text("time_s,a\n0,1\n0.1,2\n0.2,3\n")
+    (tmp_path / "study.yaml").write_text(
+        "name: v\nruns:\n  - id: flat\nvalidation:\n  - run: flat\n"
+        "    reference: ref.csv\n    channels: [stroke_FL_mm=b]\n")
+    with pytest.raises(InputError) as info:
+        load_study(tmp_path / "study.yaml")
+    assert "validation[0].reference" in str(info.value)
+    assert "b: no such column" in str(info.value)

@@ -24,11 +24,10 @@ import yaml
 from sprayer_drake.calibration.objective import Evaluation
 from sprayer_drake.calibration.result import CalibrationResult
 from sprayer_drake.calibration.spec import Calibration
+from sprayer_drake.core.document import Document, FigureEntry, fmt
 from sprayer_drake.core.figure import new_figure, png_bytes
 from sprayer_drake.core.files import atomic_write_bytes
 from sprayer_drake.scenario.load import resolved_scenario, scenario_from_dict
-from sprayer_drake.study.report.document import Document, FigureEntry
-from sprayer_drake.study.report.numbers import fmt
 
 AGGRESSIVE_PREFIX = "aggressive_terrain."
 

@@ -21,13 +21,13 @@ from pathlib import Path
 
 from sprayer_drake.calibration.objective import Evaluation, score
 from sprayer_drake.calibration.outputs import write_outputs
+from sprayer_drake.calibration.refine import polish
 from sprayer_drake.calibration.result import CalibrationResult
 from sprayer_drake.calibration.search import (
     open_study,
     quiet_optuna,
     search,
 )
-from sprayer_drake.calibration.refine import polish
 from sprayer_drake.calibration.sensitivity import sensitivity
 from sprayer_drake.calibration.spec import Calibration
 from sprayer_drake.core.errors import InputError

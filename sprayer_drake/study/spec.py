@@ -62,9 +62,10 @@ from sprayer_drake.study.comparisons import (
     parse_crosscheck,
 )
 from sprayer_drake.study.sweep import parse_sweep, point_mapping
+from sprayer_drake.study.validation import ValidationEntry, parse_validation
 
 STUDY_KEYS = ("name", "description", "defaults", "runs", "sweep",
-              "comparisons", "paper", "replay", "crosscheck")
+              "comparisons", "paper", "replay", "crosscheck", "validation")
 RUN_KEYS = ("id", "scenario", "description")
 RUN_ID_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")
 """A run id is a folder name on any file system: letters, digits, ``.``,
@@ -106,7 +107,10 @@ class Study:
     """Write a 3-D replay (``runs/<id>/replay.html``) of every run."""
     crosscheck: list[CrossCheck] = field(default_factory=list)
     sweep: Any = None
-    """The :class:`sprayer_drake.sweep.Sweep`, if the study has one."""
+    """The :class:`sprayer_drake.study.sweep.Sweep`, if the study has one."""
+    validation: list[ValidationEntry] = field(default_factory=list)
+    """Runs validated against reference time series (the report's
+    Validation section)."""
 
     def run(self, run_id: str) -> StudyRun:
         for r in self.runs:
@@ -143,6 +147,7 @@ class Study:
                             "baseline": c.baseline,
                             "limited": list(c.limited)}
                            for c in self.crosscheck],
+            "validation": [v.to_dict() for v in self.validation],
         }
 
 
@@ -183,11 +188,15 @@ def load_study(path: str | Path) -> Study:
     InputError on the first fault."""
     source = str(path)
     path = study_path(path)
-    return study_from_dict(read_yaml_file(path, source), source)
+    return study_from_dict(read_yaml_file(path, source), source, path.parent)
 
 
-def study_from_dict(data: Any, source: str = "<study>") -> Study:
-    """Validate a study mapping (as read from YAML) and build the Study."""
+def study_from_dict(data: Any, source: str = "<study>",
+                    folder: Path | None = None) -> Study:
+    """Validate a study mapping (as read from YAML) and build the Study;
+    ``folder`` is where the study's relative file names start (its file's
+    folder; default: the current one)."""
+    folder = Path(".") if folder is None else folder
     def fail(message: str, where: str | None = None):
         raise InputError(message, source=source, field=where)
 
@@ -232,11 +241,12 @@ def study_from_dict(data: Any, source: str = "<study>") -> Study:
             fail(f"{r.id!r} replays an optimised plan: its id must contain "
                  "'replay'", where)
     crosscheck = parse_crosscheck(data.get("crosscheck"), runs, fail)
+    validation = parse_validation(data.get("validation"), ids, folder, fail)
     return Study(name=name.strip(), description=description.strip(),
                  source=source, defaults=defaults, runs=runs,
                  comparisons=comparisons, comparisons_inferred=inferred,
                  paper=paper, replay=replay, crosscheck=crosscheck,
-                 sweep=sweep)
+                 sweep=sweep, validation=validation)
 
 
 def _parse_runs(runs_data: Any, has_sweep: bool, defaults: dict,

@@ -36,12 +36,16 @@ from sprayer_drake.analysis.validation import (
     resample,
     validate_channel,
 )
-from sprayer_drake.core.errors import InputError
+from sprayer_drake.core.document import Document, FigureEntry, fmt
+from sprayer_drake.core.errors import (
+    InputError,
+    as_number,
+    require_mapping,
+    type_name,
+)
 from sprayer_drake.core.figure import new_figure, png_bytes
 from sprayer_drake.core.files import atomic_write_bytes
 from sprayer_drake.results.store import SavedRun
-from sprayer_drake.study.report.document import Document, FigureEntry
-from sprayer_drake.study.report.numbers import fmt
 
 DEFAULT_MAX_LAG_S = 2.0
 """Largest lag searched for the alignment report [s]."""
@@ -245,3 +249,59 @@ def write_validation(out: str | Path, data: list[ChannelData],
     path = out / "validation.csv"
     atomic_write_bytes(path, validation_csv(results))
     return path
+
+
+VALIDATION_ENTRY_KEYS = ("run", "reference", "channels", "max_lag_s")
+
+
+@dataclass(frozen=True)
+class ValidationEntry:
+    """A study's ``validation`` entry: one run against a reference file."""
+
+    run: str
+    reference: Path
+    channels: tuple[tuple[str, str], ...]
+    max_lag_s: float = DEFAULT_MAX_LAG_S
+
+    def to_dict(self) -> dict:
+        return {"run": self.run, "reference": str(self.reference),
+                "channels": [f"{c}={r}" for c, r in self.channels],
+                "max_lag_s": self.max_lag_s}
+
+
+def parse_validation(data, run_ids: list[str], folder: Path, fail
+                     ) -> list[ValidationEntry]:
+    """A study's ``validation`` list (references relative to the study
+    file's folder), every reference read and its columns checked."""
+    if data is None:
+        return []
+    if not isinstance(data, list):
+        fail(f"expected a list of {{run, reference, channels}}, got "
+             f"{type_name(data)}", "validation")
+    out = []
+    for i, item in enumerate(data):
+        where = f"validation[{i}]"
+        require_mapping(item, VALIDATION_ENTRY_KEYS, fail, where,
+                        "{run, reference, channels, max_lag_s}")
+        for key in ("run", "reference", "channels"):
+            if key not in item:
+                fail("missing", f"{where}.{key}")
+        if item["run"] not in run_ids:
+            fail(f"{item['run']!r} is not a run id", f"{where}.run")
+        if not isinstance(item["channels"], list):
+            fail("expected a list of COL or COL=REFCOL",
+                 f"{where}.channels")
+        try:
+            channels = parse_channels(item["channels"])
+            path = (folder / str(item["reference"])).resolve()
+            reference = read_reference(path)
+            for _, ref_column in channels:
+                _column(reference, ref_column, str(path))
+        except InputError as exc:
+            fail(str(exc), f"{where}.reference")
+        lag = as_number(item.get("max_lag_s", DEFAULT_MAX_LAG_S))
+        if lag is None or not lag > 0:
+            fail(f"must be > 0 s, got {item.get('max_lag_s')!r}",
+                 f"{where}.max_lag_s")
+        out.append(ValidationEntry(item["run"], path, tuple(channels), lag))
+    return out

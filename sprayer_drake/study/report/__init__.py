@@ -15,7 +15,8 @@ whether our change has the paper's sign (:mod:`.table3`); stroke coverage
 against the paper's 81.0 % / 95.4 % (:mod:`.coverage`); ISO 2631-1
 comfort beside the paper's equation 1 (:mod:`.comfort`); the
 trajectory-optimisation cross-check (:mod:`.crosscheck`); sweeps,
-sensitivity and the comfort vs boom trade-off (:mod:`.sweep`); the figures
+sensitivity and the comfort vs boom trade-off (:mod:`.sweep`); validation
+against reference time series (:mod:`.validation`); the figures
 (:mod:`.figures`); every metric, run times and versions, failed runs
 (:mod:`.runs`); and a Discussion generated from the numbers.
 """
@@ -24,12 +25,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from sprayer_drake.core.document import FigureEntry
 from sprayer_drake.core.files import atomic_write_bytes
-from sprayer_drake.study.report import crosscheck, sweep
+from sprayer_drake.study.report import crosscheck, sweep, validation
 from sprayer_drake.study.report.comfort import write_comfort
 from sprayer_drake.study.report.context import ReportContext
 from sprayer_drake.study.report.coverage import write_coverage
-from sprayer_drake.study.report.document import FigureEntry
 from sprayer_drake.study.report.figures import build_figures
 from sprayer_drake.study.report.header import write_header
 from sprayer_drake.study.report.numbers import CLOSE_PCT
@@ -55,6 +56,8 @@ def write_report(out_dir: str | Path) -> dict[str, Path]:
                                                ctx.discussion)
     section_figures += sweep.write_section(ctx.doc, study, ctx.by_id,
                                            ctx.discussion)
+    section_figures += validation.write_section(ctx.doc, study, ctx.by_id,
+                                                ctx.discussion)
     fig_dir = _write_figures(ctx, section_figures)
     write_runs(ctx)
     _write_discussion(ctx)

@@ -8,9 +8,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from sprayer_drake.analysis.figures import stroke_coverage
+from sprayer_drake.core.document import Document
 from sprayer_drake.results.store import SavedRun
 from sprayer_drake.study.comparisons import Comparison
-from sprayer_drake.study.report.document import Document
 
 
 @dataclass

@@ -3,13 +3,13 @@ against the paper's 81.0 % / 95.4 %."""
 
 from __future__ import annotations
 
+from sprayer_drake.core.document import fmt
 from sprayer_drake.study.report.context import (
     ReportContext,
     fr_coverage,
     why_missing,
 )
 from sprayer_drake.study.report.figures import COVERAGE_METRICS, paper_coverage
-from sprayer_drake.study.report.numbers import fmt
 
 
 def write_coverage(ctx: ReportContext) -> None:

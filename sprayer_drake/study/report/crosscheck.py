@@ -29,11 +29,10 @@ from scipy.signal import butter, filtfilt, welch
 
 from sprayer_drake.analysis import figures as F
 from sprayer_drake.analysis.metrics import corner_height_rms_mm, rms
+from sprayer_drake.core.document import FigureEntry, fmt
 from sprayer_drake.core.figure import png_bytes
 from sprayer_drake.core.naming import CORNERS
 from sprayer_drake.results.store import PLAN_FILE
-from sprayer_drake.study.report.document import FigureEntry
-from sprayer_drake.study.report.numbers import fmt
 
 LOW_PASS_HZ = 5.0
 """Low-pass corner of the second comparison [Hz]: above the sprung and

@@ -6,10 +6,10 @@ from __future__ import annotations
 import re
 
 from sprayer_drake.analysis import figures as F
+from sprayer_drake.core.document import FigureEntry
 from sprayer_drake.core.figure import png_bytes
 from sprayer_drake.results.store import SavedRun
 from sprayer_drake.study.comparisons import BASELINE
-from sprayer_drake.study.report.document import FigureEntry
 
 PAPER_FIGURES = {
     "single_ramp": {"stroke": "8", "roll": "10", "pitch": "11"},

@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 
 from sprayer_drake.analysis.comfort import comfort_reaction as _reaction
+from sprayer_drake.core.document import fmt
 
 METRIC_LABELS = {
     "max_tire_load_N": "Maximum vertical tire load [N]",
@@ -17,24 +18,6 @@ METRIC_LABELS = {
 }
 CLOSE_PCT = 10.0
 """A value within this many percent of the paper's 'agrees'."""
-
-
-def fmt(value: float | None, unit_hint: str = "") -> str:
-    """A number for a table: thousands with separators, small with 3
-    significant digits; None -> em dash."""
-    if value is None or (isinstance(value, float) and not math.isfinite(
-            value)):
-        return "—" if value is None else str(value)
-    a = abs(value)
-    if a >= 1000:
-        return f"{value:,.0f}"
-    if a >= 100:
-        return f"{value:.1f}"
-    if a >= 1:
-        return f"{value:.2f}"
-    if a == 0:
-        return "0"
-    return f"{value:.3g}"
 
 
 def pct(value: float | None) -> str:

@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import platform
 
+from sprayer_drake.core.document import fmt
 from sprayer_drake.results.provenance import versions
 from sprayer_drake.results.store import REPLAY_FILE
 from sprayer_drake.study.report.context import ReportContext
-from sprayer_drake.study.report.numbers import fmt
 from sprayer_drake.study.report.sweep import HEADLINE
 
 WIDE_TABLE_RUNS = 12

@@ -25,9 +25,8 @@ import warnings
 import numpy as np
 
 from sprayer_drake.analysis import figures as F
+from sprayer_drake.core.document import FigureEntry, fmt
 from sprayer_drake.core.figure import png_bytes
-from sprayer_drake.study.report.document import FigureEntry
-from sprayer_drake.study.report.numbers import fmt
 
 HEADLINE = ("rms_accel_comfort_m_s2", "iso2631_av_m_s2",
             "boom_height_std_mm", "max_tire_load_N",

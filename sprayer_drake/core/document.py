@@ -1,10 +1,12 @@
 """A small document model rendered to Markdown and to self-contained HTML
-(figures embedded as base64 PNG)."""
+(figures embedded as base64 PNG), and how a number is written in its
+tables (:func:`fmt`)."""
 
 from __future__ import annotations
 
 import base64
 import html
+import math
 from dataclasses import dataclass
 
 
@@ -121,3 +123,21 @@ class Document:
                 "<meta charset=\"utf-8\">"
                 f"<title>{esc(title)}</title><style>{style}</style></head>"
                 "<body>\n" + "\n".join(body) + "\n</body></html>\n")
+
+
+def fmt(value: float | None, unit_hint: str = "") -> str:
+    """A number for a table: thousands with separators, small with 3
+    significant digits; None -> em dash."""
+    if value is None or (isinstance(value, float) and not math.isfinite(
+            value)):
+        return "—" if value is None else str(value)
+    a = abs(value)
+    if a >= 1000:
+        return f"{value:,.0f}"
+    if a >= 100:
+        return f"{value:.1f}"
+    if a >= 1:
+        return f"{value:.2f}"
+    if a == 0:
+        return "0"
+    return f"{value:.3g}"
