@@ -113,10 +113,18 @@ def _write_discussion(ctx: ReportContext) -> None:
         doc.p("In numbers: " + "; ".join(summary) + ".")
     else:
         doc.p("The study gives no published values to compare with.")
-    if any(r.terrain == "aggressive" for r in ctx.runs) and ctx.paper_values:
+    terrains = {r.terrain.partition(":")[0] for r in ctx.runs}
+    if "aggressive" in terrains and ctx.paper_values:
         ctx.discussion.append(
             "The aggressive terrain here is designed after the paper's "
             "figure 7 (its geometry is not published; docs/terrain.md), so "
             "absolute values on it are not expected to match the paper's; "
             "the signs of the changes are the sturdier comparison.")
+    if "aggressive_identified" in terrains and ctx.paper_values:
+        ctx.discussion.append(
+            "aggressive_identified is the aggressive family identified from "
+            "the paper's baseline values (studies/calibrate_aggressive_"
+            "paper.yaml, docs/terrain.md): the baseline's agreement there "
+            "is the calibration's, not an independent check; the optimized "
+            "run on it is a prediction (its values were not targets).")
     doc.items(ctx.discussion)
