@@ -56,14 +56,26 @@ def test_shipped_smoke_study_loads():
                for r in study.runs)
 
 
-@pytest.mark.parametrize("path", sorted(data_dir("studies").glob(
-    "*.yaml")), ids=lambda p: p.name)
+SHIPPED = sorted(data_dir("studies").glob("*.yaml"))
+CALIBRATIONS = [p for p in SHIPPED if p.stem.startswith("calibrate_")]
+
+
+@pytest.mark.parametrize("path", [p for p in SHIPPED
+                                  if p not in CALIBRATIONS],
+                         ids=lambda p: p.name)
 def test_every_shipped_study_validates(path):
     """Every run of every study in studies/ is a valid scenario (nothing
     runs: a study is validated whole before anything does)."""
     study = load_study(path)
     assert study.runs
     assert len({r.id for r in study.runs}) == len(study.runs)
+
+
+@pytest.mark.parametrize("path", CALIBRATIONS, ids=lambda p: p.name)
+def test_every_shipped_calibration_validates(path):
+    from sprayer_drake.calibration.spec import load_calibration
+    calibration = load_calibration(path)
+    assert calibration.parameters and calibration.metric_targets
 
 
 def test_sensitivity_study_is_a_sobol_design_of_three_parameters():

@@ -409,7 +409,7 @@ def test_aggressive_terrain_by_dotted_path_and_as_a_file(tmp_path):
      "long_wave.wavelength_x_m: must be > 0 m"),
     ("kind: aggressive\nsecond_terrace: {skew_deg: 80}\n",
      "second_terrace.skew_deg: must lie in [-60, 60] deg"),
-    ("kind: aggressive\ndx_m: 0\n", "dx_m: must lie in (0, 5] m"),
+    ("kind: aggressive\ndx_m: 0\n", "dx_m: must lie in [0.05, 5] m"),
     ("kind: aggressive\nfade_in_m: soon\n", "fade_in_m: expected a number"),
 ])
 def test_bad_aggressive_file_names_the_field(tmp_path, text, words):

@@ -60,7 +60,8 @@ class Evaluator:
         result = run_study(study, self.folder, workers=self.workers,
                            resume=True, progress=self.progress,
                            report=False, executor=self.executor,
-                           scheduler=self.scheduler)
+                           scheduler=self.scheduler,
+                           max_run_wall_s=c.max_run_wall_s)
         for e in batch:
             saved = SavedRun.read(e.label, run_dir(self.folder, e.label))
             outcome = result.outcomes[e.label]

@@ -57,6 +57,7 @@ from sprayer_drake.analysis.metrics import metric_names
 from sprayer_drake.core.errors import (
     InputError,
     as_number,
+    brief,
     optional_string,
     require_mapping,
     type_name,
@@ -64,12 +65,17 @@ from sprayer_drake.core.errors import (
 from sprayer_drake.core.paths import shipped_file
 from sprayer_drake.core.yaml_io import read_yaml_file
 from sprayer_drake.scenario.load import scenario_from_dict
+from sprayer_drake.scenario.terrain import (
+    check_terrain_covers,
+    scenario_terrain,
+)
 from sprayer_drake.study.spec import RUN_ID_PATTERN
 from sprayer_drake.study.sweep import field_type, set_path
 from sprayer_drake.study.validation import read_reference
 
 CALIBRATION_KEYS = ("name", "description", "scenario", "parameters",
-                    "targets", "regularisation", "optimizer", "sensitivity")
+                    "targets", "regularisation", "optimizer", "sensitivity",
+                    "max_run_wall_s")
 PARAMETER_KEYS = ("min", "max", "nominal", "scale")
 TARGET_KEYS = ("metrics", "series")
 METRIC_TARGET_KEYS = ("value", "tolerance")
@@ -145,6 +151,9 @@ class Calibration:
     startup_trials: int = 8
     sensitivity_step: float = 0.05
     """Central-difference step [share of each parameter's range]."""
+    max_run_wall_s: float | None = None
+    """Wall-time budget of each evaluation [s]: one past it fails (and is
+    penalised)."""
     refine_iterations: int = 2
     """Levenberg-Marquardt polish steps after the search (0: none; the
     sensitivities at the best point are computed either way)."""
@@ -185,7 +194,7 @@ def _number(value: Any, fail, where: str, positive: bool = False,
             minimum: float | None = None) -> float:
     number = as_number(value)
     if number is None or not math.isfinite(number):
-        fail(f"expected a finite number, got {value!r}", where)
+        fail(f"expected a finite number, got {brief(value)}", where)
     if positive and not number > 0:
         fail(f"must be > 0, got {number:g}", where)
     if minimum is not None and number < minimum:
@@ -196,7 +205,7 @@ def _number(value: Any, fail, where: str, positive: bool = False,
 def _whole(value: Any, fail, where: str, minimum: int) -> int:
     if isinstance(value, bool) or not isinstance(value, int) \
             or value < minimum:
-        fail(f"expected a whole number >= {minimum}, got {value!r}", where)
+        fail(f"expected a whole number >= {minimum}, got {brief(value)}", where)
     return value
 
 
@@ -225,7 +234,7 @@ def _parameters(data: Any, fail) -> list[Parameter]:
             fail(f"empty bounds: min ({lo:g}) must be < max ({hi:g})", where)
         scale = spec.get("scale", "linear")
         if scale not in ("linear", "log"):
-            fail(f"must be linear or log, got {scale!r}", f"{where}.scale")
+            fail(f"must be linear or log, got {brief(scale)}", f"{where}.scale")
         if scale == "log" and lo <= 0:
             fail("a log scale needs min > 0", where)
         nominal = _number(spec.get("nominal", 0.5 * (lo + hi) if scale ==
@@ -313,7 +322,7 @@ def calibration_from_dict(data: Any, source: str = "<calibration>",
     name = data.get("name")
     if not isinstance(name, str) or not RUN_ID_PATTERN.match(name):
         fail(f"expected a name made of letters, digits, '.', '_', '-', got "
-             f"{name!r}", "name")
+             f"{brief(name)}", "name")
     description = optional_string(data, "description", fail, "description")
     base = data.get("scenario") or {}
     if not isinstance(base, dict):
@@ -334,7 +343,7 @@ def calibration_from_dict(data: Any, source: str = "<calibration>",
                     "{sampler, trials, batch, seed, startup_trials}")
     sampler = optimizer.get("sampler", "tpe")
     if sampler not in SAMPLERS:
-        fail(f"must be one of {', '.join(SAMPLERS)}, got {sampler!r}",
+        fail(f"must be one of {', '.join(SAMPLERS)}, got {brief(sampler)}",
              "optimizer.sampler")
     trials = _whole(optimizer.get("trials", 48), fail, "optimizer.trials", 1)
     batch = _whole(optimizer.get("batch", 2), fail, "optimizer.batch", 1)
@@ -351,20 +360,25 @@ def calibration_from_dict(data: Any, source: str = "<calibration>",
              f"{step:g}", "sensitivity.step")
     refine = _whole(sensitivity.get("refine", 2), fail,
                     "sensitivity.refine", 0)
+    budget = data.get("max_run_wall_s")
+    if budget is not None:
+        budget = _number(budget, fail, "max_run_wall_s", positive=True)
     calibration = Calibration(
         name=name, source=source, base=base, parameters=parameters,
         metric_targets=metric_targets, series=series,
         description=description, regularisation=regularisation,
         sampler=sampler, trials=trials, batch=batch, seed=seed,
         startup_trials=startup, sensitivity_step=step,
-        refine_iterations=refine)
+        refine_iterations=refine, max_run_wall_s=budget)
     # the scenario at the nominal values and at both corners of the bounds
     # must be valid: a fault now, not after an hour of evaluations
     for label, values in (("nominal", calibration.nominal),
                           ("min", {p.path: p.lo for p in parameters}),
                           ("max", {p.path: p.hi for p in parameters})):
         try:
-            scenario_from_dict(calibration.scenario_mapping(values), source)
+            scenario = scenario_from_dict(calibration.scenario_mapping(values),
+                                          source)
+            check_terrain_covers(scenario, scenario_terrain(scenario))
         except InputError as exc:
             where = exc.field or "scenario"
             where = (f"parameters.{where}" if any(p.path == exc.field

@@ -2,21 +2,17 @@
 
 import argparse
 import sys
-from pathlib import Path
 
 from sprayer_drake.calibration.runner import run_calibration
 from sprayer_drake.calibration.spec import load_calibration
 from sprayer_drake.cli.exit_codes import EXIT_INTERRUPTED, EXIT_OK
-from sprayer_drake.core.errors import InputError
+from sprayer_drake.core.files import writable_folder
 
 
 def run_calibrate(args: argparse.Namespace) -> int:
     """Run the calibration the options name; return the exit code."""
     calibration = load_calibration(args.calibration)    # InputError -> 2
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise InputError("exists and is not a folder", source="command line",
-                         field="--out")
+    out = writable_folder(args.out)
     if args.scheduler is not None:
         args.executor = "dask"
     try:

@@ -15,14 +15,40 @@ from sprayer_drake.cli.simulate import run_simulate
 from sprayer_drake.cli.study import add_study_commands, positive_int
 from sprayer_drake.cli.terrain import run_terrain_show
 from sprayer_drake.cli.validate import add_validate_command
-from sprayer_drake.core.errors import InputError
+from sprayer_drake.core.errors import InputError, did_you_mean
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse with one-line errors (exit 2), no usage dump."""
+    """argparse with one-line errors (exit 2), no usage dump; a misspelt
+    option or command gets the nearest known one suggested."""
 
     def error(self, message):
-        raise InputError(message, source="command line")
+        hint = ""
+        words = message.split()
+        if message.startswith("unrecognized arguments:"):
+            options = _options(self)
+            for word in words[2:]:
+                if word.startswith("-"):
+                    hint = did_you_mean(word.split("=")[0], options)
+                    break
+        elif "invalid choice:" in message:
+            choices = [c for a in self._actions if a.choices
+                       for c in a.choices]
+            given = message.split("invalid choice:")[1].split("(")[0]
+            hint = did_you_mean(given.strip(" '"), choices)
+        raise InputError(message + hint + f" (see {self.prog} --help)",
+                         source="command line")
+
+
+def _options(parser: argparse.ArgumentParser) -> list[str]:
+    """Every option string of ``parser`` and of its sub-commands."""
+    out = []
+    for action in parser._actions:
+        out += action.option_strings
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in action.choices.values():
+                out += _options(sub)
+    return out
 
 
 def make_parser() -> argparse.ArgumentParser:

@@ -7,9 +7,10 @@ from pathlib import Path
 from sprayer_drake.analysis.metrics import compute_metrics
 from sprayer_drake.cli.exit_codes import EXIT_FAILED, EXIT_OK
 from sprayer_drake.core.errors import SimulationFailed
-from sprayer_drake.core.files import atomic_write_bytes
+from sprayer_drake.core.files import atomic_write_bytes, writable_folder
 from sprayer_drake.core.naming import CORNERS
 from sprayer_drake.results.outputs import write_run_outputs
+from sprayer_drake.results.store import clear_run
 from sprayer_drake.scenario.load import load_scenario
 from sprayer_drake.sim.replay import replay_meshcat
 from sprayer_drake.sim.simulate import simulate
@@ -49,6 +50,7 @@ def run_simulate(args: argparse.Namespace) -> int:
         value = getattr(args, name)
         if value is not None:
             overrides[key] = value
+    out = writable_folder(args.out)
     scenario = load_scenario(args.scenario, overrides)
     meshcat = None
     if args.replay:
@@ -60,7 +62,8 @@ def run_simulate(args: argparse.Namespace) -> int:
         print(f"sprayer-drake: {exc}; nothing written", file=sys.stderr)
         return EXIT_FAILED
     metrics = compute_metrics(log, scenario.metrics_start_s)
-    out = Path(args.out)
+    if out.is_dir():
+        clear_run(out)        # an earlier run's files go, all of them
     write_run_outputs(out, log, metrics, dict(log.attrs), frames)
     if meshcat is not None:
         atomic_write_bytes(out / "replay.html", meshcat.StaticHtml().encode())

@@ -9,10 +9,10 @@ failed (the others are saved, the report lists the failures); 2 bad input
 
 import argparse
 import sys
-from pathlib import Path
 
 from sprayer_drake.cli.exit_codes import EXIT_INTERRUPTED, EXIT_OK
-from sprayer_drake.core.errors import InputError
+from sprayer_drake.core.errors import InputError, brief
+from sprayer_drake.core.files import writable_folder
 from sprayer_drake.core.paths import shipped_names
 from sprayer_drake.study.report import write_report
 from sprayer_drake.study.runner import run_study
@@ -24,7 +24,7 @@ def positive_int(text: str) -> int:
         value = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(
-            f"expected a whole number, got {text!r}") from None
+            f"expected a whole number, got {brief(text)}") from None
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
     return value
@@ -39,22 +39,25 @@ def _cmd_study(args) -> int:
         if not args.scheduler.startswith(("tcp://", "tls://", "ws://",
                                           "wss://", "inproc://")):
             raise InputError(f"expected an address like tcp://HOST:PORT, "
-                             f"got {args.scheduler!r}",
+                             f"got {brief(args.scheduler)}",
                              source="command line", field="--scheduler")
         args.executor = "dask"
     args.executor = args.executor or "local"
     if args.replay:
         study.replay = True
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise InputError("exists and is not a folder", source="command line",
-                         field="--out")
+    out = writable_folder(args.out)
+    if args.resume and args.overwrite:
+        raise InputError("--resume keeps finished runs, --overwrite runs "
+                         "them again: choose one", source="command line",
+                         field="--overwrite")
     try:
         progress = False if args.no_progress else (
             True if sys.stderr.isatty() else "lines")
         result = run_study(study, out, workers=args.workers,
                            resume=args.resume, progress=progress,
-                           executor=args.executor, scheduler=args.scheduler)
+                           executor=args.executor, scheduler=args.scheduler,
+                           overwrite=args.overwrite,
+                           max_run_wall_s=args.max_run_wall)
     except KeyboardInterrupt:
         print(f"sprayer-drake: interrupted; finished runs are kept in {out}"
               "/runs (continue with --resume)", file=sys.stderr)
@@ -121,6 +124,14 @@ def add_study_commands(subparsers, parser_class=None) -> None:
     study.add_argument("--resume", action="store_true",
                        help="keep runs already finished in DIR (same "
                             "scenario) and run only the others")
+    study.add_argument("--overwrite", action="store_true",
+                       help="run again the runs already finished in DIR "
+                            "(without it, or --resume, a DIR holding "
+                            "finished runs is refused)")
+    study.add_argument("--max-run-wall", type=float, metavar="S",
+                       help="stop a run after S s of wall time and record "
+                            "it as failed (default: the study's "
+                            "max_run_wall_s, else none)")
     study.add_argument("--replay", action="store_true",
                        help="write runs/<id>/replay.html, a self-contained "
                             "3-D replay of each run, linked from the report "

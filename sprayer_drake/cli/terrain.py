@@ -8,6 +8,7 @@ from pathlib import Path
 from sprayer_drake.cli.exit_codes import EXIT_OK
 from sprayer_drake.core.errors import InputError
 from sprayer_drake.core.figure import save_png
+from sprayer_drake.core.files import writable_folder
 from sprayer_drake.terrain.plot import terrain_figure
 from sprayer_drake.terrain.specs import load_terrain
 
@@ -18,6 +19,10 @@ def run_terrain_show(args: argparse.Namespace) -> int:
     if out.suffix.lower() != ".png":
         raise InputError("--out must name a .png file", source="command line",
                          field="--out")
+    if out.is_dir():
+        raise InputError(f"{out} is a folder, not a .png file",
+                         source="command line", field="--out")
+    writable_folder(out.parent)
     terrain = load_terrain(args.spec)
     x_range = None
     if args.x_range is not None:

@@ -5,6 +5,7 @@ from pathlib import Path
 
 from sprayer_drake.cli.exit_codes import EXIT_OK
 from sprayer_drake.core.errors import InputError
+from sprayer_drake.core.files import writable_folder
 from sprayer_drake.study.validation import (
     DEFAULT_MAX_LAG_S,
     aligned_channels,
@@ -18,10 +19,7 @@ from sprayer_drake.study.validation import (
 
 def run_validate(args: argparse.Namespace) -> int:
     """Validate the run the options name; return the exit code."""
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise InputError("exists and is not a folder", source="command line",
-                         field="--out")
+    out = writable_folder(args.out)
     if not args.max_lag > 0:
         raise InputError(f"must be > 0 s, got {args.max_lag}",
                          source="command line", field="--max-lag")

@@ -7,16 +7,45 @@ reported as failed, never as a result.
 """
 
 
+def _one_line(text: str) -> str:
+    """``text`` with its line breaks shown, not made (a user's key or value
+    may hold them; the message stays one line)."""
+    return str(text).replace("\r", "\\r").replace("\n", "\\n")
+
+
 class InputError(ValueError):
-    """Bad user input: a scenario field, a file, a command-line value."""
+    """Bad user input: a scenario field, a file, a command-line value. Its
+    message is one line: ``source: field: what is wrong``."""
 
     def __init__(self, message: str, *, source: str | None = None,
                  field: str | None = None):
-        where = ": ".join(p for p in (source, field) if p)
+        where = ": ".join(_one_line(p) for p in (source, field) if p)
         self.source = source
         self.field = field
         self.detail = message
+        message = _one_line(message)
         super().__init__(f"{where}: {message}" if where else message)
+
+
+BRIEF_CHARS = 60
+"""Longest repr of a user's value an error message shows."""
+
+
+def brief(value) -> str:
+    """``repr(value)``, cut to :data:`BRIEF_CHARS` (a message stays one
+    short line whatever the input holds)."""
+    text = repr(value)
+    return text if len(text) <= BRIEF_CHARS else \
+        text[:BRIEF_CHARS - 3] + "..."
+
+
+def did_you_mean(name: str, known) -> str:
+    """ ``" (did you mean 'x'?)"`` for the closest of ``known``, or ""."""
+    import difflib
+
+    close = difflib.get_close_matches(str(name), [str(k) for k in known],
+                                      n=1, cutoff=0.6)
+    return f" (did you mean '{close[0]}'?)" if close else ""
 
 
 def type_name(value) -> str:
@@ -49,7 +78,8 @@ def require_mapping(data, known, fail, where: str, expected: str) -> None:
         fail(f"expected {expected}, got {type_name(data)}", where)
     for key in data:
         if key not in known:
-            fail(f"unknown field (known: {', '.join(known)})",
+            fail(f"unknown field{did_you_mean(key, known)} (known: "
+                 f"{', '.join(known)})",
                  f"{where}.{key}" if where else str(key))
 
 

@@ -34,15 +34,46 @@ _UniqueKeyLoader.add_constructor(
     yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_unique_mapping)
 
 
+def yaml_error_text(exc: yaml.YAMLError) -> str:
+    """A YAML error as one line, with the line and column it points at."""
+    mark = getattr(exc, "problem_mark", None) or getattr(
+        exc, "context_mark", None)
+    problem = getattr(exc, "problem", None) or (
+        str(exc).strip().splitlines() or ["invalid"])[0]
+    where = (f"line {mark.line + 1}, column {mark.column + 1}: "
+             if mark is not None else "")
+    return f"not valid YAML ({where}{problem})"
+
+
+def read_text_file(path: Path, source: str, what: str) -> str:
+    """The UTF-8 text of ``path``; InputError for a missing file, a
+    folder, a binary file or another encoding."""
+    if not path.exists():
+        raise InputError(f"{what} file does not exist", source=source)
+    if not path.is_file():
+        raise InputError(f"is a folder, not a {what} file", source=source)
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise InputError(f"cannot read it ({exc.strerror or exc})",
+                         source=source) from None
+    if b"\x00" in data:
+        raise InputError(f"not a text file (NUL bytes: binary, or UTF-16); "
+                         f"a {what} file is UTF-8 text", source=source)
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise InputError(f"not UTF-8 text (byte {exc.start}); a {what} file "
+                         "is UTF-8 text", source=source) from None
+
+
 def read_yaml_file(path: Path, source: str, what: str = "study") -> Any:
     """The content of the YAML file ``path``; ``what`` names the kind of
-    file in the message when it does not exist."""
-    if not path.is_file():
-        raise InputError(f"{what} file does not exist", source=source)
+    file in the messages."""
+    text = read_text_file(Path(path), source, what)
     try:
-        return yaml.load(path.read_text(), Loader=_UniqueKeyLoader)
+        return yaml.load(text, Loader=_UniqueKeyLoader)
     except _DuplicateKey as exc:
         raise InputError(str(exc), source=source) from None
     except yaml.YAMLError as exc:
-        first = str(exc).splitlines()[0]
-        raise InputError(f"not valid YAML ({first})", source=source) from None
+        raise InputError(yaml_error_text(exc), source=source) from None

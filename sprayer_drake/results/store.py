@@ -20,6 +20,8 @@ from pathlib import Path
 from typing import Any
 
 import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
 
 RUN_FILES = ("log.parquet", "metrics.json", "run.json")
 """The files of a finished run."""
@@ -44,29 +46,40 @@ def read_json(path: Path) -> dict | None:
 
 
 def run_is_finished(folder: Path, scenario: dict | None = None) -> bool:
-    """A run folder holds a finished run (all of log.parquet, metrics.json,
-    run.json) and, if ``scenario`` is given, for that resolved scenario."""
+    """A run folder holds a finished, whole run (log.parquet with a valid
+    footer, metrics.json and run.json that parse) and, if ``scenario`` is
+    given, for that resolved scenario. A half-written or damaged folder is
+    not finished: a resumed study runs it again."""
     if not all((folder / name).is_file() for name in RUN_FILES):
         return False
-    if scenario is None:
-        return True
     saved = read_json(folder / "run.json")
-    return saved is not None and saved.get("scenario") == scenario
+    if not isinstance(saved, dict) or not isinstance(
+            read_json(folder / "metrics.json"), dict):
+        return False
+    try:
+        pq.read_metadata(folder / "log.parquet")
+    except (OSError, ValueError, pa.ArrowException):
+        return False
+    return scenario is None or saved.get("scenario") == scenario
 
 
 def run_status(folder: Path) -> str:
-    """'ok', 'failed' or 'missing' for a saved run folder."""
+    """'ok', 'failed' or 'missing' for a saved run folder (a metrics.json
+    that does not parse is missing)."""
     if (folder / FAILED_FILE).is_file():
         return "failed"
-    if (folder / "metrics.json").is_file():
+    if isinstance(read_json(folder / "metrics.json"), dict):
         return "ok"
     return "missing"
 
 
 def clear_run(folder: Path) -> None:
-    """Remove what an earlier run left in ``folder``."""
+    """Remove what an earlier run left in ``folder``: its files, and the
+    temporary files of a write that was cut short (``.<name>.*``)."""
     for name in (*RUN_FILES, FAILED_FILE, REPLAY_FILE, PLAN_FILE):
         (folder / name).unlink(missing_ok=True)
+        for partial in folder.glob(f".{name}.*"):
+            partial.unlink(missing_ok=True)
 
 
 @dataclass

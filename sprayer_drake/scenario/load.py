@@ -13,10 +13,9 @@ import dataclasses
 import json
 from pathlib import Path
 
-import yaml
-
-from sprayer_drake.core.errors import InputError
+from sprayer_drake.core.errors import InputError, type_name
 from sprayer_drake.core.schema import load_typed
+from sprayer_drake.core.yaml_io import read_yaml_file
 from sprayer_drake.scenario.config import Scenario
 from sprayer_drake.scenario.validate import validate_scenario
 
@@ -46,14 +45,21 @@ def load_scenario(path: str | Path | None = None,
     source = str(path) if path is not None else "<defaults>"
     data: dict = {}
     if path is not None:
-        path = Path(path)
-        if not path.is_file():
-            raise InputError("scenario file does not exist", source=source)
-        try:
-            data = yaml.safe_load(path.read_text()) or {}
-        except yaml.YAMLError as exc:
-            first = str(exc).splitlines()[0]
-            raise InputError(f"not valid YAML ({first})", source=source)
+        data = read_yaml_file(Path(path), source, what="scenario")
+        if data is None:
+            data = {}
+        if isinstance(data, dict) and "runs" in data or isinstance(
+                data, dict) and "sweep" in data:
+            raise InputError("is a study file (it has runs or a sweep): run "
+                             "it with `sprayer-drake study FILE`",
+                             source=source)
+        if isinstance(data, dict) and "parameters" in data and \
+                "targets" in data:
+            raise InputError("is a calibration file: run it with "
+                             "`sprayer-drake calibrate FILE`", source=source)
+        if not isinstance(data, dict):
+            raise InputError(f"a scenario file is a mapping of scenario "
+                             f"fields, got {type_name(data)}", source=source)
     overrides = overrides or {}
     for dotted, value in overrides.items():
         node = data

@@ -6,7 +6,6 @@ the diagram is built (the builder only wires a solved plan in)."""
 import time
 from typing import Callable
 
-import numpy as np
 import pandas as pd
 from pydrake.systems.analysis import Simulator
 
@@ -15,17 +14,20 @@ from sprayer_drake.results.provenance import package_version
 from sprayer_drake.results.store import PLAN_FRAME
 from sprayer_drake.scenario.config import Scenario
 from sprayer_drake.scenario.load import scenario_as_dict
-from sprayer_drake.scenario.terrain import scenario_terrain
+from sprayer_drake.scenario.terrain import (
+    check_terrain_covers,
+    scenario_terrain,
+)
 from sprayer_drake.sim.diagram import SprayerDiagram, build_diagram
 from sprayer_drake.sim.numerics import numerics_caveats
+from sprayer_drake.sim.plausibility import PlausibilityMonitor
 from sprayer_drake.sim.runlog import make_runlog
 from sprayer_drake.suspension.variants import SUSPENSION_VARIANTS
 from sprayer_drake.trajopt.problem import optimise_cylinder_forces
 
 CHECK_INTERVAL_S = 0.5
-"""Simulated time between divergence checks (and progress reports) [s]."""
-MAX_PLAUSIBLE_SPEED_M_S = 60.0
-"""A body faster than this has diverged [m/s]."""
+"""Simulated time between plausibility checks (and progress reports)
+[s]."""
 
 Progress = Callable[[float, float], None]
 """progress(simulated_time_s, duration_s)."""
@@ -35,18 +37,21 @@ time_s, e.g. to step the boom target height."""
 
 
 def run_diagram(sd: SprayerDiagram, progress: Progress | None = None,
-                actions: list[Action] = ()) -> pd.DataFrame:
+                actions: list[Action] = (),
+                max_wall_s: float | None = None) -> pd.DataFrame:
     """Advance a built diagram to the scenario's duration; return the RunLog.
 
     ``actions`` are called at their times (see :data:`Action`). Raises
-    :class:`SimulationFailed` if the solver raises or the state becomes
-    non-finite or implausibly fast.
+    :class:`SimulationFailed` if the solver raises, or the run stops being
+    a machine on its terrain (:mod:`.plausibility`: non-finite or diverged
+    state, rolled over, off the terrain, every tire off the ground), or
+    outlasts ``max_wall_s`` [s] of wall time.
     """
     duration = sd.scenario.duration_s
     simulator = Simulator(sd.diagram)
     context = simulator.get_mutable_context()
-    plant_context = sd.plant.GetMyContextFromRoot(context)
     wall_start = time.perf_counter()
+    monitor = PlausibilityMonitor(sd, max_wall_s)
     if sd.visualizer is not None:
         sd.visualizer.StartRecording()
     simulator.Initialize()
@@ -61,13 +66,7 @@ def run_diagram(sd: SprayerDiagram, progress: Progress | None = None,
         except (RuntimeError, ValueError, ArithmeticError) as exc:
             first = str(exc).strip().splitlines()[0]
             raise SimulationFailed(first, time_s=context.get_time()) from None
-        v = sd.plant.GetVelocities(plant_context)
-        if not (np.all(np.isfinite(sd.plant.GetPositions(plant_context)))
-                and np.all(np.isfinite(v))):
-            raise SimulationFailed("state became non-finite", time_s=t)
-        if np.max(np.abs(v)) > MAX_PLAUSIBLE_SPEED_M_S * 10:
-            raise SimulationFailed("state diverged (implausible velocity)",
-                                   time_s=t)
+        monitor.check(context, t)
         while pending and pending[0][0] <= t + 1e-12:
             pending.pop(0)[1](sd, context)
         if progress is not None:
@@ -96,7 +95,8 @@ def run_diagram(sd: SprayerDiagram, progress: Progress | None = None,
 
 
 def simulate(scenario: Scenario, progress: Progress | None = None,
-             meshcat=None, *, frames: dict | None = None) -> pd.DataFrame:
+             meshcat=None, *, frames: dict | None = None,
+             max_wall_s: float | None = None) -> pd.DataFrame:
     """Build and run ``scenario``; return its RunLog.
 
     The RunLog is a pandas DataFrame, one row per ``log_period_s`` sample,
@@ -112,19 +112,22 @@ def simulate(scenario: Scenario, progress: Progress | None = None,
       ``meshcat.StaticHtml()`` afterwards is a self-contained replay;
     - ``frames``, if given, receives the run's other tables by file stem
       (``trajopt_plan``: the plan a ``trajopt_replay`` run replayed), for
-      :func:`sprayer_drake.results.outputs.write_run_outputs`.
+      :func:`sprayer_drake.results.outputs.write_run_outputs`;
+    - ``max_wall_s``: a wall-time budget [s]; past it the run fails.
 
     Raises :class:`~sprayer_drake.core.errors.SimulationFailed` if the run
-    diverges or Drake's solver gives up, and
+    diverges, rolls over, leaves its terrain, loses every tire's contact,
+    outlasts its budget or Drake's solver gives up, and
     :class:`~sprayer_drake.core.errors.InputError` for bad input found
-    while building (a model or terrain file, infeasible trajectory-
-    optimisation limits)."""
+    before the run (a model or terrain file, a terrain that does not cover
+    the run's path, infeasible trajectory-optimisation limits)."""
     terrain = scenario_terrain(scenario)
+    check_terrain_covers(scenario, terrain)
     plan = None
     if SUSPENSION_VARIANTS[scenario.suspension].needs_plan:
         plan = optimise_cylinder_forces(scenario, terrain=terrain)
     sd = build_diagram(scenario, meshcat, plan=plan, terrain=terrain)
-    log = run_diagram(sd, progress)
+    log = run_diagram(sd, progress, max_wall_s=max_wall_s)
     if frames is not None and sd.trajopt is not None:
         frames[PLAN_FRAME] = sd.trajopt.plan
     return log

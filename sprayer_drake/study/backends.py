@@ -103,6 +103,13 @@ class LocalBackend:
             if pool is not None:
                 stop_pool(pool)
 
+    def kill(self, future) -> None:
+        """End the worker running ``future`` (it hangs); its slot gets a
+        new pool."""
+        slot = self.slots.pop(future)
+        stop_pool(self.pools[slot])
+        self.pools[slot] = None
+
 
 SCHEDULER_TIMEOUT_S = 10.0
 """How long to try to reach a ``--scheduler`` before giving up [s]."""
@@ -183,6 +190,11 @@ class DaskBackend:
             self.close()
         except Exception:
             pass
+
+    def kill(self, future) -> None:
+        """Give up a run that hangs (its Dask worker goes on until it ends
+        or the cluster restarts it)."""
+        future.cancel()
 
 
 def stop_pool(pool: ProcessPoolExecutor) -> None:

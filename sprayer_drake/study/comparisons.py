@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Sequence
 
-from sprayer_drake.core.errors import require_mapping, type_name
+from sprayer_drake.core.errors import brief, require_mapping, type_name
 from sprayer_drake.scenario.load import resolved_scenario
 
 COMPARISON_KEYS = ("baseline", "variant")
@@ -57,7 +57,7 @@ def parse_comparisons(data: Any, runs: list, fail
                 if value is None:
                     fail("missing", f"{where}.{key}")
                 if value not in ids:
-                    fail(f"{value!r} is not a run id (runs: "
+                    fail(f"{brief(value)} is not a run id (runs: "
                          f"{', '.join(ids)})", f"{where}.{key}")
             if item["baseline"] == item["variant"]:
                 fail("baseline and variant are the same run", where)
@@ -99,10 +99,10 @@ def parse_crosscheck(data: Any, runs: list, fail) -> list[CrossCheck]:
             if value is None:
                 continue
             if value not in by_id:
-                fail(f"{value!r} is not a run id", f"{where}.{key}")
+                fail(f"{brief(value)} is not a run id", f"{where}.{key}")
             kind = need[key.split("[")[0]]
             if by_id[value].scenario.suspension != kind:
-                fail(f"{value!r} must be a suspension: {kind} run, it is "
+                fail(f"{brief(value)} must be a suspension: {kind} run, it is "
                      f"{by_id[value].scenario.suspension}", f"{where}.{key}")
         terrains = {by_id[v].scenario.terrain for _, v in refs if v}
         if len(terrains) > 1:

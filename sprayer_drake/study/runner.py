@@ -17,8 +17,15 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from sprayer_drake.core.errors import InputError
+from sprayer_drake.core.files import writable_folder
+from sprayer_drake.core.paths import CACHE_ENV, cache_root
 from sprayer_drake.results.outputs import write_json, write_metrics_csv
-from sprayer_drake.results.store import clear_run, run_dir, run_is_finished
+from sprayer_drake.results.store import (
+    RUN_FILES,
+    clear_run,
+    run_dir,
+    run_is_finished,
+)
 from sprayer_drake.scenario.config import Scenario
 from sprayer_drake.scenario.load import resolved_scenario
 from sprayer_drake.study.backends import (
@@ -67,7 +74,8 @@ class StudyResult:
 def run_study(study: Study, out_dir: str | Path, workers: int | None = None,
               resume: bool = False, progress: bool | str = True,
               report: bool = True, executor: str = "local",
-              scheduler: str | None = None) -> StudyResult:
+              scheduler: str | None = None, overwrite: bool = False,
+              max_run_wall_s: float | None = None) -> StudyResult:
     """Run every run of ``study`` in worker processes; write OUT (see the
     module docstring). A failing run is recorded in its ``failed.json`` and
     the others go on. With ``resume``, runs already finished in OUT (for the
@@ -81,7 +89,13 @@ def run_study(study: Study, out_dir: str | Path, workers: int | None = None,
     worker processes, or the existing cluster at ``scheduler``,
     ``tcp://HOST:PORT``, whose workers must see OUT at the same path).
     Either way each worker writes its run folder itself (atomically), and a
-    run whose worker died is retried once, then recorded as failed."""
+    run whose worker died is retried once, then recorded as failed.
+
+    Without ``resume`` or ``overwrite``, an OUT that holds finished runs of
+    this study is refused (InputError): they would be thrown away.
+    ``max_run_wall_s`` (default: the study's ``max_run_wall_s``) stops a
+    run after that much wall time and records it as failed; a worker that
+    does not answer for a minute past it is killed."""
     started = time.perf_counter()
     out = Path(out_dir)
     if executor not in EXECUTORS:
@@ -90,10 +104,24 @@ def run_study(study: Study, out_dir: str | Path, workers: int | None = None,
     if scheduler is not None and executor != "dask":
         raise InputError("needs the dask executor (--executor dask)",
                          field="scheduler")
-    if out.exists() and not out.is_dir():
-        raise InputError("exists and is not a folder", source=str(out))
+    writable_folder(out, source=str(out), field="out")
+    writable_folder(cache_root(), source=CACHE_ENV, field="terrain mesh cache")
     if workers is not None and workers < 1:
         raise InputError(f"must be >= 1, got {workers}", field="workers")
+    budget = max_run_wall_s if max_run_wall_s is not None \
+        else study.max_run_wall_s
+    if budget is not None and not budget > 0:
+        raise InputError(f"must be > 0 s, got {budget}",
+                         field="max_run_wall_s")
+    if not resume and not overwrite:
+        finished = [r.id for r in study.runs
+                    if run_is_finished(run_dir(out, r.id))]
+        if finished:
+            raise InputError(
+                f"holds {len(finished)} finished run(s) of this study ("
+                f"{', '.join(finished[:3])}{', ...' if len(finished) > 3 else ''}"
+                "): continue with --resume, or --overwrite to run them again",
+                source=str(out))
     outcomes: dict[str, RunOutcome] = {}
     todo: list[tuple[StudyRun, str]] = []
     for run in study.runs:
@@ -107,6 +135,8 @@ def run_study(study: Study, out_dir: str | Path, workers: int | None = None,
         note = ""
         if resume and run_is_finished(folder):
             note = "redone: the saved run had a different scenario"
+        elif resume and any((folder / name).exists() for name in RUN_FILES):
+            note = "redone: the saved run was incomplete or damaged"
         todo.append((run, note))
 
     # the backend first: a scheduler that cannot be reached is bad input,
@@ -126,7 +156,8 @@ def run_study(study: Study, out_dir: str | Path, workers: int | None = None,
             clear_run(folder)
             outcomes[run.id] = RunOutcome(run.id, "pending", note=note)
             tasks.append(Task(run.id, run.scenario_input, study.source,
-                               str(folder), study.name, study.replay))
+                              str(folder), study.name, study.replay,
+                              max_wall_s=budget))
     except BaseException:
         if backend is not None:
             backend.abort()
@@ -157,6 +188,13 @@ def run_cost(scenario: Scenario) -> float:
 
 MAX_ATTEMPTS = 2
 """A run whose worker dies is tried once more, then recorded as failed."""
+HANG_GRACE_S = 60.0
+"""A run past its wall-time budget stops itself at its next check (every
+0.5 s of simulated time); one that has not answered this much later hangs,
+and its worker is killed [s]."""
+SPAWN_ALLOWANCE_S = 120.0
+"""Time a worker may take to start a run it was handed (a new process
+imports Drake) before the hang check counts [s]."""
 
 
 def _run_tasks(study: Study, tasks: list[Task], backend,
@@ -169,9 +207,12 @@ def _run_tasks(study: Study, tasks: list[Task], backend,
     workers = backend.workers
     bars = Progress(progress, len(tasks), workers, study.name, costs)
 
+    started: dict[str, float] = {}
+
     def drain():
         for event in backend.events_now():
             if event[0] == "start":
+                started.setdefault(event[1], time.monotonic())
                 bars.start(event[1], event[2])
             elif event[0] == "progress":
                 bars.advance(event[1], event[2])
@@ -194,14 +235,36 @@ def _run_tasks(study: Study, tasks: list[Task], backend,
 
     waiting = list(tasks)
     in_flight: dict = {}
+    submitted: dict = {}
     try:
         while waiting or in_flight:
             while waiting and len(in_flight) < workers:
                 task = waiting.pop(0)
-                in_flight[backend.submit(task)] = task
+                future = backend.submit(task)
+                in_flight[future] = task
+                submitted[future] = time.monotonic()
+                started.pop(task.run_id, None)
                 bars.submitted(task.run_id)
             time.sleep(0.05)
             drain()
+            for future in [f for f in in_flight if not f.done()]:
+                task = in_flight[future]
+                # from the run's start (its worker is up), else from its
+                # submission with time for a worker process to start
+                begun = started.get(task.run_id,
+                                    submitted[future] + SPAWN_ALLOWANCE_S)
+                if task.max_wall_s is not None and (
+                        time.monotonic() - begun
+                        > task.max_wall_s + HANG_GRACE_S):
+                    # the worker did not stop the run itself: it hangs
+                    backend.kill(future)
+                    in_flight.pop(future)
+                    record(task, {
+                        "status": "failed", "error_type": "WallTimeBudget",
+                        "attempt": task.attempt,
+                        "error": f"no answer {HANG_GRACE_S:g} s past its "
+                                 f"wall-time budget of {task.max_wall_s:g} "
+                                 "s: its worker was killed"})
             for future in [f for f in in_flight if f.done()]:
                 task = in_flight.pop(future)
                 try:

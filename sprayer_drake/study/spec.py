@@ -38,6 +38,7 @@ with the package is also found by its name (``paper_2023``, ``smoke``):
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 import re
 from dataclasses import dataclass, field
@@ -47,6 +48,8 @@ from typing import Any
 from sprayer_drake.core.errors import (
     InputError,
     as_number,
+    brief,
+    did_you_mean,
     optional_string,
     require_mapping,
     type_name,
@@ -55,6 +58,10 @@ from sprayer_drake.core.paths import shipped_file
 from sprayer_drake.core.yaml_io import read_yaml_file
 from sprayer_drake.scenario.config import Scenario
 from sprayer_drake.scenario.load import resolved_scenario, scenario_from_dict
+from sprayer_drake.scenario.terrain import (
+    check_terrain_covers,
+    scenario_terrain,
+)
 from sprayer_drake.study.comparisons import (
     Comparison,
     CrossCheck,
@@ -65,7 +72,8 @@ from sprayer_drake.study.sweep import parse_sweep, point_mapping
 from sprayer_drake.study.validation import ValidationEntry, parse_validation
 
 STUDY_KEYS = ("name", "description", "defaults", "runs", "sweep",
-              "comparisons", "paper", "replay", "crosscheck", "validation")
+              "comparisons", "paper", "replay", "crosscheck", "validation",
+              "max_run_wall_s")
 RUN_KEYS = ("id", "scenario", "description")
 RUN_ID_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")
 """A run id is a folder name on any file system: letters, digits, ``.``,
@@ -108,6 +116,8 @@ class Study:
     crosscheck: list[CrossCheck] = field(default_factory=list)
     sweep: Any = None
     """The :class:`sprayer_drake.study.sweep.Sweep`, if the study has one."""
+    max_run_wall_s: float | None = None
+    """Wall-time budget of each run [s]: a run past it is failed."""
     validation: list[ValidationEntry] = field(default_factory=list)
     """Runs validated against reference time series (the report's
     Validation section)."""
@@ -203,15 +213,23 @@ def study_from_dict(data: Any, source: str = "<study>",
     if not isinstance(data, dict):
         fail(f"expected a mapping with keys {', '.join(STUDY_KEYS)}, got "
              f"{type_name(data)}")
+    scenario_fields = {f.name for f in dataclasses.fields(Scenario)}
+    if not set(data) & set(STUDY_KEYS) and set(data) & scenario_fields:
+        fail("is a scenario file (its fields are a scenario's): run it with "
+             "`sprayer-drake simulate --scenario FILE`")
+    if "parameters" in data and "targets" in data:
+        fail("is a calibration file: run it with `sprayer-drake calibrate "
+             "FILE`")
     for key in data:
         if key not in STUDY_KEYS:
-            fail(f"unknown field (known: {', '.join(STUDY_KEYS)})", str(key))
+            fail(f"unknown field{did_you_mean(key, STUDY_KEYS)} (known: "
+                 f"{', '.join(STUDY_KEYS)})", str(key))
 
     name = data.get("name")
     if name is None:
         fail("missing (every study needs a name)", "name")
     if not isinstance(name, str) or not name.strip():
-        fail(f"expected a non-empty string, got {name!r}", "name")
+        fail(f"expected a non-empty string, got {brief(name)}", "name")
     description = optional_string(data, "description", fail, "description")
 
     defaults = data.get("defaults") or {}
@@ -227,12 +245,13 @@ def study_from_dict(data: Any, source: str = "<study>",
     if has_sweep:
         sweep = _sweep_runs(data["sweep"], defaults, runs, seen, source,
                             fail)
+    _check_terrains(runs, fail)
     comparisons, inferred = parse_comparisons(data.get("comparisons"), runs,
                                               fail)
     paper = _parse_paper(data.get("paper") or {}, runs, fail)
     replay = data.get("replay", False)
     if not isinstance(replay, bool):
-        fail(f"expected true or false, got {replay!r}", "replay")
+        fail(f"expected true or false, got {brief(replay)}", "replay")
     ids = [r.id for r in runs]
     for r in runs:
         if r.scenario.suspension == "trajopt_replay" and "replay" not in r.id:
@@ -242,11 +261,17 @@ def study_from_dict(data: Any, source: str = "<study>",
                  "'replay'", where)
     crosscheck = parse_crosscheck(data.get("crosscheck"), runs, fail)
     validation = parse_validation(data.get("validation"), ids, folder, fail)
+    budget = data.get("max_run_wall_s")
+    if budget is not None:
+        budget = as_number(budget)
+        if budget is None or not budget > 0 or not math.isfinite(budget):
+            fail(f"must be a positive number of seconds, got "
+                 f"{data.get('max_run_wall_s')!r}", "max_run_wall_s")
     return Study(name=name.strip(), description=description.strip(),
                  source=source, defaults=defaults, runs=runs,
                  comparisons=comparisons, comparisons_inferred=inferred,
                  paper=paper, replay=replay, crosscheck=crosscheck,
-                 sweep=sweep, validation=validation)
+                 sweep=sweep, validation=validation, max_run_wall_s=budget)
 
 
 def _parse_runs(runs_data: Any, has_sweep: bool, defaults: dict,
@@ -271,19 +296,19 @@ def _parse_runs(runs_data: Any, has_sweep: bool, defaults: dict,
         if run_id is None:
             fail("missing (every run needs an id)", f"{where}.id")
         if not isinstance(run_id, str):
-            fail(f"expected a string, got {type_name(run_id)} {run_id!r}",
+            fail(f"expected a string, got {type_name(run_id)} {brief(run_id)}",
                  f"{where}.id")
         if not RUN_ID_PATTERN.match(run_id):
-            fail(f"{run_id!r} is not a safe folder name (letters, digits, "
+            fail(f"{brief(run_id)} is not a safe folder name (letters, digits, "
                  "'.', '_', '-'; not starting with '.' or '-'; at most 64 "
                  "characters)", f"{where}.id")
         folded = run_id.casefold()
         if folded in seen:
             first_where, first_id = seen[folded]
             if first_id == run_id:
-                fail(f"{run_id!r} used twice (also {first_where})",
+                fail(f"{brief(run_id)} used twice (also {first_where})",
                      f"{where}.id")
-            fail(f"{run_id!r} clashes with {first_id!r} ({first_where}): "
+            fail(f"{brief(run_id)} clashes with {first_id!r} ({first_where}): "
                  "ids must differ in more than letter case", f"{where}.id")
         seen[folded] = (f"{where}.id", run_id)
         run_description = optional_string(item, "description", fail,
@@ -313,6 +338,23 @@ def _parse_runs(runs_data: Any, has_sweep: bool, defaults: dict,
     return runs
 
 
+def _check_terrains(runs: list[StudyRun], fail) -> None:
+    """Every run's terrain loads and covers its path (each terrain loaded
+    once): a fault now, not in a worker after the others have run."""
+    loaded: dict = {}
+    for i, run in enumerate(runs):
+        s = run.scenario
+        key = (s.terrain, dataclasses.astuple(s.aggressive_terrain))
+        where = ("sweep" if run.sweep_values is not None
+                 else f"runs[{i}]") + ".scenario.terrain"
+        try:
+            if key not in loaded:
+                loaded[key] = scenario_terrain(s)
+            check_terrain_covers(s, loaded[key])
+        except InputError as exc:
+            fail(f"{exc.detail} (run {run.id})", where)
+
+
 def _parse_paper(paper_data: Any, runs: list[StudyRun], fail
                  ) -> dict[str, dict[str, float]]:
     """``paper``: published values, run id -> metric name -> number."""
@@ -331,10 +373,10 @@ def _parse_paper(paper_data: Any, runs: list[StudyRun], fail
         paper[run_id] = {}
         for metric, value in values.items():
             if not isinstance(metric, str):
-                fail(f"metric names are strings, got {metric!r}", where)
+                fail(f"metric names are strings, got {brief(metric)}", where)
             number = as_number(value)
             if number is None or not math.isfinite(number):
-                fail(f"expected a finite number, got {value!r}",
+                fail(f"expected a finite number, got {brief(value)}",
                      f"{where}.{metric}")
             paper[run_id][metric] = number
     return paper
@@ -352,7 +394,7 @@ def _sweep_runs(data: Any, defaults: dict, runs: list[StudyRun],
             continue
         folded = run_id.casefold()
         if folded in seen:
-            fail(f"point {index} gets the id {run_id!r}, already used by "
+            fail(f"point {index} gets the id {brief(run_id)}, already used by "
                  f"{seen[folded][0]}", "sweep.id")
         seen[folded] = (f"sweep point {index}", run_id)
         given = point_mapping(sweep.scenario, point)

@@ -49,6 +49,7 @@ import numpy as np
 from sprayer_drake.core.errors import (
     InputError,
     as_number,
+    brief,
     optional_string,
     require_mapping,
     type_name,
@@ -228,19 +229,19 @@ def _convert(value: Any, tp: Any, fail, where: str) -> Any:
     if tp is float:
         number = as_number(value)
         if number is None or not math.isfinite(number):
-            fail(f"expected a finite number, got {value!r}", where)
+            fail(f"expected a finite number, got {brief(value)}", where)
         return number
     if tp is int:
         if isinstance(value, bool) or not isinstance(value, int):
-            fail(f"expected a whole number, got {value!r}", where)
+            fail(f"expected a whole number, got {brief(value)}", where)
         return value
     if tp is bool:
         if not isinstance(value, bool):
-            fail(f"expected true or false, got {value!r}", where)
+            fail(f"expected true or false, got {brief(value)}", where)
         return value
     if tp is str:
         if not isinstance(value, str):
-            fail(f"expected a string, got {type_name(value)} {value!r}",
+            fail(f"expected a string, got {type_name(value)} {brief(value)}",
                  where)
         return value
     fail(f"a field of type {getattr(tp, '__name__', tp)} cannot be swept",
@@ -250,7 +251,7 @@ def _convert(value: Any, tp: Any, fail, where: str) -> Any:
 def _scale(spec: dict, fail, where: str) -> str:
     scale = spec.get("scale", "linear")
     if scale not in SCALES:
-        fail(f"must be one of {', '.join(SCALES)}, got {scale!r}",
+        fail(f"must be one of {', '.join(SCALES)}, got {brief(scale)}",
              f"{where}.scale")
     return scale
 
@@ -272,11 +273,11 @@ def _values(spec: Any, tp: Any, fail, where: str) -> list:
         start, stop = as_number(spec["start"]), as_number(spec["stop"])
         for key, v in (("start", start), ("stop", stop)):
             if v is None or not math.isfinite(v):
-                fail(f"expected a finite number, got {spec[key]!r}",
+                fail(f"expected a finite number, got {brief(spec[key])}",
                      f"{where}.{key}")
         num = spec["num"]
         if isinstance(num, bool) or not isinstance(num, int):
-            fail(f"expected a whole number, got {num!r}", f"{where}.num")
+            fail(f"expected a whole number, got {brief(num)}", f"{where}.num")
         if num < 1:
             fail(f"empty range: must be >= 1, got {num}", f"{where}.num")
         scale = _scale(spec, fail, where)
@@ -312,7 +313,7 @@ def _bounds(spec: Any, tp: Any, fail, where: str) -> tuple[float, float, str]:
             fail("missing", f"{where}.{key}")
         v = as_number(spec[key])
         if v is None or not math.isfinite(v):
-            fail(f"expected a finite number, got {spec[key]!r}",
+            fail(f"expected a finite number, got {brief(spec[key])}",
                  f"{where}.{key}")
         bounds.append(v)
     lo, hi = bounds
@@ -326,7 +327,7 @@ def _bounds(spec: Any, tp: Any, fail, where: str) -> tuple[float, float, str]:
 
 def _whole(value: Any, name: str, fail, where: str, minimum: int) -> int:
     if isinstance(value, bool) or not isinstance(value, int):
-        fail(f"expected a whole number, got {value!r}", where)
+        fail(f"expected a whole number, got {brief(value)}", where)
     if value < minimum:
         fail(f"must be >= {minimum}, got {value}", where)
     return value
@@ -374,7 +375,7 @@ def parse_sweep(data: Any, fail, where: str = "sweep") -> Sweep:
     if design is None:
         fail(f"missing (one of {', '.join(DESIGNS)})", f"{where}.design")
     if design not in DESIGNS:
-        fail(f"must be one of {', '.join(DESIGNS)}, got {design!r}",
+        fail(f"must be one of {', '.join(DESIGNS)}, got {brief(design)}",
              f"{where}.design")
     scenario = data.get("scenario") or {}
     if not isinstance(scenario, dict):
@@ -418,7 +419,7 @@ def parse_sweep(data: Any, fail, where: str = "sweep") -> Sweep:
     for path, spec in params.items():
         pwhere = f"{where}.parameters.{path}"
         if not isinstance(path, str) or not path:
-            fail(f"expected a dotted scenario path, got {path!r}",
+            fail(f"expected a dotted scenario path, got {brief(path)}",
                  f"{where}.parameters")
         try:
             tp = field_type(path)

@@ -40,6 +40,7 @@ from sprayer_drake.core.document import Document, FigureEntry, fmt
 from sprayer_drake.core.errors import (
     InputError,
     as_number,
+    brief,
     require_mapping,
     type_name,
 )
@@ -287,7 +288,7 @@ def parse_validation(data, run_ids: list[str], folder: Path, fail
             if key not in item:
                 fail("missing", f"{where}.{key}")
         if item["run"] not in run_ids:
-            fail(f"{item['run']!r} is not a run id", f"{where}.run")
+            fail(f"{brief(item['run'])} is not a run id", f"{where}.run")
         if not isinstance(item["channels"], list):
             fail("expected a list of COL or COL=REFCOL",
                  f"{where}.channels")
@@ -301,7 +302,7 @@ def parse_validation(data, run_ids: list[str], folder: Path, fail
             fail(str(exc), f"{where}.reference")
         lag = as_number(item.get("max_lag_s", DEFAULT_MAX_LAG_S))
         if lag is None or not lag > 0:
-            fail(f"must be > 0 s, got {item.get('max_lag_s')!r}",
+            fail(f"must be > 0 s, got {brief(item.get('max_lag_s'))}",
                  f"{where}.max_lag_s")
         out.append(ValidationEntry(item["run"], path, tuple(channels), lag))
     return out

@@ -61,6 +61,8 @@ class Task:
     dask_events: bool = False
     """Send progress events as Dask worker events (topic
     :data:`PROGRESS_TOPIC`) instead of through a multiprocessing queue."""
+    max_wall_s: float | None = None
+    """The run's wall-time budget [s] (None: none)."""
 
 
 PROGRESS_TOPIC = "sprayer_drake_progress"
@@ -97,6 +99,16 @@ def _maybe_kill_self(run_id: str) -> None:
     os.kill(os.getpid(), signal.SIGKILL)
 
 
+HANG_ENV = "SPRAYER_DRAKE_HANG"
+"""Fault injection for the tests: the worker that starts run ``RUN_ID``
+(the variable's value) sleeps for an hour instead (a run that hangs)."""
+
+
+def _maybe_hang(run_id: str) -> None:
+    if os.environ.get(HANG_ENV) == run_id:
+        time.sleep(3600)
+
+
 def execute(task: Task) -> dict:
     """Worker: build, simulate, measure and save one run. Never raises for
     a failing run: returns its error instead."""
@@ -112,12 +124,14 @@ def execute(task: Task) -> dict:
                                       task.source)
         _send(("start", task.run_id, scenario.duration_s))
         _maybe_kill_self(task.run_id)
+        _maybe_hang(task.run_id)
         meshcat = None
         if task.replay:
             meshcat = replay_meshcat(scenario)
         frames = {}
         log = simulate(scenario, lambda t, d: _send(
-            ("progress", task.run_id, t, d)), meshcat=meshcat, frames=frames)
+            ("progress", task.run_id, t, d)), meshcat=meshcat, frames=frames,
+            max_wall_s=task.max_wall_s)
         metrics = compute_metrics(log, scenario.metrics_start_s)
         info = versions()
         info.update(log.attrs)

@@ -42,6 +42,9 @@ TERRACE_LEVEL_M = 1.0
 """Level ground before and after each terrace's cross-section [m]: its
 cubic meets the field with zero slope."""
 AGGRESSIVE_X_M = (-20.0, 200.0)
+MIN_SPACING_M = 0.05
+"""Finest uniform grid of the field [m] (0.05 x 0.05 m is 3.5 million
+nodes; finer runs out of memory before it helps)."""
 
 
 def terrace_profile(terrace: Terrace) -> tuple[np.ndarray, np.ndarray]:
@@ -248,6 +251,6 @@ def parse_aggressive_spec(spec: str) -> tuple[float, float]:
             spacing[key] = float(value)
         except ValueError:
             fail(f"{key} must be a number of metres, got '{value}'")
-        if not 0.0 < spacing[key] <= 5.0:
-            fail(f"{key} must lie in (0, 5] m, got {value}")
+        if not MIN_SPACING_M <= spacing[key] <= 5.0:
+            fail(f"{key} must lie in [{MIN_SPACING_M:g}, 5] m, got {value}")
     return spacing["dx"], spacing["dy"]

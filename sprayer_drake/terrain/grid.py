@@ -39,8 +39,9 @@ from pydrake.geometry import (
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import CoulombFriction, MultibodyPlant
 
+from sprayer_drake.core.errors import InputError
 from sprayer_drake.core.files import atomic_write_bytes
-from sprayer_drake.core.paths import cache_root
+from sprayer_drake.core.paths import CACHE_ENV, cache_root
 
 TERRAIN_FRICTION = 0.8
 """Tire-soil Coulomb friction of the terrain surface [-] (see parameters.md);
@@ -159,11 +160,20 @@ class GridTerrain:
         return h.hexdigest()[:32]
 
     def mesh_path(self) -> Path:
-        """The contact-strip OBJ, written to the cache if not there yet."""
+        """The contact-strip OBJ in the cache, written if it is not there
+        or does not match its recorded content hash (a damaged or truncated
+        entry is rebuilt). InputError if the cache cannot be written."""
         path = cache_dir() / f"{self.mesh_key()}.obj"
-        if not path.is_file():
+        if cached_file_is_whole(path):
+            return path
+        try:
             write_grid_obj(path, self.xs, self.ys[self.mesh_rows()],
                            self.z[:, self.mesh_rows()])
+        except OSError as exc:
+            raise InputError(
+                f"cannot write the terrain mesh cache {path.parent} "
+                f"({exc.strerror or exc}); point {CACHE_ENV} at a writable "
+                "folder", source="terrain", field=CACHE_ENV) from None
         return path
 
     def register(self, plant: MultibodyPlant) -> None:
@@ -201,7 +211,27 @@ def write_grid_obj(path: Path, xs, ys, z) -> None:
                f"vertices, {len(faces)} triangles\n")
     np.savetxt(text, vertices, fmt="v %.6f %.6f %.6f")
     np.savetxt(text, faces, fmt="f %d %d %d")
-    atomic_write_bytes(path, text.getvalue().encode())
+    data = text.getvalue().encode()
+    atomic_write_bytes(path, data)
+    atomic_write_bytes(_digest_path(path),
+                       hashlib.sha256(data).hexdigest().encode())
+
+
+def _digest_path(path: Path) -> Path:
+    return path.with_name(path.name + ".sha256")
+
+
+def cached_file_is_whole(path: Path) -> bool:
+    """``path`` exists and its content has the SHA-256 recorded beside it
+    (``<name>.sha256``) when it was written."""
+    digest = _digest_path(path)
+    if not (path.is_file() and digest.is_file()):
+        return False
+    try:
+        return hashlib.sha256(path.read_bytes()).hexdigest() == \
+            digest.read_text().strip()
+    except OSError:
+        return False
 
 
 def read_obj(path: Path) -> tuple[np.ndarray, np.ndarray]:

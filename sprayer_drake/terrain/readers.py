@@ -6,11 +6,12 @@ import dataclasses
 from pathlib import Path
 
 import numpy as np
-import yaml
 
-from sprayer_drake.core.errors import InputError, as_number
+from sprayer_drake.core.errors import InputError, as_number, brief
 from sprayer_drake.core.schema import load_typed
+from sprayer_drake.core.yaml_io import read_text_file, read_yaml_file
 from sprayer_drake.terrain.aggressive import (
+    MIN_SPACING_M,
     aggressive,
     check_aggressive_config,
 )
@@ -40,33 +41,33 @@ def _error(message, source, field="terrain"):
 def read_heightmap_csv(path: Path) -> GridTerrain:
     """A heightmap CSV (see the module docstring) as a GridTerrain."""
     header, rows = {}, []
-    with open(path) as f:
-        for number, line in enumerate(f, start=1):
-            text = line.strip()
-            if not text:
-                continue
-            if text.startswith("#"):
-                key, sep, value = text[1:].partition(":")
-                if sep and key.strip() in HEIGHTMAP_KEYS:
-                    try:
-                        header[key.strip()] = float(value)
-                    except ValueError:
-                        raise _error(f"line {number}: header {key.strip()} "
-                                     f"is not a number", str(path))
-                continue
-            try:
-                values = [float(v) for v in text.split(",")]
-            except ValueError:
-                raise _error(f"line {number}: not a comma-separated row of "
-                             "numbers", str(path))
-            if rows and len(values) != len(rows[0]):
-                raise _error(f"line {number}: ragged row, {len(values)} "
-                             f"values where the first row has {len(rows[0])}",
-                             str(path))
-            if not all(np.isfinite(values)):
-                raise _error(f"line {number}: NaN or infinite height",
-                             str(path))
-            rows.append(values)
+    content = read_text_file(Path(path), str(path), "heightmap")
+    for number, line in enumerate(content.splitlines(), start=1):
+        text = line.strip()
+        if not text:
+            continue
+        if text.startswith("#"):
+            key, sep, value = text[1:].partition(":")
+            if sep and key.strip() in HEIGHTMAP_KEYS:
+                try:
+                    header[key.strip()] = float(value)
+                except ValueError:
+                    raise _error(f"line {number}: header {key.strip()} "
+                                 f"is not a number", str(path))
+            continue
+        try:
+            values = [float(v) for v in text.split(",")]
+        except ValueError:
+            raise _error(f"line {number}: not a comma-separated row of "
+                         "numbers", str(path))
+        if rows and len(values) != len(rows[0]):
+            raise _error(f"line {number}: ragged row, {len(values)} "
+                         f"values where the first row has {len(rows[0])}",
+                         str(path))
+        if not all(np.isfinite(values)):
+            raise _error(f"line {number}: NaN or infinite height",
+                         str(path))
+        rows.append(values)
     missing = [k for k in HEIGHTMAP_KEYS if k not in header]
     if missing:
         raise _error(f"header lacks {', '.join(missing)} (need '# key: value'"
@@ -86,18 +87,14 @@ def read_heightmap_csv(path: Path) -> GridTerrain:
 
 def read_terrain_data(path: Path) -> dict:
     """A terrain YAML file's mapping, its ``kind`` and fields checked."""
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise _error(f"not valid YAML ({str(exc).splitlines()[0]})",
-                     str(path))
+    data = read_yaml_file(path, str(path), what="terrain")
     if not isinstance(data, dict) or "kind" not in data:
         raise _error("a terrain file is a mapping with a 'kind'", str(path))
     kind = data["kind"]
-    if kind not in YAML_KEYS:
+    if not isinstance(kind, str) or kind not in YAML_KEYS:
         raise _error(f"unknown kind '{kind}' (known: "
                      f"{', '.join(YAML_KEYS)})", str(path), "kind")
-    unknown = sorted(set(data) - YAML_KEYS[kind])
+    unknown = sorted(map(str, set(data) - YAML_KEYS[kind]))
     if unknown:
         raise _error(f"unknown field for kind {kind} (known: "
                      f"{', '.join(sorted(YAML_KEYS[kind]))})", str(path),
@@ -126,9 +123,9 @@ def _grid_of(data: dict, source: str) -> tuple[float, float] | None:
     spacing = []
     for key, default in zip(AGGRESSIVE_GRID_KEYS, GRID_SPACING_M):
         value = as_number(data.get(key, default))
-        if value is None or not 0.0 < value <= 5.0:
-            raise _error(f"must lie in (0, 5] m, got {data.get(key)!r}",
-                         source, key)
+        if value is None or not MIN_SPACING_M <= value <= 5.0:
+            raise _error(f"must lie in [{MIN_SPACING_M:g}, 5] m, got "
+                         f"{brief(data.get(key))}", source, key)
         spacing.append(value)
     return tuple(spacing)
 
@@ -164,12 +161,12 @@ def read_terrain_yaml(path: Path,
     spec = f"iso8608:{road_class}:seed={data.get('seed', 0)}"
     road_class, seed = parse_iso8608_spec(spec)
     kwargs = {}
-    for key in ("length_m", "width_m"):
+    for key, largest in (("length_m", 2000.0), ("width_m", 200.0)):
         if key in data:
             value = data[key]
             if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                    or value <= 0:
-                raise _error(f"must be a positive number, got {value!r}",
-                             str(path), key)
+                    or not 0 < value <= largest:
+                raise _error(f"must be a number of metres in (0, {largest:g}]"
+                             f", got {brief(value)}", str(path), key)
             kwargs[key] = float(value)
     return iso8608(road_class, seed, **kwargs)
