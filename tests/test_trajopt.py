@@ -161,12 +161,22 @@ def ramp_plans():
     return free, limited
 
 
-def test_ramp_plan_holds_the_corners(ramp_plans):
+def test_ramp_plan_holds_the_corners(ramp_plans, ride):
     free, _ = ramp_plans
+    plan = free.plan
     assert free.corner_height_rms_mm() < 1.0
-    # the right wheels climb 355.6 mm under a level chassis
-    assert free.plan["stroke_FR_mm"].min() == pytest.approx(-355.6, abs=10)
-    assert free.plan["chassis_roll_deg"].abs().max() < 0.05
+    assert plan["chassis_roll_deg"].abs().max() < 0.05
+    # The right wheels climb the 355.6 mm ramp under a level chassis: the
+    # strut takes the rise, and the tire's change of deflection besides
+    # (it unloads by ~13 kN at the crest, ~10 mm on a 1.3 MN/m tire).
+    road = plan["road_FR_mm"] - plan["road_FR_mm"].iloc[0]
+    assert road.max() == pytest.approx(355.6, abs=0.1)
+    i = plan["stroke_FR_mm"].idxmin()
+    unloaded_mm = 1e3 * (plan["tire_fz_FR_N"].iloc[0]
+                         - plan.loc[i, "tire_fz_FR_N"]) / ride.tire.stiffness_N_m
+    assert plan.loc[i, "stroke_FR_mm"] == pytest.approx(
+        -road[i] - unloaded_mm, abs=1.0)
+    assert road[i] == pytest.approx(355.6, abs=1.0)
 
 
 def test_stroke_limit_holds_and_costs_terrain_following(ramp_plans):

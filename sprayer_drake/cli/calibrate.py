@@ -49,8 +49,9 @@ def add_calibrate_command(subparsers, positive_int) -> None:
                     "DIR/best_scenario.yaml (and best_terrain.yaml), "
                     "DIR/calibration.json and DIR/report.{html,md}.")
     parser.add_argument("calibration", metavar="CALIBRATION.yaml",
-                        help="the calibration file (see "
-                             "studies/calibrate_aggressive_paper.yaml)")
+                        help="the calibration file, or a shipped "
+                             "calibration's name (e.g. aggressive_paper: "
+                             "calibrations/aggressive_paper.yaml)")
     parser.add_argument("--out", required=True, metavar="DIR",
                         help="output folder (created if missing)")
     parser.add_argument("--workers", type=positive_int, metavar="N",

@@ -2,8 +2,8 @@
 and the shipped studies; the package map for ``package://sprayer``; the
 cache for generated files.
 
-The data are kept in the repository's top-level ``sdf/``, ``terrain/`` and
-``studies/`` folders. A wheel carries them as package data under
+The data are kept in the repository's top-level ``sdf/``, ``terrain/``,
+``studies/`` and ``calibrations/`` folders. A wheel carries them as package data under
 ``sprayer_drake/_data/`` (``pyproject.toml`` maps the folders in), found
 through :mod:`importlib.resources`; in a source checkout (an editable
 install, or the tests run from the checkout) they are the top-level folders
@@ -19,7 +19,7 @@ from pydrake.multibody.parsing import PackageMap
 
 from sprayer_drake.core.errors import InputError
 
-DATA_FOLDERS = ("sdf", "terrain", "studies")
+DATA_FOLDERS = ("sdf", "terrain", "studies", "calibrations")
 """The data folders, by their name in the repository and in the wheel."""
 SDF_PACKAGE_NAME = "sprayer"
 CACHE_ENV = "SPRAYER_DRAKE_CACHE"
