@@ -19,7 +19,6 @@ from cli_helpers import run_cli
 
 from sprayer_drake import compute_metrics, load_scenario, simulate
 from sprayer_drake.calibration.spec import load_calibration
-from sprayer_drake.core.paths import data_dir
 from sprayer_drake.core.errors import InputError
 
 BASE = {"terrain": "flat", "duration_s": 1.6, "drive": {"start_s": 0.2},
@@ -181,13 +180,3 @@ def test_bad_calibration_exits_2_and_writes_nothing(tmp_path):
                              "(see docs/schema.md, 'Metrics')\n")
     assert not out.exists()
 
-
-@pytest.mark.parametrize("path", sorted(data_dir("calibrations").glob(
-    "*.yaml")), ids=lambda p: p.name)
-def test_every_shipped_calibration_validates(path):
-    """Each shipped calibration loads by its name, and its base scenario
-    and every parameter's bounds make valid scenarios (nothing runs)."""
-    calibration = load_calibration(path.stem)
-    assert calibration.parameters and calibration.trials > 0
-    for p in calibration.parameters:
-        assert p.lo <= p.nominal <= p.hi

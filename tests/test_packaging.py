@@ -23,7 +23,7 @@ import sprayer_drake
 REPO = Path(__file__).resolve().parents[1]
 PACKAGE_DIR = Path(sprayer_drake.__file__).resolve().parent
 SOURCES = ("pyproject.toml", "README.md", "sprayer_drake", "sdf", "terrain",
-           "studies", "calibrations")
+           "studies")
 """What the build needs from the checkout (copied, so that the build leaves
 nothing in it)."""
 
@@ -70,7 +70,7 @@ def test_the_wheel_holds_the_code_and_the_data(wheel):
                  "sprayer_drake/_data/terrain/example_heightmap.csv",
                  "sprayer_drake/_data/studies/paper_2023.yaml",
                  "sprayer_drake/_data/studies/smoke.yaml",
-                 "sprayer_drake/_data/calibrations/aggressive_paper.yaml"):
+                 "sprayer_drake/_data/studies/calibrate_aggressive_paper.yaml"):
         assert path in names
     modules = {p.relative_to(PACKAGE_DIR.parent).as_posix()
                for p in PACKAGE_DIR.rglob("*.py")}

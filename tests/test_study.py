@@ -11,7 +11,11 @@ import pytest
 from cli_helpers import assert_study_rejected, run_cli, write
 
 from sprayer_drake.core.errors import InputError
-from sprayer_drake.core.paths import data_dir
+from sprayer_drake.core.paths import (
+    data_dir,
+    shipped_calibrations,
+    shipped_studies,
+)
 from sprayer_drake.results.store import run_is_finished
 from sprayer_drake.scenario.load import resolved_scenario
 from sprayer_drake.study.comparisons import infer_comparisons
@@ -56,12 +60,8 @@ def test_shipped_smoke_study_loads():
                for r in study.runs)
 
 
-SHIPPED = sorted(data_dir("studies").glob("*.yaml"))
-CALIBRATIONS = [p for p in SHIPPED if p.stem.startswith("calibrate_")]
-
-
-@pytest.mark.parametrize("path", [p for p in SHIPPED
-                                  if p not in CALIBRATIONS],
+@pytest.mark.parametrize("path", [data_dir("studies") / f"{name}.yaml"
+                                  for name in shipped_studies()],
                          ids=lambda p: p.name)
 def test_every_shipped_study_validates(path):
     """Every run of every study in studies/ is a valid scenario (nothing
@@ -71,11 +71,15 @@ def test_every_shipped_study_validates(path):
     assert len({r.id for r in study.runs}) == len(study.runs)
 
 
-@pytest.mark.parametrize("path", CALIBRATIONS, ids=lambda p: p.name)
-def test_every_shipped_calibration_validates(path):
+@pytest.mark.parametrize("name", shipped_calibrations())
+def test_every_shipped_calibration_validates(name):
+    """Each shipped calibration loads by its name; its base scenario at
+    the nominal values and at both corners of the bounds is valid
+    (load_calibration checks; nothing runs)."""
     from sprayer_drake.calibration.spec import load_calibration
-    calibration = load_calibration(path)
+    calibration = load_calibration(name)
     assert calibration.parameters and calibration.metric_targets
+    assert all(p.lo <= p.nominal <= p.hi for p in calibration.parameters)
 
 
 def test_sensitivity_study_is_a_sobol_design_of_three_parameters():

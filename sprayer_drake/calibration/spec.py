@@ -173,11 +173,12 @@ class Calibration:
 
 
 def calibration_path(name_or_path: str | Path) -> Path:
-    """A calibration file's path, or a shipped calibration's name (a file
-    of ``calibrations/``, e.g. ``aggressive_paper``)."""
+    """A calibration file's path, or a shipped calibration's name (a
+    ``studies/calibrate_<what>.yaml`` file, e.g.
+    ``calibrate_aggressive_paper``)."""
     path = Path(name_or_path)
     if not path.exists():
-        shipped = shipped_file("calibrations", str(name_or_path))
+        shipped = shipped_file("studies", str(name_or_path))
         if shipped is not None:
             return shipped
     return path

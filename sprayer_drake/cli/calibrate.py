@@ -7,6 +7,7 @@ from sprayer_drake.calibration.runner import run_calibration
 from sprayer_drake.calibration.spec import load_calibration
 from sprayer_drake.cli.exit_codes import EXIT_INTERRUPTED, EXIT_OK
 from sprayer_drake.core.files import writable_folder
+from sprayer_drake.core.paths import shipped_calibrations
 
 
 def run_calibrate(args: argparse.Namespace) -> int:
@@ -46,8 +47,8 @@ def add_calibrate_command(subparsers, positive_int) -> None:
                     "DIR/calibration.json and DIR/report.{html,md}.")
     parser.add_argument("calibration", metavar="CALIBRATION.yaml",
                         help="the calibration file, or a shipped "
-                             "calibration's name (e.g. aggressive_paper: "
-                             "calibrations/aggressive_paper.yaml)")
+                             "calibration's name ("
+                             + ", ".join(shipped_calibrations()) + ")")
     parser.add_argument("--out", required=True, metavar="DIR",
                         help="output folder (created if missing)")
     parser.add_argument("--workers", type=positive_int, metavar="N",

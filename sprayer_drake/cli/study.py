@@ -13,7 +13,7 @@ import sys
 from sprayer_drake.cli.exit_codes import EXIT_INTERRUPTED, EXIT_OK
 from sprayer_drake.core.errors import InputError, brief
 from sprayer_drake.core.files import writable_folder
-from sprayer_drake.core.paths import shipped_names
+from sprayer_drake.core.paths import shipped_studies
 from sprayer_drake.study.report import write_report
 from sprayer_drake.study.runner import run_study
 from sprayer_drake.study.spec import load_study
@@ -107,7 +107,7 @@ def add_study_commands(subparsers, parser_class=None) -> None:
     study.add_argument("study", metavar="STUDY",
                        help="study definition: a YAML file, or the name of "
                             "a study shipped with the package ("
-                            + ", ".join(shipped_names("studies")) + ")")
+                            + ", ".join(shipped_studies()) + ")")
     study.add_argument("--out", required=True, metavar="DIR",
                        help="output folder (created if missing)")
     study.add_argument("--workers", type=positive_int, metavar="N",

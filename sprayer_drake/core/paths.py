@@ -2,8 +2,8 @@
 and the shipped studies; the package map for ``package://sprayer``; the
 cache for generated files.
 
-The data are kept in the repository's top-level ``sdf/``, ``terrain/``,
-``studies/`` and ``calibrations/`` folders. A wheel carries them as package data under
+The data are kept in the repository's top-level ``sdf/``, ``terrain/`` and
+``studies/`` folders. A wheel carries them as package data under
 ``sprayer_drake/_data/`` (``pyproject.toml`` maps the folders in), found
 through :mod:`importlib.resources`; in a source checkout (an editable
 install, or the tests run from the checkout) they are the top-level folders
@@ -19,8 +19,11 @@ from pydrake.multibody.parsing import PackageMap
 
 from sprayer_drake.core.errors import InputError
 
-DATA_FOLDERS = ("sdf", "terrain", "studies", "calibrations")
+DATA_FOLDERS = ("sdf", "terrain", "studies")
 """The data folders, by their name in the repository and in the wheel."""
+CALIBRATION_PREFIX = "calibrate_"
+"""``studies/`` also holds the shipped calibration files, each named
+``calibrate_<what>.yaml``; every other file there is a study."""
 SDF_PACKAGE_NAME = "sprayer"
 CACHE_ENV = "SPRAYER_DRAKE_CACHE"
 """Environment variable naming the cache folder (default
@@ -58,6 +61,18 @@ def shipped_file(folder: str, name: str, suffixes=(".yaml",)) -> Path | None:
 def shipped_names(folder: str, suffix: str = ".yaml") -> list[str]:
     """Stems of the shipped files of ``folder`` with ``suffix``."""
     return sorted(p.stem for p in data_dir(folder).glob(f"*{suffix}"))
+
+
+def shipped_studies() -> list[str]:
+    """Names of the shipped studies (``studies/`` but its calibrations)."""
+    return [n for n in shipped_names("studies")
+            if not n.startswith(CALIBRATION_PREFIX)]
+
+
+def shipped_calibrations() -> list[str]:
+    """Names of the shipped calibration files (``studies/calibrate_*``)."""
+    return [n for n in shipped_names("studies")
+            if n.startswith(CALIBRATION_PREFIX)]
 
 
 def add_sprayer_package(package_map: PackageMap) -> None:

@@ -5,7 +5,7 @@
 # without a source that the targets point at, the hard stops' stiffness.
 # The optimized configuration's numbers are NOT targets: the optimized run
 # on the identified field is a prediction.
-#   sprayer-drake calibrate calibrations/aggressive_paper.yaml \
+#   sprayer-drake calibrate studies/calibrate_aggressive_paper.yaml \
 #       --out results/calibrate_aggressive_paper --workers 2
 name: calibrate_aggressive_paper
 description: >-
