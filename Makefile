@@ -13,9 +13,12 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e ".[dev]"
 	@touch $(STAMP)
 
+# exit 1 if a run failed (the report still lists it, under "Failed runs")
 demo: $(STAMP)
-	$(BIN)/sprayer-drake study studies/paper_2023.yaml --out results/paper_2023 --resume
-	@echo "report: results/paper_2023/report.html (and report.md, figures/, metrics.csv)"
+	@$(BIN)/sprayer-drake study studies/paper_2023.yaml --out results/paper_2023 --resume; \
+	status=$$?; \
+	echo "report: results/paper_2023/report.html (and report.md, figures/, metrics.csv)"; \
+	exit $$status
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q

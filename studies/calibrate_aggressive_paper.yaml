@@ -52,6 +52,7 @@ targets:
     extension_stop_episode_2_FR_s: {value: 28.0, tolerance: 0.75}
 regularisation: 0.1
 # 22 trials of ~100 s each (two at a time on a 2-core machine, ~40 min),
-# then one Levenberg-Marquardt step from the best
+# then one Levenberg-Marquardt step from the best (central differences: 15
+# runs, and 14 more for the sensitivities if the step improves)
 optimizer: {sampler: tpe, trials: 22, batch: 2, seed: 0, startup_trials: 6}
 sensitivity: {step: 0.05, refine: 1}

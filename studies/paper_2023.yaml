@@ -37,9 +37,25 @@ runs:
     description: Table 2, test 4
     scenario: {suspension: optimized, terrain: "aggressive:dx=0.1:dy=0.2",
                speed_m_s: 5.36, duration_s: 35}
+  # The same two runs on the field identified from the paper's baseline
+  # (studies/calibrate_aggressive_paper.yaml, docs/terrain.md): the
+  # baseline with the hard-stop stiffness identified with the field, the
+  # optimized run (hard stops off) a prediction.
+  - id: baseline_aggressive_identified
+    description: Table 2, test 2, on the identified field
+    scenario: {suspension: baseline, terrain: aggressive_identified,
+               speed_m_s: 5.36, duration_s: 35,
+               hard_stop: {stiffness_N_m: 1677178.7527115182}}
+  - id: optimized_aggressive_identified
+    description: Table 2, test 4, on the identified field (a prediction)
+    scenario: {suspension: optimized,
+               terrain: "aggressive_identified:dx=0.1:dy=0.2",
+               speed_m_s: 5.36, duration_s: 35}
 comparisons:
   - {baseline: baseline_single_ramp, variant: optimized_single_ramp}
   - {baseline: baseline_aggressive, variant: optimized_aggressive}
+  - {baseline: baseline_aggressive_identified,
+     variant: optimized_aggressive_identified}
 paper:
   # Table 3 (aggressive terrain only; the paper gives no single-ramp values).
   baseline_aggressive:
@@ -52,5 +68,16 @@ paper:
     boom_height_std_mm: 781.46
     # Text on figure 12: within +/-101.6 mm 81.0 % and within +/-152.4 mm
     # 95.4 % of the time.
+    stroke_in_range_pct_101_6: 81.0
+    stroke_in_range_pct_152_4: 95.4
+  # the same published values beside the identified field's runs
+  baseline_aggressive_identified:
+    max_tire_load_N: 81029
+    rms_accel_comfort_m_s2: 1.50
+    boom_height_std_mm: 970.47
+  optimized_aggressive_identified:
+    max_tire_load_N: 95476
+    rms_accel_comfort_m_s2: 2.19
+    boom_height_std_mm: 781.46
     stroke_in_range_pct_101_6: 81.0
     stroke_in_range_pct_152_4: 95.4

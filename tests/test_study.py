@@ -109,6 +109,16 @@ def test_paper_study_names_the_matrix():
     assert data["defaults"]["boom_target_height_m"] == 1.27
     assert data["paper"]["optimized_aggressive"][
         "stroke_in_range_pct_152_4"] == 95.4
+    # both terrains, each beside the paper's values
+    assert runs["baseline_aggressive_identified"]["terrain"] == \
+        "aggressive_identified"
+    assert runs["optimized_aggressive_identified"]["terrain"] == \
+        "aggressive_identified:dx=0.1:dy=0.2"
+    assert {"baseline": "baseline_aggressive_identified",
+            "variant": "optimized_aggressive_identified"} in \
+        data["comparisons"]
+    assert data["paper"]["baseline_aggressive_identified"] == \
+        data["paper"]["baseline_aggressive"]
 
 
 @pytest.mark.parametrize("text, words", [
