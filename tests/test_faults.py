@@ -90,11 +90,15 @@ def test_ctrl_c_stops_the_study_and_resume_completes_it(smoke, tmp_path):
     --resume then gives the uninterrupted metrics.csv, byte for byte."""
     study, reference = smoke
     out = tmp_path / "out"
+    # the second run hangs (fault injection), so the interrupt is sure to
+    # come while a run is in progress: two 0.4 s runs can both finish
+    # before it is delivered
+    hanging = dict(os.environ, **{HANG_ENV: study.runs[1].id})
     process = subprocess.Popen(
         [sys.executable, "-m", "sprayer_drake.cli", "study", str(SMOKE),
          "--out", str(out), "--workers", "1", "--no-progress"],
         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-        start_new_session=True)
+        start_new_session=True, env=hanging)
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and not list(
             out.glob("runs/*/run.json")):
