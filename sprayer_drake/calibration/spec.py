@@ -62,7 +62,7 @@ from sprayer_drake.core.errors import (
     require_mapping,
     type_name,
 )
-from sprayer_drake.core.paths import shipped_file
+from sprayer_drake.core.paths import file_or_shipped
 from sprayer_drake.core.yaml_io import read_yaml_file
 from sprayer_drake.scenario.load import scenario_from_dict
 from sprayer_drake.scenario.terrain import (
@@ -176,12 +176,7 @@ def calibration_path(name_or_path: str | Path) -> Path:
     """A calibration file's path, or a shipped calibration's name (a
     ``studies/calibrate_<what>.yaml`` file, e.g.
     ``calibrate_aggressive_paper``)."""
-    path = Path(name_or_path)
-    if not path.exists():
-        shipped = shipped_file("studies", str(name_or_path))
-        if shipped is not None:
-            return shipped
-    return path
+    return file_or_shipped("studies", name_or_path)
 
 
 def load_calibration(path: str | Path) -> Calibration:

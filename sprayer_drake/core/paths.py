@@ -58,6 +58,19 @@ def shipped_file(folder: str, name: str, suffixes=(".yaml",)) -> Path | None:
     return None
 
 
+def file_or_shipped(folder: str, name_or_path: str | Path) -> Path:
+    """``name_or_path`` as a path if such a file exists, else the shipped
+    file of ``folder`` it names (``paper_2023`` for
+    ``studies/paper_2023.yaml``), else the path (for its reader to report
+    missing)."""
+    path = Path(name_or_path)
+    if not path.exists():
+        shipped = shipped_file(folder, str(name_or_path))
+        if shipped is not None:
+            return shipped
+    return path
+
+
 def shipped_names(folder: str, suffix: str = ".yaml") -> list[str]:
     """Stems of the shipped files of ``folder`` with ``suffix``."""
     return sorted(p.stem for p in data_dir(folder).glob(f"*{suffix}"))

@@ -54,7 +54,7 @@ from sprayer_drake.core.errors import (
     require_mapping,
     type_name,
 )
-from sprayer_drake.core.paths import shipped_file
+from sprayer_drake.core.paths import file_or_shipped
 from sprayer_drake.core.yaml_io import read_yaml_file
 from sprayer_drake.scenario.config import Scenario
 from sprayer_drake.scenario.load import resolved_scenario, scenario_from_dict
@@ -185,12 +185,7 @@ def study_path(name_or_path: str | Path) -> Path:
     """The study file ``name_or_path`` names: a path, or the name of a study
     shipped with the package (``paper_2023`` for ``studies/paper_2023.yaml``)
     when no such file exists."""
-    path = Path(name_or_path)
-    if not path.exists():
-        shipped = shipped_file("studies", str(name_or_path))
-        if shipped is not None:
-            return shipped
-    return path
+    return file_or_shipped("studies", name_or_path)
 
 
 def load_study(path: str | Path) -> Study:
