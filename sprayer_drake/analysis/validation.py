@@ -94,14 +94,23 @@ def resample(t: np.ndarray, values: np.ndarray,
     return np.interp(base, np.asarray(t, float), np.asarray(values, float))
 
 
-def sprague_geers(computed: np.ndarray, measured: np.ndarray
-                  ) -> tuple[float, float, float]:
-    """(M, P, C) of Sprague & Geers (uniformly sampled signals)."""
+def _inner_products(computed: np.ndarray, measured: np.ndarray,
+                    measure: str) -> tuple[float, float, float]:
+    """(m·m, r·r, m·r) of the computed and measured signals; ValueError
+    naming ``measure`` if either is identically zero."""
     m, r = np.asarray(computed, float), np.asarray(measured, float)
     psi_mm, psi_rr, psi_mr = m @ m, r @ r, m @ r
     if psi_rr == 0 or psi_mm == 0:
-        raise ValueError("Sprague-Geers needs two signals that are not "
+        raise ValueError(f"{measure} needs two signals that are not "
                          "identically zero")
+    return psi_mm, psi_rr, psi_mr
+
+
+def sprague_geers(computed: np.ndarray, measured: np.ndarray
+                  ) -> tuple[float, float, float]:
+    """(M, P, C) of Sprague & Geers (uniformly sampled signals)."""
+    psi_mm, psi_rr, psi_mr = _inner_products(computed, measured,
+                                             "Sprague-Geers")
     magnitude = math.sqrt(psi_mm / psi_rr) - 1.0
     cosine = float(np.clip(psi_mr / math.sqrt(psi_mm * psi_rr), -1.0, 1.0))
     phase = math.acos(cosine) / math.pi
@@ -111,11 +120,8 @@ def sprague_geers(computed: np.ndarray, measured: np.ndarray
 def russell(computed: np.ndarray, measured: np.ndarray
             ) -> tuple[float, float, float]:
     """(RM, RP, RC) of Russell's error measures."""
-    m, r = np.asarray(computed, float), np.asarray(measured, float)
-    psi_mm, psi_rr, psi_mr = m @ m, r @ r, m @ r
-    if psi_rr == 0 or psi_mm == 0:
-        raise ValueError("Russell's error needs two signals that are not "
-                         "identically zero")
+    psi_mm, psi_rr, psi_mr = _inner_products(computed, measured,
+                                             "Russell's error")
     ratio = (psi_mm - psi_rr) / math.sqrt(psi_mm * psi_rr)
     magnitude = math.copysign(math.log10(1.0 + abs(ratio)), ratio)
     cosine = float(np.clip(psi_mr / math.sqrt(psi_mm * psi_rr), -1.0, 1.0))
