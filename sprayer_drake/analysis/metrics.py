@@ -12,6 +12,7 @@ import numpy as np
 import pandas as pd
 
 from sprayer_drake.analysis import comfort
+from sprayer_drake.analysis.boom_metrics import boom_metrics
 from sprayer_drake.core.naming import CORNERS
 from sprayer_drake.core.protocol import (
     CORNER_HEIGHT_TARGET_MM,
@@ -164,7 +165,12 @@ METRIC_PATTERNS = (
     r"rms_accel_comfort(_kinematic)?_m_s2", r"iso2631_av(_kinematic)?_m_s2",
     r"iso2631_aw[xyz]_m_s2", r"iso2631_vdv_[xyz]_m_s1_75",
     r"iso2631_mtvv_[xyz]_m_s2", r"iso2631_crest_factor_[xyz]",
-    r"boom_height_std(_\w+)?_mm", r"stroke_in_range_pct_(101_6|152_4)",
+    r"boom_height_(std|rmsd)(_\w+)?_mm", r"boom_f(10|25)(_\w+)?_pct",
+    r"boom_min_clearance(_\w+)?_mm", r"boom_strike_count(_\w+)?",
+    r"boom_strike_time(_\w+)?_s", r"boom_contact_force_max(_\w+)?_N",
+    r"boom_point_height_min_\w+_mm", r"boom_breakaway_events_[LR]",
+    r"boom_breakaway_angle_max_[LR]_deg",
+    r"stroke_in_range_pct_(101_6|152_4)",
     r"stroke_rate_p95_mm_s", r"(roll|pitch)_rms_deg",
     r"(roll|pitch)_rate_rms_deg_s", r"cylinder_force_max_N",
     rf"(extension|compression)_stop_episodes_{_CORNER}",
@@ -248,12 +254,7 @@ def compute_metrics(log: pd.DataFrame, start_s: float | None = None
     for key, limit in STROKE_LIMITS_MM.items():
         out[f"stroke_in_range_pct_{key}"] = stroke_in_range_pct(strokes, limit)
     out.update(stop_metrics(w, hard_stop_travel_mm(log)))
-    sensors = [c[len("boom_height_"):-len("_mm")] for c in log.columns
-               if c.startswith("boom_height_") and c.endswith("_mm")]
-    for s in sensors:
-        out[f"boom_height_std_{s}_mm"] = float(w[f"boom_height_{s}_mm"].std())
-    if "R_outer" in sensors:
-        out["boom_height_std_mm"] = out["boom_height_std_R_outer_mm"]
+    out.update(boom_metrics(log, w))
     if all(f"opt_tire_fz_{c}_N" in log.columns for c in CORNERS):
         out["opt_tire_liftoff_s"] = opt_tire_liftoff_s(w)
     for c in CORNERS:
