@@ -12,7 +12,7 @@ NAMED_SUBSYSTEMS = {
     "drive_controller", "wheel_torque_map", "actuation_sum", "tire_loads",
     "boom_height_geometry", "ultrasonic_sensors", "boom_height_controller",
     "control_mux", "state_logger", "tire_load_logger", "control_logger",
-    "actuation_logger",
+    "actuation_logger", "boom_ground_contact",
 }
 
 
@@ -35,6 +35,18 @@ def test_boom_control_off_locks_the_cylinders_instead():
     desired = plant.get_desired_state_input_port(off.model.instance)
     source, _ = off.diagram.connection_map()[(plant, desired.get_index())]
     assert source.get_name() == "boom_cylinder_hold"
+
+
+def test_boom_ground_contact_drives_the_applied_forces_only_when_on(built):
+    plant = built.plant
+    port = plant.get_applied_spatial_force_input_port()
+    source, _ = built.diagram.connection_map()[(plant, port.get_index())]
+    assert source.get_name() == "boom_ground_contact"
+    off = build_diagram(Scenario(boom_ground_contact=False))
+    names = {s.get_name() for s in off.diagram.GetSystems()}
+    assert names == NAMED_SUBSYSTEMS - {"boom_ground_contact"}
+    assert "plant/applied_spatial_force" in off.deliberately_free_inputs
+    assert free_input_names(off.diagram) == off.deliberately_free_inputs
 
 
 def test_every_input_connected_or_deliberately_free(built):

@@ -19,6 +19,11 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
 from sprayer_drake.boom.control import BoomHeightController, CylinderGeometry
+from sprayer_drake.boom.ground_contact import (
+    BoomGroundContact,
+    contact_points,
+    show_contact_points,
+)
 from sprayer_drake.boom.sensors import (
     BoomHeightGeometry,
     SensorMount,
@@ -26,7 +31,7 @@ from sprayer_drake.boom.sensors import (
     sensor_mounts,
 )
 from sprayer_drake.machine.model import SprayerModel
-from sprayer_drake.scenario.config import Scenario
+from sprayer_drake.scenario.config import BoomContactConfig, Scenario
 from sprayer_drake.terrain.grid import GridTerrain
 
 PD_JOINT_LOOPS = {"boom_lift": "lift", "boom_tilt_left": "tilt_left",
@@ -136,3 +141,23 @@ def add_boom_control(builder: DiagramBuilder, plant: MultibodyPlant,
         builder.Connect(cylinders.GetOutputPort("cylinder_desired_state"),
                         desired)
     return BoomSystems(mounts, geometry, sensors, cylinders, order)
+
+
+def add_boom_ground_contact(builder: DiagramBuilder, plant: MultibodyPlant,
+                            scene_graph, model: SprayerModel,
+                            mounts: list[SensorMount], terrain: GridTerrain,
+                            config: BoomContactConfig) -> BoomGroundContact:
+    """Add ``boom_ground_contact`` (body poses and velocities -> the
+    plant's applied spatial forces) and a red marker at each contact
+    point."""
+    points = contact_points(model, mounts)
+    show_contact_points(plant, scene_graph, points)
+    contact = builder.AddNamedSystem(
+        "boom_ground_contact", BoomGroundContact(points, terrain, config))
+    builder.Connect(plant.get_body_poses_output_port(),
+                    contact.GetInputPort("body_poses"))
+    builder.Connect(plant.get_body_spatial_velocities_output_port(),
+                    contact.GetInputPort("body_spatial_velocities"))
+    builder.Connect(contact.GetOutputPort("spatial_forces"),
+                    plant.get_applied_spatial_force_input_port())
+    return contact

@@ -18,9 +18,9 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.common.value import Value
 from pydrake.math import RigidTransform
-from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from sprayer_drake.boom.kinematics import point_kinematics
 from sprayer_drake.core.errors import InputError
 from sprayer_drake.scenario.config import SensorConfig
 from sprayer_drake.terrain.grid import GridTerrain
@@ -46,14 +46,32 @@ def sensor_mounts(plant, model, positions_y_m: dict | None = None,
     mounts = []
     for name, frame in model.sensor_frames.items():
         body = frame.body()
+        X_WS = frame.CalcPoseInWorld(context)
         p_BS = frame.GetFixedPoseInBodyFrame().translation().copy()
         if positions_y_m and name in positions_y_m:
-            y_body = body.EvalPoseInWorld(context).translation()[1]
-            _check_on_boom(plant, model, context, name, positions_y_m[name],
-                           source)
-            p_BS[1] = positions_y_m[name] - y_body
+            y = positions_y_m[name]
+            _check_on_boom(plant, model, context, name, y, source)
+            if name != "center":
+                body = _wing_section_at(plant, model, context, name, y)
+            # the SDF's point, moved sideways to y (world, design pose)
+            p_WS = X_WS.translation().copy()
+            p_WS[1] = y
+            p_BS = body.EvalPoseInWorld(context).inverse().multiply(p_WS)
         mounts.append(SensorMount(name, int(body.index()), p_BS))
     return mounts
+
+
+def _wing_section_at(plant, model, context, name, y):
+    """The wing body under lateral position ``y``: the breakaway outer
+    section beyond its hinge, else the main wing."""
+    side = "left" if name.startswith("L_") else "right"
+    wing = plant.GetBodyByName(f"boom_{side}", model.instance)
+    outer_name = f"boom_{side}_outer"
+    if not plant.HasBodyNamed(outer_name, model.instance):
+        return wing
+    outer = plant.GetBodyByName(outer_name, model.instance)
+    hinge_y = outer.EvalPoseInWorld(context).translation()[1]
+    return outer if abs(y) >= abs(hinge_y) else wing
 
 
 def _check_on_boom(plant, model, context, name, y, source):
@@ -112,19 +130,8 @@ class BoomHeightGeometry(LeafSystem):
         reports in a context with those positions (the heights depend on
         the positions only), without a Python call per step in the
         simulation."""
-        context = plant.CreateDefaultContext()
-        bodies = sorted(set(self._bodies))
-        slot = {b: k for k, b in enumerate(bodies)}
-        handles = [plant.get_body(BodyIndex(b)) for b in bodies]
-        X = np.empty((len(q), len(bodies), 3, 4))
-        for i, qi in enumerate(q):
-            plant.SetPositions(context, qi)
-            for k, body in enumerate(handles):
-                X[i, k] = plant.EvalBodyPoseInWorld(
-                    context, body).GetAsMatrix34()
-        p = np.stack([np.einsum("nij,j->ni", X[:, slot[b], :, :3], p_BS)
-                      + X[:, slot[b], :, 3]
-                      for b, p_BS in zip(self._bodies, self._p_BS)], axis=1)
+        p, _ = point_kinematics(plant, self._bodies, np.array(self._p_BS),
+                                q, with_velocities=False)
         return p[..., 2] - self._terrain.height(p[..., 0], p[..., 1])
 
 

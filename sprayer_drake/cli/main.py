@@ -85,6 +85,10 @@ def make_parser() -> argparse.ArgumentParser:
                           "stationary start (default: 4.47)")
     sim.add_argument("--boom-control", choices=("on", "off"),
                      help="boom height control (default: on)")
+    sim.add_argument("--boom-ground-contact", choices=("on", "off"),
+                     help="the booms touch the ground (a force law at "
+                          "points along them; off: they pass through it, "
+                          "as in the paper's model) (default: on)")
     sim.add_argument("--boom-target", type=float, metavar="M",
                      help="boom height control target in m (default: 1.27)")
     sim.add_argument("--time-step", type=float, metavar="SECONDS",

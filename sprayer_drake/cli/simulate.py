@@ -38,11 +38,13 @@ def _summary(log, metrics: dict, out: Path) -> str:
 def run_simulate(args: argparse.Namespace) -> int:
     """Run the scenario the options name; return the exit code."""
     overrides = {}
-    if args.boom_control is not None:
-        args.boom_control = args.boom_control == "on"
+    for flag in ("boom_control", "boom_ground_contact"):
+        if getattr(args, flag) is not None:
+            setattr(args, flag, getattr(args, flag) == "on")
     for name, key in (("suspension", "suspension"), ("terrain", "terrain"),
                       ("duration", "duration_s"), ("speed", "speed_m_s"),
                       ("boom_control", "boom_control"),
+                      ("boom_ground_contact", "boom_ground_contact"),
                       ("boom_target", "boom_target_height_m"),
                       ("time_step", "plant.time_step"),
                       ("log_period", "log_period_s"),

@@ -6,7 +6,7 @@ module only reads it. Derived quantities (total mass, static corner loads)
 are computed from the plant, never retyped.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.geometry import GeometryId
@@ -51,6 +51,9 @@ class SprayerModel:
     seat: Frame
     corners: dict[str, Corner]
     sensor_frames: dict[str, Frame]
+    contact_frames: dict[str, Frame] = field(default_factory=dict)
+    """The SDF's extra boom ground-contact points, ``boom_contact_<P>``
+    frames, by ``P`` (the sensor points are contact points too)."""
     chassis_design_height_m: float = 0.0
     """Chassis frame above the ground at the design pose [m] (the SDF's
     model frame is the ground under mid-wheelbase)."""
@@ -114,6 +117,19 @@ def add_sprayer(plant: MultibodyPlant, model_url: str,
     return model
 
 
+CONTACT_PREFIX = "boom_contact_"
+"""SDF frames named ``boom_contact_<P>`` are boom ground-contact points."""
+
+
+def _frames_named(plant: MultibodyPlant, instance: ModelInstanceIndex,
+                  prefix: str) -> dict[str, Frame]:
+    """The instance's frames whose name starts with ``prefix``, by the rest
+    of the name."""
+    frames = (plant.get_frame(i) for i in plant.GetFrameIndices(instance))
+    return {f.name()[len(prefix):]: f for f in frames
+            if f.name().startswith(prefix)}
+
+
 def _collect_handles(plant: MultibodyPlant,
                      instance: ModelInstanceIndex) -> SprayerModel:
     name = plant.GetModelInstanceName(instance)
@@ -143,6 +159,7 @@ def _collect_handles(plant: MultibodyPlant,
             seat=plant.GetFrameByName("seat", instance),
             corners=corners,
             sensor_frames=sensors,
+            contact_frames=_frames_named(plant, instance, CONTACT_PREFIX),
         )
     except RuntimeError as exc:
         first = str(exc).strip().splitlines()[0]

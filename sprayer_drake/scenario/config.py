@@ -124,6 +124,44 @@ class SensorConfig:
 
 
 @dataclass
+class BoomContactConfig:
+    """The booms' contact with the ground (docs/parameters.md, "Boom
+    ground contact"): a compliant, damped normal force and regularised
+    Coulomb friction at each boom contact point, against the terrain's own
+    height across the full width."""
+
+    stiffness_N_m: float = 2.0e6
+    """Normal stiffness per contact point [N/m]: soil and boom structure
+    in series."""
+    damping_N_s_m: float = 2.0e4
+    """Normal damping per contact point [N/(m/s)] (acts only while in
+    contact, never pulls)."""
+    friction: float = 0.5
+    """Soil-steel Coulomb friction coefficient [-]."""
+    slip_regularisation_m_s: float = 0.5
+    """Slip speed below which friction ramps linearly to zero [m/s]."""
+
+
+@dataclass
+class BreakawayConfig:
+    """The outer boom sections' breakaway hinges: each outer section rests
+    against a stop, held by a preloaded spring; above the break-out torque
+    about the (vertical) hinge it swings rearward and the spring, damped,
+    returns it (docs/parameters.md, "Breakaway")."""
+
+    enabled: bool = True
+    """Hinges free (true) or the outer sections locked on their stops
+    (false)."""
+    breakout_torque_N_m: float = 4000.0
+    """Spring preload at the stop: the torque the section needs to leave
+    it [N*m]."""
+    stiffness_N_m_rad: float = 2000.0
+    """Spring rate beyond the stop [N*m/rad]."""
+    damping_N_m_s_rad: float = 3000.0
+    """Hinge damping [N*m/(rad/s)]."""
+
+
+@dataclass
 class PidGains:
     """A PID loop on boom height error [m] giving a cylinder velocity."""
 
@@ -301,6 +339,11 @@ class Scenario:
     """Boom height control on (paper: on in every test)."""
     boom_target_height_m: float = 1.27
     """Boom height control target above the terrain [m] (paper: 1270 mm)."""
+    boom_ground_contact: bool = True
+    """The booms touch the ground (a boom cannot pass below it); false: no
+    boom contact, as in the paper's model (docs/parameters.md)."""
+    boom_contact: BoomContactConfig = field(default_factory=BoomContactConfig)
+    breakaway: BreakawayConfig = field(default_factory=BreakawayConfig)
     terrain: str = "flat"
     """Terrain spec, see :func:`sprayer_drake.terrain.load_terrain`."""
     aggressive_terrain: AggressiveFieldConfig = field(

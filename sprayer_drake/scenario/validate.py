@@ -125,6 +125,7 @@ def validate_scenario(s: Scenario, source: str = "<scenario>") -> None:
     _validate_drive(s.drive, source)
     _validate_sensors(s.sensors, s.plant.time_step, source)
     _validate_boom_controller(s.boom_controller, source)
+    _validate_boom_ground(s, source)
     _validate_trajopt(s.trajopt, source)
 
     h = s.hard_stop
@@ -173,6 +174,30 @@ def _validate_trajopt(t: TrajoptConfig, source: str) -> None:
     _require(math.isfinite(lim.force_min_N) and lim.force_min_N <= 0.0,
              f"must be <= 0 N (a pull limit; 0 = no limit), got "
              f"{lim.force_min_N}", source, "trajopt.limits.force_min_N")
+
+
+def _validate_boom_ground(s: Scenario, source: str) -> None:
+    c = s.boom_contact
+    _require(_positive(c.stiffness_N_m),
+             f"must be > 0 N/m (a stiffness), got {c.stiffness_N_m}",
+             source, "boom_contact.stiffness_N_m")
+    _require(_non_negative(c.damping_N_s_m),
+             f"must be >= 0 N/(m/s), got {c.damping_N_s_m}", source,
+             "boom_contact.damping_N_s_m")
+    _require(_non_negative(c.friction) and c.friction <= 2.0,
+             f"must lie in [0, 2], got {c.friction}", source,
+             "boom_contact.friction")
+    _require(_positive(c.slip_regularisation_m_s),
+             f"must be > 0 m/s, got {c.slip_regularisation_m_s}", source,
+             "boom_contact.slip_regularisation_m_s")
+    b = s.breakaway
+    for name in ("breakout_torque_N_m", "stiffness_N_m_rad"):
+        value = getattr(b, name)
+        _require(_positive(value), f"must be > 0, got {value}", source,
+                 f"breakaway.{name}")
+    _require(_non_negative(b.damping_N_m_s_rad),
+             f"must be >= 0 N*m/(rad/s), got {b.damping_N_m_s_rad}", source,
+             "breakaway.damping_N_m_s_rad")
 
 
 def _validate_drive(d: DriveConfig, source: str) -> None:

@@ -10,6 +10,8 @@
                   strut_actuation_map ──► actuation_sum ──► plant.actuation
     plant.state ──► chassis_motion ──► drive_controller ──► wheel_torque_map ─┘
                   boom_cylinder_preload ──────────────────────────────────┘
+    plant.body_poses, body_spatial_velocities ──► boom_ground_contact
+        ──► plant.applied_spatial_force (boom_ground_contact on)
     plant.body_poses ──► boom_height_geometry ──► ultrasonic_sensors
         ──► boom_height_controller ──► plant.desired_state (lift, tilts)
         (boom_control off: boom_cylinder_hold, the cylinders locked)
@@ -45,7 +47,12 @@ from pydrake.systems.primitives import (
     VectorLogSink,
 )
 
-from sprayer_drake.boom.assembly import add_boom_control, boom_cylinder_preload
+from sprayer_drake.boom.assembly import (
+    add_boom_control,
+    add_boom_ground_contact,
+    boom_cylinder_preload,
+)
+from sprayer_drake.boom.breakaway import add_breakaway
 from sprayer_drake.boom.sensors import BoomHeightGeometry
 from sprayer_drake.core.naming import CORNERS
 from sprayer_drake.machine.contact import TireLoads, set_resolution_hint
@@ -100,6 +107,11 @@ class SprayerDiagram:
     (None: a block that is not logged)."""
     trajopt: object = None
     """The TrajoptResult replayed (``suspension: trajopt_replay``)."""
+    boom_contact: object = None
+    """The BoomGroundContact (``boom_ground_contact``; the RunLog evaluates
+    its force law on the logged state)."""
+    breakaway_joints: dict = field(default_factory=dict)
+    """The breakaway hinges by side prefix ('L', 'R')."""
 
 
 def _strut_state_selector(plant: MultibodyPlant,
@@ -177,11 +189,12 @@ def free_input_names(diagram: Diagram) -> list[str]:
                   for p in _free_input_ports(diagram))
 
 
-def _plant_ports_left_free(plant: MultibodyPlant,
-                           model: SprayerModel) -> list[str]:
+def _plant_ports_left_free(plant: MultibodyPlant, model: SprayerModel,
+                           boom_contact: bool) -> list[str]:
     """Plant inputs that stay free by design.
 
-    - applied generalized / spatial forces: no external loads on the machine;
+    - applied generalized forces, and spatial forces unless the booms'
+      ground contact drives them: no other external loads on the machine;
     - per-instance actuation ports: the full actuation port is used instead;
     - desired-state ports of instances without PD-controlled actuators
       (world, default, the corners): they have nothing to control.
@@ -189,7 +202,9 @@ def _plant_ports_left_free(plant: MultibodyPlant,
     The plant's other inputs (the full actuation, the sprayer's and the
     optimization tires' desired states) are all driven.
     """
-    names = ["applied_generalized_force", "applied_spatial_force"]
+    names = ["applied_generalized_force"]
+    if not boom_contact:
+        names.append("applied_spatial_force")
     for i in range(plant.num_model_instances()):
         instance = ModelInstanceIndex(i)
         names.append(plant.get_actuation_input_port(instance).get_name())
@@ -236,6 +251,7 @@ def build_diagram(scenario: Scenario, meshcat=None, *,
     model = add_sprayer(plant, scenario.model_url,
                         RigidTransform([scenario.initial_x_m, 0.0, 0.0]))
     variant.add_to_plant(plant, model)
+    breakaway = add_breakaway(plant, model, scenario.breakaway)
     set_resolution_hint(plant, scene_graph, [
         g for c in CORNERS for g in model.corners[c].tire_geometries],
         scenario.resolution.tire_hint_m)
@@ -284,6 +300,11 @@ def build_diagram(scenario: Scenario, meshcat=None, *,
                     tire_loads.GetInputPort("contact_results"))
 
     boom = add_boom_control(builder, plant, model, scenario, terrain)
+    ground = None
+    if scenario.boom_ground_contact:
+        ground = add_boom_ground_contact(builder, plant, scene_graph, model,
+                                         boom.mounts, terrain,
+                                         scenario.boom_contact)
     controls = builder.AddNamedSystem("control_mux", Multiplexer(
         [4, 1, len(boom.mounts), 1, 6]))
     for i, port in enumerate((
@@ -330,5 +351,7 @@ def build_diagram(scenario: Scenario, meshcat=None, *,
         total_mass_kg=plant.CalcTotalMass(plant.CreateDefaultContext()),
         sensor_names=tuple(m.name for m in boom.mounts),
         cylinder_order=boom.cylinder_order,
-        deliberately_free_inputs=_plant_ports_left_free(plant, model),
+        deliberately_free_inputs=_plant_ports_left_free(
+            plant, model, ground is not None),
+        boom_contact=ground, breakaway_joints=breakaway,
         force_breakdown_names=variant.breakdown_names, trajopt=plan)

@@ -132,6 +132,16 @@ def make_runlog(sd, ctx) -> pd.DataFrame:
     for i, s in enumerate(sd.sensor_names):
         cols[f"boom_height_{s}_mm"] = 1e3 * boom[:, i]
 
+    if sd.boom_contact is not None:
+        # the contact force law is a function of the logged state alone
+        force, height = sd.boom_contact.contact_from_states(plant, x)
+        for i, p in enumerate(sd.boom_contact.names):
+            cols[f"boom_contact_force_{p}_N"] = force[:, i]
+            cols[f"boom_point_height_{p}_mm"] = 1e3 * height[:, i]
+    for side, joint in sd.breakaway_joints.items():
+        cols[f"breakaway_angle_{side}_deg"] = np.degrees(
+            q[:, joint.position_start()])
+
     controls = sd.loggers["control_logger"].FindLog(ctx).data().T
     n_s = len(sd.sensor_names)
     for i, c in enumerate(CORNERS):

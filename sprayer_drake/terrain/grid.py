@@ -126,6 +126,13 @@ class GridTerrain:
     # ----- sensing --------------------------------------------------------
     def height(self, x, y) -> np.ndarray:
         """Surface height z [m] at world (x, y) [m]; numpy arrays in/out."""
+        return self.height_and_slope(x, y)[0]
+
+    def height_and_slope(self, x, y
+                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Height z [m] at world (x, y) [m] and the slopes dz/dx, dz/dy [-]
+        of the triangle beneath (0 along an axis outside the grid, where
+        the height is the nearest edge's)."""
         x, y = np.broadcast_arrays(np.asarray(x, dtype=float),
                                    np.asarray(y, dtype=float))
         xs, ys, z = self.xs, self.ys, self.z
@@ -133,14 +140,25 @@ class GridTerrain:
         yc = np.clip(y, ys[0], ys[-1])
         i = np.clip(np.searchsorted(xs, xc, side="right") - 1, 0, len(xs) - 2)
         j = np.clip(np.searchsorted(ys, yc, side="right") - 1, 0, len(ys) - 2)
-        u = (xc - xs[i]) / (xs[i + 1] - xs[i])
-        v = (yc - ys[j]) / (ys[j + 1] - ys[j])
+        dx, dy = xs[i + 1] - xs[i], ys[j + 1] - ys[j]
+        u = (xc - xs[i]) / dx
+        v = (yc - ys[j]) / dy
         za, zb = z[i, j], z[i + 1, j]
         zc, zd = z[i + 1, j + 1], z[i, j + 1]
         lower = u + v <= 1.0
-        return np.where(lower,
-                        za + u * (zb - za) + v * (zd - za),
-                        zc + (1.0 - u) * (zd - zc) + (1.0 - v) * (zb - zc))
+        height = np.where(lower,
+                          za + u * (zb - za) + v * (zd - za),
+                          zc + (1.0 - u) * (zd - zc) + (1.0 - v) * (zb - zc))
+        inside_x = (x >= xs[0]) & (x <= xs[-1])
+        inside_y = (y >= ys[0]) & (y <= ys[-1])
+        slope_x = np.where(lower, zb - za, zc - zd) / dx * inside_x
+        slope_y = np.where(lower, zd - za, zc - zb) / dy * inside_y
+        return height, slope_x, slope_y
+
+    def ceiling(self, tile_m: float = 1.0) -> "HeightCeiling":
+        """An upper bound of the height on square tiles of ``tile_m`` [m]:
+        a cheap test that a point is certainly above the ground."""
+        return HeightCeiling(self, tile_m)
 
     # ----- contact --------------------------------------------------------
     def mesh_rows(self) -> slice:
@@ -287,3 +305,42 @@ def adaptive_grid_lines(height, x_candidates, ys, tolerance_m: float,
         keep.append(j)
         i = j
     return x_candidates[keep]
+
+
+class HeightCeiling:
+    """The highest node of every grid cell that touches each tile of a
+    square tiling (``tile_m`` [m]): no point of the triangulated surface
+    in a tile is higher, so a point above its tile's ceiling is above the
+    ground (points outside the grid take the nearest edge tile, as
+    ``height`` takes the nearest edge)."""
+
+    def __init__(self, terrain: GridTerrain, tile_m: float):
+        xs, ys, z = terrain.xs, terrain.ys, terrain.z
+        self.tile_m = float(tile_m)
+        self.x0, self.y0 = xs[0], ys[0]
+        cell = np.maximum.reduce([z[:-1, :-1], z[1:, :-1], z[:-1, 1:],
+                                  z[1:, 1:]])
+        self.nx = max(1, int(np.ceil((xs[-1] - xs[0]) / self.tile_m)))
+        self.ny = max(1, int(np.ceil((ys[-1] - ys[0]) / self.tile_m)))
+
+        def cell_ranges(lines, origin, n):
+            edges = origin + self.tile_m * np.arange(n + 1)
+            lo = np.searchsorted(lines, edges[:-1], side="right") - 1
+            hi = np.searchsorted(lines, edges[1:], side="left")
+            return (np.clip(lo, 0, len(lines) - 2),
+                    np.clip(hi, 1, len(lines) - 1))
+
+        xlo, xhi = cell_ranges(xs, self.x0, self.nx)
+        ylo, yhi = cell_ranges(ys, self.y0, self.ny)
+        along_x = np.array([cell[a:b].max(axis=0) for a, b in zip(xlo, xhi)])
+        self.bound = np.array([along_x[:, a:b].max(axis=1)
+                               for a, b in zip(ylo, yhi)]).T
+
+    def __call__(self, x, y) -> np.ndarray:
+        """The ceiling [m] over world (x, y) [m]."""
+        # (ufuncs, not np.clip: this runs every step for the booms)
+        a = ((np.asarray(x) - self.x0) * (1.0 / self.tile_m)).astype(np.intp)
+        b = ((np.asarray(y) - self.y0) * (1.0 / self.tile_m)).astype(np.intp)
+        a = np.minimum(np.maximum(a, 0), self.nx - 1)
+        b = np.minimum(np.maximum(b, 0), self.ny - 1)
+        return self.bound[a, b]

@@ -99,6 +99,42 @@ def single_ramp() -> GridTerrain:
                      f" foot at x = {x0:.2f} m, y {y_out}..{y_in} m"))
 
 
+# A bank under the right boom tip: the scripted obstacle of a boom strike
+BANK_FACE_X_M = 8.0
+"""Where the bank's face starts [m]: 4.3 m ahead of the right outer
+sensor at the start (x 3.7 m, initial_x_m 0)."""
+BANK_HEIGHT_M = 2.0
+BANK_FACE_RUN_M = 2.0
+"""The face rises 2.0 m over 2.0 m of travel (45 deg)."""
+BANK_TOP_M = 1.0
+BANK_INNER_Y_M = -16.0
+"""The bank lies outboard of y = -16.0 m (out to the field's edge): under
+the right outer section (the breakaway hinge is at y -15.3 m, the outer
+sensor at -16.8 m, the tip at -18.3 m) and clear of the main wing."""
+
+
+def boom_strike_bank() -> GridTerrain:
+    """Flat ground with a 2.0 m bank under the right boom's outer section
+    (45 deg face from x = 8.0 m, 1.0 m flat top, 45 deg back down): a boom
+    strike and a breakaway, with the main wing and the wheels on flat
+    ground."""
+    x0 = BANK_FACE_X_M
+    xs = np.array([-100.0, x0, x0 + BANK_FACE_RUN_M,
+                   x0 + BANK_FACE_RUN_M + BANK_TOP_M,
+                   x0 + 2 * BANK_FACE_RUN_M + BANK_TOP_M, 1000.0])
+    profile = np.array([0.0, 0.0, BANK_HEIGHT_M, BANK_HEIGHT_M, 0.0, 0.0])
+    ys = np.array([-0.5 * FIELD_WIDTH_M, BANK_INNER_Y_M - 0.05,
+                   BANK_INNER_Y_M, -MESH_HALF_WIDTH_M, MESH_HALF_WIDTH_M,
+                   0.5 * FIELD_WIDTH_M])
+    z = np.outer(profile, (ys <= BANK_INNER_Y_M - 0.05).astype(float))
+    return GridTerrain(
+        "boom_strike_bank", xs, ys, z,
+        description=(f"flat, with a {BANK_HEIGHT_M:g} m bank (45 deg faces) "
+                     f"from x = {x0:g} m outboard of y = {BANK_INNER_Y_M:g} m"
+                     ", under the right boom's outer section"))
+
+
 NAMED_TERRAINS = {"flat": flat, "flat_box": flat_box,
-                  "single_ramp": single_ramp, "aggressive": aggressive}
+                  "single_ramp": single_ramp, "aggressive": aggressive,
+                  "boom_strike_bank": boom_strike_bank}
 """Terrains a spec names by a word, each a function of no arguments."""

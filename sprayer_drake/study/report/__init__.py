@@ -11,7 +11,8 @@ writes
 
 Contents, one module per section: the study definition (:mod:`.header`);
 the paper's Table 3 beside ours with the baseline -> variant changes and
-whether our change has the paper's sign (:mod:`.table3`); stroke coverage
+whether our change has the paper's sign (:mod:`.table3`); what the
+booms' ground contact changes (:mod:`.boom_contact`); stroke coverage
 against the paper's 81.0 % / 95.4 % (:mod:`.coverage`); ISO 2631-1
 comfort beside the paper's equation 1 (:mod:`.comfort`); the
 trajectory-optimisation cross-check (:mod:`.crosscheck`); sweeps,
@@ -28,6 +29,7 @@ from pathlib import Path
 from sprayer_drake.core.document import FigureEntry
 from sprayer_drake.core.files import atomic_write_bytes
 from sprayer_drake.study.report import crosscheck, sweep, validation
+from sprayer_drake.study.report.boom_contact import write_boom_contact
 from sprayer_drake.study.report.comfort import write_comfort
 from sprayer_drake.study.report.context import ReportContext
 from sprayer_drake.study.report.coverage import write_coverage
@@ -50,6 +52,7 @@ def write_report(out_dir: str | Path) -> dict[str, Path]:
     ctx = ReportContext(out, study, runs)
     write_header(ctx)
     write_table3(ctx)
+    write_boom_contact(ctx)
     write_coverage(ctx)
     write_comfort(ctx)
     section_figures = crosscheck.write_section(ctx.doc, study, ctx.by_id,

@@ -15,6 +15,15 @@ METRIC_LABELS = {
     "stroke_in_range_pct_101_6": "Stroke within ±101.6 mm [%]",
     "stroke_in_range_pct_152_4": "Stroke within ±152.4 mm [%]",
     "iso2631_av_m_s2": "ISO 2631-1 vibration total value a_v [m/s²]",
+    "boom_height_rmsd_mm": "Boom height RMS deviation from target, right "
+                           "outer [mm]",
+    "boom_f10_pct": "Boom height within ±10 cm of target, right outer [%]",
+    "boom_f25_pct": "Boom height within ±25 cm of target, right outer [%]",
+    "boom_min_clearance_mm": "Minimum boom height, right outer [mm]",
+    "boom_strike_count": "Ground strikes, right outer [-]",
+    "boom_strike_time_s": "Time on the ground, right outer [s]",
+    "boom_contact_force_max_N": "Peak boom contact force, right outer [N]",
+    "boom_breakaway_angle_max_R_deg": "Peak breakaway angle, right [deg]",
 }
 CLOSE_PCT = 10.0
 """A value within this many percent of the paper's 'agrees'."""

@@ -1,0 +1,238 @@
+"""What a person sees in a real browser: every 3-D replay opens with the
+machine in view, and the study report shows every figure.
+
+Debian's ``chromium`` (``/usr/bin/chromium``, WebGL on SwiftShader), driven
+headless through Playwright; ``.ci/run`` installs it. Without it, or without
+the ``playwright`` package, the module is skipped and says why.
+
+A replay "shows the machine" when, on its first frame (the recording
+paused and wound back to t = 0): the machine's bounding box, projected
+through the page's own three.js camera, lies inside the view, in front of
+the camera and spanning at least a quarter of the view's width; and the
+screenshot has machine-green pixels (sdf/sprayer.sdf: 0.15 0.45 0.15)
+around its centre that go when the machine is hidden (bare ground). A
+page saved from a plain ``Meshcat()`` with ``StaticHtml()``, as notebook 01
+did, fails this: its camera sits inside the machine."""
+
+import io
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+from cli_helpers import run_cli
+
+CHROMIUM = Path("/usr/bin/chromium")
+if not CHROMIUM.is_file():
+    pytest.skip(f"real-browser tests: {CHROMIUM} not found "
+                "(apt install chromium)", allow_module_level=True)
+sync_api = pytest.importorskip(
+    "playwright.sync_api",
+    reason="real-browser tests: the playwright package is missing "
+           "(pip install -e '.[dev]')")
+
+CHROMIUM_ARGS = [
+    "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+    "--no-first-run", "--disable-background-networking",
+    "--disable-component-update", "--disable-sync",
+    # WebGL on the CPU: Chromium no longer falls back to SwiftShader unasked
+    "--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
+"""Headless, offline: without the background-networking flags Chromium
+stalls on a closed network."""
+VIEW = {"width": 800, "height": 600}
+MACHINE = ["drake", "visualizer", "sprayer"]
+"""The machine's node in Meshcat's scene tree (MeshcatVisualizer's
+prefix, then the model's name)."""
+LOAD_MS = 20_000
+
+SCENE_LOADED = f"""() => typeof viewer !== 'undefined'
+    && viewer.animator.actions.length > 0
+    && viewer.scene_tree.find({MACHINE}).object.children.length > 0"""
+"""True once the page has run every command it embeds (the recording is
+the last)."""
+FIRST_FRAME = """async () => {
+    viewer.animator.pause();
+    viewer.animator.seek(0);
+    await new Promise(r => requestAnimationFrame(() =>
+        requestAnimationFrame(r)));
+}"""
+PROJECTED_MACHINE = f"""() => {{
+    const THREE = MeshCat.THREE;
+    const box = new THREE.Box3().setFromObject(
+        viewer.scene_tree.find({MACHINE}).object);
+    const camera = viewer.camera;
+    camera.updateMatrixWorld();
+    const corners = [];
+    for (const x of [box.min.x, box.max.x])
+        for (const y of [box.min.y, box.max.y])
+            for (const z of [box.min.z, box.max.z]) {{
+                const p = new THREE.Vector3(x, y, z);
+                const inCamera = p.clone().applyMatrix4(
+                    camera.matrixWorldInverse);
+                p.project(camera);
+                corners.push([p.x, p.y, p.z, -inCamera.z]);
+            }}
+    return corners;
+}}"""
+"""The machine's bounding-box corners in normalised device coordinates
+(x, y, z in [-1, 1] inside the view) and their depth in front of the
+camera [m]."""
+SHOW_MACHINE = f"""visible => {{
+    viewer.scene_tree.find({MACHINE}).object.visible = visible;
+    viewer.set_dirty();
+    return new Promise(r => requestAnimationFrame(() =>
+        requestAnimationFrame(r)));
+}}"""
+
+
+def machine_green(png: bytes) -> np.ndarray:
+    """Pixels (bool, rows x columns) of the machine's green (shaded: lit
+    or in shadow), apart from the tan ground, the brown road and the grey
+    sky."""
+    from matplotlib.image import imread
+    rgb = imread(io.BytesIO(png), format="png")[..., :3]
+    r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
+    return (g > 0.12) & (g > 1.5 * r) & (g > 1.5 * b)
+
+
+def view_problems(page, url: str | None = None) -> list[str]:
+    """What is wrong with the first frame of the replay at ``url`` (or the
+    one ``page`` shows; empty: the machine is in view)."""
+    if url is not None:
+        page.goto(url)
+    page.wait_for_function(SCENE_LOADED, timeout=LOAD_MS)
+    page.evaluate(FIRST_FRAME)
+    problems = []
+    corners = np.array(page.evaluate(PROJECTED_MACHINE))
+    ndc, depth = corners[:, :3], corners[:, 3]
+    if (depth <= 0).any():
+        problems.append(f"{(depth <= 0).sum()} of the machine's 8 "
+                        "bounding-box corners are behind the camera")
+    elif (np.abs(ndc) > 1).any():
+        problems.append("the machine's bounding box leaves the view: "
+                        f"corners at {ndc[:, :2].round(2).tolist()}")
+    elif np.ptp(ndc[:, 0]) < 0.5:
+        problems.append(f"the machine spans {np.ptp(ndc[:, 0]) / 2:.0%} "
+                        "of the view's width, less than a quarter")
+    shot = machine_green(page.screenshot())
+    page.evaluate(SHOW_MACHINE, False)
+    bare = machine_green(page.screenshot())
+    page.evaluate(SHOW_MACHINE, True)
+    h, w = shot.shape
+    share = shot.mean()
+    if share < 0.005 or bare.mean() > 0.1 * share:
+        problems.append(f"machine-green pixels: {share:.2%} of the "
+                        f"screenshot, {bare.mean():.2%} with the machine "
+                        "hidden")
+    else:
+        rows, cols = np.nonzero(shot)
+        centre = (rows.mean() / h, cols.mean() / w)
+        if not all(0.25 <= c <= 0.75 for c in centre):
+            problems.append("the machine-green pixels centre on "
+                            f"({centre[1]:.0%}, {centre[0]:.0%}) of the "
+                            "screenshot, not near its middle")
+    return problems
+
+
+@pytest.fixture(scope="module")
+def page():
+    with sync_api.sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=str(CHROMIUM),
+                                             args=CHROMIUM_ARGS)
+        yield browser.new_page(viewport=VIEW)
+        browser.close()
+
+
+@pytest.fixture(scope="module")
+def cli_replay(tmp_path_factory):
+    """``sprayer-drake simulate --replay``: 0.5 s on the single ramp."""
+    out = tmp_path_factory.mktemp("cli") / "run"
+    result = run_cli("simulate", "--terrain", "single_ramp", "--duration",
+                     "0.5", "--replay", "--out", str(out))
+    assert result.returncode == 0, result.stderr
+    return out / "replay.html"
+
+
+@pytest.fixture(scope="module")
+def notebook_replays(tmp_path_factory):
+    """A notebook's plain ``Meshcat()``, saved as notebook 01 used to
+    (``meshcat.StaticHtml()``) and through ``replay_html``."""
+    from pydrake.geometry import Meshcat
+
+    from sprayer_drake.scenario.load import load_scenario
+    from sprayer_drake.sim.replay import replay_html
+    from sprayer_drake.sim.simulate import simulate
+
+    out = tmp_path_factory.mktemp("notebook")
+    scenario = load_scenario(None, {"terrain": "single_ramp",
+                                    "duration_s": 0.5})
+    meshcat = Meshcat()
+    simulate(scenario, meshcat=meshcat)
+    (out / "static_html.html").write_text(meshcat.StaticHtml())
+    (out / "replay_html.html").write_text(replay_html(meshcat, scenario))
+    return out
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory, cli_replay):
+    """A study report from synthetic runs (no simulation), one of them
+    with a 3-D replay."""
+    from test_figures_report import save_run, synthetic_log
+
+    from sprayer_drake.results.store import REPLAY_FILE
+    from sprayer_drake.study.report import write_report
+
+    out = tmp_path_factory.mktemp("study")
+    save_run(out, "b", synthetic_log(False, 1), "baseline")
+    save_run(out, "o", synthetic_log(True, 2), "optimized")
+    shutil.copy(cli_replay, out / "runs" / "b" / REPLAY_FILE)
+    return write_report(out)["html"]
+
+
+def test_the_browser_draws_webgl(page):
+    page.set_content("<canvas id=c></canvas>")
+    assert page.evaluate(
+        "() => !!document.getElementById('c').getContext('webgl2')"), (
+        "no WebGL2 in headless Chromium: Meshcat cannot draw")
+
+
+def test_cli_replay_opens_on_the_machine(page, cli_replay):
+    assert view_problems(page, cli_replay.as_uri()) == []
+
+
+def test_notebook_replay_opens_on_the_machine(page, notebook_replays):
+    url = (notebook_replays / "replay_html.html").as_uri()
+    assert view_problems(page, url) == []
+
+
+def test_the_check_sees_a_replay_without_the_machine_in_view(
+        page, notebook_replays):
+    """Notebook 01's replay before the fix: a plain ``Meshcat()``'s
+    ``StaticHtml()`` opens on meshcat.html's default camera, inside the
+    machine."""
+    url = (notebook_replays / "static_html.html").as_uri()
+    assert any("behind the camera" in p or "leaves the view" in p
+               for p in view_problems(page, url))
+
+
+def test_report_shows_every_figure_and_its_links_work(page, report):
+    page.goto(report.as_uri())
+    page.wait_for_load_state("load")
+    images = page.evaluate("""() => Array.from(document.images, i =>
+        [i.getAttribute('alt') || i.src.slice(0, 40), i.complete,
+         i.naturalWidth])""")
+    assert images, "the report shows no figure"
+    broken = [alt for alt, complete, width in images
+              if not (complete and width > 0)]
+    assert broken == [], f"figures that did not load: {broken}"
+    links = page.evaluate("""() => Array.from(document.links, a =>
+        a.getAttribute('href'))""")
+    local = [h for h in links if not h.startswith(("#", "http:", "https:",
+                                                  "mailto:"))]
+    missing = [h for h in local if not (report.parent / h).is_file()]
+    assert missing == [], f"report links to missing files: {missing}"
+    replays = [h for h in local if h.endswith("replay.html")]
+    assert replays == ["runs/b/replay.html"]
+    with page.expect_navigation():
+        page.click(f"a[href='{replays[0]}']")
+    assert view_problems(page) == []
