@@ -7,6 +7,7 @@ import pytest
 from pydrake.geometry import Role
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+from pydrake.multibody.tree import BodyIndex
 
 from sprayer_drake.analysis.metrics import compute_metrics
 from sprayer_drake.boom.ground_contact import contact_forces
@@ -201,3 +202,19 @@ def test_with_breakaway_off_the_sections_stay_on_their_stops():
     log = run_diagram(sd, actions=[(0.0, _push_at_right_tip(
         2.0 * scenario.breakaway.breakout_torque_N_m / lever))])
     assert log["breakaway_angle_R_deg"].abs().max() < 0.05
+
+
+def test_a_moved_sensor_rides_the_wing_section_beneath_it():
+    """Inboard of the breakaway hinge (y -15.3 m) a sensor is on the main
+    wing, outboard of it on the section that breaks away."""
+    for y, body in ((-12.0, "boom_right"), (-17.0, "boom_right_outer")):
+        scenario = Scenario(boom_ground_contact=False)
+        scenario.sensors.positions_y_m = {"R_outer": y}
+        sd = build_diagram(scenario)
+        mount = {m.name: m for m in sd.boom_geometry.mounts}["R_outer"]
+        wing = sd.plant.get_body(BodyIndex(mount.body_index))
+        assert wing.name() == body
+        X_WB = wing.EvalPoseInWorld(sd.plant.CreateDefaultContext())
+        p_W = X_WB.multiply(mount.p_BS)
+        assert p_W[1] == pytest.approx(y)
+        assert p_W[2] == pytest.approx(1.27, abs=1e-6)

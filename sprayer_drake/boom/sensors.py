@@ -106,6 +106,7 @@ class BoomHeightGeometry(LeafSystem):
     def __init__(self, mounts: list[SensorMount], terrain: GridTerrain):
         super().__init__()
         self.names = tuple(m.name for m in mounts)
+        self.mounts = tuple(mounts)
         self._terrain = terrain
         self._bodies = [m.body_index for m in mounts]
         self._p_BS = [m.p_BS for m in mounts]
