@@ -8,19 +8,18 @@ the ``playwright`` package, the module is skipped and says why.
 A replay "shows the machine" when, on its first frame (the recording
 paused and wound back to t = 0): the machine's bounding box, projected
 through the page's own three.js camera, lies inside the view, in front of
-the camera and spanning at least a quarter of the view's width; and the
-screenshot has machine-green pixels (sdf/sprayer.sdf: 0.15 0.45 0.15)
-around its centre that go when the machine is hidden (bare ground). A
+the camera and spanning at least a quarter of the view's width; and in
+the screenshot, the pixels that change when the machine is hidden (bare
+ground) cover at least 0.5 % of it, centre in its middle half, and include
+the machine's green (sdf/sprayer.sdf: 0.15 0.45 0.15). A
 page saved from a plain ``Meshcat()`` with ``StaticHtml()``, as notebook 01
 did, fails this: its camera sits inside the machine."""
 
 import io
-import shutil
 from pathlib import Path
 
 import numpy as np
 import pytest
-from cli_helpers import run_cli
 
 CHROMIUM = Path("/usr/bin/chromium")
 if not CHROMIUM.is_file():
@@ -45,11 +44,34 @@ MACHINE = ["drake", "visualizer", "sprayer"]
 prefix, then the model's name)."""
 LOAD_MS = 20_000
 
+COUNT_COMMANDS = """(() => {
+    window.embeddedPending = 0;
+    window.embeddedFetched = 0;
+    const fetch = window.fetch;
+    window.fetch = (url, ...rest) => {
+        const response = fetch(url, ...rest);
+        if (!String(url).startsWith('data:')) return response;
+        window.embeddedPending++;
+        return response.then(res => {
+            const read = res.arrayBuffer.bind(res);
+            res.arrayBuffer = () => read().finally(() => setTimeout(() => {
+                window.embeddedPending--;
+                window.embeddedFetched++;
+            }));
+            return res;
+        });
+    };
+})();"""
+"""Counts the commands a replay page embeds (each a ``fetch`` of a data:
+URL, then handled): a page's ``embeddedPending`` is 0 once every one it
+fetched has been handled (the counter drops a task after the fetch, its
+handler having run in between)."""
 SCENE_LOADED = f"""() => typeof viewer !== 'undefined'
+    && window.embeddedFetched > 0 && window.embeddedPending === 0
     && viewer.animator.actions.length > 0
     && viewer.scene_tree.find({MACHINE}).object.children.length > 0"""
-"""True once the page has run every command it embeds (the recording is
-the last)."""
+"""True once the page has handled every command it embeds: the objects,
+the camera, the recording."""
 FIRST_FRAME = """async () => {
     viewer.animator.pause();
     viewer.animator.seek(0);
@@ -85,14 +107,23 @@ SHOW_MACHINE = f"""visible => {{
 }}"""
 
 
-def machine_green(png: bytes) -> np.ndarray:
-    """Pixels (bool, rows x columns) of the machine's green (shaded: lit
-    or in shadow), apart from the tan ground, the brown road and the grey
-    sky."""
+def rgb(png: bytes) -> np.ndarray:
+    """A screenshot's pixels, rows x columns x RGB in [0, 1]."""
     from matplotlib.image import imread
-    rgb = imread(io.BytesIO(png), format="png")[..., :3]
-    r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
-    return (g > 0.12) & (g > 1.5 * r) & (g > 1.5 * b)
+    return imread(io.BytesIO(png), format="png")[..., :3]
+
+
+def machine_pixels(page) -> tuple[np.ndarray, np.ndarray]:
+    """The pixels (bool, rows x columns) that change when the machine is
+    hidden (what the machine puts on screen over the bare ground), and
+    those of them in the machine's green (shaded: lit or in shadow)."""
+    shown = rgb(page.screenshot())
+    page.evaluate(SHOW_MACHINE, False)
+    bare = rgb(page.screenshot())
+    page.evaluate(SHOW_MACHINE, True)
+    machine = np.abs(shown - bare).max(axis=2) > 0.05
+    r, g, b = shown[..., 0], shown[..., 1], shown[..., 2]
+    return machine, machine & (g > 0.12) & (g > 1.5 * r) & (g > 1.5 * b)
 
 
 def view_problems(page, url: str | None = None) -> list[str]:
@@ -114,23 +145,18 @@ def view_problems(page, url: str | None = None) -> list[str]:
     elif np.ptp(ndc[:, 0]) < 0.5:
         problems.append(f"the machine spans {np.ptp(ndc[:, 0]) / 2:.0%} "
                         "of the view's width, less than a quarter")
-    shot = machine_green(page.screenshot())
-    page.evaluate(SHOW_MACHINE, False)
-    bare = machine_green(page.screenshot())
-    page.evaluate(SHOW_MACHINE, True)
-    h, w = shot.shape
-    share = shot.mean()
-    if share < 0.005 or bare.mean() > 0.1 * share:
-        problems.append(f"machine-green pixels: {share:.2%} of the "
-                        f"screenshot, {bare.mean():.2%} with the machine "
-                        "hidden")
+    machine, green = machine_pixels(page)
+    if machine.mean() < 0.005 or green.mean() < 0.002:
+        problems.append(f"the machine covers {machine.mean():.2%} of the "
+                        f"screenshot, its green {green.mean():.2%} (at "
+                        "least 0.5 % and 0.2 % expected)")
     else:
-        rows, cols = np.nonzero(shot)
-        centre = (rows.mean() / h, cols.mean() / w)
-        if not all(0.25 <= c <= 0.75 for c in centre):
-            problems.append("the machine-green pixels centre on "
-                            f"({centre[1]:.0%}, {centre[0]:.0%}) of the "
-                            "screenshot, not near its middle")
+        rows, cols = np.nonzero(machine)
+        x, y = cols.mean() / machine.shape[1], rows.mean() / machine.shape[0]
+        if not (0.25 <= x <= 0.75 and 0.25 <= y <= 0.75):
+            problems.append(f"the machine's pixels centre on ({x:.0%}, "
+                            f"{y:.0%}) of the screenshot, not in its "
+                            "middle half")
     return problems
 
 
@@ -139,18 +165,23 @@ def page():
     with sync_api.sync_playwright() as playwright:
         browser = playwright.chromium.launch(executable_path=str(CHROMIUM),
                                              args=CHROMIUM_ARGS)
-        yield browser.new_page(viewport=VIEW)
+        page = browser.new_page(viewport=VIEW)
+        page.add_init_script(COUNT_COMMANDS)
+        yield page
         browser.close()
 
 
 @pytest.fixture(scope="module")
-def cli_replay(tmp_path_factory):
-    """``sprayer-drake simulate --replay``: 0.5 s on the single ramp."""
-    out = tmp_path_factory.mktemp("cli") / "run"
-    result = run_cli("simulate", "--terrain", "single_ramp", "--duration",
-                     "0.5", "--replay", "--out", str(out))
-    assert result.returncode == 0, result.stderr
-    return out / "replay.html"
+def study(tmp_path_factory):
+    """A study folder holding one run, ``sprayer-drake simulate --replay``
+    (0.5 s on the single ramp) into ``runs/ramp``, and its report."""
+    from sprayer_drake.cli import main
+    from sprayer_drake.study.report import write_report
+
+    out = tmp_path_factory.mktemp("study")
+    assert main(["simulate", "--terrain", "single_ramp", "--duration", "0.5",
+                 "--replay", "--out", str(out / "runs" / "ramp")]) == 0
+    return write_report(out)["html"]
 
 
 @pytest.fixture(scope="module")
@@ -173,31 +204,11 @@ def notebook_replays(tmp_path_factory):
     return out
 
 
-@pytest.fixture(scope="module")
-def report(tmp_path_factory, cli_replay):
-    """A study report from synthetic runs (no simulation), one of them
-    with a 3-D replay."""
-    from test_figures_report import save_run, synthetic_log
-
-    from sprayer_drake.results.store import REPLAY_FILE
-    from sprayer_drake.study.report import write_report
-
-    out = tmp_path_factory.mktemp("study")
-    save_run(out, "b", synthetic_log(False, 1), "baseline")
-    save_run(out, "o", synthetic_log(True, 2), "optimized")
-    shutil.copy(cli_replay, out / "runs" / "b" / REPLAY_FILE)
-    return write_report(out)["html"]
-
-
 def test_the_browser_draws_webgl(page):
     page.set_content("<canvas id=c></canvas>")
     assert page.evaluate(
         "() => !!document.getElementById('c').getContext('webgl2')"), (
         "no WebGL2 in headless Chromium: Meshcat cannot draw")
-
-
-def test_cli_replay_opens_on_the_machine(page, cli_replay):
-    assert view_problems(page, cli_replay.as_uri()) == []
 
 
 def test_notebook_replay_opens_on_the_machine(page, notebook_replays):
@@ -215,9 +226,8 @@ def test_the_check_sees_a_replay_without_the_machine_in_view(
                for p in view_problems(page, url))
 
 
-def test_report_shows_every_figure_and_its_links_work(page, report):
-    page.goto(report.as_uri())
-    page.wait_for_load_state("load")
+def test_report_shows_every_figure_and_no_link_is_broken(page, study):
+    page.goto(study.as_uri())
     images = page.evaluate("""() => Array.from(document.images, i =>
         [i.getAttribute('alt') || i.src.slice(0, 40), i.complete,
          i.naturalWidth])""")
@@ -225,14 +235,19 @@ def test_report_shows_every_figure_and_its_links_work(page, report):
     broken = [alt for alt, complete, width in images
               if not (complete and width > 0)]
     assert broken == [], f"figures that did not load: {broken}"
-    links = page.evaluate("""() => Array.from(document.links, a =>
-        a.getAttribute('href'))""")
-    local = [h for h in links if not h.startswith(("#", "http:", "https:",
-                                                  "mailto:"))]
-    missing = [h for h in local if not (report.parent / h).is_file()]
-    assert missing == [], f"report links to missing files: {missing}"
-    replays = [h for h in local if h.endswith("replay.html")]
-    assert replays == ["runs/b/replay.html"]
+    links = page.evaluate(
+        "() => Array.from(document.links, a => a.getAttribute('href'))")
+    local = [h for h in links if ":" not in h and not h.startswith("#")]
+    missing = [h for h in local if not (study.parent / h).is_file()]
+    assert missing == [], f"the report links to missing files: {missing}"
+
+
+def test_cli_replay_opens_on_the_machine(page, study):
+    """The replay ``simulate --replay`` wrote, opened from the report's
+    link (``study --replay`` makes its replays the same way)."""
+    page.goto(study.as_uri())
+    link = "a[href='runs/ramp/replay.html']"
+    assert page.locator(link).count() == 1, "the report links no replay"
     with page.expect_navigation():
-        page.click(f"a[href='{replays[0]}']")
+        page.click(link)
     assert view_problems(page) == []
