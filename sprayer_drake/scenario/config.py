@@ -130,10 +130,10 @@ class BoomContactConfig:
     Coulomb friction at each boom contact point, against the terrain's own
     height across the full width."""
 
-    stiffness_N_m: float = 2.0e6
+    stiffness_N_m: float = 5.0e6
     """Normal stiffness per contact point [N/m]: soil and boom structure
     in series."""
-    damping_N_s_m: float = 2.0e4
+    damping_N_s_m: float = 3.0e4
     """Normal damping per contact point [N/(m/s)] (acts only while in
     contact, never pulls)."""
     friction: float = 0.5

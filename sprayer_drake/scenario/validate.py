@@ -109,11 +109,8 @@ def validate_scenario(s: Scenario, source: str = "<scenario>") -> None:
              f"range), got {s.boom_target_height_m}", source,
              "boom_target_height_m")
     o = s.optimization
-    for name in ("stiffness_N_m", "equilibrium_m", "initial_m",
-                 "effort_limit_N"):
-        value = getattr(o, name)
-        _require(_positive(value), f"must be > 0, got {value}", source,
-                 f"optimization.{name}")
+    _all_positive(o, ("stiffness_N_m", "equilibrium_m", "initial_m",
+                      "effort_limit_N"), source, "optimization")
     _require(_non_negative(o.damping_N_s_m),
              f"must be >= 0 N/(m/s), got {o.damping_N_s_m}", source,
              "optimization.damping_N_s_m")
@@ -131,12 +128,7 @@ def validate_scenario(s: Scenario, source: str = "<scenario>") -> None:
     h = s.hard_stop
     _require(_positive(h.travel_m), f"must be > 0 m, got {h.travel_m}",
              source, "hard_stop.travel_m")
-    _require(_positive(h.stiffness_N_m),
-             f"must be > 0 N/m (a stiffness), got {h.stiffness_N_m}",
-             source, "hard_stop.stiffness_N_m")
-    _require(_non_negative(h.damping_N_s_m),
-             f"must be >= 0 N/(m/s), got {h.damping_N_s_m}", source,
-             "hard_stop.damping_N_s_m")
+    _validate_spring_damper(h, source, "hard_stop")
     # The area must stay positive over the whole travel (plus margin).
     area_at_stops = [a.effective_area_m2 + a.effective_area_gradient_m * d
                      for d in (-2 * h.travel_m, 2 * h.travel_m)]
@@ -176,14 +168,27 @@ def _validate_trajopt(t: TrajoptConfig, source: str) -> None:
              f"{lim.force_min_N}", source, "trajopt.limits.force_min_N")
 
 
+def _all_positive(config, names, source: str, prefix: str) -> None:
+    """Each of ``config``'s fields ``names`` is > 0."""
+    for name in names:
+        value = getattr(config, name)
+        _require(_positive(value), f"must be > 0, got {value}", source,
+                 f"{prefix}.{name}")
+
+
+def _validate_spring_damper(config, source: str, prefix: str) -> None:
+    """``config.stiffness_N_m`` > 0 and ``config.damping_N_s_m`` >= 0."""
+    _require(_positive(config.stiffness_N_m),
+             f"must be > 0 N/m (a stiffness), got {config.stiffness_N_m}",
+             source, f"{prefix}.stiffness_N_m")
+    _require(_non_negative(config.damping_N_s_m),
+             f"must be >= 0 N/(m/s), got {config.damping_N_s_m}", source,
+             f"{prefix}.damping_N_s_m")
+
+
 def _validate_boom_ground(s: Scenario, source: str) -> None:
     c = s.boom_contact
-    _require(_positive(c.stiffness_N_m),
-             f"must be > 0 N/m (a stiffness), got {c.stiffness_N_m}",
-             source, "boom_contact.stiffness_N_m")
-    _require(_non_negative(c.damping_N_s_m),
-             f"must be >= 0 N/(m/s), got {c.damping_N_s_m}", source,
-             "boom_contact.damping_N_s_m")
+    _validate_spring_damper(c, source, "boom_contact")
     _require(_non_negative(c.friction) and c.friction <= 2.0,
              f"must lie in [0, 2], got {c.friction}", source,
              "boom_contact.friction")
@@ -191,10 +196,8 @@ def _validate_boom_ground(s: Scenario, source: str) -> None:
              f"must be > 0 m/s, got {c.slip_regularisation_m_s}", source,
              "boom_contact.slip_regularisation_m_s")
     b = s.breakaway
-    for name in ("breakout_torque_N_m", "stiffness_N_m_rad"):
-        value = getattr(b, name)
-        _require(_positive(value), f"must be > 0, got {value}", source,
-                 f"breakaway.{name}")
+    _all_positive(b, ("breakout_torque_N_m", "stiffness_N_m_rad"), source,
+                  "breakaway")
     _require(_non_negative(b.damping_N_m_s_rad),
              f"must be >= 0 N*m/(rad/s), got {b.damping_N_m_s_rad}", source,
              "breakaway.damping_N_m_s_rad")

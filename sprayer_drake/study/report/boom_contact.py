@@ -9,6 +9,13 @@ from sprayer_drake.study.report.numbers import fmt, label, pct, rel_change
 from sprayer_drake.study.report.table3 import TABLE3_METRICS
 
 CONTACT_FIELD = "boom_ground_contact"
+CONTACT_ONLY = ("boom_contact",)
+"""Scenario fields that act only with contact on: a contact-off run's
+values of them do not matter to the pairing."""
+DIFFERENCE_METRICS = ("boom_min_clearance_mm",
+                      "boom_breakaway_angle_max_R_deg")
+"""Metrics whose change is shown as a difference (a relative change of a
+value near zero says nothing)."""
 BOOM_METRICS = ("boom_height_rmsd_mm", "boom_f10_pct", "boom_f25_pct",
                 "boom_min_clearance_mm", "boom_strike_count",
                 "boom_strike_time_s", "boom_contact_force_max_N",
@@ -19,9 +26,11 @@ outer section's breakaway."""
 
 def contact_pairs(ctx: ReportContext) -> list[tuple]:
     """(off, on) runs whose resolved scenarios differ only in
-    ``boom_ground_contact``, in the study's order."""
+    ``boom_ground_contact`` (and the contact law's parameters, which act
+    only with it on), in the study's order."""
     def rest(run):
-        return {k: v for k, v in run.scenario.items() if k != CONTACT_FIELD}
+        return {k: v for k, v in run.scenario.items()
+                if k != CONTACT_FIELD and k not in CONTACT_ONLY}
 
     pairs = []
     for off in ctx.runs:
@@ -41,7 +50,8 @@ def write_boom_contact(ctx: ReportContext) -> None:
         return
     doc = ctx.doc
     doc.h(2, "Boom ground contact: off (the paper's model) and on")
-    doc.p("Each pair of runs differs only in boom_ground_contact. Off, the "
+    doc.p("Each pair of runs differs only in boom_ground_contact (and the "
+          "contact law's parameters, which act only with it on). Off, the "
           "booms pass through the ground, as they most likely did in the "
           "paper's model (docs/parameters.md, \"Boom ground contact\"); on, "
           "a force law at 13 points along the booms holds them on it and "
@@ -51,8 +61,11 @@ def write_boom_contact(ctx: ReportContext) -> None:
         for m in (*TABLE3_METRICS, *BOOM_METRICS):
             a, b = off.metric(m), on.metric(m)
             paper = ctx.paper(off.id, m)
-            rows.append([label(m), fmt(a), fmt(b), pct(rel_change(a, b)),
-                         fmt(paper)])
+            if m in DIFFERENCE_METRICS:
+                change = "—" if a is None or b is None else f"{b - a:+.4g}"
+            else:
+                change = pct(rel_change(a, b))
+            rows.append([label(m), fmt(a), fmt(b), change, fmt(paper)])
         doc.h(3, f"{off.id} → {on.id} ({off.terrain})")
         doc.table(["metric", f"off: {off.id}", f"on: {on.id}", "change",
                    "paper"], rows)
