@@ -20,8 +20,11 @@ demo: $(STAMP)
 	echo "report: results/paper_2023/report.html (and report.md, figures/, metrics.csv)"; \
 	exit $$status
 
+# two workers (the machine's two cores); a test file stays on one worker,
+# so its module fixtures are computed once (tests/conftest.py shares the
+# session fixtures between the workers)
 test: $(STAMP)
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n 2 --dist loadscope
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/flat_speed.py

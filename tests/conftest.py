@@ -1,4 +1,12 @@
-"""Shared, session-scoped simulations (each costs seconds: run them once)."""
+"""Shared, session-scoped simulations (each costs seconds: run them once).
+
+``make test`` runs the suite on two pytest-xdist workers; each fixture
+here is computed once for the whole session, by the first worker that
+needs it, and read back by the other (:func:`once_per_session`)."""
+
+import fcntl
+import os
+import pickle
 
 import pytest
 
@@ -11,6 +19,29 @@ SETTLE_WINDOW_S = 0.25
 """Settled values are means over the last quarter second [s]."""
 
 
+def once_per_session(make):
+    """Wrap a session fixture's body so that, under pytest-xdist, it runs
+    in one worker and the others load its pickled value: the workers share
+    the session's base temporary folder, and a file lock (``flock``) makes
+    the second worker wait for the first instead of computing it again.
+    Without xdist it simply calls ``make``."""
+    def fixture(tmp_path_factory):
+        if "PYTEST_XDIST_WORKER" not in os.environ:
+            return make()
+        root = tmp_path_factory.getbasetemp().parent
+        path = root / f"{make.__name__}.pickle"
+        with open(root / f"{make.__name__}.lock", "w") as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX)
+            if path.exists():
+                return pickle.loads(path.read_bytes())
+            value = make()
+            path.write_bytes(pickle.dumps(value))
+            return value
+    # (not functools.wraps: pytest must see this signature, not make's)
+    fixture.__name__, fixture.__doc__ = make.__name__, make.__doc__
+    return fixture
+
+
 def settle_run(time_step: float):
     plant = default_plant_config()
     plant.time_step = time_step
@@ -19,18 +50,21 @@ def settle_run(time_step: float):
 
 
 @pytest.fixture(scope="session")
+@once_per_session
 def settled_flat():
     """Baseline on flat ground, the default time step."""
     return settle_run(default_plant_config().time_step)
 
 
 @pytest.fixture(scope="session")
+@once_per_session
 def settled_flat_half_step():
     """The same run at half the time step."""
     return settle_run(0.5 * default_plant_config().time_step)
 
 
 @pytest.fixture(scope="session")
+@once_per_session
 def flat_drive():
     """Baseline on flat ground at 4.47 m/s for 30 s (about 105 m), boom
     height control on."""
@@ -56,11 +90,13 @@ def boom_step_run(new_target_m=1.0, step_s=6.0, duration_s=16.0):
 
 
 @pytest.fixture(scope="session")
+@once_per_session
 def boom_step():
     return boom_step_run()
 
 
 @pytest.fixture(scope="session")
+@once_per_session
 def ramp_control_on_off():
     """The single ramp at 4.47 m/s for 25 s, boom control on and off."""
     return {on: simulate(Scenario(terrain="single_ramp", duration_s=25.0,
@@ -69,6 +105,7 @@ def ramp_control_on_off():
 
 
 @pytest.fixture(scope="session")
+@once_per_session
 def settled_flat_optimized():
     """The optimized configuration standing on flat ground."""
     return simulate(Scenario(suspension="optimized", terrain="flat",
@@ -76,6 +113,7 @@ def settled_flat_optimized():
 
 
 @pytest.fixture(scope="session")
+@once_per_session
 def ramp_optimized():
     """The optimized configuration on the single ramp at 4.47 m/s."""
     return simulate(Scenario(suspension="optimized", terrain="single_ramp",
