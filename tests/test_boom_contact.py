@@ -2,6 +2,8 @@
 that keeps it cheap, the breakaway hinges, and a scripted strike on a bank
 under the right outer section."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from pydrake.geometry import Role
@@ -12,6 +14,7 @@ from pydrake.multibody.tree import BodyIndex
 from sprayer_drake.analysis.metrics import compute_metrics
 from sprayer_drake.boom.ground_contact import contact_forces
 from sprayer_drake.scenario.config import BoomContactConfig, Scenario
+from sprayer_drake.scenario.load import load_scenario
 from sprayer_drake.sim.diagram import build_diagram
 from sprayer_drake.sim.simulate import run_diagram, simulate
 from sprayer_drake.terrain.grid import GridTerrain
@@ -139,13 +142,14 @@ def test_the_outer_section_holds_below_the_breakout_torque_and_yields_above():
     assert log["breakaway_angle_L_deg"].abs().max() < 0.01
 
 
+STRIKE_SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / \
+    "boom_strike.yaml"
+
+
 def _bank_scenario(contact: bool, duration_s: float) -> Scenario:
-    scenario = Scenario(terrain="boom_strike_bank", duration_s=duration_s,
-                        speed_m_s=3.0, boom_ground_contact=contact,
-                        metrics_start_s=0.5)
-    scenario.drive.start_s = 0.2
-    scenario.sensors.initialisation_s = 0.2
-    return scenario
+    """scenarios/boom_strike.yaml, contact on or off, shortened."""
+    return load_scenario(str(STRIKE_SCENARIO), {
+        "boom_ground_contact": contact, "duration_s": duration_s})
 
 
 @pytest.fixture(scope="module")
