@@ -52,10 +52,11 @@ def test_unmeasured_terrain_is_named():
 
 def test_the_paper_study_is_covered_and_the_default_studies_are_not():
     paper = load_study("paper_2023")
-    # the identified field's optimized run is a prediction on a field no
-    # convergence study has measured: it says so
+    # the identified field's optimized runs (boom contact off and on) are
+    # predictions on a field no convergence study has measured: they say so
     assert [r.id for r in paper.runs if numerics_caveats(r.scenario)] == [
-        "optimized_aggressive_identified"]
+        "optimized_aggressive_identified",
+        "optimized_aggressive_identified_contact"]
     crosscheck = load_study("trajopt_crosscheck")
     flagged = {r.scenario.suspension for r in crosscheck.runs
                if numerics_caveats(r.scenario)}

@@ -7,7 +7,6 @@ from conftest import SETTLE_S
 from pydrake.multibody.tree import BodyIndex
 
 from sprayer_drake.core.naming import CORNERS
-from sprayer_drake.core.protocol import distance_travelled_m
 from sprayer_drake.scenario import Scenario
 from sprayer_drake.sim.diagram import build_diagram
 from sprayer_drake.sim.simulate import simulate
@@ -84,29 +83,11 @@ def test_baseline_ramp_compresses_then_hits_the_extension_stop(
     assert log["hard_stop_force_FR_N"].min() < -1000.0
 
 
-FIRST_CREST_X_M = 57.4
-"""The aggressive field's first terrace crest on the centreline
-(docs/terrain.md): the chassis frame passes it at 17.5 s in the paper's
-run."""
-
-
 def test_stable_on_aggressive_terrain_at_the_baseline_step():
-    """5.36 m/s over the first terrace at the default step, on the paper's
-    speed profile with the standstill cut to 1 s and the start moved to
-    35 m: the crest comes 7.0 s in instead of 17.5 s, and the run goes on
-    as long after it (2.5 s) as the paper's 20 s run did."""
-    start_x, start_s = 35.0, 1.0
-    crossing = start_s + np.interp(
-        FIRST_CREST_X_M - start_x,
-        distance_travelled_m(np.linspace(0, 20, 2001), 5.36, start_s=0.0),
-        np.linspace(0, 20, 2001))
-    scenario = Scenario(suspension="optimized", terrain="aggressive",
-                        speed_m_s=5.36, duration_s=crossing + 2.5,
-                        initial_x_m=start_x)
-    scenario.drive.start_s = start_s
-    scenario.sensors.initialisation_s = start_s
-    log = simulate(scenario)
-    assert crossing == pytest.approx(7.0, abs=0.1)
+    """5.36 m/s over the first terrace (crossed at 17.5 s) at the default
+    step."""
+    log = simulate(Scenario(suspension="optimized", terrain="aggressive",
+                            speed_m_s=5.36, duration_s=20.0))
     assert np.all(np.isfinite(log.select_dtypes("number").to_numpy()))
     assert log["speed_m_s"].iloc[-1] == pytest.approx(5.36, abs=0.3)
     assert log["chassis_roll_rate_deg_s"].abs().max() < 200.0

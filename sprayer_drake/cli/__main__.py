@@ -1,7 +1,5 @@
 """``python -m sprayer_drake.cli``: the ``sprayer-drake`` command."""
 
-import sys
+from sprayer_drake.cli.main import entry
 
-from sprayer_drake.cli.main import main
-
-sys.exit(main())
+entry()

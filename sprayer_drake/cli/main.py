@@ -7,10 +7,11 @@ line on stderr, nothing written).
 """
 
 import argparse
+import os
 import sys
 
 from sprayer_drake.cli.calibrate import add_calibrate_command
-from sprayer_drake.cli.exit_codes import EXIT_INPUT
+from sprayer_drake.cli.exit_codes import EXIT_INPUT, EXIT_INTERRUPTED
 from sprayer_drake.cli.simulate import run_simulate
 from sprayer_drake.cli.study import add_study_commands, positive_int
 from sprayer_drake.cli.terrain import run_terrain_show
@@ -136,3 +137,18 @@ def main(argv=None) -> int:
     except InputError as exc:
         print(f"sprayer-drake: error: {exc}", file=sys.stderr)
         return EXIT_INPUT
+
+
+def entry() -> None:
+    """The process entry point (the ``sprayer-drake`` script and ``python
+    -m sprayer_drake.cli``): :func:`main`'s exit code. An interrupted
+    study's process leaves at once (``os._exit``) once its message is out:
+    its worker pool has been shut down and its workers terminated, and
+    Python's exit hook would otherwise join the pool's management thread,
+    which can wait forever for a worker that was terminated mid-message."""
+    code = main()
+    if code == EXIT_INTERRUPTED:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    sys.exit(code)
