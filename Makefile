@@ -22,9 +22,13 @@ demo: $(STAMP)
 
 # two workers (the machine's two cores); a test file stays on one worker,
 # so its module fixtures are computed once (tests/conftest.py shares the
-# session fixtures between the workers)
+# session fixtures between the workers). The fault-injection tests, which
+# time processes, signals and interrupts, then run alone: under the other
+# worker's load the Ctrl-C test's study twice outlasted its 60 s.
+FAULT_TESTS := tests/test_faults.py
 test: $(STAMP)
-	$(BIN)/python -m pytest -q -n 2 --dist loadscope
+	$(BIN)/python -m pytest -q -n 2 --dist loadscope --ignore=$(FAULT_TESTS)
+	$(BIN)/python -m pytest -q $(FAULT_TESTS)
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/flat_speed.py
