@@ -10,8 +10,10 @@ import logging
 import multiprocessing
 import os
 import queue as queue_module
+import signal
+import time
 from concurrent.futures import ProcessPoolExecutor
-from concurrent.futures.process import BrokenProcessPool
+from concurrent.futures.process import BrokenProcessPool, _process_worker
 
 import dask
 from distributed import Client, LocalCluster
@@ -38,11 +40,30 @@ class WorkerLost(Exception):
     """The process running a task died (or the cluster lost it)."""
 
 
+def _init_local_worker(events) -> None:
+    """A local worker's initializer: Ctrl-C (SIGINT to the terminal's
+    process group) is the study's process's to handle, not the worker's.
+    The study ends its workers itself (:meth:`LocalBackend.abort`); a
+    worker that took the interrupt too would die or report it as its run's
+    result, and the study would see a lost worker and start another."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    init_worker(events)
+
+
+def _is_local_worker(process) -> bool:
+    """Whether ``process`` is a pool worker started by a LocalBackend (a
+    ``concurrent.futures`` worker with :func:`_init_local_worker`)."""
+    args = getattr(process, "_args", ())
+    return (getattr(process, "_target", None) is _process_worker
+            and len(args) > 2 and args[2] is _init_local_worker)
+
+
 class LocalBackend:
     """Worker processes on this machine: one single-process
     ``concurrent.futures`` pool per worker slot (spawned), so a worker that
     dies breaks only its own pool and loses only its run; the slot gets a
-    new pool. Progress events come back through a multiprocessing queue."""
+    new pool. Progress events come back through a multiprocessing queue.
+    The workers ignore SIGINT: an interrupted study ends them itself."""
 
     def __init__(self, workers: int):
         self.workers = workers
@@ -53,7 +74,7 @@ class LocalBackend:
 
     def _new_pool(self) -> ProcessPoolExecutor:
         return ProcessPoolExecutor(max_workers=1, mp_context=self.context,
-                                   initializer=init_worker,
+                                   initializer=_init_local_worker,
                                    initargs=(self.events,))
 
     def _replace(self, slot: int) -> None:
@@ -99,9 +120,15 @@ class LocalBackend:
         self.events.join_thread()
 
     def abort(self) -> None:
+        """End every worker now (the study was interrupted), whatever state
+        the interrupt left the pools in."""
         for pool in self.pools:
             if pool is not None:
                 stop_pool(pool)
+        # and any of ours no pool lists: a replaced pool's, or one whose
+        # start the interrupt cut short
+        end_processes([p for p in multiprocessing.active_children()
+                       if _is_local_worker(p)])
 
     def kill(self, future) -> None:
         """End the worker running ``future`` (it hangs); its slot gets a
@@ -197,13 +224,35 @@ class DaskBackend:
         future.cancel()
 
 
+STOP_WAIT_S = 5.0
+"""How long a terminated worker gets to exit before it is killed [s]."""
+
+
 def stop_pool(pool: ProcessPoolExecutor) -> None:
-    """Shut ``pool`` down now: cancel what has not started, end the workers
-    (an interrupted study must not go on simulating in the background)."""
-    processes = list((getattr(pool, "_processes", None) or {}).values())
-    pool.shutdown(wait=False, cancel_futures=True)
+    """Shut ``pool`` down now: end its workers first (an interrupted study
+    must not go on simulating in the background), then cancel what has not
+    started. The workers are ended without the pool's lock: a KeyboardInterrupt
+    that came while this thread held it (inside ``submit``) would leave it
+    held, and ``shutdown`` would wait for it forever; then the shutdown is
+    skipped (its manager thread sees the workers gone and stops)."""
+    end_processes(list((getattr(pool, "_processes", None) or {}).values()))
+    lock = getattr(pool, "_shutdown_lock", None)
+    if lock is None or lock.acquire(timeout=1.0):
+        if lock is not None:
+            lock.release()
+        pool.shutdown(wait=False, cancel_futures=True)
+
+
+def end_processes(processes) -> None:
+    """SIGTERM each live process of ``processes``, then SIGKILL those still
+    alive :data:`STOP_WAIT_S` later; returns when all have exited."""
+    processes = [p for p in processes if p.is_alive()]
+    for process in processes:
+        process.terminate()
+    deadline = time.monotonic() + STOP_WAIT_S
+    for process in processes:
+        process.join(timeout=max(0.0, deadline - time.monotonic()))
     for process in processes:
         if process.is_alive():
-            process.terminate()
-    for process in processes:
-        process.join(timeout=5)
+            process.kill()
+            process.join(timeout=STOP_WAIT_S)

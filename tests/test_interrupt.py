@@ -1,0 +1,75 @@
+"""The interrupt path of the local backend, below the CLI: Ctrl-C is the
+study's process's to handle, and its abort ends every worker whatever state
+the interrupt left the pool in (tests/test_faults.py has Ctrl-C end to
+end)."""
+
+import os
+import signal
+import threading
+import time
+
+import pytest
+
+from sprayer_drake.core.paths import data_dir
+from sprayer_drake.study.backends import LocalBackend
+from sprayer_drake.study.spec import load_study
+from sprayer_drake.study.worker import HANG_ENV, Task
+
+SMOKE = data_dir("studies") / "smoke.yaml"
+
+
+@pytest.fixture
+def hanging(tmp_path, monkeypatch):
+    """A LocalBackend whose one worker has started a run that hangs; its
+    pid."""
+    run = load_study(SMOKE).runs[0]
+    monkeypatch.setenv(HANG_ENV, run.id)          # inherited by the worker
+    backend = LocalBackend(1)
+    folder = tmp_path / run.id
+    folder.mkdir()
+    future = backend.submit(Task(run.id, run.scenario_input, str(SMOKE),
+                                 str(folder), "smoke"))
+    deadline = time.monotonic() + 120
+    while not any(e[0] == "start" for e in backend.events_now()):
+        assert time.monotonic() < deadline, "the worker never started"
+        time.sleep(0.05)
+    (pid,) = backend.pools[0]._processes
+    yield backend, future, pid
+    backend.abort()
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    try:        # a zombie (exited, not yet reaped) counts as gone
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().split(")")[-1].split()[0] != "Z"
+    except FileNotFoundError:
+        return False
+
+
+def test_a_worker_ignores_ctrl_c_and_abort_ends_it(hanging):
+    backend, future, pid = hanging
+    os.kill(pid, signal.SIGINT)
+    time.sleep(1.0)
+    assert _alive(pid) and not future.done(), \
+        "the worker took the study's interrupt"
+    backend.abort()
+    assert not _alive(pid)
+
+
+def test_abort_ends_the_workers_when_the_interrupt_left_the_pool_locked(
+        hanging):
+    """A KeyboardInterrupt inside ``submit`` can leave the pool's shutdown
+    lock held; ``shutdown`` would then wait for it forever (the study's
+    process hung, its worker sleeping on)."""
+    backend, _, pid = hanging
+    backend.pools[0]._shutdown_lock.acquire()
+    aborting = threading.Thread(target=backend.abort, daemon=True)
+    aborting.start()
+    aborting.join(timeout=30)
+    backend.pools[0]._shutdown_lock.release()
+    assert not aborting.is_alive(), "abort waited on the pool's lock"
+    assert not _alive(pid)
