@@ -10,6 +10,7 @@ import pickle
 
 import pytest
 
+from sprayer_drake.results.cache import OFF, RUN_CACHE_ENV
 from sprayer_drake.scenario import Scenario, default_plant_config
 from sprayer_drake.sim.simulate import simulate
 
@@ -40,6 +41,21 @@ def once_per_session(make):
     # (not functools.wraps: pytest must see this signature, not make's)
     fixture.__name__, fixture.__doc__ = make.__name__, make.__doc__
     return fixture
+
+
+@pytest.fixture(scope="session", autouse=True)
+def no_run_cache():
+    """The run cache off for the whole suite (the CLI's subprocesses
+    inherit it): no test writes into ~/.cache, and each test simulates
+    what it simulated before the cache existed. tests/test_cache.py turns
+    it on, in a folder of its own, test by test."""
+    before = os.environ.get(RUN_CACHE_ENV)
+    os.environ[RUN_CACHE_ENV] = OFF
+    yield
+    if before is None:
+        os.environ.pop(RUN_CACHE_ENV, None)
+    else:
+        os.environ[RUN_CACHE_ENV] = before
 
 
 def settle_run(time_step: float):

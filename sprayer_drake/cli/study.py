@@ -14,6 +14,7 @@ from sprayer_drake.cli.exit_codes import EXIT_INTERRUPTED, EXIT_OK
 from sprayer_drake.core.errors import InputError, brief
 from sprayer_drake.core.files import writable_folder
 from sprayer_drake.core.paths import shipped_studies
+from sprayer_drake.results.cache import open_cache
 from sprayer_drake.study.report import write_report
 from sprayer_drake.study.runner import run_study
 from sprayer_drake.study.spec import load_study
@@ -50,6 +51,7 @@ def _cmd_study(args) -> int:
         raise InputError("--resume keeps finished runs, --overwrite runs "
                          "them again: choose one", source="command line",
                          field="--overwrite")
+    cache = cache_option(args)
     try:
         progress = False if args.no_progress else (
             True if sys.stderr.isatty() else "lines")
@@ -57,7 +59,7 @@ def _cmd_study(args) -> int:
                            resume=args.resume, progress=progress,
                            executor=args.executor, scheduler=args.scheduler,
                            overwrite=args.overwrite,
-                           max_run_wall_s=args.max_run_wall)
+                           max_run_wall_s=args.max_run_wall, cache=cache)
     except KeyboardInterrupt:
         print(f"sprayer-drake: interrupted; finished runs are kept in {out}"
               "/runs (continue with --resume)", file=sys.stderr)
@@ -71,11 +73,41 @@ def _cmd_study(args) -> int:
             print(f"sprayer-drake: run '{outcome.id}': {outcome.note}",
                   file=sys.stderr)
     print(f"study {study.name}: {len(result.outcomes)} runs "
-          f"({result.count('done')} simulated, {result.count('resumed')} "
+          f"({result.count('done')} simulated, {result.count('cached')} "
+          f"reused from cache, {result.count('resumed')} "
           f"kept from before, {len(result.failed)} failed) in "
           f"{result.elapsed_s:.1f} s"
           f" -> {out / 'metrics.csv'}, {out / 'report.html'}")
     return result.exit_code
+
+
+def cache_option(args):
+    """The run cache ``--no-cache`` / ``--cache-dir`` ask for (InputError
+    for both, or for a folder that cannot be written)."""
+    if args.no_cache and args.cache_dir is not None:
+        raise InputError("--no-cache turns the run cache off, --cache-dir "
+                         "names one: choose one", source="command line",
+                         field="--cache-dir")
+    if args.no_cache:
+        return None
+    if args.cache_dir is not None:
+        return open_cache(args.cache_dir, source="command line",
+                          field="--cache-dir")
+    return open_cache(True)
+
+
+def add_cache_options(parser) -> None:
+    """``--no-cache`` and ``--cache-dir`` (``study`` and ``calibrate``)."""
+    parser.add_argument("--no-cache", action="store_true",
+                        help="simulate every run, neither reusing nor "
+                             "storing runs in the run cache")
+    parser.add_argument("--cache-dir", metavar="DIR",
+                        help="the run cache folder (default: "
+                             "$SPRAYER_DRAKE_RUN_CACHE, else "
+                             "$SPRAYER_DRAKE_CACHE/runs, "
+                             "~/.cache/sprayer_drake/runs): a run finished "
+                             "before for the same resolved scenario and "
+                             "code is copied from it, not simulated")
 
 
 def _cmd_report(args) -> int:
@@ -125,7 +157,8 @@ def add_study_commands(subparsers, parser_class=None) -> None:
                        help="keep runs already finished in DIR (same "
                             "scenario) and run only the others")
     study.add_argument("--overwrite", action="store_true",
-                       help="run again the runs already finished in DIR "
+                       help="run again the runs already finished in DIR, "
+                            "from the run cache where it holds them "
                             "(without it, or --resume, a DIR holding "
                             "finished runs is refused)")
     study.add_argument("--max-run-wall", type=float, metavar="S",
@@ -139,6 +172,7 @@ def add_study_commands(subparsers, parser_class=None) -> None:
     study.add_argument("--no-progress", action="store_true",
                        help="no progress bars (without a terminal, one "
                             "line per finished run is printed instead)")
+    add_cache_options(study)
     study.set_defaults(func=_cmd_study)
 
     report = subparsers.add_parser(

@@ -123,6 +123,13 @@ class SavedRun:
     def start_s(self) -> float:
         return float(self.scenario.get("metrics_start_s", 5.0))
 
+    @property
+    def reused(self) -> bool:
+        """Copied from the run cache, not simulated for this study (its
+        run.json says so under ``cache``)."""
+        cache = (self.info or {}).get("cache")
+        return isinstance(cache, dict) and cache.get("hit") is True
+
     def log(self) -> pd.DataFrame | None:
         """The RunLog, read once; None for a run without one."""
         if self.status != "ok":

@@ -6,12 +6,18 @@ report::
     OUT/runs/<id>/...              each run (sprayer_drake.results.store)
     OUT/metrics.csv                one row per run id (sorted)
     OUT/report.html, report.md, figures/   (sprayer_drake.study.report)
+
+A run whose resolved scenario and code version match a run in the run
+cache (:mod:`sprayer_drake.results.cache`) is copied from it, not
+simulated; a run simulated here and finished is stored there. Calibration
+evaluates through :func:`run_study` too, so both reuse the same entries.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import json
+import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,6 +25,7 @@ from pathlib import Path
 from sprayer_drake.core.errors import InputError
 from sprayer_drake.core.files import writable_folder
 from sprayer_drake.core.paths import CACHE_ENV, cache_root
+from sprayer_drake.results.cache import RunCache, open_cache, run_key
 from sprayer_drake.results.outputs import write_json, write_metrics_csv
 from sprayer_drake.results.store import (
     RUN_FILES,
@@ -47,7 +54,8 @@ class RunOutcome:
 
     id: str
     status: str
-    """'done' (ran now), 'resumed' (finished before; skipped), 'failed'."""
+    """'done' (ran now), 'resumed' (finished before in OUT; skipped),
+    'cached' (copied from the run cache, not simulated), 'failed'."""
     wall_time_s: float | None = None
     error: str | None = None
     note: str = ""
@@ -75,7 +83,9 @@ def run_study(study: Study, out_dir: str | Path, workers: int | None = None,
               resume: bool = False, progress: bool | str = True,
               report: bool = True, executor: str = "local",
               scheduler: str | None = None, overwrite: bool = False,
-              max_run_wall_s: float | None = None) -> StudyResult:
+              max_run_wall_s: float | None = None,
+              cache: RunCache | bool | str | Path | None = True
+              ) -> StudyResult:
     """Run every run of ``study`` in worker processes; write OUT (see the
     module docstring). A failing run is recorded in its ``failed.json`` and
     the others go on. With ``resume``, runs already finished in OUT (for the
@@ -95,7 +105,13 @@ def run_study(study: Study, out_dir: str | Path, workers: int | None = None,
     this study is refused (InputError): they would be thrown away.
     ``max_run_wall_s`` (default: the study's ``max_run_wall_s``) stops a
     run after that much wall time and records it as failed; a worker that
-    does not answer for a minute past it is killed."""
+    does not answer for a minute past it is killed.
+
+    ``cache``: the run cache (:func:`~sprayer_drake.results.cache.
+    open_cache`: True for the default folder, False for none, a folder):
+    a run it holds for the same resolved scenario and code is copied into
+    OUT (status 'cached', its run.json saying so under ``cache``), and a
+    run finished here is stored in it; a failed run never is."""
     started = time.perf_counter()
     out = Path(out_dir)
     if executor not in EXECUTORS:
@@ -106,6 +122,7 @@ def run_study(study: Study, out_dir: str | Path, workers: int | None = None,
                          field="scheduler")
     writable_folder(out, source=str(out), field="out")
     writable_folder(cache_root(), source=CACHE_ENV, field="terrain mesh cache")
+    cache = open_cache(cache)
     if workers is not None and workers < 1:
         raise InputError(f"must be >= 1, got {workers}", field="workers")
     budget = max_run_wall_s if max_run_wall_s is not None \
@@ -119,11 +136,13 @@ def run_study(study: Study, out_dir: str | Path, workers: int | None = None,
         if finished:
             raise InputError(
                 f"holds {len(finished)} finished run(s) of this study ("
-                f"{', '.join(finished[:3])}{', ...' if len(finished) > 3 else ''}"
-                "): continue with --resume, or --overwrite to run them again",
+                f"{_listed(finished)}): continue with --resume, or "
+                "--overwrite to run them again",
                 source=str(out))
     outcomes: dict[str, RunOutcome] = {}
     todo: list[tuple[StudyRun, str]] = []
+    keys: dict[str, str] = {}
+    cached: set[str] = set()
     for run in study.runs:
         folder = run_dir(out, run.id)
         scenario = resolved_scenario(run.scenario)
@@ -137,15 +156,16 @@ def run_study(study: Study, out_dir: str | Path, workers: int | None = None,
             note = "redone: the saved run had a different scenario"
         elif resume and any((folder / name).exists() for name in RUN_FILES):
             note = "redone: the saved run was incomplete or damaged"
+        if cache is not None:
+            keys[run.id] = run_key(scenario)
+            if cache.lookup(keys[run.id], scenario, study.replay):
+                cached.add(run.id)
         todo.append((run, note))
 
     # the backend first: a scheduler that cannot be reached is bad input,
     # and nothing is written yet
-    backend = None
-    if todo and executor == "dask":
-        backend = DaskBackend(workers, scheduler)
-    elif todo:
-        backend = LocalBackend(min(workers or default_workers(), len(todo)))
+    backend = _backend(executor, workers, scheduler,
+                       len(todo) - len(cached))
     try:
         (out / "runs").mkdir(parents=True, exist_ok=True)
         write_json(out / "study.json", study.to_dict())
@@ -154,29 +174,75 @@ def run_study(study: Study, out_dir: str | Path, workers: int | None = None,
             folder = run_dir(out, run.id)
             folder.mkdir(parents=True, exist_ok=True)
             clear_run(folder)
+            if run.id in cached:
+                info = cache.restore(keys[run.id],
+                                     resolved_scenario(run.scenario), folder,
+                                     run.id, study.name, study.replay)
+                if info is not None:
+                    outcomes[run.id] = RunOutcome(
+                        run.id, "cached", info.get("wall_time_s"),
+                        note=note)
+                    continue
+                clear_run(folder)       # damaged since the lookup: run it
             outcomes[run.id] = RunOutcome(run.id, "pending", note=note)
             tasks.append(Task(run.id, run.scenario_input, study.source,
                               str(folder), study.name, study.replay,
-                              max_wall_s=budget))
+                              max_wall_s=budget,
+                              cache_key=keys.get(run.id)))
+        if tasks and backend is None:
+            backend = _backend(executor, workers, scheduler, len(tasks))
     except BaseException:
         if backend is not None:
             backend.abort()
         raise
 
+    reused = [i for i, o in outcomes.items() if o.status == "cached"]
+    if reused and progress:
+        print(f"study {study.name}: {len(reused)} of {len(study.runs)} runs "
+              f"reused from the run cache ({_listed(reused)})",
+              file=sys.stderr, flush=True)
     if tasks:
         # longest first (the optimized configuration costs about twice the
         # baseline per simulated second), so the pool ends together; the
         # results do not depend on the order
         cost = {r.id: run_cost(r.scenario) for r in study.runs}
         tasks.sort(key=lambda task: -cost[task.run_id])
+
+        def keep(task: Task) -> None:
+            # a cache that cannot take the run costs a rerun later, never
+            # this study
+            if cache is not None and task.cache_key is not None:
+                try:
+                    cache.store(task.cache_key, resolved_scenario(
+                        study.run(task.run_id).scenario), Path(task.folder),
+                        {"study": study.name, "run_id": task.run_id,
+                         "folder": str(Path(task.folder).resolve())})
+                except OSError as exc:
+                    outcomes[task.run_id].note = (
+                        f"not stored in the run cache ({exc})")
+
         _run_tasks(study, tasks, backend, outcomes, progress,
-                   {t.run_id: cost[t.run_id] for t in tasks})
+                   {t.run_id: cost[t.run_id] for t in tasks}, keep)
 
     write_metrics_csv(study.run_ids, out)
     if report:
         write_report(out)
     return StudyResult(out, {r.id: outcomes[r.id] for r in study.runs},
                        time.perf_counter() - started)
+
+
+def _backend(executor: str, workers: int | None, scheduler: str | None,
+             n_tasks: int):
+    """Where ``n_tasks`` runs go (None for none)."""
+    if not n_tasks:
+        return None
+    if executor == "dask":
+        return DaskBackend(workers, scheduler)
+    return LocalBackend(min(workers or default_workers(), n_tasks))
+
+
+def _listed(ids: list[str], most: int = 3) -> str:
+    return ", ".join(ids[:most]) + (", ..." if len(ids) > most else "")
 
 
 def run_cost(scenario: Scenario) -> float:
@@ -199,11 +265,12 @@ imports Drake) before the hang check counts [s]."""
 
 def _run_tasks(study: Study, tasks: list[Task], backend,
                outcomes: dict[str, RunOutcome], progress: bool | str,
-               costs: dict[str, float]) -> None:
+               costs: dict[str, float], keep=None) -> None:
     """Run ``tasks`` on ``backend`` with at most one per worker in flight
     (so nothing sits in a queue when the study is interrupted, and the
     progress knows what is running). The worker writes the run folder; here
-    only failures are recorded, and lost runs are resubmitted once."""
+    only failures are recorded, and lost runs are resubmitted once;
+    ``keep(task)`` is called for each run done."""
     workers = backend.workers
     bars = Progress(progress, len(tasks), workers, study.name, costs)
 
@@ -226,6 +293,8 @@ def _run_tasks(study: Study, tasks: list[Task], backend,
             message = f"{task.run_id}: done ({outcome.wall_time_s:.1f} s)"
             if task.attempt > 1:
                 message += f" on attempt {task.attempt}"
+            if keep is not None:
+                keep(task)
         else:
             outcome.status = "failed"
             outcome.error = result["error"]

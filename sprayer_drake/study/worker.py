@@ -63,6 +63,9 @@ class Task:
     :data:`PROGRESS_TOPIC`) instead of through a multiprocessing queue."""
     max_wall_s: float | None = None
     """The run's wall-time budget [s] (None: none)."""
+    cache_key: str | None = None
+    """The run's key in the run cache (recorded in run.json; None: no
+    cache)."""
 
 
 PROGRESS_TOPIC = "sprayer_drake_progress"
@@ -138,6 +141,8 @@ def execute(task: Task) -> dict:
         info.update({"run_id": task.run_id, "study": task.study_name,
                      "attempt": task.attempt, "worker_pid": os.getpid(),
                      "total_wall_time_s": time.perf_counter() - start})
+        if task.cache_key is not None:
+            info["cache"] = {"hit": False, "key": task.cache_key}
         if meshcat is not None:     # before the outputs that mark it done
             atomic_write_bytes(Path(task.folder) / REPLAY_FILE,
                                meshcat.StaticHtml().encode())

@@ -26,6 +26,12 @@ def write_header(ctx: ReportContext) -> None:
           f"{n_missing} not run. Built from the saved runs in "
           f"{out.name}/runs by sprayer_drake.study.report; paper values are from "
           "Adams, Darr & Shah, J. ASABE 66(1) 2023 (Table 3 and the text).")
+    reused = [r.id for r in runs if r.reused]
+    if reused:
+        doc.p(f"{len(reused)} of them reused from the run cache, not "
+              "recomputed (a finished run of the same resolved scenario and "
+              "code version; `cache` in their run.json): "
+              + ", ".join(reused) + ".")
 
     doc.h(2, "Study definition")
     if study.get("source"):

@@ -51,13 +51,14 @@ def write_runs(ctx: ReportContext) -> None:
         info = r.info or r.failure or {}
         simulated = r.scenario.get("duration_s")
         rows.append([
-            r.id, r.status, fmt(simulated),
+            r.id, r.status, "reused" if r.reused else "—", fmt(simulated),
             fmt(info.get("wall_time_s")), fmt(info.get("real_time_factor")),
             fmt(info.get("total_wall_time_s")),
             str(info.get("drake_version", "—")),
             str(info.get("python_version", "—")),
             str(info.get("package_version", "—"))])
-    doc.table(["run", "status", "simulated [s]", "wall, simulation [s]",
+    doc.table(["run", "status", "run cache", "simulated [s]",
+               "wall, simulation [s]",
                "real-time factor", "wall, total [s]", "drake", "python",
                "sprayer_drake"], rows)
     now = versions()
