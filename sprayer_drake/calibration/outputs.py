@@ -161,6 +161,9 @@ def report_document(calibration: Calibration,
           f"{len(result.evaluations) - len(search) - len(steps)} "
           "central-difference probes); "
           f"{result.failed} failed (penalised, kept in history.csv). "
+          f"This process simulated {result.simulated} and reused "
+          f"{result.reused} from the run cache (same resolved scenario and "
+          "code; the rest were kept from before in evaluations/runs). "
           f"Wall time of this process {result.elapsed_s:.0f} s. Best: "
           f"{best.label}, objective {best.objective:.4g}.")
     doc.h(2, "Targets at the optimum")
@@ -244,7 +247,8 @@ def summary(calibration: Calibration, result: CalibrationResult) -> dict:
     best, sens = result.best, result.sensitivity
     out = {"name": calibration.name, "source": calibration.source,
            "evaluations": len(result.evaluations), "failed": result.failed,
-           "elapsed_s": result.elapsed_s,
+           "elapsed_s": result.elapsed_s, "simulated": result.simulated,
+           "reused_from_cache": result.reused,
            "best": {"label": best.label, "objective": best.objective,
                     "values": best.values, "metrics": {
                         t.name: best.metrics.get(t.name)

@@ -19,6 +19,10 @@ class CalibrationResult:
     elapsed_s: float
     """Wall time of this process [s] (a resumed calibration: since the
     resume)."""
+    simulated: int = 0
+    """Evaluations this process simulated."""
+    reused: int = 0
+    """Evaluations this process copied from the run cache instead."""
 
     @property
     def failed(self) -> int:

@@ -31,24 +31,29 @@ from sprayer_drake.calibration.search import (
 from sprayer_drake.calibration.sensitivity import sensitivity
 from sprayer_drake.calibration.spec import Calibration
 from sprayer_drake.core.errors import InputError
+from sprayer_drake.results.cache import RunCache, open_cache
 from sprayer_drake.results.store import SavedRun, run_dir
 from sprayer_drake.study.runner import run_study
 from sprayer_drake.study.spec import study_from_dict
 
 
 class Evaluator:
-    """Runs batches of evaluations through the study runner."""
+    """Runs batches of evaluations through the study runner (and so
+    through its run cache: an evaluation of a point evaluated before, here
+    or in another calibration, is copied, not simulated)."""
 
     def __init__(self, calibration: Calibration, out: Path,
                  workers: int | None, executor: str, scheduler: str | None,
-                 progress: bool | str):
+                 progress: bool | str, cache: RunCache | None = None):
         self.calibration = calibration
         self.folder = out / "evaluations"
         self.workers = workers
         self.executor = executor
         self.scheduler = scheduler
         self.progress = progress
+        self.cache = cache
         self.done: list[Evaluation] = []
+        self.simulated = self.reused = 0
 
     def __call__(self, batch: list[Evaluation]) -> None:
         c = self.calibration
@@ -61,7 +66,10 @@ class Evaluator:
                            resume=True, progress=self.progress,
                            report=False, executor=self.executor,
                            scheduler=self.scheduler,
-                           max_run_wall_s=c.max_run_wall_s)
+                           max_run_wall_s=c.max_run_wall_s,
+                           cache=self.cache)
+        self.simulated += result.count("done") + len(result.failed)
+        self.reused += result.count("cached")
         for e in batch:
             saved = SavedRun.read(e.label, run_dir(self.folder, e.label))
             outcome = result.outcomes[e.label]
@@ -81,11 +89,15 @@ class Evaluator:
 def run_calibration(calibration: Calibration, out: str | Path,
                     workers: int | None = None, executor: str = "local",
                     scheduler: str | None = None, resume: bool = False,
-                    progress: bool | str = "lines") -> CalibrationResult:
+                    progress: bool | str = "lines",
+                    cache: RunCache | bool | str | Path | None = True
+                    ) -> CalibrationResult:
     """Search, then the sensitivities at the optimum, then the outputs.
 
     Without ``resume``, an output folder that already holds a calibration
-    is refused (InputError): its evaluations would be thrown away."""
+    is refused (InputError): its evaluations would be thrown away.
+    ``cache``: the run cache every evaluation goes through (as for
+    :func:`~sprayer_drake.study.runner.run_study`)."""
     started = time.perf_counter()
     out = Path(out)
     if out.exists() and not out.is_dir():
@@ -94,8 +106,9 @@ def run_calibration(calibration: Calibration, out: str | Path,
         raise InputError("holds a calibration already (continue it with "
                          "--resume, or choose another --out)",
                          source=str(out))
+    cache = open_cache(cache)           # before anything is written
     evaluator = Evaluator(calibration, out, workers, executor, scheduler,
-                          progress)
+                          progress, cache)
 
     def report(done: int, total: int) -> None:
         best = min((e for e in evaluator.done if e.status == "ok"),
@@ -120,7 +133,8 @@ def run_calibration(calibration: Calibration, out: str | Path,
     result = CalibrationResult(out, evaluations + polished, best,
                                sensitivity(calibration, best, polished,
                                            prefix),
-                               time.perf_counter() - started)
+                               time.perf_counter() - started,
+                               evaluator.simulated, evaluator.reused)
     write_outputs(calibration, result)
     return result
 

@@ -6,6 +6,7 @@ import sys
 from sprayer_drake.calibration.runner import run_calibration
 from sprayer_drake.calibration.spec import load_calibration
 from sprayer_drake.cli.exit_codes import EXIT_INTERRUPTED, EXIT_OK
+from sprayer_drake.cli.study import add_cache_options, cache_option
 from sprayer_drake.core.files import writable_folder
 from sprayer_drake.core.paths import shipped_calibrations
 
@@ -16,19 +17,22 @@ def run_calibrate(args: argparse.Namespace) -> int:
     out = writable_folder(args.out)
     if args.scheduler is not None:
         args.executor = "dask"
+    cache = cache_option(args)
     try:
         result = run_calibration(
             calibration, out, workers=args.workers,
             executor=args.executor or "local", scheduler=args.scheduler,
             resume=args.resume,
-            progress=False if args.no_progress else "lines")
+            progress=False if args.no_progress else "lines", cache=cache)
     except KeyboardInterrupt:
         print(f"sprayer-drake: interrupted; finished evaluations are kept in "
               f"{out} (continue with --resume)", file=sys.stderr)
         return EXIT_INTERRUPTED
     best = result.best
     print(f"calibration {calibration.name}: {len(result.evaluations)} "
-          f"evaluations ({result.failed} failed) in {result.elapsed_s:.0f} "
+          f"evaluations ({result.simulated} simulated, {result.reused} "
+          f"reused from cache, {result.failed} failed) in "
+          f"{result.elapsed_s:.0f} "
           f"s; best {best.label}, objective {best.objective:.4g} -> "
           f"{out / 'best_scenario.yaml'}, {out / 'report.html'}")
     return EXIT_OK
@@ -64,4 +68,5 @@ def add_calibrate_command(subparsers, positive_int) -> None:
                              "evaluations are kept, not redone")
     parser.add_argument("--no-progress", action="store_true",
                         help="no progress lines")
+    add_cache_options(parser)
     parser.set_defaults(func=run_calibrate)
