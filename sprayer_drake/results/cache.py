@@ -217,6 +217,8 @@ class RunCache:
             return None
         meta = read_json(entry / ENTRY_FILE) or {}
         info = read_json(entry / "run.json")
+        if not isinstance(info, dict):     # removed since the lookup
+            return None
         try:
             for path in _run_files(entry, replay):
                 _copy(path, folder / path.name)
