@@ -29,8 +29,8 @@ runs:
     scenario: {suspension: trajopt_replay, terrain: single_ramp, speed_m_s: 4.47, duration_s: 25,
                trajopt: {limits: {stroke_m: 0.1016}}}
   - id: prismatic_single_ramp
-    description: the paper's method (0.5 ms step, as in paper_2023)
-    scenario: {suspension: optimized, terrain: single_ramp, speed_m_s: 4.47, duration_s: 25, plant: {time_step: 0.0005}}
+    description: the paper's method (as in paper_2023)
+    scenario: {suspension: optimized, terrain: single_ramp, speed_m_s: 4.47, duration_s: 25}
   - id: skyhook_single_ramp
     scenario: {suspension: active, terrain: single_ramp, speed_m_s: 4.47, duration_s: 25,
                active: {control: {controller: skyhook}}}
@@ -66,8 +66,8 @@ runs:
     scenario: {suspension: trajopt_replay, terrain: aggressive, speed_m_s: 5.36, duration_s: 35,
                trajopt: {limits: {stroke_m: 0.1016}}}
   - id: prismatic_aggressive
-    description: the paper's method (the uniform grid, as in paper_2023)
-    scenario: {suspension: optimized, terrain: "aggressive:dx=0.1:dy=0.2", speed_m_s: 5.36, duration_s: 35}
+    description: the paper's method (as in paper_2023)
+    scenario: {suspension: optimized, terrain: aggressive, speed_m_s: 5.36, duration_s: 35}
   - id: skyhook_aggressive
     scenario: {suspension: active, terrain: aggressive, speed_m_s: 5.36, duration_s: 35,
                active: {control: {controller: skyhook}}}

@@ -26,20 +26,18 @@ runs:
     description: Table 2, test 2
     scenario: {suspension: baseline, terrain: aggressive, speed_m_s: 5.36,
                duration_s: 35}
-  # The optimized configuration's stiff subsystem (5e9 Pa optimization
-  # tires on 1e8 N/m joints) needs more than the 2 ms default to give its
-  # comfort RMS and peak tire load within 2 % of the 0.5 ms reference
-  # (docs/performance.md, "Is the reference converged?"): on the ramp a
-  # 0.5 ms step (at 2 ms: comfort +85 %, peak load -6 %), on the
-  # aggressive field the uniform 0.1 x 0.2 m grid, whose cell edges the
-  # small tires do not rattle on (adaptive grid: comfort +11 %).
+  # Every run at the defaults (2 ms step, the adaptive aggressive grid):
+  # all headline metrics are within 2 % of a 0.5 ms run but one, the
+  # optimized ramp's max tire load (-5.7 %; its run says so: the step's
+  # numerical damping of the free-floating wheel and ballast's ring,
+  # docs/optimization.md, "Numerics").
   - id: optimized_single_ramp
     description: Table 2, test 3
     scenario: {suspension: optimized, terrain: single_ramp, speed_m_s: 4.47,
-               duration_s: 25, plant: {time_step: 0.0005}}
+               duration_s: 25}
   - id: optimized_aggressive
     description: Table 2, test 4
-    scenario: {suspension: optimized, terrain: "aggressive:dx=0.1:dy=0.2",
+    scenario: {suspension: optimized, terrain: aggressive,
                speed_m_s: 5.36, duration_s: 35}
   # The same two runs on the field identified from the paper's baseline
   # (studies/calibrate_aggressive_paper.yaml, docs/terrain.md): the
@@ -53,7 +51,7 @@ runs:
   - id: optimized_aggressive_identified
     description: Table 2, test 4, on the identified field (a prediction)
     scenario: {suspension: optimized,
-               terrain: "aggressive_identified:dx=0.1:dy=0.2",
+               terrain: aggressive_identified,
                speed_m_s: 5.36, duration_s: 35}
   # The aggressive runs again with the booms on the ground (boom ground
   # contact on, breakaway outer sections): the report's "Boom ground
@@ -64,7 +62,7 @@ runs:
                duration_s: 35, boom_ground_contact: true}
   - id: optimized_aggressive_contact
     description: Table 2, test 4, boom ground contact on
-    scenario: {suspension: optimized, terrain: "aggressive:dx=0.1:dy=0.2",
+    scenario: {suspension: optimized, terrain: aggressive,
                speed_m_s: 5.36, duration_s: 35, boom_ground_contact: true}
   - id: baseline_aggressive_identified_contact
     description: Table 2, test 2, on the identified field, boom ground
@@ -77,7 +75,7 @@ runs:
     description: Table 2, test 4, on the identified field (a prediction),
       boom ground contact on
     scenario: {suspension: optimized,
-               terrain: "aggressive_identified:dx=0.1:dy=0.2",
+               terrain: aggressive_identified,
                speed_m_s: 5.36, duration_s: 35, boom_ground_contact: true}
 comparisons:
   - {baseline: baseline_single_ramp, variant: optimized_single_ramp}

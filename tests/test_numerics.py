@@ -20,9 +20,10 @@ def test_baseline_gets_no_note(terrain):
     assert caveats(suspension="baseline", terrain=terrain) == []
 
 
-def test_optimized_ramp_needs_the_half_millisecond_step():
+def test_optimized_ramp_names_only_its_peak_load():
     (note,) = caveats(suspension="optimized", terrain="single_ramp")
-    assert "not converged at a 2 ms step on the single ramp" in note
+    assert "max tire load on the single ramp is low at a 2 ms step" in note
+    assert "comfort" not in note
     assert "plant.time_step: 0.0005" in note
     assert len(caveats(suspension="optimized", terrain="single_ramp",
                        **{"plant.time_step": 0.001})) == 1
@@ -30,15 +31,12 @@ def test_optimized_ramp_needs_the_half_millisecond_step():
                    **{"plant.time_step": 0.0005}) == []
 
 
-def test_optimized_aggressive_needs_the_uniform_grid():
-    (note,) = caveats(suspension="optimized", terrain="aggressive",
-                      **{"plant.time_step": 0.0005})
-    assert "adaptive aggressive grid" in note
-    assert "aggressive:dx=0.1:dy=0.2" in note
+def test_optimized_aggressive_is_covered_at_the_defaults():
+    assert caveats(suspension="optimized", terrain="aggressive") == []
     assert caveats(suspension="optimized",
                    terrain="aggressive:dx=0.1:dy=0.2") == []
     # a coarser step or another grid was never measured
-    for overrides in ({"terrain": "aggressive:dx=0.1:dy=0.2",
+    for overrides in ({"terrain": "aggressive",
                        "plant.time_step": 0.004, "log_period_s": 0.004},
                       {"terrain": "aggressive:dx=0.2:dy=0.2"}):
         (note,) = caveats(suspension="optimized", **overrides)
@@ -50,17 +48,21 @@ def test_unmeasured_terrain_is_named():
     assert "'iso8608:C' at a 2 ms step" in note
 
 
-def test_the_paper_study_is_covered_and_the_default_studies_are_not():
+def test_the_paper_study_uses_the_defaults():
     paper = load_study("paper_2023")
-    # the identified field's optimized runs (boom contact off and on) are
-    # predictions on a field no convergence study has measured: they say so
+    for run in paper.runs:
+        assert run.scenario.plant.time_step == 0.002, run.id
+        assert ":" not in run.scenario.terrain, run.id
+    # the ramp's optimized peak load, and the identified field's optimized
+    # runs (boom contact off and on): predictions on a field no
+    # convergence study has measured, they say so
     assert [r.id for r in paper.runs if numerics_caveats(r.scenario)] == [
-        "optimized_aggressive_identified",
+        "optimized_single_ramp", "optimized_aggressive_identified",
         "optimized_aggressive_identified_contact"]
     crosscheck = load_study("trajopt_crosscheck")
     flagged = {r.scenario.suspension for r in crosscheck.runs
                if numerics_caveats(r.scenario)}
-    assert flagged == {"optimized"}
+    assert flagged == {"optimized"}        # the ramp's peak load
 
 
 def test_a_run_carries_its_caveats(ramp_optimized):

@@ -30,10 +30,16 @@ def test_static_tire_loads_match_baseline(settled_flat, settled_flat_optimized):
 def test_static_corner_heights(settled_flat_optimized):
     s = settled(settled_flat_optimized)
     for c in CORNERS:
-        assert s[f"corner_height_{c}_mm"] == pytest.approx(1614.0, abs=2.0), c
         # the optimization joint carries the sprung load at ~1614 mm
-        assert s[f"opt_joint_position_{c}_mm"] == pytest.approx(1614.0,
-                                                                abs=2.0)
+        joint = s[f"opt_joint_position_{c}_mm"]
+        assert joint == pytest.approx(1614.0, abs=2.0), c
+        # on a tire that deflects as a tire does (the paper's "copy of the
+        # regular tires"), not a rigid wheel, and holds the corner within
+        # the 10 mm the paper's method allows it
+        deflection = joint - s[f"corner_height_{c}_mm"]
+        assert 1.0 < deflection < 5.0, c
+        assert s[f"corner_height_{c}_mm"] == pytest.approx(1614.0,
+                                                           abs=10.0), c
         assert s[f"cylinder_force_{c}_N"] > 30e3
 
 
@@ -64,6 +70,9 @@ def test_ramp_holds_the_corner_to_optimization_tire_distance(ramp_optimized):
     in_contact = log["opt_tire_fz_FR_N"] > 1.0
     distance = log.loc[in_contact, "opt_joint_position_FR_mm"]
     assert (distance - 1614.0).abs().max() < 2.0
+    # and the corner itself, over the deflecting optimization tire
+    height = log.loc[in_contact, "corner_height_FR_mm"]
+    assert np.percentile((height - 1614.0).abs(), 99) < 10.0
 
 
 def test_ramp_roll_at_most_half_the_baseline(ramp_optimized,
