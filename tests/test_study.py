@@ -101,10 +101,11 @@ def test_paper_study_names_the_matrix():
         "suspension": "baseline", "terrain": "single_ramp",
         "speed_m_s": 4.47, "duration_s": 25}
     assert runs["optimized_aggressive"] == {
-        "suspension": "optimized", "terrain": "aggressive:dx=0.1:dy=0.2",
+        "suspension": "optimized", "terrain": "aggressive",
         "speed_m_s": 5.36, "duration_s": 35}
-    # the step the optimized configuration's metrics need on the ramp
-    assert runs["optimized_single_ramp"]["plant"] == {"time_step": 0.0005}
+    # every run at the defaults: no step or grid of its own
+    assert all("plant" not in r and ":" not in r["terrain"]
+               for r in runs.values())
     assert data["defaults"]["boom_control"] is True
     assert data["defaults"]["boom_target_height_m"] == 1.27
     assert data["paper"]["optimized_aggressive"][
@@ -113,7 +114,7 @@ def test_paper_study_names_the_matrix():
     assert runs["baseline_aggressive_identified"]["terrain"] == \
         "aggressive_identified"
     assert runs["optimized_aggressive_identified"]["terrain"] == \
-        "aggressive_identified:dx=0.1:dy=0.2"
+        "aggressive_identified"
     assert {"baseline": "baseline_aggressive_identified",
             "variant": "optimized_aggressive_identified"} in \
         data["comparisons"]
