@@ -10,7 +10,7 @@ import pytest
 from sprayer_drake.analysis import figures as F
 from sprayer_drake.analysis.metrics import compute_metrics
 from sprayer_drake.results.outputs import write_run_outputs
-from sprayer_drake.scenario import Scenario
+from sprayer_drake.scenario.load import scenario_from_dict
 from sprayer_drake.sim.numerics import numerics_caveats
 from sprayer_drake.study.report import load_saved, write_report
 from sprayer_drake.study.report.numbers import rel_change
@@ -73,16 +73,24 @@ SCENARIO = {"suspension": "baseline", "terrain": "aggressive",
             "boom_target_height_m": 1.27, "metrics_start_s": 5.0}
 
 
+OPTIMIZED_AT_4_MS = {"plant": {"time_step": 0.004}, "log_period_s": 0.004}
+"""The synthetic optimized runs are at the 4 ms option, which no
+convergence study covers for that configuration: their runs carry a
+numerics note for the report to list."""
+CAVEAT = "not checked for convergence"
+
+
 def save_run(out, run_id, log, suspension):
     scenario = dict(SCENARIO, suspension=suspension)
+    if suspension == "optimized":
+        scenario.update(OPTIMIZED_AT_4_MS)
     metrics = compute_metrics(log, 5.0)
     write_run_outputs(out / "runs" / run_id, log, metrics,
                       {"scenario": scenario, "wall_time_s": 1.5,
                        "real_time_factor": 6.7, "drake_version": "1.51.1",
                        "python_version": "3.11", "package_version": "0.1.0",
-                       "numerics_caveats": numerics_caveats(Scenario(
-                           suspension=suspension,
-                           terrain=scenario["terrain"]))})
+                       "numerics_caveats": numerics_caveats(
+                           scenario_from_dict(dict(scenario), "test"))})
     return scenario, metrics
 
 
@@ -223,9 +231,9 @@ def test_report_content(synthetic_study):
         or "the opposite direction" in discussion
     assert "1 run(s) failed (optimized_single_ramp)" in discussion
     assert "baseline_single_ramp has not been run" not in discussion
-    # the optimized run on the adaptive aggressive grid is flagged, alone
+    # the optimized run at the 4 ms option is flagged, alone
     numerics = [line for line in md.splitlines()
-                if line.startswith("- ") and "not converged" in line]
+                if line.startswith("- ") and CAVEAT in line]
     assert len(numerics) == 1
     assert numerics[0].startswith("- optimized_aggressive: ")
 
@@ -258,5 +266,5 @@ def test_report_lists_a_shared_numerics_caveat_once(tmp_path, logs):
     save_run(tmp_path, "o2", logs["optimized_aggressive"], "optimized")
     md = write_report(tmp_path)["markdown"].read_text()
     notes = [line for line in md.splitlines()
-             if line.startswith("- ") and "not converged" in line]
+             if line.startswith("- ") and CAVEAT in line]
     assert len(notes) == 1 and notes[0].startswith("- o1, o2: ")
