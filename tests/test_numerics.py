@@ -33,11 +33,12 @@ def test_optimized_ramp_names_only_its_peak_load():
 
 def test_optimized_aggressive_is_covered_at_the_defaults():
     assert caveats(suspension="optimized", terrain="aggressive") == []
-    assert caveats(suspension="optimized",
-                   terrain="aggressive:dx=0.1:dy=0.2") == []
-    # a coarser step or another grid was never measured
+    assert caveats(suspension="optimized", terrain="aggressive",
+                   **{"plant.time_step": 0.0005}) == []
+    # a coarser step or a uniform grid was never measured to convergence
     for overrides in ({"terrain": "aggressive",
                        "plant.time_step": 0.004, "log_period_s": 0.004},
+                      {"terrain": "aggressive:dx=0.1:dy=0.2"},
                       {"terrain": "aggressive:dx=0.2:dy=0.2"}):
         (note,) = caveats(suspension="optimized", **overrides)
         assert "were not checked for convergence" in note

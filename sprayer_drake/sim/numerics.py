@@ -29,9 +29,10 @@ CHECKED_STEP_S = 0.002
 PEAK_LOAD_STEP_RAMP_S = 0.0005
 """Step at which the optimized single ramp's max tire load is the
 reference's [s]."""
-CHECKED_AGGRESSIVE_GRIDS_M = ((0.1, 0.2),)
+CHECKED_AGGRESSIVE_GRIDS_M: tuple[tuple[float, float], ...] = ()
 """Uniform aggressive grids (dx, dy) [m] checked besides the adaptive
-default."""
+default: none. The 0.1 x 0.2 m grid at 2 ms is 4.9 % below the adaptive
+grid's 0.5 ms comfort RMS, and its own 0.5 ms run was not made."""
 WHERE = "docs/optimization.md, 'Numerics'"
 
 
