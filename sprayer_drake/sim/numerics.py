@@ -1,20 +1,24 @@
 """What the measured convergence studies say about a scenario's numbers.
 
 The baseline configuration is within 2 % of a 0.5 ms reference at the
-defaults on both terrains and gets no note. So, since its optimization
-tire deflects as a tire (2e8 Pa, about 2 mm under its load: before, a
-5e9 Pa wheel rattled on its 1e8 N/m joint at the 2 ms step), is the
-optimized configuration, on both terrains at the default 2 ms step and
-grid, except one figure (docs/optimization.md, "Numerics"):
+defaults on both terrains and gets no note. Since its optimization tire
+deflects as a tire does (2e8 Pa, about 2 mm under its load; the former
+5e9 Pa wheel rattled on its 1e8 N/m joint at the 2 ms step), the
+optimized configuration is close to that too at the default 2 ms step
+and adaptive grid (docs/optimization.md, "Numerics"):
 
-- single ramp: the max tire load is 5.7 % low at 2 ms (77.3 against
-  82.0 kN at 0.5 ms). It is the FR wheel and its 3.4 t ballast on the
-  free-floating strut, ringing at 2.3 Hz with the regular tire's damping
-  alone (zeta 0.043), landing at the foot of the far slope. A first-order
-  implicit step damps that ring by about omega * dt / 2 more (0.015 at
-  2 ms, 0.007 at 1 ms: measured 0.0577 against 0.0499), so the peak
-  converges only linearly in the step. Every other headline metric is
-  within 0.5 %.
+- single ramp: every headline metric within 0.5 % of a 0.5 ms run
+  (comfort RMS 0.04 %) but the max tire load, 5.7 % low at 2 ms (77.3
+  against 82.0 kN). That peak is the FR wheel and its 3.4 t ballast on
+  the free-floating strut, ringing at 2.3 Hz with the regular tire's
+  damping alone (zeta 0.043), landing at the foot of the far slope. A
+  first-order implicit step damps that ring by about omega * dt / 2 more
+  (0.015 at 2 ms, 0.007 at 1 ms: measured 0.0577 against 0.0499), so the
+  peak converges only linearly in the step. It gets a note.
+- aggressive field: max tire load -1.5 %, comfort RMS -2.0 %, strokes
+  within 0.1 %; the boom SD (-2.0 %) and peak roll (-2.6 %) are just past
+  2 %, the rigid chassis rocking on its legs, first order in the step
+  too. No note.
 
 :func:`numerics_caveats` turns those measurements into notes for a
 scenario, so a run at settings that were measured to be unconverged, or
