@@ -5,6 +5,8 @@ end)."""
 
 import os
 import signal
+import subprocess
+import sys
 import threading
 import time
 
@@ -73,3 +75,32 @@ def test_abort_ends_the_workers_when_the_interrupt_left_the_pool_locked(
     backend.pools[0]._shutdown_lock.release()
     assert not aborting.is_alive(), "abort waited on the pool's lock"
     assert not _alive(pid)
+
+
+WATCHDOG_PROBE = """
+import threading, time
+import sprayer_drake.cli.interrupt as guard
+guard.GRACE_S = 1.0
+lock = threading.Lock()
+lock.acquire()
+with guard.interrupt_guard("sprayer-drake: interrupted; probe"):
+    try:
+        print("ready", flush=True)
+        time.sleep(60)
+    finally:
+        lock.acquire()          # the unwinding waits forever
+"""
+
+
+def test_the_watchdog_ends_a_command_whose_unwinding_hangs():
+    """Ctrl-C whose KeyboardInterrupt lands where unwinding waits on a lock
+    nobody will release: the command still leaves, 130, with its
+    message."""
+    process = subprocess.Popen([sys.executable, "-c", WATCHDOG_PROBE],
+                               stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True)
+    assert process.stdout.readline().strip() == "ready"
+    process.send_signal(signal.SIGINT)
+    _, err = process.communicate(timeout=30)
+    assert process.returncode == 130, err
+    assert "interrupted; probe" in err

@@ -6,6 +6,7 @@ import sys
 from sprayer_drake.calibration.runner import run_calibration
 from sprayer_drake.calibration.spec import load_calibration
 from sprayer_drake.cli.exit_codes import EXIT_INTERRUPTED, EXIT_OK
+from sprayer_drake.cli.interrupt import interrupt_guard
 from sprayer_drake.cli.study import add_cache_options, cache_option
 from sprayer_drake.core.files import writable_folder
 from sprayer_drake.core.paths import shipped_calibrations
@@ -18,15 +19,18 @@ def run_calibrate(args: argparse.Namespace) -> int:
     if args.scheduler is not None:
         args.executor = "dask"
     cache = cache_option(args)
+    interrupted = (f"sprayer-drake: interrupted; finished evaluations are "
+                   f"kept in {out} (continue with --resume)")
     try:
-        result = run_calibration(
-            calibration, out, workers=args.workers,
-            executor=args.executor or "local", scheduler=args.scheduler,
-            resume=args.resume,
-            progress=False if args.no_progress else "lines", cache=cache)
+        with interrupt_guard(interrupted):
+            result = run_calibration(
+                calibration, out, workers=args.workers,
+                executor=args.executor or "local", scheduler=args.scheduler,
+                resume=args.resume,
+                progress=False if args.no_progress else "lines",
+                cache=cache)
     except KeyboardInterrupt:
-        print(f"sprayer-drake: interrupted; finished evaluations are kept in "
-              f"{out} (continue with --resume)", file=sys.stderr)
+        print(interrupted, file=sys.stderr)
         return EXIT_INTERRUPTED
     best = result.best
     print(f"calibration {calibration.name}: {len(result.evaluations)} "

@@ -11,6 +11,7 @@ import argparse
 import sys
 
 from sprayer_drake.cli.exit_codes import EXIT_INTERRUPTED, EXIT_OK
+from sprayer_drake.cli.interrupt import interrupt_guard
 from sprayer_drake.core.errors import InputError, brief
 from sprayer_drake.core.files import writable_folder
 from sprayer_drake.core.paths import shipped_studies
@@ -52,17 +53,19 @@ def _cmd_study(args) -> int:
                          "them again: choose one", source="command line",
                          field="--overwrite")
     cache = cache_option(args)
+    interrupted = (f"sprayer-drake: interrupted; finished runs are kept in "
+                   f"{out}/runs (continue with --resume)")
     try:
         progress = False if args.no_progress else (
             True if sys.stderr.isatty() else "lines")
-        result = run_study(study, out, workers=args.workers,
-                           resume=args.resume, progress=progress,
-                           executor=args.executor, scheduler=args.scheduler,
-                           overwrite=args.overwrite,
-                           max_run_wall_s=args.max_run_wall, cache=cache)
+        with interrupt_guard(interrupted):
+            result = run_study(
+                study, out, workers=args.workers, resume=args.resume,
+                progress=progress, executor=args.executor,
+                scheduler=args.scheduler, overwrite=args.overwrite,
+                max_run_wall_s=args.max_run_wall, cache=cache)
     except KeyboardInterrupt:
-        print(f"sprayer-drake: interrupted; finished runs are kept in {out}"
-              "/runs (continue with --resume)", file=sys.stderr)
+        print(interrupted, file=sys.stderr)
         return EXIT_INTERRUPTED
     for run_id in result.failed:
         print(f"sprayer-drake: run '{run_id}' failed: "

@@ -127,8 +127,7 @@ class LocalBackend:
                 stop_pool(pool)
         # and any of ours no pool lists: a replaced pool's, or one whose
         # start the interrupt cut short
-        end_processes([p for p in multiprocessing.active_children()
-                       if _is_local_worker(p)])
+        end_local_workers()
 
     def kill(self, future) -> None:
         """End the worker running ``future`` (it hangs); its slot gets a
@@ -222,6 +221,12 @@ class DaskBackend:
         """Give up a run that hangs (its Dask worker goes on until it ends
         or the cluster restarts it)."""
         future.cancel()
+
+
+def end_local_workers() -> None:
+    """End every LocalBackend worker of this process, pool or no pool."""
+    end_processes([p for p in multiprocessing.active_children()
+                   if _is_local_worker(p)])
 
 
 STOP_WAIT_S = 5.0
