@@ -84,6 +84,13 @@ def test_resume_redoes_a_half_written_run_only(smoke, tmp_path):
         (reference / "metrics.csv").read_bytes()
 
 
+def _ctrl_c_default() -> None:
+    """The child takes SIGINT as a terminal's foreground process does: a
+    test run as a background job (``cmd &`` in a script, as CI may) has it
+    ignored, the ignoring is inherited, and Python keeps it ignored."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_ctrl_c_stops_the_study_and_resume_completes_it(smoke, tmp_path):
     """SIGINT to the study's process group (what Ctrl-C sends) once its
     first run has finished: exit 130, no worker left, nothing half-written;

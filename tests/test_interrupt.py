@@ -96,9 +96,10 @@ def test_the_watchdog_ends_a_command_whose_unwinding_hangs():
     """Ctrl-C whose KeyboardInterrupt lands where unwinding waits on a lock
     nobody will release: the command still leaves, 130, with its
     message."""
-    process = subprocess.Popen([sys.executable, "-c", WATCHDOG_PROBE],
-                               stdout=subprocess.PIPE,
-                               stderr=subprocess.PIPE, text=True)
+    process = subprocess.Popen(
+        [sys.executable, "-c", WATCHDOG_PROBE], stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE, text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     assert process.stdout.readline().strip() == "ready"
     process.send_signal(signal.SIGINT)
     _, err = process.communicate(timeout=30)

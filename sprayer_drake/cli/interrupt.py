@@ -40,6 +40,11 @@ def interrupt_guard(message: str):
         timer.start()
         raise KeyboardInterrupt
 
+    if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+        # started with Ctrl-C ignored (a background job of a
+        # non-interactive shell, nohup): Python leaves it ignored, so do we
+        yield
+        return
     previous = signal.signal(signal.SIGINT, handler)
     try:
         yield
