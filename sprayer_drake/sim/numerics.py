@@ -26,32 +26,22 @@ were never checked, says so beside its metrics.
 """
 
 from sprayer_drake.scenario.config import Scenario
-from sprayer_drake.terrain.aggressive import DESIGNED, parse_aggressive_spec
+from sprayer_drake.terrain.aggressive import DESIGNED
 
 CHECKED_STEP_S = 0.002
 """Largest step the convergence studies covered [s] (the default)."""
 PEAK_LOAD_STEP_RAMP_S = 0.0005
 """Step at which the optimized single ramp's max tire load is the
 reference's [s]."""
-CHECKED_AGGRESSIVE_GRIDS_M: tuple[tuple[float, float], ...] = ()
-"""Uniform aggressive grids (dx, dy) [m] checked besides the adaptive
-default: none. The 0.1 x 0.2 m grid at 2 ms is 4.9 % below the adaptive
-grid's 0.5 ms comfort RMS, and its own 0.5 ms run was not made."""
+CHECKED_AGGRESSIVE = "aggressive"
+"""The one aggressive grid checked: the adaptive default. No uniform grid
+is (the 0.1 x 0.2 m grid at 2 ms is 4.9 % below the adaptive grid's
+0.5 ms comfort RMS, and its own 0.5 ms run was not made)."""
 WHERE = "docs/optimization.md, 'Numerics'"
 
 
 def _ms(seconds: float) -> str:
     return f"{seconds * 1e3:g} ms"
-
-
-def _checked_aggressive(terrain: str) -> bool:
-    if terrain == "aggressive":
-        return True
-    if not terrain.startswith("aggressive:"):
-        return False
-    grid = parse_aggressive_spec(terrain)
-    return any(all(abs(a - b) < 1e-9 for a, b in zip(grid, checked))
-               for checked in CHECKED_AGGRESSIVE_GRIDS_M)
 
 
 def numerics_caveats(scenario: Scenario) -> list[str]:
@@ -66,7 +56,7 @@ def numerics_caveats(scenario: Scenario) -> list[str]:
         terrain = "aggressive (with its own aggressive_terrain)"
     which = "the optimized configuration's"
     checked = step <= CHECKED_STEP_S * (1 + 1e-9) and (
-        terrain == "single_ramp" or _checked_aggressive(terrain))
+        terrain in ("single_ramp", CHECKED_AGGRESSIVE))
     if not checked:
         return [f"{which} metrics were not checked for convergence on "
                 f"terrain '{terrain}' at a {_ms(step)} step (at the 2 ms "
