@@ -11,10 +11,11 @@ and adaptive grid (docs/optimization.md, "Numerics"):
   (comfort RMS 0.04 %) but the max tire load, 5.7 % low at 2 ms (77.3
   against 82.0 kN). That peak is the FR wheel and its 3.4 t ballast on
   the free-floating strut, ringing at 2.3 Hz with the regular tire's
-  damping alone (zeta 0.043), landing at the foot of the far slope. A
-  first-order implicit step damps that ring by about omega * dt / 2 more
-  (0.015 at 2 ms, 0.007 at 1 ms: measured 0.0577 against 0.0499), so the
-  peak converges only linearly in the step. It gets a note.
+  damping alone (zeta 0.040); it is the sixth crest of a ring that
+  builds up over the ramp. A first-order implicit step damps that ring
+  by about omega * dt / 2 more (0.0147 at 2 ms, 0.0037 at 0.5 ms;
+  measured after the ramp: 0.0556 against 0.0437), on every cycle, so
+  the peak converges only linearly in the step. It gets a note.
 - aggressive field: max tire load -1.5 %, comfort RMS -2.0 %, strokes
   within 0.1 %; the boom SD (-2.0 %) and peak roll (-2.6 %) are just past
   2 %, the rigid chassis rocking on its legs, first order in the step
