@@ -9,6 +9,9 @@ pair is measured the same day on the same machine). The studies are run
 in turn, ``--repeat`` rounds, alternating, so a slow spell of a shared
 host weighs on both; printed: each wall time, the best per label, per
 run, and the ratio of each label's best to the first label's.
+A study that finishes with failed runs (exit 1, e.g. the identified
+field's optimized run, which rolls over) is timed all the same, and the
+failed runs are counted.
 
     python benchmarks/study_wall_time.py \
         before=/tmp/before/studies/paper_2023.yaml@/tmp/before \
@@ -26,22 +29,28 @@ from pathlib import Path
 import yaml
 
 
-def run_once(study: Path, src: str | None, workers: int) -> float:
+def run_once(study: Path, src: str | None, workers: int) -> tuple[float, int]:
+    """Wall time [s] of one cold study, and how many of its runs failed
+    (exit 1: the study finished and reported them, which is still a study
+    a user waits for; any other non-zero exit stops the benchmark)."""
     env = dict(os.environ)
     if src:
         env["PYTHONPATH"] = src + os.pathsep + env.get("PYTHONPATH", "")
     with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "out"
         started = time.perf_counter()
         result = subprocess.run(
             [sys.executable, "-m", "sprayer_drake.cli", "study", str(study),
-             "--out", str(Path(tmp) / "out"), "--workers", str(workers),
+             "--out", str(out), "--workers", str(workers),
              "--no-cache", "--no-progress"],
             env=env, capture_output=True, text=True)
         wall = time.perf_counter() - started
-    if result.returncode != 0:
+        failed = len(list(out.glob("runs/*/failed.json")))
+    if result.returncode not in (0, 1) or (result.returncode == 1
+                                           and not failed):
         sys.exit(f"{study}: exit {result.returncode}: "
                  f"{result.stderr.strip().splitlines()[-1:]}")
-    return wall
+    return wall, failed
 
 
 def main():
@@ -59,10 +68,12 @@ def main():
     walls: dict[str, list[float]] = {label: [] for label, *_ in entries}
     for round_ in range(args.repeat):
         for label, path, src, runs in entries:
-            wall = run_once(path, src, args.workers)
+            wall, failed = run_once(path, src, args.workers)
             walls[label].append(wall)
             print(f"round {round_ + 1}: {label}: {wall:.1f} s "
-                  f"({runs} runs, {wall / runs:.1f} s per run)", flush=True)
+                  f"({runs} runs, {wall / runs:.1f} s per run"
+                  + (f"; {failed} failed, as reported" if failed else "")
+                  + ")", flush=True)
     first = min(walls[entries[0][0]])
     print(f"\n| study | runs | best wall | per run | / {entries[0][0]} |")
     print("|---|---|---|---|---|")
