@@ -105,7 +105,7 @@ def test_ctrl_c_stops_the_study_and_resume_completes_it(smoke, tmp_path):
         [sys.executable, "-m", "sprayer_drake.cli", "study", str(SMOKE),
          "--out", str(out), "--workers", "1", "--no-progress"],
         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-        start_new_session=True, env=hanging)
+        start_new_session=True, env=hanging, preexec_fn=_ctrl_c_default)
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and not list(
             out.glob("runs/*/run.json")):
