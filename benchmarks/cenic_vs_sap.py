@@ -24,17 +24,15 @@ relaxation time instead); error control at ``--accuracy``, steps up to
 import argparse
 import time
 
-import numpy as np
 import yaml
 from pydrake.geometry import ProximityProperties, RoleAssign
-from pydrake.multibody.math import SpatialForce
-from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
 
 import sprayer_drake.sim.diagram as diagram_module
 import sprayer_drake.sim.simulate as simulate_module
 from sprayer_drake.analysis.metrics import compute_metrics
 from sprayer_drake.scenario import DriveConfig, load_scenario
+from sprayer_drake.sim.actions import push_at_frame
 
 PUSH_START_S, PUSH_END_S = 6.0, 6.3
 
@@ -73,16 +71,7 @@ def cenic_simulator(accuracy: float, max_step_s: float):
 
 def push_right_tip(force_N: float):
     """An action: push the right boom tip down (world -z) with force_N."""
-    def act(sd, context):
-        plant = sd.plant
-        tip = plant.GetFrameByName("boom_right_tip", sd.model.instance)
-        applied = ExternallyAppliedSpatialForce()
-        applied.body_index = tip.body().index()
-        applied.p_BoBq_B = tip.GetFixedPoseInBodyFrame().translation()
-        applied.F_Bq_W = SpatialForce(np.zeros(3), [0.0, 0.0, -force_N])
-        plant.get_applied_spatial_force_input_port().FixValue(
-            plant.GetMyMutableContextFromRoot(context), [applied])
-    return act
+    return push_at_frame("boom_right_tip", [0.0, 0.0, -force_N])
 
 
 def main():

@@ -7,14 +7,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 from pydrake.geometry import Role
-from pydrake.multibody.math import SpatialForce
-from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.multibody.tree import BodyIndex
 
 from sprayer_drake.analysis.metrics import compute_metrics
 from sprayer_drake.boom.ground_contact import contact_forces
 from sprayer_drake.scenario.config import BoomContactConfig, Scenario
 from sprayer_drake.scenario.load import load_scenario
+from sprayer_drake.sim.actions import push_at_frame
 from sprayer_drake.sim.diagram import build_diagram
 from sprayer_drake.sim.simulate import run_diagram, simulate
 from sprayer_drake.terrain.grid import GridTerrain
@@ -102,18 +101,8 @@ def test_contact_points_are_shown_only_when_contact_is_on():
 
 def _push_at_right_tip(force_N: float):
     """An action that pushes the right outer section's tip rearward (-x,
-    world) with ``force_N``, through the plant's (free) applied-force
-    input."""
-    def act(sd, context):
-        plant = sd.plant
-        tip = plant.GetFrameByName("boom_right_tip", sd.model.instance)
-        applied = ExternallyAppliedSpatialForce()
-        applied.body_index = tip.body().index()
-        applied.p_BoBq_B = tip.GetFixedPoseInBodyFrame().translation()
-        applied.F_Bq_W = SpatialForce(np.zeros(3), [-force_N, 0.0, 0.0])
-        plant.get_applied_spatial_force_input_port().FixValue(
-            plant.GetMyMutableContextFromRoot(context), [applied])
-    return act
+    world) with ``force_N``."""
+    return push_at_frame("boom_right_tip", [-force_N, 0.0, 0.0])
 
 
 def test_the_outer_section_holds_below_the_breakout_torque_and_yields_above():
