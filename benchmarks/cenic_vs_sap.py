@@ -59,6 +59,9 @@ def tire_dissipation(hc_s_m: float):
 
 
 def cenic_simulator(accuracy: float, max_step_s: float):
+    """A Simulator class that integrates with CENIC, error-controlled at
+    ``accuracy``, steps up to ``max_step_s`` [s] (what ``run_diagram``
+    builds once it replaces ``simulate.Simulator``)."""
     class CenicSimulator(Simulator):
         def __init__(self, diagram):
             super().__init__(diagram)
