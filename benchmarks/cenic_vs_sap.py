@@ -50,6 +50,7 @@ import time
 import numpy as np
 import yaml
 from pydrake.geometry import Ellipsoid, ProximityProperties, RoleAssign
+from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
 
 import sprayer_drake.sim.diagram as diagram_module
@@ -68,11 +69,14 @@ cylinder's geometry frame (its axis along z)."""
 
 
 def regular_tires(hc_s_m: float | None = None,
-                  ellipsoid_modulus_Pa: float | None = None):
+                  ellipsoid_modulus_Pa: float | None = None,
+                  camber_rad: float = 0.0):
     """A ``set_resolution_hint`` that also changes the regular tires (its
     first call's geometries): their Hunt-Crossley dissipation set to
     ``hc_s_m`` [s/m], and/or their shape made the ellipsoid with hydroelastic
-    modulus ``ellipsoid_modulus_Pa`` [Pa]; None leaves either as it is."""
+    modulus ``ellipsoid_modulus_Pa`` [Pa] (None leaves either as it is),
+    and/or their geometry tilted by ``camber_rad`` [rad] about the wheel's
+    longitudinal axis, the same way on every wheel."""
     original = diagram_module.set_resolution_hint
     calls = [0]
 
@@ -81,9 +85,13 @@ def regular_tires(hc_s_m: float | None = None,
         if calls[0] == 1:
             inspector = scene_graph.model_inspector()
             for g in geometries:
-                if ellipsoid_modulus_Pa is not None:
-                    scene_graph.ChangeShape(plant.get_source_id(), g,
-                                            Ellipsoid(*ELLIPSOID_SEMI_AXES_M))
+                shape = (inspector.GetShape(g) if ellipsoid_modulus_Pa is None
+                         else Ellipsoid(*ELLIPSOID_SEMI_AXES_M))
+                if ellipsoid_modulus_Pa is not None or camber_rad:
+                    X_BG = (RigidTransform(RotationMatrix.MakeXRotation(
+                        camber_rad)) @ inspector.GetPoseInFrame(g))
+                    scene_graph.ChangeShape(plant.get_source_id(), g, shape,
+                                            X_BG)
                 props = ProximityProperties(
                     inspector.GetProximityProperties(g))
                 if ellipsoid_modulus_Pa is not None:

@@ -16,11 +16,14 @@ The machine stands on flat ground (SAP, the default 2 ms step) for
     python benchmarks/tire_patch_faces.py --hint 0.1 --hint 0.05
     python benchmarks/tire_patch_faces.py --tire ellipsoid
     python benchmarks/tire_patch_faces.py --watch 0.6
+    python benchmarks/tire_patch_faces.py --watch 0.6 --camber 1e-4
 
 ``--watch T`` then goes on standing for T [s] and prints, every 40 ms,
-the side of the patch SAP skips on the FL tire and the centre of pressure
+the side of the patch SAP skips on the FL tire, the centre of pressure
 of the force it applies (contact results: moment over force, lateral
-offset from the patch's centre line [mm]).
+offset from the patch's centre line [mm]) and the chassis roll [rad].
+``--camber RAD`` tilts every regular tire's geometry about its wheel's
+longitudinal axis first, the same way on all four.
 
 A compliant cylinder's pressure field grows with the distance to its
 nearest boundary. Near the sidewalls that boundary is the sidewall, so
@@ -39,6 +42,7 @@ from cenic_vs_sap import (
     regular_tires,
 )
 from pydrake.geometry import HydroelasticContactRepresentation
+from pydrake.math import RollPitchYaw
 from pydrake.systems.analysis import Simulator
 
 import sprayer_drake.sim.diagram as diagram_module
@@ -64,16 +68,17 @@ def normal_gradient(surface, face: int) -> float:
     return 1.0 / (1.0 / g_m + 1.0 / g_n)
 
 
-def standing_machine(hint_m: float, ellipsoid_modulus_Pa: float | None):
-    """The standing machine's simulator, settled for SETTLE_S, and its
-    plant context."""
+def standing_machine(hint_m: float, ellipsoid_modulus_Pa: float | None,
+                     camber_rad: float = 0.0):
+    """The standing machine's plant and simulator, settled for SETTLE_S
+    (tires changed as :func:`cenic_vs_sap.regular_tires` does)."""
     scenario = load_scenario(None, {
         "terrain": "flat", "duration_s": 10.0,
         "boom_ground_contact": False, "resolution.tire_hint_m": hint_m})
     scenario.drive = DriveConfig(start_s=1e3)
-    if ellipsoid_modulus_Pa is not None:
+    if ellipsoid_modulus_Pa is not None or camber_rad:
         diagram_module.set_resolution_hint = regular_tires(
-            ellipsoid_modulus_Pa=ellipsoid_modulus_Pa)
+            ellipsoid_modulus_Pa=ellipsoid_modulus_Pa, camber_rad=camber_rad)
     sd = diagram_module.build_diagram(scenario)
     simulator = Simulator(sd.diagram)
     simulator.AdvanceTo(SETTLE_S)
@@ -130,12 +135,15 @@ def main():
     add_tire_arguments(ap)
     ap.add_argument("--watch", type=float, default=0.0, metavar="T",
                     help="then stand for T [s] more, printing every 40 ms")
+    ap.add_argument("--camber", type=float, default=0.0, metavar="RAD",
+                    help="tilt every regular tire's geometry by RAD about "
+                    "its wheel's longitudinal axis")
     args = ap.parse_args()
     modulus = ellipsoid_modulus(args)
     for hint in args.hint or [0.0]:
         label = f"hint {hint:g} m" if hint else "SDF's hint"
         print(f"{args.tire}, {label}, at t = {SETTLE_S} s:")
-        plant, simulator = standing_machine(hint, modulus)
+        plant, simulator = standing_machine(hint, modulus, args.camber)
         context = plant.GetMyContextFromRoot(simulator.get_context())
         for (faces, n_skipped, side, total, skipped, sap,
              offset) in patch_faces(plant, context):
@@ -149,10 +157,13 @@ def main():
             simulator.AdvanceTo(SETTLE_S + k * WATCH_PERIOD_S)
             _, n_skipped, side, _, _, sap, offset = patch_faces(
                 plant, context)[0]
+            roll = RollPitchYaw(plant.GetBodyByName("chassis")
+                                .EvalPoseInWorld(context).rotation()).roll_angle()
             print(f"  t = {context.get_time():.2f} s, FL: {n_skipped} faces "
                   f"skipped ({side or 'none'}); SAP applies "
                   f"{sap / 1e3:.2f} kN, centre of pressure "
-                  f"{1e3 * offset:+.1f} mm (of the previous step)")
+                  f"{1e3 * offset:+.1f} mm (of the previous step); chassis "
+                  f"roll {roll:+.3e} rad")
 
 
 if __name__ == "__main__":
