@@ -27,10 +27,11 @@ longitudinal axis first, the same way on all four.
 
 A compliant cylinder's pressure field grows with the distance to its
 nearest boundary. Near the sidewalls that boundary is the sidewall, so
-there the gradient lies along the contact surface. Its component along
-the normal is rounding noise, so which band SAP skips (left or right of
-the patch, "left" = +y) depends on the exact pose, and flips as the
-machine moves (docs/performance.md, "CENIC").
+there the gradient lies along the contact surface, along the wheel axis.
+Its component along the normal is the tire's tilt to the ground times
+5.26e6 Pa/m, so which band SAP skips (left or right of the patch,
+"left" = +y) flips with the sign of that tilt (docs/performance.md,
+"CENIC").
 """
 
 import argparse
