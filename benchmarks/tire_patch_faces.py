@@ -90,7 +90,9 @@ def patch_faces(plant, plant_context):
     """Per tire (faces, skipped faces, the side of the patch they are on,
     pressure force [N], skipped share of it [N], SAP's force [N], the
     lateral offset of SAP's centre of pressure from the patch's centre
-    line [m])."""
+    line [m]). The faces are the current state's, SAP's force that of
+    the step before (sampled contact results), paired in the order the
+    geometry query returns them: the same four tires, standing."""
     query = plant.get_geometry_query_input_port().Eval(plant_context)
     results = plant.get_contact_results_output_port().Eval(plant_context)
     sap = []
