@@ -1,4 +1,4 @@
-"""The same baseline machine stepped by SAP (the discrete default) and by
+"""The same machine stepped by SAP (the discrete default) and by
 CENIC (pydrake 1.51's error-controlled integrator of a continuous plant),
 to find where the two disagree (docs/performance.md, "CENIC").
 
@@ -16,16 +16,27 @@ Two cases:
     python benchmarks/cenic_vs_sap.py push --integrator sap --step 0.002
     python benchmarks/cenic_vs_sap.py push --integrator cenic --hc 0.175
     python benchmarks/cenic_vs_sap.py push --integrator cenic --tire ellipsoid
+    python benchmarks/cenic_vs_sap.py aggressive --integrator cenic \
+        --flip-vd --log-period 0.0078125 --set suspension=optimized \
+        --set terrain=single_ramp --set speed_m_s=4.47 --set duration_s=25
+
+``--set`` turns the aggressive case into any of the paper study's runs
+(docs/performance.md, "CENIC with a coarse log, on every paper run").
 
 CENIC runs on the plant with ``time_step`` 0 and the regular tires'
 Hunt-Crossley dissipation set to ``--hc`` [s/m] (SAP uses their
 relaxation time instead); error control at ``--accuracy``, steps up to
-``--max-step`` [s]. The log's publish events also bound its steps, so
-under CENIC the log period must be an exact binary fraction of a second
-(the default 1/512 s): a period like 0.5 ms leaves sub-ulp steps between
-publish times and the 0.5 s checks, and CENIC's constraints, which carry
-a 1/dt term, blow up on them (Drake issue 24403; the machine is thrown
-through the ground within a step).
+``--max-step`` [s]. ``--hc`` applies as well to SAP's discrete stepping
+with a Hunt-Crossley approximation (``--set
+plant.discrete_contact_approximation=similar``, or lagged, tamsi), which
+separates the dissipation law from the integrator; ``--opt-hc`` sets the
+optimization tires' (default: the SDF's 0.5 s/m). The log's publish
+events also bound CENIC's steps, so under CENIC the log period must be
+an exact binary fraction of a second (the default 1/512 s): a period
+like 0.5 ms leaves sub-ulp steps between publish times and the 0.5 s
+checks, and CENIC's constraints, which carry a 1/dt term, blow up on
+them (Drake issue 24403; the machine is thrown through the ground within
+a step).
 
 ``--flip-vd`` sends the boom cylinders' desired velocities negated under
 CENIC, which undoes pydrake 1.51's sign of v_d in CENIC's linearization of
@@ -61,6 +72,9 @@ from sprayer_drake.scenario import DriveConfig, load_scenario
 from sprayer_drake.sim.actions import push_at_frame
 
 PUSH_START_S, PUSH_END_S = 6.0, 6.3
+HUNT_CROSSLEY_APPROXIMATIONS = ("tamsi", "lagged", "similar")
+"""Discrete contact approximations that damp with Hunt-Crossley, as CENIC
+does (SAP uses the relaxation time)."""
 
 
 ELLIPSOID_SEMI_AXES_M = (0.931, 0.931, 0.19)
@@ -70,18 +84,30 @@ cylinder's geometry frame (its axis along z)."""
 
 def regular_tires(hc_s_m: float | None = None,
                   ellipsoid_modulus_Pa: float | None = None,
-                  camber_rad: float = 0.0):
+                  camber_rad: float = 0.0,
+                  optimization_hc_s_m: float | None = None):
     """A ``set_resolution_hint`` that also changes the regular tires (its
     first call's geometries): their Hunt-Crossley dissipation set to
     ``hc_s_m`` [s/m], and/or their shape made the ellipsoid with hydroelastic
     modulus ``ellipsoid_modulus_Pa`` [Pa] (None leaves either as it is),
     and/or their geometry tilted by ``camber_rad`` [rad] about the wheel's
-    longitudinal axis, the same way on every wheel."""
+    longitudinal axis, the same way on every wheel; and the optimization
+    tires' (its second call's) Hunt-Crossley set to ``optimization_hc_s_m``
+    [s/m] (None: the SDF's)."""
     original = diagram_module.set_resolution_hint
     calls = [0]
 
     def patched(plant, scene_graph, geometries, hint_m):
         calls[0] += 1
+        if calls[0] == 2 and optimization_hc_s_m is not None:
+            inspector = scene_graph.model_inspector()
+            for g in geometries:
+                props = ProximityProperties(
+                    inspector.GetProximityProperties(g))
+                props.UpdateProperty("material", "hunt_crossley_dissipation",
+                                     optimization_hc_s_m)
+                scene_graph.AssignRole(plant.get_source_id(), g, props,
+                                       RoleAssign.kReplace)
         if calls[0] == 1:
             inspector = scene_graph.model_inspector()
             for g in geometries:
@@ -166,7 +192,12 @@ def main():
     ap.add_argument("--step", type=float, default=0.002,
                     help="SAP time step [s]")
     ap.add_argument("--hc", type=float, default=0.175,
-                    help="CENIC: regular tires' Hunt-Crossley [s/m]")
+                    help="regular tires' Hunt-Crossley [s/m], under CENIC "
+                    "or a Hunt-Crossley discrete approximation (--set "
+                    "plant.discrete_contact_approximation=similar)")
+    ap.add_argument("--opt-hc", type=float, default=None,
+                    help="the same for the optimization tires (default: "
+                    "the SDF's 0.5 s/m)")
     ap.add_argument("--accuracy", type=float, default=1e-3)
     ap.add_argument("--max-step", type=float, default=0.01)
     ap.add_argument("--log-period", type=float, default=None,
@@ -214,9 +245,14 @@ def main():
                  "be an exact binary fraction of a second, e.g. 1/512 "
                  "(0.001953125); see the module docstring")
     ellipsoid = ellipsoid_modulus(args)
-    hc = args.hc if args.integrator == "cenic" else None
+    hunt_crossley = (args.integrator == "cenic"
+                     or scenario.plant.discrete_contact_approximation
+                     in HUNT_CROSSLEY_APPROXIMATIONS)
+    hc = args.hc if hunt_crossley else None
+    opt_hc = args.opt_hc if hunt_crossley else None
     if ellipsoid is not None or hc is not None:
-        diagram_module.set_resolution_hint = regular_tires(hc, ellipsoid)
+        diagram_module.set_resolution_hint = regular_tires(
+            hc, ellipsoid, optimization_hc_s_m=opt_hc)
     if args.integrator == "cenic":
         simulate_module.Simulator = cenic_simulator(args.accuracy,
                                                     args.max_step)
@@ -230,8 +266,12 @@ def main():
     started = time.perf_counter()
     log = simulate_module.run_diagram(sd, actions=actions)
     wall = time.perf_counter() - started
-    label = (f"cenic hc {args.hc:g} s/m, accuracy {args.accuracy:g}"
+    label = (f"cenic, accuracy {args.accuracy:g}"
              if args.integrator == "cenic" else f"sap {1e3 * args.step:g} ms")
+    if hc is not None:
+        label += f", hc {hc:g} s/m"
+    if opt_hc is not None:
+        label += f", optimization tires hc {opt_hc:g} s/m"
     if args.flip_vd:
         label += ", v_d flipped"
     if args.tire == "ellipsoid":
