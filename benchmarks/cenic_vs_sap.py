@@ -99,15 +99,6 @@ def regular_tires(hc_s_m: float | None = None,
 
     def patched(plant, scene_graph, geometries, hint_m):
         calls[0] += 1
-        if calls[0] == 2 and optimization_hc_s_m is not None:
-            inspector = scene_graph.model_inspector()
-            for g in geometries:
-                props = ProximityProperties(
-                    inspector.GetProximityProperties(g))
-                props.UpdateProperty("material", "hunt_crossley_dissipation",
-                                     optimization_hc_s_m)
-                scene_graph.AssignRole(plant.get_source_id(), g, props,
-                                       RoleAssign.kReplace)
         if calls[0] == 1:
             inspector = scene_graph.model_inspector()
             for g in geometries:
@@ -127,6 +118,15 @@ def regular_tires(hc_s_m: float | None = None,
                 if hc_s_m is not None:
                     props.UpdateProperty("material",
                                          "hunt_crossley_dissipation", hc_s_m)
+                scene_graph.AssignRole(plant.get_source_id(), g, props,
+                                       RoleAssign.kReplace)
+        elif calls[0] == 2 and optimization_hc_s_m is not None:
+            inspector = scene_graph.model_inspector()
+            for g in geometries:
+                props = ProximityProperties(
+                    inspector.GetProximityProperties(g))
+                props.UpdateProperty("material", "hunt_crossley_dissipation",
+                                     optimization_hc_s_m)
                 scene_graph.AssignRole(plant.get_source_id(), g, props,
                                        RoleAssign.kReplace)
         original(plant, scene_graph, geometries, hint_m)
@@ -248,8 +248,12 @@ def main():
     hunt_crossley = (args.integrator == "cenic"
                      or scenario.plant.discrete_contact_approximation
                      in HUNT_CROSSLEY_APPROXIMATIONS)
+    if args.opt_hc is not None and not hunt_crossley:
+        ap.error("--opt-hc is for CENIC or a Hunt-Crossley approximation "
+                 f"{HUNT_CROSSLEY_APPROXIMATIONS}: SAP damps the tires with "
+                 "their relaxation time")
     hc = args.hc if hunt_crossley else None
-    opt_hc = args.opt_hc if hunt_crossley else None
+    opt_hc = args.opt_hc
     if ellipsoid is not None or hc is not None:
         diagram_module.set_resolution_hint = regular_tires(
             hc, ellipsoid, optimization_hc_s_m=opt_hc)
