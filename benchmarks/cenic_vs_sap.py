@@ -82,6 +82,22 @@ ELLIPSOID_SEMI_AXES_M = (0.931, 0.931, 0.19)
 cylinder's geometry frame (its axis along z)."""
 
 
+HYDROELASTIC_MODULUS = ("hydroelastic", "hydroelastic_modulus")
+HUNT_CROSSLEY = ("material", "hunt_crossley_dissipation")
+
+
+def update_proximity(plant, scene_graph, geometry, values: dict) -> None:
+    """Reassign ``geometry``'s proximity properties with ``values``
+    ({(group, name): value}; a None value leaves that property as it is)."""
+    props = ProximityProperties(
+        scene_graph.model_inspector().GetProximityProperties(geometry))
+    for (group, name), value in values.items():
+        if value is not None:
+            props.UpdateProperty(group, name, value)
+    scene_graph.AssignRole(plant.get_source_id(), geometry, props,
+                           RoleAssign.kReplace)
+
+
 def regular_tires(hc_s_m: float | None = None,
                   ellipsoid_modulus_Pa: float | None = None,
                   camber_rad: float = 0.0,
@@ -109,26 +125,13 @@ def regular_tires(hc_s_m: float | None = None,
                         camber_rad)) @ inspector.GetPoseInFrame(g))
                     scene_graph.ChangeShape(plant.get_source_id(), g, shape,
                                             X_BG)
-                props = ProximityProperties(
-                    inspector.GetProximityProperties(g))
-                if ellipsoid_modulus_Pa is not None:
-                    props.UpdateProperty("hydroelastic",
-                                         "hydroelastic_modulus",
-                                         ellipsoid_modulus_Pa)
-                if hc_s_m is not None:
-                    props.UpdateProperty("material",
-                                         "hunt_crossley_dissipation", hc_s_m)
-                scene_graph.AssignRole(plant.get_source_id(), g, props,
-                                       RoleAssign.kReplace)
+                update_proximity(plant, scene_graph, g, {
+                    HYDROELASTIC_MODULUS: ellipsoid_modulus_Pa,
+                    HUNT_CROSSLEY: hc_s_m})
         elif calls[0] == 2 and optimization_hc_s_m is not None:
-            inspector = scene_graph.model_inspector()
             for g in geometries:
-                props = ProximityProperties(
-                    inspector.GetProximityProperties(g))
-                props.UpdateProperty("material", "hunt_crossley_dissipation",
-                                     optimization_hc_s_m)
-                scene_graph.AssignRole(plant.get_source_id(), g, props,
-                                       RoleAssign.kReplace)
+                update_proximity(plant, scene_graph, g,
+                                 {HUNT_CROSSLEY: optimization_hc_s_m})
         original(plant, scene_graph, geometries, hint_m)
     return patched
 
