@@ -20,9 +20,11 @@ from sprayer_drake.sim.simulate import simulate
 from sprayer_drake.suspension import active_control, actuator
 
 TIMED = {
-    "controller": [(active_control.DampingHookController, "_calc"),
-                   (active_control.LqrController, "_calc"),
-                   (active_control.PreviewLqrController, "_calc")],
+    "controller": [
+        (active_control.DampingHookController, "_calc"),
+        (active_control.LqrController, "_calc"),
+        (active_control.PreviewLqrController, "_calc"),
+    ],
     "struts": [(actuator.ActiveStrut, "_calc")],
 }
 spent = {name: 0.0 for name in TIMED}
@@ -35,6 +37,7 @@ def _timed(name, method):
             return method(*args, **kwargs)
         finally:
             spent[name] += time.perf_counter() - t0
+
     return wrapper
 
 
@@ -45,8 +48,12 @@ def install_timers():
 
 
 def timed_run(suspension: str, controller: str, duration_s: float):
-    scenario = Scenario(suspension=suspension, terrain="aggressive",
-                        speed_m_s=5.36, duration_s=duration_s)
+    scenario = Scenario(
+        suspension=suspension,
+        terrain="aggressive",
+        speed_m_s=5.36,
+        duration_s=duration_s,
+    )
     scenario.active.control.controller = controller
     for name in spent:
         spent[name] = 0.0
@@ -64,21 +71,28 @@ def main():
     rows = {}
     for _ in range(args.repeat):
         for suspension, controller in [("baseline", "-")] + [
-                ("active", c) for c in ACTIVE_CONTROLLERS]:
+            ("active", c) for c in ACTIVE_CONTROLLERS
+        ]:
             wall, parts = timed_run(suspension, controller, args.duration)
             best = rows.get(controller)
             if best is None or wall < best[0]:
                 rows[controller] = (wall, parts)
     base = rows["-"][0]
-    print(f"aggressive, {args.duration:g} s simulated, best of "
-          f"{args.repeat} (wall time of simulate: build, run, RunLog)")
-    print(f"  {'controller':12s} {'wall [s]':>9s} {'/ baseline':>10s} "
-          f"{'controller':>11s} {'[ms/sim s]':>10s} {'struts':>8s}")
+    print(
+        f"aggressive, {args.duration:g} s simulated, best of "
+        f"{args.repeat} (wall time of simulate: build, run, RunLog)"
+    )
+    print(
+        f"  {'controller':12s} {'wall [s]':>9s} {'/ baseline':>10s} "
+        f"{'controller':>11s} {'[ms/sim s]':>10s} {'struts':>8s}"
+    )
     for controller, (wall, parts) in rows.items():
         c, s = parts["controller"], parts["struts"]
-        print(f"  {controller:12s} {wall:9.1f} {wall / base:10.3f} "
-              f"{100 * c / wall:10.1f}% {1e3 * c / args.duration:10.1f} "
-              f"{100 * s / wall:7.1f}%")
+        print(
+            f"  {controller:12s} {wall:9.1f} {wall / base:10.3f} "
+            f"{100 * c / wall:10.1f}% {1e3 * c / args.duration:10.1f} "
+            f"{100 * s / wall:7.1f}%"
+        )
 
 
 if __name__ == "__main__":

@@ -20,9 +20,13 @@ from sprayer_drake.sim.simulate import simulate
 
 
 def timed_run(contact: bool, duration_s: float):
-    scenario = Scenario(suspension="baseline", terrain="aggressive",
-                        speed_m_s=5.36, duration_s=duration_s,
-                        boom_ground_contact=contact)
+    scenario = Scenario(
+        suspension="baseline",
+        terrain="aggressive",
+        speed_m_s=5.36,
+        duration_s=duration_s,
+        boom_ground_contact=contact,
+    )
     t0 = time.perf_counter()
     log = simulate(scenario)
     return time.perf_counter() - t0, compute_metrics(log)
@@ -41,14 +45,19 @@ def main():
             best[contact] = min(wall, best.get(contact, float("inf")))
             metrics[contact] = m
     on = metrics[True]
-    strikes = sum(v for k, v in on.items()
-                  if k.startswith("boom_strike_count_"))
-    print(f"baseline, aggressive, {args.duration:g} s, best of "
-          f"{args.repeat} (wall time of simulate: build, run, RunLog)")
+    strikes = sum(
+        v for k, v in on.items() if k.startswith("boom_strike_count_")
+    )
+    print(
+        f"baseline, aggressive, {args.duration:g} s, best of "
+        f"{args.repeat} (wall time of simulate: build, run, RunLog)"
+    )
     print(f"  contact off  {best[False]:7.1f} s")
-    print(f"  contact on   {best[True]:7.1f} s   ({strikes:g} strikes over "
-          f"all sensors, peak force {on.get('boom_contact_force_max_N', 0):.0f}"
-          f" N at the right outer sensor)")
+    print(
+        f"  contact on   {best[True]:7.1f} s   ({strikes:g} strikes over "
+        f"all sensors, peak force {on.get('boom_contact_force_max_N', 0):.0f}"
+        f" N at the right outer sensor)"
+    )
     print(f"  on / off     {best[True] / best[False]:7.3f}")
 
 

@@ -90,18 +90,22 @@ def update_proximity(plant, scene_graph, geometry, values: dict) -> None:
     """Reassign ``geometry``'s proximity properties with ``values``
     ({(group, name): value}; a None value leaves that property as it is)."""
     props = ProximityProperties(
-        scene_graph.model_inspector().GetProximityProperties(geometry))
+        scene_graph.model_inspector().GetProximityProperties(geometry)
+    )
     for (group, name), value in values.items():
         if value is not None:
             props.UpdateProperty(group, name, value)
-    scene_graph.AssignRole(plant.get_source_id(), geometry, props,
-                           RoleAssign.kReplace)
+    scene_graph.AssignRole(
+        plant.get_source_id(), geometry, props, RoleAssign.kReplace
+    )
 
 
-def regular_tires(hc_s_m: float | None = None,
-                  ellipsoid_modulus_Pa: float | None = None,
-                  camber_rad: float = 0.0,
-                  optimization_hc_s_m: float | None = None):
+def regular_tires(
+    hc_s_m: float | None = None,
+    ellipsoid_modulus_Pa: float | None = None,
+    camber_rad: float = 0.0,
+    optimization_hc_s_m: float | None = None,
+):
     """A ``set_resolution_hint`` that also changes the regular tires (its
     first call's geometries): their Hunt-Crossley dissipation set to
     ``hc_s_m`` [s/m], and/or their shape made the ellipsoid with hydroelastic
@@ -118,31 +122,49 @@ def regular_tires(hc_s_m: float | None = None,
         if calls[0] == 1:
             inspector = scene_graph.model_inspector()
             for g in geometries:
-                shape = (inspector.GetShape(g) if ellipsoid_modulus_Pa is None
-                         else Ellipsoid(*ELLIPSOID_SEMI_AXES_M))
+                shape = (
+                    inspector.GetShape(g)
+                    if ellipsoid_modulus_Pa is None
+                    else Ellipsoid(*ELLIPSOID_SEMI_AXES_M)
+                )
                 if ellipsoid_modulus_Pa is not None or camber_rad:
-                    X_BG = (RigidTransform(RotationMatrix.MakeXRotation(
-                        camber_rad)) @ inspector.GetPoseInFrame(g))
-                    scene_graph.ChangeShape(plant.get_source_id(), g, shape,
-                                            X_BG)
-                update_proximity(plant, scene_graph, g, {
-                    HYDROELASTIC_MODULUS: ellipsoid_modulus_Pa,
-                    HUNT_CROSSLEY: hc_s_m})
+                    X_BG = RigidTransform(
+                        RotationMatrix.MakeXRotation(camber_rad)
+                    ) @ inspector.GetPoseInFrame(g)
+                    scene_graph.ChangeShape(
+                        plant.get_source_id(), g, shape, X_BG
+                    )
+                update_proximity(
+                    plant,
+                    scene_graph,
+                    g,
+                    {
+                        HYDROELASTIC_MODULUS: ellipsoid_modulus_Pa,
+                        HUNT_CROSSLEY: hc_s_m,
+                    },
+                )
         elif calls[0] == 2 and optimization_hc_s_m is not None:
             for g in geometries:
-                update_proximity(plant, scene_graph, g,
-                                 {HUNT_CROSSLEY: optimization_hc_s_m})
+                update_proximity(
+                    plant, scene_graph, g, {HUNT_CROSSLEY: optimization_hc_s_m}
+                )
         original(plant, scene_graph, geometries, hint_m)
+
     return patched
 
 
 def add_tire_arguments(ap: argparse.ArgumentParser) -> None:
     """``--tire cylinder|ellipsoid`` and ``--tire-modulus`` [Pa]; read them
     back with :func:`ellipsoid_modulus`."""
-    ap.add_argument("--tire", choices=("cylinder", "ellipsoid"),
-                    default="cylinder")
-    ap.add_argument("--tire-modulus", type=float, default=1.8e7,
-                    help="--tire ellipsoid: hydroelastic modulus [Pa]")
+    ap.add_argument(
+        "--tire", choices=("cylinder", "ellipsoid"), default="cylinder"
+    )
+    ap.add_argument(
+        "--tire-modulus",
+        type=float,
+        default=1.8e7,
+        help="--tire ellipsoid: hydroelastic modulus [Pa]",
+    )
 
 
 def ellipsoid_modulus(args) -> float | None:
@@ -154,6 +176,7 @@ def cenic_simulator(accuracy: float, max_step_s: float):
     """A Simulator class that integrates with CENIC, error-controlled at
     ``accuracy``, steps up to ``max_step_s`` [s] (what ``run_diagram``
     builds once it replaces ``simulate.Simulator``)."""
+
     class CenicSimulator(Simulator):
         def __init__(self, diagram):
             super().__init__(diagram)
@@ -161,6 +184,7 @@ def cenic_simulator(accuracy: float, max_step_s: float):
             integrator = self.get_mutable_integrator()
             integrator.set_target_accuracy(accuracy)
             integrator.set_fixed_step_mode(False)
+
     return CenicSimulator
 
 
@@ -179,6 +203,7 @@ def negate_desired_velocities():
         x = output.get_value()
         n = x.size // 2
         output.SetFromVector(np.concatenate([x[:n], -x[n:]]))
+
     BoomHeightController._output_desired = flipped
 
 
@@ -189,92 +214,141 @@ def push_right_tip(force_N: float):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("case", choices=("push", "aggressive"), nargs="?",
-                    default="push")
+    ap.add_argument(
+        "case", choices=("push", "aggressive"), nargs="?", default="push"
+    )
     ap.add_argument("--integrator", choices=("sap", "cenic"), default="sap")
-    ap.add_argument("--step", type=float, default=0.002,
-                    help="SAP time step [s]")
-    ap.add_argument("--hc", type=float, default=0.175,
-                    help="regular tires' Hunt-Crossley [s/m], under CENIC "
-                    "or a Hunt-Crossley discrete approximation (--set "
-                    "plant.discrete_contact_approximation=similar)")
-    ap.add_argument("--opt-hc", type=float, default=None,
-                    help="the same for the optimization tires (default: "
-                    "the SDF's 0.5 s/m)")
+    ap.add_argument(
+        "--step", type=float, default=0.002, help="SAP time step [s]"
+    )
+    ap.add_argument(
+        "--hc",
+        type=float,
+        default=0.175,
+        help="regular tires' Hunt-Crossley [s/m], under CENIC "
+        "or a Hunt-Crossley discrete approximation (--set "
+        "plant.discrete_contact_approximation=similar)",
+    )
+    ap.add_argument(
+        "--opt-hc",
+        type=float,
+        default=None,
+        help="the same for the optimization tires (default: "
+        "the SDF's 0.5 s/m)",
+    )
     ap.add_argument("--accuracy", type=float, default=1e-3)
     ap.add_argument("--max-step", type=float, default=0.01)
-    ap.add_argument("--log-period", type=float, default=None,
-                    help="[s]; default: SAP's step, or under CENIC 1/512 s "
-                    "(it must be an exact binary fraction)")
+    ap.add_argument(
+        "--log-period",
+        type=float,
+        default=None,
+        help="[s]; default: SAP's step, or under CENIC 1/512 s "
+        "(it must be an exact binary fraction)",
+    )
     add_tire_arguments(ap)
-    ap.add_argument("--flip-vd", action="store_true",
-                    help="CENIC: send the boom cylinders' desired "
-                    "velocities negated, undoing pydrake 1.51's sign "
-                    "(see negate_desired_velocities)")
-    ap.add_argument("--force", type=float, default=1000.0,
-                    help="push case: force at the right tip [N]")
-    ap.add_argument("--set", action="append", default=[],
-                    metavar="FIELD=VALUE",
-                    help="a scenario override, e.g. "
-                    "air_spring.damping_rebound_N_s_m=0 (repeatable)")
+    ap.add_argument(
+        "--flip-vd",
+        action="store_true",
+        help="CENIC: send the boom cylinders' desired "
+        "velocities negated, undoing pydrake 1.51's sign "
+        "(see negate_desired_velocities)",
+    )
+    ap.add_argument(
+        "--force",
+        type=float,
+        default=1000.0,
+        help="push case: force at the right tip [N]",
+    )
+    ap.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="FIELD=VALUE",
+        help="a scenario override, e.g. "
+        "air_spring.damping_rebound_N_s_m=0 (repeatable)",
+    )
     args = ap.parse_args()
     if args.log_period is None:
         args.log_period = args.step if args.integrator == "sap" else 1 / 512
 
     if args.case == "push":
-        overrides = {"terrain": "flat", "duration_s": 9.0,
-                     "boom_ground_contact": False}
-        actions = [(PUSH_START_S, push_right_tip(args.force)),
-                   (PUSH_END_S, push_right_tip(0.0))]
+        overrides = {
+            "terrain": "flat",
+            "duration_s": 9.0,
+            "boom_ground_contact": False,
+        }
+        actions = [
+            (PUSH_START_S, push_right_tip(args.force)),
+            (PUSH_END_S, push_right_tip(0.0)),
+        ]
     else:
-        overrides = {"terrain": "aggressive", "speed_m_s": 5.36,
-                     "duration_s": 35.0, "boom_ground_contact": False,
-                     "boom_target_height_m": 1.27}
+        overrides = {
+            "terrain": "aggressive",
+            "speed_m_s": 5.36,
+            "duration_s": 35.0,
+            "boom_ground_contact": False,
+            "boom_target_height_m": 1.27,
+        }
         actions = []
     overrides["log_period_s"] = args.log_period
     # Validated against the step it runs with (CENIC: the log period, then
     # a continuous plant).
-    overrides["plant.time_step"] = (args.step if args.integrator == "sap"
-                                    else args.log_period)
+    overrides["plant.time_step"] = (
+        args.step if args.integrator == "sap" else args.log_period
+    )
     for item in args.set:
         field, _, value = item.partition("=")
         overrides[field] = yaml.safe_load(value)
     scenario = load_scenario(None, overrides)
     if args.case == "push":
-        scenario.drive = DriveConfig(start_s=1e3)     # standing still
-    if args.integrator == "cenic" and not (
-            args.log_period * 2 ** 30).is_integer():
-        ap.error(f"--log-period {args.log_period:g} s: under CENIC it must "
-                 "be an exact binary fraction of a second, e.g. 1/512 "
-                 "(0.001953125); see the module docstring")
+        scenario.drive = DriveConfig(start_s=1e3)  # standing still
+    if (
+        args.integrator == "cenic"
+        and not (args.log_period * 2**30).is_integer()
+    ):
+        ap.error(
+            f"--log-period {args.log_period:g} s: under CENIC it must "
+            "be an exact binary fraction of a second, e.g. 1/512 "
+            "(0.001953125); see the module docstring"
+        )
     ellipsoid = ellipsoid_modulus(args)
-    hunt_crossley = (args.integrator == "cenic"
-                     or scenario.plant.discrete_contact_approximation
-                     in HUNT_CROSSLEY_APPROXIMATIONS)
+    hunt_crossley = (
+        args.integrator == "cenic"
+        or scenario.plant.discrete_contact_approximation
+        in HUNT_CROSSLEY_APPROXIMATIONS
+    )
     if args.opt_hc is not None and not hunt_crossley:
-        ap.error("--opt-hc is for CENIC or a Hunt-Crossley approximation "
-                 f"{HUNT_CROSSLEY_APPROXIMATIONS}: SAP damps the tires with "
-                 "their relaxation time")
+        ap.error(
+            "--opt-hc is for CENIC or a Hunt-Crossley approximation "
+            f"{HUNT_CROSSLEY_APPROXIMATIONS}: SAP damps the tires with "
+            "their relaxation time"
+        )
     hc = args.hc if hunt_crossley else None
     opt_hc = args.opt_hc
     if ellipsoid is not None or hc is not None:
         diagram_module.set_resolution_hint = regular_tires(
-            hc, ellipsoid, optimization_hc_s_m=opt_hc)
+            hc, ellipsoid, optimization_hc_s_m=opt_hc
+        )
     if args.integrator == "cenic":
-        simulate_module.Simulator = cenic_simulator(args.accuracy,
-                                                    args.max_step)
+        simulate_module.Simulator = cenic_simulator(
+            args.accuracy, args.max_step
+        )
         scenario.plant.time_step = 0.0
         if args.flip_vd:
             negate_desired_velocities()
     elif args.flip_vd:
-        ap.error("--flip-vd is for CENIC only: SAP applies v_d with the "
-                 "right sign")
+        ap.error(
+            "--flip-vd is for CENIC only: SAP applies v_d with the right sign"
+        )
     sd = diagram_module.build_diagram(scenario)
     started = time.perf_counter()
     log = simulate_module.run_diagram(sd, actions=actions)
     wall = time.perf_counter() - started
-    label = (f"cenic, accuracy {args.accuracy:g}"
-             if args.integrator == "cenic" else f"sap {1e3 * args.step:g} ms")
+    label = (
+        f"cenic, accuracy {args.accuracy:g}"
+        if args.integrator == "cenic"
+        else f"sap {1e3 * args.step:g} ms"
+    )
     if hc is not None:
         label += f", hc {hc:g} s/m"
     if opt_hc is not None:
@@ -285,23 +359,26 @@ def main():
         label += f", ellipsoid tire {args.tire_modulus:g} Pa"
     label += "".join(f", {item}" for item in args.set)
     if args.case == "push":
-        before = log[(log["time_s"] >= 1.0)
-                     & (log["time_s"] < PUSH_START_S)]
+        before = log[(log["time_s"] >= 1.0) & (log["time_s"] < PUSH_START_S)]
         after = log[log["time_s"] >= PUSH_START_S - 0.1]
         tilt, roll = after["boom_tilt_right_deg"], after["chassis_roll_deg"]
-        print(f"{label}: before the push (1-6 s) FL corner "
-              f"{before['corner_height_FL_mm'].mean():.2f} mm, FL tire "
-              f"{before['tire_fz_FL_N'].mean():.0f} N, cab lateral "
-              f"acceleration SD {before['cab_acc_y_m_s2'].std():.2g} m/s2; "
-              f"after it right tilt "
-              f"{tilt.max():+.4f} / {tilt.min():+.4f} deg, chassis roll "
-              f"{roll.max():+.4f} / {roll.min():+.4f} deg; wall {wall:.1f} s")
+        print(
+            f"{label}: before the push (1-6 s) FL corner "
+            f"{before['corner_height_FL_mm'].mean():.2f} mm, FL tire "
+            f"{before['tire_fz_FL_N'].mean():.0f} N, cab lateral "
+            f"acceleration SD {before['cab_acc_y_m_s2'].std():.2g} m/s2; "
+            f"after it right tilt "
+            f"{tilt.max():+.4f} / {tilt.min():+.4f} deg, chassis roll "
+            f"{roll.max():+.4f} / {roll.min():+.4f} deg; wall {wall:.1f} s"
+        )
     else:
         m = compute_metrics(log, scenario.metrics_start_s)
-        print(f"{label}: boom SD {m['boom_height_std_mm']:.1f} mm, comfort "
-              f"{m['rms_accel_comfort_m_s2']:.4f} m/s2, max tire load "
-              f"{m['max_tire_load_N']:.0f} N, ISO a_v "
-              f"{m['iso2631_av_m_s2']:.4f} m/s2, wall {wall:.1f} s")
+        print(
+            f"{label}: boom SD {m['boom_height_std_mm']:.1f} mm, comfort "
+            f"{m['rms_accel_comfort_m_s2']:.4f} m/s2, max tire load "
+            f"{m['max_tire_load_N']:.0f} N, ISO a_v "
+            f"{m['iso2631_av_m_s2']:.4f} m/s2, wall {wall:.1f} s"
+        )
 
 
 if __name__ == "__main__":

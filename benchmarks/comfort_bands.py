@@ -28,9 +28,14 @@ from sprayer_drake.scenario import load_scenario
 from sprayer_drake.sim.simulate import simulate
 
 PAPER_BASELINE_AGGRESSIVE = {
-    "suspension": "baseline", "terrain": "aggressive", "speed_m_s": 5.36,
-    "duration_s": 35.0, "boom_control": True, "boom_target_height_m": 1.27,
-    "metrics_start_s": 5.0}
+    "suspension": "baseline",
+    "terrain": "aggressive",
+    "speed_m_s": 5.36,
+    "duration_s": 35.0,
+    "boom_control": True,
+    "boom_target_height_m": 1.27,
+    "metrics_start_s": 5.0,
+}
 
 
 def overrides(text: str) -> dict:
@@ -62,24 +67,37 @@ def measure(scenario_overrides: dict) -> dict:
     m = compute_metrics(log)
     w = log[log["time_s"] >= scenario.metrics_start_s]
     fs = 1.0 / scenario.log_period_s
-    out = {"wall_s": wall, "eq1": m["rms_accel_comfort_m_s2"],
-           "av": m["iso2631_av_m_s2"], "bands": {}, "lines": {}}
+    out = {
+        "wall_s": wall,
+        "eq1": m["rms_accel_comfort_m_s2"],
+        "av": m["iso2631_av_m_s2"],
+        "bands": {},
+        "lines": {},
+    }
     for axis in "xyz":
         acc = w[f"cab_acc_{axis}_m_s2"].to_numpy()
         out["bands"][axis] = band_rms(acc, fs)
         out["lines"][axis] = line_above(acc, fs)
-    out["bands"]["total"] = [float(np.sqrt(sum(out["bands"][a][i] ** 2
-                                               for a in "xyz")))
-                             for i in range(len(BANDS_HZ))]
+    out["bands"]["total"] = [
+        float(np.sqrt(sum(out["bands"][a][i] ** 2 for a in "xyz")))
+        for i in range(len(BANDS_HZ))
+    ]
     return out
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--scenario", default="",
-                    help="overrides of the paper's baseline aggressive run")
-    ap.add_argument("--variant", action="append", required=True,
-                    metavar="NAME:key=value,...")
+    ap.add_argument(
+        "--scenario",
+        default="",
+        help="overrides of the paper's baseline aggressive run",
+    )
+    ap.add_argument(
+        "--variant",
+        action="append",
+        required=True,
+        metavar="NAME:key=value,...",
+    )
     args = ap.parse_args()
     base = dict(PAPER_BASELINE_AGGRESSIVE, **overrides(args.scenario))
     results = {}
@@ -88,23 +106,33 @@ def main():
         results[name] = measure(dict(base, **overrides(text)))
         print(f"{name}: done in {results[name]['wall_s']:.0f} s", flush=True)
     bands = [f"{lo:g}-{hi:g} Hz" for lo, hi in BANDS_HZ]
-    print("\n| variant | axis | " + " | ".join(bands)
-          + " | share above 80 Hz | largest line above 80 Hz |")
+    print(
+        "\n| variant | axis | "
+        + " | ".join(bands)
+        + " | share above 80 Hz | largest line above 80 Hz |"
+    )
     print("|---|---|" + "---|" * (len(bands) + 2))
     for name, r in results.items():
         for axis in ("x", "y", "z", "total"):
             b = r["bands"][axis]
             share = b[-1] ** 2 / sum(v * v for v in b)
-            line = ("" if axis == "total" else
-                    f"{r['lines'][axis][0]:.1f} Hz, {r['lines'][axis][1]:.3f}"
-                    " m/s²")
-            print(f"| {name} | {axis} | " + " | ".join(f"{v:.4f}" for v in b)
-                  + f" | {100 * share:.1f} % | {line} |")
+            line = (
+                ""
+                if axis == "total"
+                else f"{r['lines'][axis][0]:.1f} Hz, {r['lines'][axis][1]:.3f}"
+                " m/s²"
+            )
+            print(
+                f"| {name} | {axis} | "
+                + " | ".join(f"{v:.4f}" for v in b)
+                + f" | {100 * share:.1f} % | {line} |"
+            )
     print("\n| variant | eq. 1 [m/s²] | ISO a_v [m/s²] | wall [s] |")
     print("|---|---|---|---|")
     for name, r in results.items():
-        print(f"| {name} | {r['eq1']:.4f} | {r['av']:.4f} | "
-              f"{r['wall_s']:.0f} |")
+        print(
+            f"| {name} | {r['eq1']:.4f} | {r['av']:.4f} | {r['wall_s']:.0f} |"
+        )
 
 
 if __name__ == "__main__":

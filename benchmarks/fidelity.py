@@ -24,16 +24,30 @@ from sprayer_drake.scenario import load_scenario
 from sprayer_drake.sim.simulate import simulate
 
 RUNS = {
-    "baseline_single_ramp": dict(suspension="baseline", terrain="single_ramp",
-                                 speed_m_s=4.47, duration_s=25.0),
-    "baseline_aggressive": dict(suspension="baseline", terrain="aggressive",
-                                speed_m_s=5.36, duration_s=35.0),
-    "optimized_single_ramp": dict(suspension="optimized",
-                                  terrain="single_ramp", speed_m_s=4.47,
-                                  duration_s=25.0),
-    "optimized_aggressive": dict(suspension="optimized",
-                                 terrain="aggressive", speed_m_s=5.36,
-                                 duration_s=35.0),
+    "baseline_single_ramp": dict(
+        suspension="baseline",
+        terrain="single_ramp",
+        speed_m_s=4.47,
+        duration_s=25.0,
+    ),
+    "baseline_aggressive": dict(
+        suspension="baseline",
+        terrain="aggressive",
+        speed_m_s=5.36,
+        duration_s=35.0,
+    ),
+    "optimized_single_ramp": dict(
+        suspension="optimized",
+        terrain="single_ramp",
+        speed_m_s=4.47,
+        duration_s=25.0,
+    ),
+    "optimized_aggressive": dict(
+        suspension="optimized",
+        terrain="aggressive",
+        speed_m_s=5.36,
+        duration_s=35.0,
+    ),
 }
 REFERENCE = {
     "plant.time_step": 0.0005,
@@ -46,22 +60,33 @@ REFERENCE = {
 time step (a quarter of the default; 1 ms is not converged in the comfort
 RMS: benchmarks/convergence.py, docs/performance.md), the aggressive field
 on its old 0.1 x 0.2 m grid, 2 ms logging (500 Hz)."""
-FLOOR = {"max_tire_load_N": 1.0, "rms_accel_comfort_m_s2": 1e-3,
-         "boom_height_std_mm": 1.0, "stroke_in_range_pct_101_6": 0.01,
-         "stroke_in_range_pct_152_4": 0.01, "peak_roll_deg": 0.01}
+FLOOR = {
+    "max_tire_load_N": 1.0,
+    "rms_accel_comfort_m_s2": 1e-3,
+    "boom_height_std_mm": 1.0,
+    "stroke_in_range_pct_101_6": 0.01,
+    "stroke_in_range_pct_152_4": 0.01,
+    "peak_roll_deg": 0.01,
+}
 """Absolute differences below these are under the metrics' resolution and
 not turned into percentages (the optimized machine on the single ramp holds
 roll to 1e-4 deg and its right boom to 0.07 mm)."""
 FAST_OVERRIDES: dict = {}
 """Overrides of the fast configuration (``--set``); none: the defaults."""
-METRICS = ("max_tire_load_N", "rms_accel_comfort_m_s2", "boom_height_std_mm",
-           "stroke_in_range_pct_101_6", "stroke_in_range_pct_152_4",
-           "peak_roll_deg")
+METRICS = (
+    "max_tire_load_N",
+    "rms_accel_comfort_m_s2",
+    "boom_height_std_mm",
+    "stroke_in_range_pct_101_6",
+    "stroke_in_range_pct_152_4",
+    "peak_roll_deg",
+)
 
 
 def overrides_for(config: str, run: dict) -> dict:
-    o = dict(run, boom_control=True, boom_target_height_m=1.27,
-             metrics_start_s=5.0)
+    o = dict(
+        run, boom_control=True, boom_target_height_m=1.27, metrics_start_s=5.0
+    )
     if config == "fast":
         o.update(FAST_OVERRIDES)
     if config == "reference":
@@ -117,8 +142,10 @@ def band_rms(acc, fs: float, bands=BANDS_HZ) -> list[float]:
     if len(a) % 2 == 0:
         power[-1] /= 2.0
     f = np.fft.rfftfreq(len(a), 1.0 / fs)
-    return [float(np.sqrt(power[(f >= lo) & ((f < hi) | (hi >= f[-1]))]
-                          .sum())) for lo, hi in bands]
+    return [
+        float(np.sqrt(power[(f >= lo) & ((f < hi) | (hi >= f[-1]))].sum()))
+        for lo, hi in bands
+    ]
 
 
 def comfort_bands(log, start_s: float) -> list[float]:
@@ -126,13 +153,13 @@ def comfort_bands(log, start_s: float) -> list[float]:
     three cab axes) in each of :data:`BANDS_HZ` [m/s^2]."""
     w = log[log["time_s"] >= start_s]
     fs = 1.0 / float(np.median(np.diff(w["time_s"])))
-    per_axis = np.array([band_rms(w[f"cab_acc_{a}_m_s2"], fs)
-                         for a in "xyz"])
-    return np.sqrt((per_axis ** 2).sum(axis=0)).tolist()
+    per_axis = np.array([band_rms(w[f"cab_acc_{a}_m_s2"], fs) for a in "xyz"])
+    return np.sqrt((per_axis**2).sum(axis=0)).tolist()
 
 
-def run_one(config: str, name: str, out: Path, fresh: bool,
-            extra: dict | None = None) -> dict:
+def run_one(
+    config: str, name: str, out: Path, fresh: bool, extra: dict | None = None
+) -> dict:
     """Metrics of run ``name`` in ``config`` (with ``extra`` overrides),
     from ``out`` if it was run before. Files are named by configuration,
     run, time step and log period, so the same run asked for twice is run
@@ -140,8 +167,10 @@ def run_one(config: str, name: str, out: Path, fresh: bool,
     overrides = overrides_for(config, RUNS[name])
     overrides.update(extra or {})
     scenario = load_scenario(None, overrides)
-    step_ms = (f"{scenario.plant.time_step * 1e3:g}ms_log"
-               f"{scenario.log_period_s * 1e3:g}ms")
+    step_ms = (
+        f"{scenario.plant.time_step * 1e3:g}ms_log"
+        f"{scenario.log_period_s * 1e3:g}ms"
+    )
     path = out / f"{config}_{name}_{step_ms}.json"
     if path.is_file() and not fresh:
         return json.loads(path.read_text())
@@ -153,8 +182,9 @@ def run_one(config: str, name: str, out: Path, fresh: bool,
     if scenario.log_period_s < FAST_LOG_PERIOD_S:
         # the same run as a 250 Hz record (the fast default's log rate)
         step = int(round(FAST_LOG_PERIOD_S / scenario.log_period_s))
-        m["at_fast_log_rate"] = headline(resample(log, step),
-                                         scenario.metrics_start_s)
+        m["at_fast_log_rate"] = headline(
+            resample(log, step), scenario.metrics_start_s
+        )
     m["wall_s"] = wall
     m["sim_wall_s"] = log.attrs["wall_time_s"]
     out.mkdir(parents=True, exist_ok=True)
@@ -170,9 +200,13 @@ def main():
     ap.add_argument("--only", choices=("fast", "reference"))
     ap.add_argument("--runs", default=",".join(RUNS))
     ap.add_argument("--fresh", action="store_true")
-    ap.add_argument("--set", nargs="*", default=[],
-                    help="overrides of the fast configuration, dotted=value"
-                         " (e.g. plant.time_step=0.004 log_period_s=0.004)")
+    ap.add_argument(
+        "--set",
+        nargs="*",
+        default=[],
+        help="overrides of the fast configuration, dotted=value"
+        " (e.g. plant.time_step=0.004 log_period_s=0.004)",
+    )
     args = ap.parse_args()
     out = Path(args.out)
     for item in args.set:
@@ -184,20 +218,26 @@ def main():
         FAST_OVERRIDES[key] = value
     configs = [args.only] if args.only else ["reference", "fast"]
     runs = args.runs.split(",")
-    results = {c: {n: run_one(c, n, out, args.fresh) for n in runs}
-               for c in configs}
+    results = {
+        c: {n: run_one(c, n, out, args.fresh) for n in runs} for c in configs
+    }
     if len(configs) < 2:
         return
-    print("\n| run | metric | reference (500 Hz log) | reference (at the "
-          "fast log rate) | fast | fast vs reference (same log rate) | fast "
-          "vs reference (500 Hz) |")
+    print(
+        "\n| run | metric | reference (500 Hz log) | reference (at the "
+        "fast log rate) | fast | fast vs reference (same log rate) | fast "
+        "vs reference (500 Hz) |"
+    )
     print("|---|---|---|---|---|---|---|")
     worst = 0.0
     for n in runs:
         ref = results["reference"][n]
         fast_log = load_scenario(None, overrides_for("fast", RUNS[n]))
-        ref250 = (ref.get("at_fast_log_rate", ref)
-                  if fast_log.log_period_s >= FAST_LOG_PERIOD_S else ref)
+        ref250 = (
+            ref.get("at_fast_log_rate", ref)
+            if fast_log.log_period_s >= FAST_LOG_PERIOD_S
+            else ref
+        )
         fast = results["fast"][n]
         for key in METRICS:
             cells = []
@@ -210,12 +250,16 @@ def main():
                 cells.append(f"{pct:+.2f} %")
                 if r is ref250:
                     worst = max(worst, abs(pct))
-            print(f"| {n} | {key} | {ref[key]:.4g} | {ref250[key]:.4g} | "
-                  f"{fast[key]:.4g} | {cells[0]} | {cells[1]} |")
+            print(
+                f"| {n} | {key} | {ref[key]:.4g} | {ref250[key]:.4g} | "
+                f"{fast[key]:.4g} | {cells[0]} | {cells[1]} |"
+            )
     walls = {c: sum(results[c][n]["wall_s"] for n in runs) for c in configs}
-    print(f"\nlargest difference against the reference at the same log rate:"
-          f" {worst:.2f} %; wall for the {len(runs)} runs: reference "
-          f"{walls['reference']:.0f} s, fast {walls['fast']:.0f} s")
+    print(
+        f"\nlargest difference against the reference at the same log rate:"
+        f" {worst:.2f} %; wall for the {len(runs)} runs: reference "
+        f"{walls['reference']:.0f} s, fast {walls['fast']:.0f} s"
+    )
 
 
 if __name__ == "__main__":

@@ -24,8 +24,9 @@ def real_time_factor(contact_model: str, seconds: float, warmup: float):
     plant = default_plant_config()
     plant.contact_model = contact_model
     terrain = "flat" if contact_model == "hydroelastic" else "flat_box"
-    scenario = Scenario(terrain=terrain, duration_s=warmup + seconds,
-                        plant=plant)
+    scenario = Scenario(
+        terrain=terrain, duration_s=warmup + seconds, plant=plant
+    )
     t0 = time.perf_counter()
     built = build_diagram(scenario)
     simulator = Simulator(built.diagram)
@@ -52,16 +53,22 @@ def main():
             if rtf > best.get(model, (0, 0))[0]:
                 best[model] = (rtf, build_s)
     p = default_plant_config()
-    print(f"flat ground, baseline, time step {p.time_step * 1e3:g} ms, "
-          f"{p.discrete_contact_approximation}, {args.seconds:g} s timed "
-          f"after {args.warmup:g} s warm-up, best of {args.repeat}")
+    print(
+        f"flat ground, baseline, time step {p.time_step * 1e3:g} ms, "
+        f"{p.discrete_contact_approximation}, {args.seconds:g} s timed "
+        f"after {args.warmup:g} s warm-up, best of {args.repeat}"
+    )
     for model, (rtf, build_s) in best.items():
-        print(f"  {model:12s} real-time factor {rtf:6.2f}  "
-              f"({1 / rtf:5.2f} s wall per simulated s; build "
-              f"{build_s:4.2f} s)")
+        print(
+            f"  {model:12s} real-time factor {rtf:6.2f}  "
+            f"({1 / rtf:5.2f} s wall per simulated s; build "
+            f"{build_s:4.2f} s)"
+        )
     ratio = best["hydroelastic"][0] / best["point"][0]
-    print(f"  hydroelastic / point real-time factor: {ratio:.2f} "
-          f"(hydroelastic costs {1 / ratio:.2f}x point contact)")
+    print(
+        f"  hydroelastic / point real-time factor: {ratio:.2f} "
+        f"(hydroelastic costs {1 / ratio:.2f}x point contact)"
+    )
 
 
 if __name__ == "__main__":

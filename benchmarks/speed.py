@@ -62,18 +62,25 @@ from sprayer_drake.suspension import air_spring
 from sprayer_drake.terrain import load_terrain
 
 PYTHON_SYSTEMS = {
-    "chassis_suspension": (air_spring.ChassisSuspension,
-                           ("_calc_force", "_calc_breakdown")),
+    "chassis_suspension": (
+        air_spring.ChassisSuspension,
+        ("_calc_force", "_calc_breakdown"),
+    ),
     "tire_loads": (tire_loads.TireLoads, ("_calc",)),
     "boom_height_geometry": (sensors.BoomHeightGeometry, ("_calc",)),
-    "ultrasonic_sensors": (sensors.UltrasonicSensors,
-                           ("_sample", "_output_measured", "_output_valid")),
+    "ultrasonic_sensors": (
+        sensors.UltrasonicSensors,
+        ("_sample", "_output_measured", "_output_valid"),
+    ),
     "chassis_motion": (drive.ChassisMotion, ("_calc",)),
-    "drive_controller": (drive.DriveController,
-                         ("_update", "_output_torque", "_output_reference")),
-    "boom_height_controller": (boom_control.BoomHeightController,
-                               ("_update", "_output_desired",
-                                "_output_command")),
+    "drive_controller": (
+        drive.DriveController,
+        ("_update", "_output_torque", "_output_reference"),
+    ),
+    "boom_height_controller": (
+        boom_control.BoomHeightController,
+        ("_update", "_output_desired", "_output_command"),
+    ),
 }
 SAMPLE_PERIOD_S = 0.5
 GEOMETRY_REPEATS = 20
@@ -113,6 +120,7 @@ def _wrap(name, method):
             TIMERS.calls[name] += 1
             if TIMERS.stack:
                 TIMERS.stack[-1] += dt
+
     return timed
 
 
@@ -129,7 +137,8 @@ def contact_surfaces(sd, root_context):
     sg_context = sd.scene_graph.GetMyContextFromRoot(root_context)
     query = sd.scene_graph.get_query_output_port().Eval(sg_context)
     return query.ComputeContactSurfaces(
-        sd.plant.get_contact_surface_representation())
+        sd.plant.get_contact_surface_representation()
+    )
 
 
 def contact_geometry_s(sd, root_context) -> float:
@@ -144,11 +153,13 @@ def contact_geometry_s(sd, root_context) -> float:
 
 def count_contact(sd, root_context):
     surfaces = contact_surfaces(sd, root_context)
-    regular = {g for c in sd.model.corners.values()
-               for g in c.tire_geometries}
+    regular = {g for c in sd.model.corners.values() for g in c.tire_geometries}
     faces = sum(s.num_faces() for s in surfaces)
-    on_regular = sum(s.num_faces() for s in surfaces
-                     if s.id_M() in regular or s.id_N() in regular)
+    on_regular = sum(
+        s.num_faces()
+        for s in surfaces
+        if s.id_M() in regular or s.id_N() in regular
+    )
     return len(surfaces), faces, on_regular
 
 
@@ -175,21 +186,29 @@ def run_floor(terrain, x0, seconds, scenario):
 
     def advance(simulator):
         diagram = simulator.get_system()
-        rig = SimpleNamespace(plant=diagram.GetSubsystemByName("plant"),
-                              scene_graph=diagram.GetSubsystemByName(
-                                  "scene_graph"))
+        rig = SimpleNamespace(
+            plant=diagram.GetSubsystemByName("plant"),
+            scene_graph=diagram.GetSubsystemByName("scene_graph"),
+        )
 
         def sample(context):
             geometry.append(contact_geometry_s(rig, context))
-            faces.append(sum(s.num_faces()
-                             for s in contact_surfaces(rig, context)))
+            faces.append(
+                sum(s.num_faces() for s in contact_surfaces(rig, context))
+            )
+
         return advance_sampled(simulator, seconds, sample)
 
-    run = run_tire_rig(terrain, x_start_m=x0, y_m=-TRACK_HALF_M,
-                       speed_m_s=5.36, duration_s=seconds,
-                       plant_config=scenario.plant,
-                       tire_hint_m=scenario.resolution.tire_hint_m,
-                       advance=advance)
+    run = run_tire_rig(
+        terrain,
+        x_start_m=x0,
+        y_m=-TRACK_HALF_M,
+        speed_m_s=5.36,
+        duration_s=seconds,
+        plant_config=scenario.plant,
+        tire_hint_m=scenario.resolution.tire_hint_m,
+        advance=advance,
+    )
     return run.wall_s, float(np.mean(geometry)), float(np.mean(faces))
 
 
@@ -236,15 +255,24 @@ def run_full(overrides, start, end, logged=True):
     steps = round((end - start) / scenario.plant.time_step)
     n_tires = 4 + 4 * (scenario.suspension == "optimized")
     return dict(
-        scenario=scenario, build_s=build_s, window_s=window,
-        process_s=process, runlog_s=runlog_s, steps=steps,
+        scenario=scenario,
+        build_s=build_s,
+        window_s=window,
+        process_s=process,
+        runlog_s=runlog_s,
+        steps=steps,
         geometry_s=float(np.mean(geometry_per_call)) * steps
-        if geometry_per_call else 0.0,
+        if geometry_per_call
+        else 0.0,
         geometry_call_s=float(np.mean(geometry_per_call))
-        if geometry_per_call else 0.0,
+        if geometry_per_call
+        else 0.0,
         faces=np.mean(faces, axis=0) if faces else np.zeros(2),
-        python=dict(TIMERS.total), calls=dict(TIMERS.calls),
-        n_tires=n_tires, steps_per_s=1.0 / scenario.plant.time_step)
+        python=dict(TIMERS.total),
+        calls=dict(TIMERS.calls),
+        n_tires=n_tires,
+        steps_per_s=1.0 / scenario.plant.time_step,
+    )
 
 
 def best(runs, key):
@@ -257,25 +285,33 @@ def main():
     ap.add_argument("--end", type=float, default=25.0)
     ap.add_argument("--repeat", type=int, default=2)
     ap.add_argument("--config", default="baseline,optimized")
-    ap.add_argument("--set", nargs="*", default=[],
-                    help="scenario overrides, dotted=value")
+    ap.add_argument(
+        "--set", nargs="*", default=[], help="scenario overrides, dotted=value"
+    )
     ap.add_argument("--no-floor", action="store_true")
-    ap.add_argument("--logged-only", action="store_true",
-                    help="skip the run without loggers (no logging row)")
+    ap.add_argument(
+        "--logged-only",
+        action="store_true",
+        help="skip the run without loggers (no logging row)",
+    )
     args = ap.parse_args()
     overrides = {}
     for item in args.set:
         key, value = item.split("=", 1)
         try:
-            value = float(value) if "." in value or "e" in value else int(value)
+            value = (
+                float(value) if "." in value or "e" in value else int(value)
+            )
         except ValueError:
             pass
         overrides[key] = value
     instrument()
     seconds = args.end - args.start
-    print(f"aggressive terrain, 5.36 m/s; timed window t = {args.start:g} .. "
-          f"{args.end:g} s ({seconds:g} s simulated); best of {args.repeat};"
-          f" overrides {overrides or 'none'}")
+    print(
+        f"aggressive terrain, 5.36 m/s; timed window t = {args.start:g} .. "
+        f"{args.end:g} s ({seconds:g} s simulated); best of {args.repeat};"
+        f" overrides {overrides or 'none'}"
+    )
 
     # Repeats interleave the floor and the full-model runs, so a slow
     # spell of the (shared) host weighs on both sides of the ratio alike.
@@ -285,8 +321,9 @@ def main():
     bare = {c: [] for c in configs}
     if not args.no_floor:
         # the floor rolls on the same terrain as the full model
-        floor_scenario = load_scenario(None, {"terrain": "aggressive",
-                                              **overrides})
+        floor_scenario = load_scenario(
+            None, {"terrain": "aggressive", **overrides}
+        )
         terrain = load_terrain(floor_scenario.terrain)
         x0 = FRONT_AXLE_X_M + float(distance_travelled_m(args.start, 5.36))
     for _ in range(args.repeat):
@@ -296,8 +333,9 @@ def main():
             o = dict(overrides, suspension=config)
             logged[config].append(run_full(o, args.start, args.end))
             if not args.logged_only:
-                bare[config].append(run_full(o, args.start, args.end,
-                                             logged=False))
+                bare[config].append(
+                    run_full(o, args.start, args.end, logged=False)
+                )
 
     floor = None
     if floor_runs:
@@ -305,12 +343,14 @@ def main():
         floor = wall / seconds
         steps_per_s = 1.0 / floor_scenario.plant.time_step
         floor_rest = floor - floor_call_s * steps_per_s
-        print(f"single-tire floor (corner.sdf on the aggressive mesh, "
-              f"x {x0:.1f} .. {x0 + 5.36 * seconds:.1f} m, "
-              f"{floor_scenario.plant.time_step * 1e3:g} ms): {floor:.3f} s "
-              f"wall per simulated s; {floor_faces:.0f} contact polygons; "
-              f"geometry {floor_call_s * steps_per_s:.3f} s/s, the rest "
-              f"{floor_rest:.3f} s/s")
+        print(
+            f"single-tire floor (corner.sdf on the aggressive mesh, "
+            f"x {x0:.1f} .. {x0 + 5.36 * seconds:.1f} m, "
+            f"{floor_scenario.plant.time_step * 1e3:g} ms): {floor:.3f} s "
+            f"wall per simulated s; {floor_faces:.0f} contact polygons; "
+            f"geometry {floor_call_s * steps_per_s:.3f} s/s, the rest "
+            f"{floor_rest:.3f} s/s"
+        )
 
     for config in configs:
         r = best(logged[config], "window_s")
@@ -321,45 +361,76 @@ def main():
         logging_s = (r["window_s"] - r_bare["window_s"]) if r_bare else None
         bare_per_s = r_bare["window_s"] / seconds if r_bare else None
         s = r["scenario"]
-        print(f"\n{config}: time step {s.plant.time_step * 1e3:g} ms, log "
-              f"period {s.log_period_s * 1e3:g} ms, {r['n_tires']} tires, "
-              f"{r['faces'][0]:.0f} contact polygons (mean; "
-              f"{r['faces'][1]:.0f} on the regular tires)")
-        print(f"  whole process (build {p['build_s']:.1f} s + 0 .. "
-              f"{args.end:g} s + RunLog {p['runlog_s']:.1f} s): "
-              f"{p['process_s']:.1f} s wall, real-time factor "
-              f"{args.end / p['process_s']:.2f}")
-        print(f"  window: {r['window_s']:.2f} s wall, {per_s:.3f} s per "
-              f"simulated s, real-time factor {1 / per_s:.2f}" + (
-                  f"; without loggers {bare_per_s:.3f} s/s"
-                  f" (RTF {1 / bare_per_s:.2f})" if r_bare else ""))
+        print(
+            f"\n{config}: time step {s.plant.time_step * 1e3:g} ms, log "
+            f"period {s.log_period_s * 1e3:g} ms, {r['n_tires']} tires, "
+            f"{r['faces'][0]:.0f} contact polygons (mean; "
+            f"{r['faces'][1]:.0f} on the regular tires)"
+        )
+        print(
+            f"  whole process (build {p['build_s']:.1f} s + 0 .. "
+            f"{args.end:g} s + RunLog {p['runlog_s']:.1f} s): "
+            f"{p['process_s']:.1f} s wall, real-time factor "
+            f"{args.end / p['process_s']:.2f}"
+        )
+        print(
+            f"  window: {r['window_s']:.2f} s wall, {per_s:.3f} s per "
+            f"simulated s, real-time factor {1 / per_s:.2f}"
+            + (
+                f"; without loggers {bare_per_s:.3f} s/s"
+                f" (RTF {1 / bare_per_s:.2f})"
+                if r_bare
+                else ""
+            )
+        )
         print("  breakdown per simulated s:")
-        rows = [("contact geometry (ComputeContactSurfaces)",
-                 r["geometry_s"])]
+        rows = [("contact geometry (ComputeContactSurfaces)", r["geometry_s"])]
         for name in PYTHON_SYSTEMS:
             if name in r["python"]:
-                rows.append((f"python {name} ({r['calls'][name] / seconds:.0f}"
-                             f" calls/s)", r["python"][name]))
+                rows.append(
+                    (
+                        f"python {name} ({r['calls'][name] / seconds:.0f}"
+                        f" calls/s)",
+                        r["python"][name],
+                    )
+                )
         if logging_s is not None:
-            rows.append(("logging (with - without loggers; noise can make "
-                         "it negative)", logging_s))
-        rest = r["window_s"] - r["geometry_s"] - python_s - max(
-            logging_s or 0.0, 0.0)
-        rows.append(("contact solver + rest of Drake step (the rest)",
-                     rest))
+            rows.append(
+                (
+                    "logging (with - without loggers; noise can make "
+                    "it negative)",
+                    logging_s,
+                )
+            )
+        rest = (
+            r["window_s"]
+            - r["geometry_s"]
+            - python_s
+            - max(logging_s or 0.0, 0.0)
+        )
+        rows.append(("contact solver + rest of Drake step (the rest)", rest))
         for label, value in rows:
-            print(f"    {label:62s} {value / seconds:6.3f} s "
-                  f"({100 * value / r['window_s']:4.1f} %)")
-        print(f"    (python total {python_s / seconds:.3f} s/s; logging "
-              f"overlaps the python rows that loggers pull)")
+            print(
+                f"    {label:62s} {value / seconds:6.3f} s "
+                f"({100 * value / r['window_s']:4.1f} %)"
+            )
+        print(
+            f"    (python total {python_s / seconds:.3f} s/s; logging "
+            f"overlaps the python rows that loggers pull)"
+        )
         if floor is not None:
             tires_floor = r["n_tires"] * floor
-            print(f"  full model / ({r['n_tires']} x single tire) = "
-                  f"{per_s:.3f} / {tires_floor:.3f} = "
-                  f"{per_s / tires_floor:.2f}" + (
-                      f"; without loggers {bare_per_s:.3f} / "
-                      f"{tires_floor:.3f} = {bare_per_s / tires_floor:.2f}"
-                      if r_bare else ""))
+            print(
+                f"  full model / ({r['n_tires']} x single tire) = "
+                f"{per_s:.3f} / {tires_floor:.3f} = "
+                f"{per_s / tires_floor:.2f}"
+                + (
+                    f"; without loggers {bare_per_s:.3f} / "
+                    f"{tires_floor:.3f} = {bare_per_s / tires_floor:.2f}"
+                    if r_bare
+                    else ""
+                )
+            )
             # per contact polygon and step: the same geometry work in both,
             # the rest grows with the tree the polygons' Jacobians span
             polygons = r["faces"][0]
@@ -367,12 +438,14 @@ def main():
             rig_rest_us = floor_rest / steps_per_s / floor_faces * 1e6
             full_geo_us = r["geometry_call_s"] / polygons * 1e6
             rig_geo_us = floor_call_s / floor_faces * 1e6
-            print(f"  per contact polygon and step, full model / floor: "
-                  f"geometry {full_geo_us:.2f} / {rig_geo_us:.2f} us "
-                  f"({full_geo_us / rig_geo_us:.2f}x), the rest "
-                  f"{full_rest_us:.2f} / {rig_rest_us:.2f} us "
-                  f"({full_rest_us / rig_rest_us:.2f}x; the floor's rest "
-                  f"holds its own 100 Hz tire-load callback and loggers)")
+            print(
+                f"  per contact polygon and step, full model / floor: "
+                f"geometry {full_geo_us:.2f} / {rig_geo_us:.2f} us "
+                f"({full_geo_us / rig_geo_us:.2f}x), the rest "
+                f"{full_rest_us:.2f} / {rig_rest_us:.2f} us "
+                f"({full_rest_us / rig_rest_us:.2f}x; the floor's rest "
+                f"holds its own 100 Hz tire-load callback and loggers)"
+            )
 
 
 if __name__ == "__main__":

@@ -40,16 +40,32 @@ def run_once(study: Path, src: str | None, workers: int) -> tuple[float, int]:
         out = Path(tmp) / "out"
         started = time.perf_counter()
         result = subprocess.run(
-            [sys.executable, "-m", "sprayer_drake.cli", "study", str(study),
-             "--out", str(out), "--workers", str(workers),
-             "--no-cache", "--no-progress"],
-            env=env, capture_output=True, text=True)
+            [
+                sys.executable,
+                "-m",
+                "sprayer_drake.cli",
+                "study",
+                str(study),
+                "--out",
+                str(out),
+                "--workers",
+                str(workers),
+                "--no-cache",
+                "--no-progress",
+            ],
+            env=env,
+            capture_output=True,
+            text=True,
+        )
         wall = time.perf_counter() - started
         failed = len(list(out.glob("runs/*/failed.json")))
-    if result.returncode not in (0, 1) or (result.returncode == 1
-                                           and not failed):
-        sys.exit(f"{study}: exit {result.returncode}: "
-                 f"{result.stderr.strip().splitlines()[-1:]}")
+    if result.returncode not in (0, 1) or (
+        result.returncode == 1 and not failed
+    ):
+        sys.exit(
+            f"{study}: exit {result.returncode}: "
+            f"{result.stderr.strip().splitlines()[-1:]}"
+        )
     return wall, failed
 
 
@@ -70,17 +86,22 @@ def main():
         for label, path, src, runs in entries:
             wall, failed = run_once(path, src, args.workers)
             walls[label].append(wall)
-            print(f"round {round_ + 1}: {label}: {wall:.1f} s "
-                  f"({runs} runs, {wall / runs:.1f} s per run"
-                  + (f"; {failed} failed, as reported" if failed else "")
-                  + ")", flush=True)
+            print(
+                f"round {round_ + 1}: {label}: {wall:.1f} s "
+                f"({runs} runs, {wall / runs:.1f} s per run"
+                + (f"; {failed} failed, as reported" if failed else "")
+                + ")",
+                flush=True,
+            )
     first = min(walls[entries[0][0]])
     print(f"\n| study | runs | best wall | per run | / {entries[0][0]} |")
     print("|---|---|---|---|---|")
     for label, _, _, runs in entries:
         best = min(walls[label])
-        print(f"| {label} | {runs} | {best:.1f} s | {best / runs:.1f} s | "
-              f"{best / first:.2f} |")
+        print(
+            f"| {label} | {runs} | {best:.1f} s | {best / runs:.1f} s | "
+            f"{best / first:.2f} |"
+        )
 
 
 if __name__ == "__main__":

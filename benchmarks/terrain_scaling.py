@@ -33,19 +33,38 @@ def main():
         walls, builds = [], []
         for _ in range(args.repeat):
             t3 = time.perf_counter()
-            run = run_tire_rig(terrain, x_start_m=0.0, y_m=-1.524,
-                               speed_m_s=4.47, duration_s=args.seconds)
+            run = run_tire_rig(
+                terrain,
+                x_start_m=0.0,
+                y_m=-1.524,
+                speed_m_s=4.47,
+                duration_s=args.seconds,
+            )
             builds.append(time.perf_counter() - t3 - run.wall_s)
             walls.append(run.wall_s)
-        rows.append((length, t1 - t0, t2 - t1, min(builds),
-                     path.stat().st_size / 1e6, min(walls) / args.seconds))
-    print(f"ISO 8608 class D, 40 m wide, 0.1 x 0.2 m grid; tire rig at 4.47 m/s, "
-          f"{args.seconds:g} s, best of {args.repeat}")
+        rows.append(
+            (
+                length,
+                t1 - t0,
+                t2 - t1,
+                min(builds),
+                path.stat().st_size / 1e6,
+                min(walls) / args.seconds,
+            )
+        )
+    print(
+        f"ISO 8608 class D, 40 m wide, 0.1 x 0.2 m grid; tire rig at 4.47 m/s, "
+        f"{args.seconds:g} s, best of {args.repeat}"
+    )
     for length, synth, mesh, load, mb, per_s in rows:
-        print(f"  {length:5.0f} m field: synthesis {synth:4.2f} s, OBJ "
-              f"{mesh:4.2f} s ({mb:4.1f} MB), Drake load + diagram "
-              f"{load:4.2f} s; {per_s:5.3f} s wall per simulated s")
-    print(f"  300 m / 100 m wall per simulated s: {rows[1][5] / rows[0][5]:.3f}")
+        print(
+            f"  {length:5.0f} m field: synthesis {synth:4.2f} s, OBJ "
+            f"{mesh:4.2f} s ({mb:4.1f} MB), Drake load + diagram "
+            f"{load:4.2f} s; {per_s:5.3f} s wall per simulated s"
+        )
+    print(
+        f"  300 m / 100 m wall per simulated s: {rows[1][5] / rows[0][5]:.3f}"
+    )
 
 
 if __name__ == "__main__":

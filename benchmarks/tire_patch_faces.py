@@ -60,26 +60,40 @@ def normal_gradient(surface, face: int) -> float:
     """The effective pressure gradient along the face normal [Pa/m]:
     1 / (1/g_M + 1/g_N), a rigid side counting as infinite."""
     n = surface.face_normal(face)
-    g_m = (surface.EvaluateGradE_M_W(face).dot(n) if surface.HasGradE_M()
-           else np.inf)
-    g_n = (-surface.EvaluateGradE_N_W(face).dot(n) if surface.HasGradE_N()
-           else np.inf)
+    g_m = (
+        surface.EvaluateGradE_M_W(face).dot(n)
+        if surface.HasGradE_M()
+        else np.inf
+    )
+    g_n = (
+        -surface.EvaluateGradE_N_W(face).dot(n)
+        if surface.HasGradE_N()
+        else np.inf
+    )
     if min(g_m, g_n) < GRADIENT_EPSILON_PA_M:
         return min(g_m, g_n)
     return 1.0 / (1.0 / g_m + 1.0 / g_n)
 
 
-def standing_machine(hint_m: float, ellipsoid_modulus_Pa: float | None,
-                     camber_rad: float = 0.0):
+def standing_machine(
+    hint_m: float, ellipsoid_modulus_Pa: float | None, camber_rad: float = 0.0
+):
     """The standing machine's plant and simulator, settled for SETTLE_S
     (tires changed as :func:`cenic_vs_sap.regular_tires` does)."""
-    scenario = load_scenario(None, {
-        "terrain": "flat", "duration_s": 10.0,
-        "boom_ground_contact": False, "resolution.tire_hint_m": hint_m})
+    scenario = load_scenario(
+        None,
+        {
+            "terrain": "flat",
+            "duration_s": 10.0,
+            "boom_ground_contact": False,
+            "resolution.tire_hint_m": hint_m,
+        },
+    )
     scenario.drive = DriveConfig(start_s=1e3)
     if ellipsoid_modulus_Pa is not None or camber_rad:
         diagram_module.set_resolution_hint = regular_tires(
-            ellipsoid_modulus_Pa=ellipsoid_modulus_Pa, camber_rad=camber_rad)
+            ellipsoid_modulus_Pa=ellipsoid_modulus_Pa, camber_rad=camber_rad
+        )
     sd = diagram_module.build_diagram(scenario)
     simulator = Simulator(sd.diagram)
     simulator.AdvanceTo(SETTLE_S)
@@ -101,46 +115,79 @@ def patch_faces(plant, plant_context):
         force = info.F_Ac_W()
         surface = info.contact_surface()
         y = [surface.centroid(f)[1] for f in range(surface.num_faces())]
-        pressure_y = (surface.centroid()[1] + force.rotational()[0]
-                      / force.translational()[2])
-        sap.append((abs(force.translational()[2]),
-                    pressure_y - 0.5 * (max(y) + min(y))))
+        pressure_y = (
+            surface.centroid()[1]
+            + force.rotational()[0] / force.translational()[2]
+        )
+        sap.append(
+            (
+                abs(force.translational()[2]),
+                pressure_y - 0.5 * (max(y) + min(y)),
+            )
+        )
     rows = []
     surfaces = query.ComputeContactSurfaces(
-        HydroelasticContactRepresentation.kPolygon)
+        HydroelasticContactRepresentation.kPolygon
+    )
     for surface, (sap_force, sap_offset) in zip(surfaces, sap):
-        y = np.array([surface.centroid(f)[1]
-                      for f in range(surface.num_faces())])
+        y = np.array(
+            [surface.centroid(f)[1] for f in range(surface.num_faces())]
+        )
         y_centre = 0.5 * (y.max() + y.min())
         total = skipped = 0.0
         sides = set()
         n_skipped = 0
         for face in range(surface.num_faces()):
             centroid = surface.centroid(face)
-            force = (surface.area(face)
-                     * surface.poly_e_MN().EvaluateCartesian(face, centroid)
-                     * abs(surface.face_normal(face)[2]))
+            force = (
+                surface.area(face)
+                * surface.poly_e_MN().EvaluateCartesian(face, centroid)
+                * abs(surface.face_normal(face)[2])
+            )
             total += force
             if normal_gradient(surface, face) < GRADIENT_EPSILON_PA_M:
                 skipped += force
                 n_skipped += 1
                 sides.add("left" if y[face] > y_centre else "right")
-        rows.append((surface.num_faces(), n_skipped, "+".join(sorted(sides)),
-                     total, skipped, sap_force, sap_offset))
+        rows.append(
+            (
+                surface.num_faces(),
+                n_skipped,
+                "+".join(sorted(sides)),
+                total,
+                skipped,
+                sap_force,
+                sap_offset,
+            )
+        )
     return rows
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--hint", type=float, action="append",
-                    help="regular tires' mesh_resolution_hint [m] "
-                    "(repeatable; default the SDF's)")
+    ap.add_argument(
+        "--hint",
+        type=float,
+        action="append",
+        help="regular tires' mesh_resolution_hint [m] "
+        "(repeatable; default the SDF's)",
+    )
     add_tire_arguments(ap)
-    ap.add_argument("--watch", type=float, default=0.0, metavar="T",
-                    help="then stand for T [s] more, printing every 40 ms")
-    ap.add_argument("--camber", type=float, default=0.0, metavar="RAD",
-                    help="tilt every regular tire's geometry by RAD about "
-                    "its wheel's longitudinal axis")
+    ap.add_argument(
+        "--watch",
+        type=float,
+        default=0.0,
+        metavar="T",
+        help="then stand for T [s] more, printing every 40 ms",
+    )
+    ap.add_argument(
+        "--camber",
+        type=float,
+        default=0.0,
+        metavar="RAD",
+        help="tilt every regular tire's geometry by RAD about "
+        "its wheel's longitudinal axis",
+    )
     args = ap.parse_args()
     modulus = ellipsoid_modulus(args)
     for hint in args.hint or [0.0]:
@@ -148,25 +195,34 @@ def main():
         print(f"{args.tire}, {label}, at t = {SETTLE_S} s:")
         plant, simulator = standing_machine(hint, modulus, args.camber)
         context = plant.GetMyContextFromRoot(simulator.get_context())
-        for (faces, n_skipped, side, total, skipped, sap,
-             offset) in patch_faces(plant, context):
-            print(f"  {faces} faces, {n_skipped} skipped by SAP "
-                  f"({side or 'none'}): pressure "
-                  f"force {total / 1e3:.2f} kN, skipped {skipped / 1e3:.2f} "
-                  f"kN ({100 * skipped / total:.1f} %); SAP applies "
-                  f"{sap / 1e3:.2f} kN, centre of pressure "
-                  f"{1e3 * offset:+.1f} mm")
+        for faces, n_skipped, side, total, skipped, sap, offset in patch_faces(
+            plant, context
+        ):
+            print(
+                f"  {faces} faces, {n_skipped} skipped by SAP "
+                f"({side or 'none'}): pressure "
+                f"force {total / 1e3:.2f} kN, skipped {skipped / 1e3:.2f} "
+                f"kN ({100 * skipped / total:.1f} %); SAP applies "
+                f"{sap / 1e3:.2f} kN, centre of pressure "
+                f"{1e3 * offset:+.1f} mm"
+            )
         for k in range(1, round(args.watch / WATCH_PERIOD_S) + 1):
             simulator.AdvanceTo(SETTLE_S + k * WATCH_PERIOD_S)
             _, n_skipped, side, _, _, sap, offset = patch_faces(
-                plant, context)[0]
-            roll = RollPitchYaw(plant.GetBodyByName("chassis")
-                                .EvalPoseInWorld(context).rotation()).roll_angle()
-            print(f"  t = {context.get_time():.2f} s, FL: {n_skipped} faces "
-                  f"skipped ({side or 'none'}); SAP applies "
-                  f"{sap / 1e3:.2f} kN, centre of pressure "
-                  f"{1e3 * offset:+.1f} mm (of the previous step); chassis "
-                  f"roll {roll:+.3e} rad")
+                plant, context
+            )[0]
+            roll = RollPitchYaw(
+                plant.GetBodyByName("chassis")
+                .EvalPoseInWorld(context)
+                .rotation()
+            ).roll_angle()
+            print(
+                f"  t = {context.get_time():.2f} s, FL: {n_skipped} faces "
+                f"skipped ({side or 'none'}); SAP applies "
+                f"{sap / 1e3:.2f} kN, centre of pressure "
+                f"{1e3 * offset:+.1f} mm (of the previous step); chassis "
+                f"roll {roll:+.3e} rad"
+            )
 
 
 if __name__ == "__main__":

@@ -6,8 +6,12 @@ import sys
 
 def run_cli(*args, cwd=None):
     """``python -m sprayer_drake.cli ARGS``, as a user runs it."""
-    return subprocess.run([sys.executable, "-m", "sprayer_drake.cli", *args],
-                          capture_output=True, text=True, cwd=cwd)
+    return subprocess.run(
+        [sys.executable, "-m", "sprayer_drake.cli", *args],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+    )
 
 
 def write(tmp_path, text, name="s.yaml"):

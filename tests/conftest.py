@@ -26,6 +26,7 @@ def once_per_session(make):
     the session's base temporary folder, and a file lock (``flock``) makes
     the second worker wait for the first instead of computing it again.
     Without xdist it simply calls ``make``."""
+
     def fixture(tmp_path_factory):
         if "PYTEST_XDIST_WORKER" not in os.environ:
             return make()
@@ -38,6 +39,7 @@ def once_per_session(make):
             value = make()
             path.write_bytes(pickle.dumps(value))
             return value
+
     # (not functools.wraps: pytest must see this signature, not make's)
     fixture.__name__, fixture.__doc__ = make.__name__, make.__doc__
     return fixture
@@ -61,8 +63,14 @@ def no_run_cache():
 def settle_run(time_step: float):
     plant = default_plant_config()
     plant.time_step = time_step
-    return simulate(Scenario(terrain="flat", duration_s=SETTLE_S + SETTLE_WINDOW_S,
-                             plant=plant, log_period_s=time_step))
+    return simulate(
+        Scenario(
+            terrain="flat",
+            duration_s=SETTLE_S + SETTLE_WINDOW_S,
+            plant=plant,
+            log_period_s=time_step,
+        )
+    )
 
 
 @pytest.fixture(scope="session")
@@ -94,13 +102,19 @@ def boom_step_run(new_target_m=1.0, step_s=6.0, duration_s=16.0):
     from sprayer_drake.sim.diagram import build_diagram
     from sprayer_drake.sim.simulate import run_diagram
 
-    built = build_diagram(Scenario(terrain="flat", duration_s=duration_s,
-                                   drive=DriveConfig(start_s=1e3)))
+    built = build_diagram(
+        Scenario(
+            terrain="flat",
+            duration_s=duration_s,
+            drive=DriveConfig(start_s=1e3),
+        )
+    )
 
     def step(sd, context):
         controller = sd.diagram.GetSubsystemByName("boom_height_controller")
-        controller.set_target(controller.GetMyMutableContextFromRoot(context),
-                              new_target_m)
+        controller.set_target(
+            controller.GetMyMutableContextFromRoot(context), new_target_m
+        )
 
     return run_diagram(built, actions=[(step_s, step)])
 
@@ -115,22 +129,41 @@ def boom_step():
 @once_per_session
 def ramp_control_on_off():
     """The single ramp at 4.47 m/s for 25 s, boom control on and off."""
-    return {on: simulate(Scenario(terrain="single_ramp", duration_s=25.0,
-                                  speed_m_s=4.47, boom_control=on))
-            for on in (True, False)}
+    return {
+        on: simulate(
+            Scenario(
+                terrain="single_ramp",
+                duration_s=25.0,
+                speed_m_s=4.47,
+                boom_control=on,
+            )
+        )
+        for on in (True, False)
+    }
 
 
 @pytest.fixture(scope="session")
 @once_per_session
 def settled_flat_optimized():
     """The optimized configuration standing on flat ground."""
-    return simulate(Scenario(suspension="optimized", terrain="flat",
-                             duration_s=SETTLE_S + SETTLE_WINDOW_S))
+    return simulate(
+        Scenario(
+            suspension="optimized",
+            terrain="flat",
+            duration_s=SETTLE_S + SETTLE_WINDOW_S,
+        )
+    )
 
 
 @pytest.fixture(scope="session")
 @once_per_session
 def ramp_optimized():
     """The optimized configuration on the single ramp at 4.47 m/s."""
-    return simulate(Scenario(suspension="optimized", terrain="single_ramp",
-                             duration_s=25.0, speed_m_s=4.47))
+    return simulate(
+        Scenario(
+            suspension="optimized",
+            terrain="single_ramp",
+            duration_s=25.0,
+            speed_m_s=4.47,
+        )
+    )

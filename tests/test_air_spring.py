@@ -19,23 +19,27 @@ def law():
 
 
 def test_static_force_at_nominal_equals_corner_load(law):
-    np.testing.assert_allclose(law.spring_force_N(np.zeros(4)), LOADS,
-                               rtol=1e-12)
+    np.testing.assert_allclose(
+        law.spring_force_N(np.zeros(4)), LOADS, rtol=1e-12
+    )
 
 
 def test_spring_rate_matches_finite_difference(law):
     for s in (-0.12, -0.05, 0.0, 0.07, 0.15):
         h = 1e-6
-        fd = -(law.spring_force_N(np.full(4, s + h))
-               - law.spring_force_N(np.full(4, s - h))) / (2 * h)
-        np.testing.assert_allclose(law.spring_rate_N_m(np.full(4, s)), fd,
-                                   rtol=1e-6)
+        fd = -(
+            law.spring_force_N(np.full(4, s + h))
+            - law.spring_force_N(np.full(4, s - h))
+        ) / (2 * h)
+        np.testing.assert_allclose(
+            law.spring_rate_N_m(np.full(4, s)), fd, rtol=1e-6
+        )
 
 
 def test_spring_is_progressive_and_soft_in_extension(law):
     s = np.array([-0.1016, 0.0, 0.1016])
     f = np.array([law.spring_force_N(np.full(4, x))[0] for x in s])
-    assert f[0] - f[1] > f[1] - f[2] > 0   # stiffens in compression
+    assert f[0] - f[1] > f[1] - f[2] > 0  # stiffens in compression
     rates = [law.spring_rate_N_m(np.full(4, x))[0] for x in s]
     assert rates[0] > rates[1] > rates[2] > 0
 
@@ -44,9 +48,13 @@ def test_nominal_rate_is_the_closed_form(law):
     # docs/parameters.md: k0 = n*p0*A0^2/V0 - (p0 - p_atm)*A1
     c = AirSpringConfig()
     p0 = law.charge_pressure_Pa[0]
-    k0 = (c.polytropic_exponent * p0 * c.effective_area_m2 ** 2
-          / c.gas_volume_nominal_m3
-          - (p0 - c.atmospheric_pressure_Pa) * c.effective_area_gradient_m)
+    k0 = (
+        c.polytropic_exponent
+        * p0
+        * c.effective_area_m2**2
+        / c.gas_volume_nominal_m3
+        - (p0 - c.atmospheric_pressure_Pa) * c.effective_area_gradient_m
+    )
     assert law.spring_rate_N_m(np.zeros(4))[0] == pytest.approx(k0)
 
 
@@ -63,7 +71,8 @@ def test_force_is_gradient_of_polytropic_gas_energy(law):
     p2 = law.pressure_Pa(np.full(4, s2))[0]
     n = c.polytropic_exponent
     expected = (p1 * v1 - p2 * v2) / (n - 1) - c.atmospheric_pressure_Pa * (
-        v2 - v1)
+        v2 - v1
+    )
     assert work == pytest.approx(expected, rel=1e-7)
 
 
@@ -78,9 +87,11 @@ def test_damper_dissipates_and_is_asymmetric(law):
     f = law.damper_force_N(v)
     assert np.all(f * v < 0)
     assert law.damper_force_N(np.full(4, 0.2))[0] == pytest.approx(
-        -c.damping_rebound_N_s_m * 0.2)
+        -c.damping_rebound_N_s_m * 0.2
+    )
     assert law.damper_force_N(np.full(4, -0.2))[0] == pytest.approx(
-        c.damping_compression_N_s_m * 0.2)
+        c.damping_compression_N_s_m * 0.2
+    )
 
 
 def test_hard_stops_engage_exactly_at_travel():
@@ -88,20 +99,23 @@ def test_hard_stops_engage_exactly_at_travel():
     inside = np.linspace(-cfg.travel_m, cfg.travel_m, 1001)
     assert np.all(hard_stop_force_N(cfg, inside, np.zeros_like(inside)) == 0)
     # 1 mm beyond each stop: stiffness * 1 mm, pushing back to the inside
-    f = hard_stop_force_N(cfg, np.array([cfg.travel_m + 1e-3,
-                                         -cfg.travel_m - 1e-3]), np.zeros(2))
-    np.testing.assert_allclose(f, [-cfg.stiffness_N_m * 1e-3,
-                                   cfg.stiffness_N_m * 1e-3])
+    f = hard_stop_force_N(
+        cfg, np.array([cfg.travel_m + 1e-3, -cfg.travel_m - 1e-3]), np.zeros(2)
+    )
+    np.testing.assert_allclose(
+        f, [-cfg.stiffness_N_m * 1e-3, cfg.stiffness_N_m * 1e-3]
+    )
 
 
 def test_hard_stops_are_damped_but_never_pull():
     cfg = HardStopConfig()
     s = np.array([cfg.travel_m + 1e-3, cfg.travel_m + 1e-3])
-    v = np.array([0.1, -10.0])   # still going out / leaving fast
+    v = np.array([0.1, -10.0])  # still going out / leaving fast
     f = hard_stop_force_N(cfg, s, v)
-    assert f[0] == pytest.approx(-cfg.stiffness_N_m * 1e-3
-                                 - cfg.damping_N_s_m * 0.1)
-    assert f[1] == 0.0           # would pull the strut out: clipped
+    assert f[0] == pytest.approx(
+        -cfg.stiffness_N_m * 1e-3 - cfg.damping_N_s_m * 0.1
+    )
+    assert f[1] == 0.0  # would pull the strut out: clipped
 
 
 def test_suspension_system_ports_and_switches(law):
@@ -114,12 +128,15 @@ def test_suspension_system_ports_and_switches(law):
     parts = system.GetOutputPort("force_breakdown").Eval(context)
     np.testing.assert_allclose(total, parts[0:4] + parts[4:8] + parts[8:12])
     np.testing.assert_allclose(parts[0:4], law.spring_force_N(x[:4]))
-    np.testing.assert_allclose(parts[8:12],
-                               hard_stop_force_N(cfg, x[:4], x[4:]))
+    np.testing.assert_allclose(
+        parts[8:12], hard_stop_force_N(cfg, x[:4], x[4:])
+    )
 
-    free = ChassisSuspension(law, cfg, air_spring_enabled=False,
-                             hard_stops_enabled=False)
+    free = ChassisSuspension(
+        law, cfg, air_spring_enabled=False, hard_stops_enabled=False
+    )
     context = free.CreateDefaultContext()
     free.GetInputPort("strut_state").FixValue(context, x)
     np.testing.assert_array_equal(
-        free.GetOutputPort("strut_force").Eval(context), np.zeros(4))
+        free.GetOutputPort("strut_force").Eval(context), np.zeros(4)
+    )

@@ -11,9 +11,21 @@ import sprayer_drake
 
 PACKAGE_DIR = Path(sprayer_drake.__file__).resolve().parent
 
-LAYERS = ("core", "terrain", "scenario", "machine", "suspension", "boom",
-          "analysis", "results", "trajopt", "sim", "study", "calibration",
-          "cli")
+LAYERS = (
+    "core",
+    "terrain",
+    "scenario",
+    "machine",
+    "suspension",
+    "boom",
+    "analysis",
+    "results",
+    "trajopt",
+    "sim",
+    "study",
+    "calibration",
+    "cli",
+)
 """The subpackages from the bottom up: each imports only from itself and
 the layers before it. The package's own ``__init__`` (the public API) sits
 above them all."""
@@ -52,12 +64,15 @@ def imports_of(module: str, path: Path, known: set[str]) -> set[str]:
                 anchor = module.split(".")
                 if not is_package:
                     anchor = anchor[:-1]
-                anchor = anchor[:len(anchor) - (node.level - 1)]
+                anchor = anchor[: len(anchor) - (node.level - 1)]
                 base = ".".join(anchor + ([base] if base else []))
             # `from pkg import name`: the submodule pkg.name if it is one
-            targets = [f"{base}.{alias.name}"
-                       if f"{base}.{alias.name}" in known else base
-                       for alias in node.names]
+            targets = [
+                f"{base}.{alias.name}"
+                if f"{base}.{alias.name}" in known
+                else base
+                for alias in node.names
+            ]
         else:
             continue
         for target in targets:
@@ -70,13 +85,14 @@ def imports_of(module: str, path: Path, known: set[str]) -> set[str]:
 def import_graph(root: Path, package: str) -> dict[str, set[str]]:
     modules = package_modules(root, package)
     known = set(modules)
-    return {name: imports_of(name, path, known)
-            for name, path in modules.items()}
+    return {
+        name: imports_of(name, path, known) for name, path in modules.items()
+    }
 
 
 def find_cycle(graph: dict[str, set[str]]) -> list[str] | None:
     """One import cycle as [a, b, ..., a], or None (depth-first search)."""
-    state: dict[str, int] = {}        # 1 on the stack, 2 done
+    state: dict[str, int] = {}  # 1 on the stack, 2 done
     stack: list[str] = []
 
     def visit(node):
@@ -84,7 +100,7 @@ def find_cycle(graph: dict[str, set[str]]) -> list[str] | None:
         stack.append(node)
         for nxt in sorted(graph.get(node, ())):
             if state.get(nxt) == 1:
-                return stack[stack.index(nxt):] + [nxt]
+                return stack[stack.index(nxt) :] + [nxt]
             if nxt not in state:
                 cycle = visit(nxt)
                 if cycle:
@@ -113,8 +129,11 @@ GRAPH = import_graph(PACKAGE_DIR, "sprayer_drake")
 
 
 def test_every_module_is_in_a_layer():
-    loose = [m for m in GRAPH if len(m.split(".")) > 1
-             and m.split(".")[1] not in LAYERS]
+    loose = [
+        m
+        for m in GRAPH
+        if len(m.split(".")) > 1 and m.split(".")[1] not in LAYERS
+    ]
     assert loose == [], f"modules outside the layers {LAYERS}: {loose}"
 
 
@@ -124,8 +143,12 @@ def test_no_import_cycle():
 
 
 def test_no_layer_imports_a_higher_one():
-    upward = sorted(f"{m} -> {t}" for m, targets in GRAPH.items()
-                    for t in targets if layer(t) > layer(m))
+    upward = sorted(
+        f"{m} -> {t}"
+        for m, targets in GRAPH.items()
+        for t in targets
+        if layer(t) > layer(m)
+    )
     assert upward == [], "imports that run upward:\n" + "\n".join(upward)
 
 
@@ -135,25 +158,33 @@ def test_the_cycle_check_sees_deferred_imports(tmp_path):
     pkg.mkdir()
     (pkg / "__init__.py").write_text("")
     (pkg / "a.py").write_text("from pkg.b import B\n")
-    (pkg / "b.py").write_text("B = 1\n\n\ndef late():\n"
-                              "    from pkg import a\n    return a\n")
+    (pkg / "b.py").write_text(
+        "B = 1\n\n\ndef late():\n    from pkg import a\n    return a\n"
+    )
     graph = import_graph(pkg, "pkg")
     assert graph["pkg.b"] == {"pkg.a"}
     assert find_cycle(graph) == ["pkg.a", "pkg.b", "pkg.a"]
 
 
-@pytest.mark.parametrize("line, expected", [
-    ("from . import b", {"pkg.sub.b"}),
-    ("from .b import x", {"pkg.sub.b"}),
-    ("from .. import c", {"pkg.c"}),
-    ("import pkg.sub.b as bee", {"pkg.sub.b"}),
-    ("from pkg.sub import nothing_here", {"pkg.sub"}),
-])
+@pytest.mark.parametrize(
+    "line, expected",
+    [
+        ("from . import b", {"pkg.sub.b"}),
+        ("from .b import x", {"pkg.sub.b"}),
+        ("from .. import c", {"pkg.c"}),
+        ("import pkg.sub.b as bee", {"pkg.sub.b"}),
+        ("from pkg.sub import nothing_here", {"pkg.sub"}),
+    ],
+)
 def test_relative_and_aliased_imports_resolve(tmp_path, line, expected):
     sub = tmp_path / "pkg" / "sub"
     sub.mkdir(parents=True)
-    for path in (tmp_path / "pkg" / "__init__.py", sub / "__init__.py",
-                 sub / "b.py", tmp_path / "pkg" / "c.py"):
+    for path in (
+        tmp_path / "pkg" / "__init__.py",
+        sub / "__init__.py",
+        sub / "b.py",
+        tmp_path / "pkg" / "c.py",
+    ):
         path.write_text("")
     (sub / "a.py").write_text(line + "\n")
     assert import_graph(tmp_path / "pkg", "pkg")["pkg.sub.a"] == expected
@@ -161,6 +192,7 @@ def test_relative_and_aliased_imports_resolve(tmp_path, line, expected):
 
 def layer_graph(graph: dict[str, set[str]]) -> dict[str, set[str]]:
     """Which other layers each layer (and the package itself) imports."""
+
     def name(module):
         parts = module.split(".")
         return parts[1] if len(parts) > 1 else parts[0]
@@ -179,8 +211,9 @@ def test_the_documented_layer_graph_is_the_code():
     shown = {}
     for line in block.split("```")[0].strip().splitlines():
         left, _, right = line.partition("->")
-        shown[left.strip()] = {t.strip() for t in right.split(",")
-                               if t.strip()}
+        shown[left.strip()] = {
+            t.strip() for t in right.split(",") if t.strip()
+        }
     assert shown == layer_graph(GRAPH)
 
 
@@ -192,12 +225,18 @@ def test_importing_every_module_leaves_matplotlib_alone():
     import subprocess
     import sys
 
-    code = ("import importlib, matplotlib\n"
-            f"for name in {sorted(GRAPH)!r}:\n"
-            "    if not name.endswith('__main__'):\n"
-            "        importlib.import_module(name)\n"
-            "print(matplotlib.get_backend())\n")
-    result = subprocess.run([sys.executable, "-c", code],
-                            env=dict(os.environ, MPLBACKEND="svg"),
-                            capture_output=True, text=True, check=True)
+    code = (
+        "import importlib, matplotlib\n"
+        f"for name in {sorted(GRAPH)!r}:\n"
+        "    if not name.endswith('__main__'):\n"
+        "        importlib.import_module(name)\n"
+        "print(matplotlib.get_backend())\n"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", code],
+        env=dict(os.environ, MPLBACKEND="svg"),
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     assert result.stdout.strip() == "svg"

@@ -34,8 +34,9 @@ def slope_terrain(angle_deg: float) -> GridTerrain:
 
 def test_a_still_point_below_flat_ground_feels_the_spring_along_z():
     flat = slope_terrain(0.0)
-    f, f_n, h = contact_forces(np.array([[1.0, 2.0, -0.004]]),
-                               np.zeros((1, 3)), flat, CONFIG)
+    f, f_n, h = contact_forces(
+        np.array([[1.0, 2.0, -0.004]]), np.zeros((1, 3)), flat, CONFIG
+    )
     assert h[0] == pytest.approx(-0.004)
     assert f_n[0] == pytest.approx(CONFIG.stiffness_N_m * 0.004)
     np.testing.assert_allclose(f[0], [0.0, 0.0, f_n[0]], atol=1e-9)
@@ -43,20 +44,23 @@ def test_a_still_point_below_flat_ground_feels_the_spring_along_z():
 
 def test_above_the_ground_or_moving_out_fast_there_is_no_force():
     flat = slope_terrain(0.0)
-    _, f_n, _ = contact_forces(np.array([[0.0, 0.0, 0.01],
-                                         [0.0, 0.0, -0.001]]),
-                               np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 5.0]]),
-                               flat, CONFIG)
+    _, f_n, _ = contact_forces(
+        np.array([[0.0, 0.0, 0.01], [0.0, 0.0, -0.001]]),
+        np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 5.0]]),
+        flat,
+        CONFIG,
+    )
     # the damper never pulls: -k g - c dg/dt = 2000 - 1e5 < 0
     np.testing.assert_array_equal(f_n, [0.0, 0.0])
 
 
 def test_on_a_slope_the_force_is_along_its_normal_with_friction_against_slip():
     slope = slope_terrain(30.0)
-    depth = 0.01                                    # vertically, at x = 0
+    depth = 0.01  # vertically, at x = 0
     v = np.array([[3.0, 0.0, 3.0 * np.tan(np.radians(30.0))]])  # along it
-    f, f_n, _ = contact_forces(np.array([[0.0, 0.0, -depth]]), v, slope,
-                               CONFIG)
+    f, f_n, _ = contact_forces(
+        np.array([[0.0, 0.0, -depth]]), v, slope, CONFIG
+    )
     n = np.array([-np.sin(np.radians(30.0)), 0.0, np.cos(np.radians(30.0))])
     assert f_n[0] == pytest.approx(CONFIG.stiffness_N_m * depth * n[2])
     normal_part = f[0] @ n
@@ -64,7 +68,8 @@ def test_on_a_slope_the_force_is_along_its_normal_with_friction_against_slip():
     assert normal_part == pytest.approx(f_n[0])
     # sliding faster than the regularisation: full Coulomb, against v
     assert np.linalg.norm(tangential) == pytest.approx(
-        CONFIG.friction * f_n[0])
+        CONFIG.friction * f_n[0]
+    )
     assert tangential @ v[0] < 0
 
 
@@ -72,8 +77,9 @@ def test_the_height_ceiling_is_never_below_the_surface():
     rng = np.random.default_rng(5)
     xs = np.cumsum(rng.uniform(0.05, 1.5, 60)) - 20.0
     ys = np.cumsum(rng.uniform(0.05, 1.5, 40)) - 20.0
-    terrain = GridTerrain("random", xs, ys,
-                          rng.normal(0.0, 0.3, (len(xs), len(ys))))
+    terrain = GridTerrain(
+        "random", xs, ys, rng.normal(0.0, 0.3, (len(xs), len(ys)))
+    )
     ceiling = terrain.ceiling(1.0)
     x = rng.uniform(xs[0] - 5.0, xs[-1] + 5.0, 100_000)
     y = rng.uniform(ys[0] - 5.0, ys[-1] + 5.0, 100_000)
@@ -84,17 +90,23 @@ def test_the_height_ceiling_is_never_below_the_surface():
 
 def _illustrated_names(sd):
     inspector = sd.scene_graph.model_inspector()
-    return {inspector.GetName(g) for g in
-            inspector.GetAllGeometryIds(Role.kIllustration)}
+    return {
+        inspector.GetName(g)
+        for g in inspector.GetAllGeometryIds(Role.kIllustration)
+    }
 
 
 def test_contact_points_are_shown_only_when_contact_is_on():
     on = _illustrated_names(build_diagram(Scenario(boom_ground_contact=True)))
-    off = _illustrated_names(build_diagram(Scenario(
-        boom_ground_contact=False)))
+    off = _illustrated_names(
+        build_diagram(Scenario(boom_ground_contact=False))
+    )
     markers = {n.split("::")[-1] for n in on if "boom_contact_" in n}
-    assert {"boom_contact_R_outer", "boom_contact_R_outer_tip",
-            "boom_contact_center_frame"} <= markers
+    assert {
+        "boom_contact_R_outer",
+        "boom_contact_R_outer_tip",
+        "boom_contact_center_frame",
+    } <= markers
     assert len(markers) == 13
     assert not any("boom_contact_" in n for n in off)
 
@@ -109,15 +121,20 @@ def test_the_outer_section_holds_below_the_breakout_torque_and_yields_above():
     """0.8 T0 at the tip's 3.0 m lever leaves it on its stop; 1.25 T0
     swings it to where the spring balances the push (T0 + k theta =
     F L cos theta); released, it returns to the stop."""
-    scenario = Scenario(terrain="flat", duration_s=5.2,
-                        boom_ground_contact=False)
+    scenario = Scenario(
+        terrain="flat", duration_s=5.2, boom_ground_contact=False
+    )
     b = scenario.breakaway
     lever = 3.0
     sd = build_diagram(scenario)
-    log = run_diagram(sd, actions=[
-        (0.0, _push_at_right_tip(0.8 * b.breakout_torque_N_m / lever)),
-        (1.0, _push_at_right_tip(1.25 * b.breakout_torque_N_m / lever)),
-        (4.0, _push_at_right_tip(0.0))])
+    log = run_diagram(
+        sd,
+        actions=[
+            (0.0, _push_at_right_tip(0.8 * b.breakout_torque_N_m / lever)),
+            (1.0, _push_at_right_tip(1.25 * b.breakout_torque_N_m / lever)),
+            (4.0, _push_at_right_tip(0.0)),
+        ],
+    )
     t, angle = log["time_s"].to_numpy(), log["breakaway_angle_R_deg"]
     held = angle[(t > 0.2) & (t < 1.0)]
     assert held.abs().max() < 0.01
@@ -126,19 +143,23 @@ def test_the_outer_section_holds_below_the_breakout_torque_and_yields_above():
     spring = b.breakout_torque_N_m + b.stiffness_N_m_rad * thetas
     balance = thetas[np.argmin(np.abs(spring - f * np.cos(thetas)))]
     assert angle[(t > 3.8) & (t < 4.0)].mean() == pytest.approx(
-        np.degrees(balance), rel=0.05)
+        np.degrees(balance), rel=0.05
+    )
     assert angle[t >= 4.0 + RETURN_S].abs().max() < 0.5
     assert log["breakaway_angle_L_deg"].abs().max() < 0.01
 
 
-STRIKE_SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / \
-    "boom_strike.yaml"
+STRIKE_SCENARIO = (
+    Path(__file__).resolve().parents[1] / "scenarios" / "boom_strike.yaml"
+)
 
 
 def _bank_scenario(contact: bool, duration_s: float) -> Scenario:
     """scenarios/boom_strike.yaml, contact on or off, shortened."""
-    return load_scenario(str(STRIKE_SCENARIO), {
-        "boom_ground_contact": contact, "duration_s": duration_s})
+    return load_scenario(
+        str(STRIKE_SCENARIO),
+        {"boom_ground_contact": contact, "duration_s": duration_s},
+    )
 
 
 @pytest.fixture(scope="module")
@@ -148,11 +169,17 @@ def bank_strike():
 
 def test_on_the_bank_the_booms_stay_on_the_ground(bank_strike):
     log = bank_strike
-    heights = log[[c for c in log.columns
-                   if c.startswith("boom_point_height_")]]
+    heights = log[
+        [c for c in log.columns if c.startswith("boom_point_height_")]
+    ]
     assert heights.min().min() > -20.0
-    sensors = log[[c for c in log.columns if c.startswith("boom_height_")
-                   and "measured" not in c]]
+    sensors = log[
+        [
+            c
+            for c in log.columns
+            if c.startswith("boom_height_") and "measured" not in c
+        ]
+    ]
     assert sensors.min().min() > -20.0
     # the strike happened: the outer section met the bank's face
     assert log["boom_contact_force_R_outer_N"].max() > 1000.0
@@ -162,7 +189,8 @@ def test_on_the_bank_the_booms_stay_on_the_ground(bank_strike):
 
 
 def test_the_bank_breaks_the_right_outer_section_away_and_it_returns(
-        bank_strike):
+    bank_strike,
+):
     log = bank_strike
     t = log["time_s"].to_numpy()
     angle = log["breakaway_angle_R_deg"].to_numpy()
@@ -185,15 +213,25 @@ def test_without_contact_the_boom_passes_through_the_bank():
 
 
 def test_with_breakaway_off_the_sections_stay_on_their_stops():
-    scenario = Scenario(terrain="flat", duration_s=1.0,
-                        boom_ground_contact=False)
+    scenario = Scenario(
+        terrain="flat", duration_s=1.0, boom_ground_contact=False
+    )
     scenario.breakaway.enabled = False
     sd = build_diagram(scenario)
     on = build_diagram(Scenario(boom_ground_contact=False))
     assert sd.total_mass_kg == pytest.approx(on.total_mass_kg)
     lever = 3.0
-    log = run_diagram(sd, actions=[(0.0, _push_at_right_tip(
-        2.0 * scenario.breakaway.breakout_torque_N_m / lever))])
+    log = run_diagram(
+        sd,
+        actions=[
+            (
+                0.0,
+                _push_at_right_tip(
+                    2.0 * scenario.breakaway.breakout_torque_N_m / lever
+                ),
+            )
+        ],
+    )
     assert log["breakaway_angle_R_deg"].abs().max() < 0.05
 
 

@@ -23,19 +23,29 @@ import pytest
 
 CHROMIUM = Path("/usr/bin/chromium")
 if not CHROMIUM.is_file():
-    pytest.skip(f"real-browser tests: {CHROMIUM} not found "
-                "(apt install chromium)", allow_module_level=True)
+    pytest.skip(
+        f"real-browser tests: {CHROMIUM} not found (apt install chromium)",
+        allow_module_level=True,
+    )
 sync_api = pytest.importorskip(
     "playwright.sync_api",
     reason="real-browser tests: the playwright package is missing "
-           "(pip install -e '.[dev]')")
+    "(pip install -e '.[dev]')",
+)
 
 CHROMIUM_ARGS = [
-    "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
-    "--no-first-run", "--disable-background-networking",
-    "--disable-component-update", "--disable-sync",
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
     # WebGL on the CPU: Chromium no longer falls back to SwiftShader unasked
-    "--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
+    "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader",
+]
 """Headless, offline: without the background-networking flags Chromium
 stalls on a closed network."""
 VIEW = {"width": 800, "height": 600}
@@ -110,6 +120,7 @@ SHOW_MACHINE = f"""visible => {{
 def rgb(png: bytes) -> np.ndarray:
     """A screenshot's pixels, rows x columns x RGB in [0, 1]."""
     from matplotlib.image import imread
+
     return imread(io.BytesIO(png), format="png")[..., :3]
 
 
@@ -137,34 +148,45 @@ def view_problems(page, url: str | None = None) -> list[str]:
     corners = np.array(page.evaluate(PROJECTED_MACHINE))
     ndc, depth = corners[:, :3], corners[:, 3]
     if (depth <= 0).any():
-        problems.append(f"{(depth <= 0).sum()} of the machine's 8 "
-                        "bounding-box corners are behind the camera")
+        problems.append(
+            f"{(depth <= 0).sum()} of the machine's 8 "
+            "bounding-box corners are behind the camera"
+        )
     elif (np.abs(ndc) > 1).any():
-        problems.append("the machine's bounding box leaves the view: "
-                        f"corners at {ndc[:, :2].round(2).tolist()}")
+        problems.append(
+            "the machine's bounding box leaves the view: "
+            f"corners at {ndc[:, :2].round(2).tolist()}"
+        )
     elif np.ptp(ndc[:, 0]) < 0.5:
-        problems.append(f"the machine spans {np.ptp(ndc[:, 0]) / 2:.0%} "
-                        "of the view's width, less than a quarter")
+        problems.append(
+            f"the machine spans {np.ptp(ndc[:, 0]) / 2:.0%} "
+            "of the view's width, less than a quarter"
+        )
     machine, green = machine_pixels(page)
     if machine.mean() < 0.005 or green.mean() < 0.002:
-        problems.append(f"the machine covers {machine.mean():.2%} of the "
-                        f"screenshot, its green {green.mean():.2%} (at "
-                        "least 0.5 % and 0.2 % expected)")
+        problems.append(
+            f"the machine covers {machine.mean():.2%} of the "
+            f"screenshot, its green {green.mean():.2%} (at "
+            "least 0.5 % and 0.2 % expected)"
+        )
     else:
         rows, cols = np.nonzero(machine)
         x, y = cols.mean() / machine.shape[1], rows.mean() / machine.shape[0]
         if not (0.25 <= x <= 0.75 and 0.25 <= y <= 0.75):
-            problems.append(f"the machine's pixels centre on ({x:.0%}, "
-                            f"{y:.0%}) of the screenshot, not in its "
-                            "middle half")
+            problems.append(
+                f"the machine's pixels centre on ({x:.0%}, "
+                f"{y:.0%}) of the screenshot, not in its "
+                "middle half"
+            )
     return problems
 
 
 @pytest.fixture(scope="module")
 def page():
     with sync_api.sync_playwright() as playwright:
-        browser = playwright.chromium.launch(executable_path=str(CHROMIUM),
-                                             args=CHROMIUM_ARGS)
+        browser = playwright.chromium.launch(
+            executable_path=str(CHROMIUM), args=CHROMIUM_ARGS
+        )
         page = browser.new_page(viewport=VIEW)
         page.add_init_script(COUNT_COMMANDS)
         yield page
@@ -179,8 +201,21 @@ def study(tmp_path_factory):
     from sprayer_drake.study.report import write_report
 
     out = tmp_path_factory.mktemp("study")
-    assert main(["simulate", "--terrain", "single_ramp", "--duration", "0.5",
-                 "--replay", "--out", str(out / "runs" / "ramp")]) == 0
+    assert (
+        main(
+            [
+                "simulate",
+                "--terrain",
+                "single_ramp",
+                "--duration",
+                "0.5",
+                "--replay",
+                "--out",
+                str(out / "runs" / "ramp"),
+            ]
+        )
+        == 0
+    )
     return write_report(out)["html"]
 
 
@@ -195,8 +230,9 @@ def notebook_replays(tmp_path_factory):
     from sprayer_drake.sim.simulate import simulate
 
     out = tmp_path_factory.mktemp("notebook")
-    scenario = load_scenario(None, {"terrain": "single_ramp",
-                                    "duration_s": 0.5})
+    scenario = load_scenario(
+        None, {"terrain": "single_ramp", "duration_s": 0.5}
+    )
     meshcat = Meshcat()
     simulate(scenario, meshcat=meshcat)
     (out / "static_html.html").write_text(meshcat.StaticHtml())
@@ -207,8 +243,8 @@ def notebook_replays(tmp_path_factory):
 def test_the_browser_draws_webgl(page):
     page.set_content("<canvas id=c></canvas>")
     assert page.evaluate(
-        "() => !!document.getElementById('c').getContext('webgl2')"), (
-        "no WebGL2 in headless Chromium: Meshcat cannot draw")
+        "() => !!document.getElementById('c').getContext('webgl2')"
+    ), "no WebGL2 in headless Chromium: Meshcat cannot draw"
 
 
 def test_notebook_replay_opens_on_the_machine(page, notebook_replays):
@@ -217,13 +253,16 @@ def test_notebook_replay_opens_on_the_machine(page, notebook_replays):
 
 
 def test_the_check_sees_a_replay_without_the_machine_in_view(
-        page, notebook_replays):
+    page, notebook_replays
+):
     """Notebook 01's replay before the fix: a plain ``Meshcat()``'s
     ``StaticHtml()`` opens on meshcat.html's default camera, inside the
     machine."""
     url = (notebook_replays / "static_html.html").as_uri()
-    assert any("behind the camera" in p or "leaves the view" in p
-               for p in view_problems(page, url))
+    assert any(
+        "behind the camera" in p or "leaves the view" in p
+        for p in view_problems(page, url)
+    )
 
 
 def test_report_shows_every_figure_and_no_link_is_broken(page, study):
@@ -232,11 +271,13 @@ def test_report_shows_every_figure_and_no_link_is_broken(page, study):
         [i.getAttribute('alt') || i.src.slice(0, 40), i.complete,
          i.naturalWidth])""")
     assert images, "the report shows no figure"
-    broken = [alt for alt, complete, width in images
-              if not (complete and width > 0)]
+    broken = [
+        alt for alt, complete, width in images if not (complete and width > 0)
+    ]
     assert broken == [], f"figures that did not load: {broken}"
     links = page.evaluate(
-        "() => Array.from(document.links, a => a.getAttribute('href'))")
+        "() => Array.from(document.links, a => a.getAttribute('href'))"
+    )
     local = [h for h in links if ":" not in h and not h.startswith("#")]
     missing = [h for h in local if not (study.parent / h).is_file()]
     assert missing == [], f"the report links to missing files: {missing}"

@@ -41,16 +41,19 @@ SMOKE = data_dir("studies") / "smoke.yaml"
 def forbid_simulation(monkeypatch):
     """Any run handed to a worker fails the test (nothing may be
     simulated)."""
+
     def refuse(*args, **kwargs):
         raise AssertionError("a run was simulated")
+
     monkeypatch.setattr(runner, "LocalBackend", refuse)
     monkeypatch.setattr(runner, "DaskBackend", refuse)
 
 
 def entries(root):
     """The whole entries in the cache folder ``root``."""
-    return sorted(p.name for p in root.glob("*/*")
-                  if (p / ENTRY_FILE).is_file())
+    return sorted(
+        p.name for p in root.glob("*/*") if (p / ENTRY_FILE).is_file()
+    )
 
 
 def statuses(result):
@@ -67,10 +70,18 @@ def primed(tmp_path_factory):
     the cache folder)."""
     folder = tmp_path_factory.mktemp("primed")
     study = load_study(SMOKE)
-    result = run_study(study, folder / "out", workers=2, progress=False,
-                       report=False, cache=folder / "cache")
-    assert statuses(result) == {"flat_default": "done",
-                                "flat_stiff_damper": "done"}
+    result = run_study(
+        study,
+        folder / "out",
+        workers=2,
+        progress=False,
+        report=False,
+        cache=folder / "cache",
+    )
+    assert statuses(result) == {
+        "flat_default": "done",
+        "flat_stiff_damper": "done",
+    }
     return study, folder / "out", folder / "cache"
 
 
@@ -86,6 +97,7 @@ def cache_copy(primed, tmp_path):
 # the key (no simulation)
 # --------------------------------------------------------------------------
 
+
 def test_the_key_follows_every_scenario_field_and_terrain_file(tmp_path):
     study = load_study(SMOKE)
     a = resolved_scenario(study.run("flat_default").scenario)
@@ -95,10 +107,14 @@ def test_the_key_follows_every_scenario_field_and_terrain_file(tmp_path):
     assert run_key(changed) != run_key(a)
 
     # a terrain file, and the heightmap it points to, by content
-    csv = write(tmp_path, "# x0_m: -10\n# y0_m: -6\n# dx_m: 1\n# dy_m: 1\n"
-                + "0.0,0.0\n" * 3, "field.csv")
-    terrain = write(tmp_path, "kind: heightmap\nfile: field.csv\n",
-                    "field.yaml")
+    csv = write(
+        tmp_path,
+        "# x0_m: -10\n# y0_m: -6\n# dx_m: 1\n# dy_m: 1\n" + "0.0,0.0\n" * 3,
+        "field.csv",
+    )
+    terrain = write(
+        tmp_path, "kind: heightmap\nfile: field.csv\n", "field.yaml"
+    )
     on_file = dict(a, terrain=str(terrain))
     before = run_key(on_file)
     assert run_key(on_file) == before
@@ -110,8 +126,9 @@ def test_the_key_follows_every_scenario_field_and_terrain_file(tmp_path):
 
 
 def test_the_key_follows_the_code_version(monkeypatch):
-    scenario = resolved_scenario(load_study(SMOKE).run("flat_default")
-                                 .scenario)
+    scenario = resolved_scenario(
+        load_study(SMOKE).run("flat_default").scenario
+    )
     assert run_key(scenario, "a") != run_key(scenario, "b")
     before = run_key(scenario)
     monkeypatch.setattr(cache_module, "code_version", lambda: "changed")
@@ -121,12 +138,15 @@ def test_the_key_follows_the_code_version(monkeypatch):
 def test_the_code_hash_changes_with_a_source_or_model_file(tmp_path):
     package = tmp_path / "sprayer_drake"
     models = tmp_path / "sdf"
-    shutil.copytree(cache_module.PACKAGE_ROOT, package,
-                    ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copytree(
+        cache_module.PACKAGE_ROOT,
+        package,
+        ignore=shutil.ignore_patterns("__pycache__"),
+    )
     shutil.copytree(data_dir("sdf"), models)
     original = code_parts(cache_module.PACKAGE_ROOT, data_dir("sdf"))
     parts = code_parts(package, models)
-    assert parts == original               # the hash is of content only
+    assert parts == original  # the hash is of content only
 
     # neither byte code nor a hidden editor file counts
     (package / "__pycache__").mkdir(exist_ok=True)
@@ -152,25 +172,29 @@ def test_the_code_hash_changes_with_a_source_or_model_file(tmp_path):
 # studies
 # --------------------------------------------------------------------------
 
+
 def test_a_second_study_over_the_same_runs_recomputes_nothing(
-        primed, cache_copy, tmp_path, monkeypatch):
+    primed, cache_copy, tmp_path, monkeypatch
+):
     study, first, _ = primed
     forbid_simulation(monkeypatch)
     out = tmp_path / "second"
     result = run_study(study, out, progress=False, cache=cache_copy)
-    assert statuses(result) == {"flat_default": "cached",
-                                "flat_stiff_damper": "cached"}
+    assert statuses(result) == {
+        "flat_default": "cached",
+        "flat_stiff_damper": "cached",
+    }
     assert result.exit_code == 0 and result.count("done") == 0
-    assert (out / "metrics.csv").read_bytes() == \
-        (first / "metrics.csv").read_bytes()
+    assert (out / "metrics.csv").read_bytes() == (
+        first / "metrics.csv"
+    ).read_bytes()
     for run_id in study.run_ids:
         new, old = out / "runs" / run_id, first / "runs" / run_id
         for name in ("log.parquet", "metrics.json"):
             assert (new / name).read_bytes() == (old / name).read_bytes()
         info = json.loads((new / "run.json").read_text())
         made = json.loads((old / "run.json").read_text())
-        assert made["cache"] == {"hit": False,
-                                 "key": key_of(study, run_id)}
+        assert made["cache"] == {"hit": False, "key": key_of(study, run_id)}
         assert info["cache"]["hit"] is True
         assert info["cache"]["key"] == made["cache"]["key"]
         assert info["cache"]["source"]["run_id"] == run_id
@@ -182,65 +206,118 @@ def test_a_second_study_over_the_same_runs_recomputes_nothing(
     assert "| run cache |" in table and table.count("| reused |") == 2
 
     # resumed in the same folder they are kept, not copied again
-    again = run_study(study, out, resume=True, progress=False, report=False,
-                      cache=cache_copy)
+    again = run_study(
+        study, out, resume=True, progress=False, report=False, cache=cache_copy
+    )
     assert set(statuses(again).values()) == {"resumed"}
-    assert entries(cache_copy) == sorted(key_of(study, i)
-                                         for i in study.run_ids)
+    assert entries(cache_copy) == sorted(
+        key_of(study, i) for i in study.run_ids
+    )
 
 
 def test_the_cli_counts_the_reused_runs_and_no_cache_bypasses_it(
-        primed, cache_copy, tmp_path):
-    result = run_cli("study", str(SMOKE), "--out", str(tmp_path / "a"),
-                     "--cache-dir", str(cache_copy))
+    primed, cache_copy, tmp_path
+):
+    result = run_cli(
+        "study",
+        str(SMOKE),
+        "--out",
+        str(tmp_path / "a"),
+        "--cache-dir",
+        str(cache_copy),
+    )
     assert result.returncode == 0, result.stderr
-    assert "(0 simulated, 2 reused from cache, 0 kept from before, " \
+    assert (
+        "(0 simulated, 2 reused from cache, 0 kept from before, "
         "0 failed)" in result.stdout
+    )
     assert "smoke: 2 of 2 runs reused from the run cache" in result.stderr
 
     # the smoke study's first run alone: in the cache, and simulated
-    one = write(tmp_path, yaml.safe_dump({
-        "name": "one", "defaults": yaml.safe_load(SMOKE.read_text())[
-            "defaults"], "runs": [{"id": "flat_default"}]}), "one.yaml")
+    one = write(
+        tmp_path,
+        yaml.safe_dump(
+            {
+                "name": "one",
+                "defaults": yaml.safe_load(SMOKE.read_text())["defaults"],
+                "runs": [{"id": "flat_default"}],
+            }
+        ),
+        "one.yaml",
+    )
     stored = {p: p.stat().st_mtime_ns for p in cache_copy.rglob("*")}
     env = dict(os.environ, **{RUN_CACHE_ENV: str(cache_copy)})
     bypass = subprocess.run(
-        [sys.executable, "-m", "sprayer_drake.cli", "study", str(one),
-         "--out", str(tmp_path / "b"), "--no-cache", "--no-progress"],
-        capture_output=True, text=True, env=env)
+        [
+            sys.executable,
+            "-m",
+            "sprayer_drake.cli",
+            "study",
+            str(one),
+            "--out",
+            str(tmp_path / "b"),
+            "--no-cache",
+            "--no-progress",
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+    )
     assert bypass.returncode == 0, bypass.stderr
     assert "(1 simulated, 0 reused from cache" in bypass.stdout
-    assert {p: p.stat().st_mtime_ns for p in cache_copy.rglob("*")} \
-        == stored
-    info = json.loads((tmp_path / "b" / "runs" / "flat_default" /
-                       "run.json").read_text())
+    assert {p: p.stat().st_mtime_ns for p in cache_copy.rglob("*")} == stored
+    info = json.loads(
+        (tmp_path / "b" / "runs" / "flat_default" / "run.json").read_text()
+    )
     assert "cache" not in info
 
 
 def test_a_changed_scenario_field_is_a_miss(primed, cache_copy, tmp_path):
     study, _, _ = primed
     data = yaml.safe_load(SMOKE.read_text())
-    data["runs"][1]["scenario"]["air_spring"][
-        "damping_compression_N_s_m"] = 17000.0
+    data["runs"][1]["scenario"]["air_spring"]["damping_compression_N_s_m"] = (
+        17000.0
+    )
     changed = study_from_dict(data, "changed.yaml")
-    result = run_study(changed, tmp_path / "out", workers=1, progress=False,
-                       report=False, cache=cache_copy)
-    assert statuses(result) == {"flat_default": "cached",
-                                "flat_stiff_damper": "done"}
+    result = run_study(
+        changed,
+        tmp_path / "out",
+        workers=1,
+        progress=False,
+        report=False,
+        cache=cache_copy,
+    )
+    assert statuses(result) == {
+        "flat_default": "cached",
+        "flat_stiff_damper": "done",
+    }
     assert key_of(changed, "flat_stiff_damper") in entries(cache_copy)
     assert len(entries(cache_copy)) == 3
 
 
-def test_a_changed_code_version_is_a_miss(primed, cache_copy, tmp_path,
-                                          monkeypatch):
+def test_a_changed_code_version_is_a_miss(
+    primed, cache_copy, tmp_path, monkeypatch
+):
     study, _, _ = primed
-    one = study_from_dict({"name": "one", "defaults": study.defaults,
-                           "runs": [{"id": "flat_default"}]}, "one.yaml")
+    one = study_from_dict(
+        {
+            "name": "one",
+            "defaults": study.defaults,
+            "runs": [{"id": "flat_default"}],
+        },
+        "one.yaml",
+    )
     old_key = key_of(one, "flat_default")
     assert old_key in entries(cache_copy)
     monkeypatch.setattr(cache_module, "code_version", lambda: "a new one")
-    result = run_study(one, tmp_path / "out", workers=1, progress=False,
-                       report=False, cache=cache_copy)
+    result = run_study(
+        one,
+        tmp_path / "out",
+        workers=1,
+        progress=False,
+        report=False,
+        cache=cache_copy,
+    )
     assert statuses(result) == {"flat_default": "done"}
     new_key = key_of(one, "flat_default")
     assert new_key != old_key and new_key in entries(cache_copy)
@@ -248,65 +325,101 @@ def test_a_changed_code_version_is_a_miss(primed, cache_copy, tmp_path,
 
 def test_a_failed_run_is_not_cached(tmp_path, monkeypatch):
     monkeypatch.setenv(RUN_CACHE_ENV, str(tmp_path / "cache"))
-    study = study_from_dict({
-        "name": "with_failure",
-        "defaults": {"terrain": "flat", "duration_s": 0.4},
-        "runs": [{"id": "blows_up", "scenario": {
-            "air_spring": {"gas_volume_nominal_m3": 1.0e-6}}}]}, "f.yaml")
-    result = run_study(study, tmp_path / "out", workers=1, progress=False,
-                       report=False)           # the default cache: the env
+    study = study_from_dict(
+        {
+            "name": "with_failure",
+            "defaults": {"terrain": "flat", "duration_s": 0.4},
+            "runs": [
+                {
+                    "id": "blows_up",
+                    "scenario": {
+                        "air_spring": {"gas_volume_nominal_m3": 1.0e-6}
+                    },
+                }
+            ],
+        },
+        "f.yaml",
+    )
+    result = run_study(
+        study, tmp_path / "out", workers=1, progress=False, report=False
+    )  # the default cache: the env
     assert statuses(result) == {"blows_up": "failed"}
     assert entries(tmp_path / "cache") == []
-    assert RunCache(tmp_path / "cache").lookup(
-        key_of(study, "blows_up"),
-        resolved_scenario(study.run("blows_up").scenario)) is None
+    assert (
+        RunCache(tmp_path / "cache").lookup(
+            key_of(study, "blows_up"),
+            resolved_scenario(study.run("blows_up").scenario),
+        )
+        is None
+    )
 
 
 def test_a_damaged_or_partial_entry_is_a_miss_and_is_replaced(
-        primed, cache_copy, tmp_path):
+    primed, cache_copy, tmp_path
+):
     study, _, _ = primed
     cache = RunCache(cache_copy)
     damaged = cache.entry(key_of(study, "flat_default"))
     log = damaged / "log.parquet"
     log.write_bytes(log.read_bytes()[: log.stat().st_size // 2])
     partial = cache.entry(key_of(study, "flat_stiff_damper"))
-    (partial / ENTRY_FILE).unlink()          # killed before entry.json
+    (partial / ENTRY_FILE).unlink()  # killed before entry.json
     (partial / "metrics.json").write_text("{not json")
     for run_id in study.run_ids:
         scenario = resolved_scenario(study.run(run_id).scenario)
         assert cache.lookup(key_of(study, run_id), scenario) is None
 
-    result = run_study(study, tmp_path / "out", workers=2, progress=False,
-                       report=False, cache=cache)
-    assert statuses(result) == {"flat_default": "done",
-                                "flat_stiff_damper": "done"}
-    for run_id in study.run_ids:            # whole again
+    result = run_study(
+        study,
+        tmp_path / "out",
+        workers=2,
+        progress=False,
+        report=False,
+        cache=cache,
+    )
+    assert statuses(result) == {
+        "flat_default": "done",
+        "flat_stiff_damper": "done",
+    }
+    for run_id in study.run_ids:  # whole again
         scenario = resolved_scenario(study.run(run_id).scenario)
         assert cache.lookup(key_of(study, run_id), scenario) is not None
         # an entry made without a replay does not serve a study that
         # asks for one
-        assert cache.lookup(key_of(study, run_id), scenario,
-                            replay=True) is None
+        assert (
+            cache.lookup(key_of(study, run_id), scenario, replay=True) is None
+        )
 
 
 # --------------------------------------------------------------------------
 # calibration
 # --------------------------------------------------------------------------
 
+
 def small_calibration(folder):
     """One parameter, one trial, no polish: three 1 s evaluations (the
     nominal point and the two central-difference probes)."""
-    data = {"name": "cached",
-            "scenario": {"terrain": "flat", "duration_s": 1.0,
-                         "drive": {"start_s": 0.2}, "speed_m_s": 3.0,
-                         "metrics_start_s": 0.2, "log_period_s": 0.01},
-            "parameters": {"drive.acceleration_m_s2": {
-                "min": 1.0, "max": 3.0, "nominal": 2.0}},
-            "targets": {"metrics": {"pitch_rate_rms_deg_s": {
-                "value": 1.0, "tolerance": 0.5}}},
-            "optimizer": {"trials": 1, "batch": 1, "seed": 1,
-                          "startup_trials": 1},
-            "sensitivity": {"step": 0.1, "refine": 0}}
+    data = {
+        "name": "cached",
+        "scenario": {
+            "terrain": "flat",
+            "duration_s": 1.0,
+            "drive": {"start_s": 0.2},
+            "speed_m_s": 3.0,
+            "metrics_start_s": 0.2,
+            "log_period_s": 0.01,
+        },
+        "parameters": {
+            "drive.acceleration_m_s2": {"min": 1.0, "max": 3.0, "nominal": 2.0}
+        },
+        "targets": {
+            "metrics": {
+                "pitch_rate_rms_deg_s": {"value": 1.0, "tolerance": 0.5}
+            }
+        },
+        "optimizer": {"trials": 1, "batch": 1, "seed": 1, "startup_trials": 1},
+        "sensitivity": {"step": 0.1, "refine": 0},
+    }
     path = folder / "calibration.yaml"
     path.write_text(yaml.safe_dump(data, sort_keys=False))
     return path
@@ -316,45 +429,73 @@ def test_a_second_calibration_recomputes_nothing(tmp_path, monkeypatch):
     path = small_calibration(tmp_path)
     calibration = load_calibration(path)
     cache = tmp_path / "cache"
-    first = run_calibration(calibration, tmp_path / "first", workers=2,
-                            progress=False, cache=cache)
+    first = run_calibration(
+        calibration, tmp_path / "first", workers=2, progress=False, cache=cache
+    )
     assert (first.simulated, first.reused) == (3, 0)
     assert len(entries(cache)) == 3
 
     forbid_simulation(monkeypatch)
-    second = run_calibration(calibration, tmp_path / "second", workers=2,
-                             progress=False, cache=cache)
+    second = run_calibration(
+        calibration,
+        tmp_path / "second",
+        workers=2,
+        progress=False,
+        cache=cache,
+    )
     assert (second.simulated, second.reused) == (0, 3)
     for name in ("history.csv", "best_scenario.yaml"):
-        assert (tmp_path / "second" / name).read_bytes() == \
-            (tmp_path / "first" / name).read_bytes()
-    assert json.loads((tmp_path / "second" / "calibration.json")
-                      .read_text())["reused_from_cache"] == 3
-    assert "reused 3 from the run cache" in (
-        tmp_path / "second" / "report.md").read_text()
+        assert (tmp_path / "second" / name).read_bytes() == (
+            tmp_path / "first" / name
+        ).read_bytes()
+    assert (
+        json.loads((tmp_path / "second" / "calibration.json").read_text())[
+            "reused_from_cache"
+        ]
+        == 3
+    )
+    assert (
+        "reused 3 from the run cache"
+        in (tmp_path / "second" / "report.md").read_text()
+    )
 
     monkeypatch.undo()
-    cli = run_cli("calibrate", str(path), "--out", str(tmp_path / "third"),
-                  "--cache-dir", str(cache), "--no-progress")
+    cli = run_cli(
+        "calibrate",
+        str(path),
+        "--out",
+        str(tmp_path / "third"),
+        "--cache-dir",
+        str(cache),
+        "--no-progress",
+    )
     assert cli.returncode == 0, cli.stderr
-    assert "3 evaluations (0 simulated, 3 reused from cache, 0 failed)" \
+    assert (
+        "3 evaluations (0 simulated, 3 reused from cache, 0 failed)"
         in cli.stdout
+    )
 
 
 # --------------------------------------------------------------------------
 # bad input
 # --------------------------------------------------------------------------
 
-STUDY = "name: s\nruns:\n  - id: a\n    scenario: {terrain: flat, " \
+STUDY = (
+    "name: s\nruns:\n  - id: a\n    scenario: {terrain: flat, "
     "duration_s: 0.4}\n"
+)
 
 
 @pytest.mark.parametrize("command", ["study", "calibrate"])
 @pytest.mark.parametrize("case", ["file", "both", "env"])
-def test_a_bad_cache_dir_is_one_line_and_exit_2(command, case, tmp_path,
-                                                capsys, monkeypatch):
-    spec = write(tmp_path, STUDY, "st.yaml") if command == "study" \
+def test_a_bad_cache_dir_is_one_line_and_exit_2(
+    command, case, tmp_path, capsys, monkeypatch
+):
+    spec = (
+        write(tmp_path, STUDY, "st.yaml")
+        if command == "study"
         else small_calibration(tmp_path)
+    )
     taken = write(tmp_path, "x", "taken")
     argv = [command, str(spec), "--out", str(tmp_path / "out")]
     if case == "file":

@@ -11,10 +11,19 @@ from sprayer_drake import compute_metrics, load_scenario, simulate
 
 def test_simulate_writes_log_and_metrics(tmp_path):
     out = tmp_path / "run"
-    result = run_cli("simulate", "--suspension", "baseline", "--terrain",
-                     "flat", "--duration", "0.6", "--out", str(out))
+    result = run_cli(
+        "simulate",
+        "--suspension",
+        "baseline",
+        "--terrain",
+        "flat",
+        "--duration",
+        "0.6",
+        "--out",
+        str(out),
+    )
     assert result.returncode == 0, result.stderr
-    assert result.stdout.count("\n") == 1          # a one-line summary
+    assert result.stdout.count("\n") == 1  # a one-line summary
     assert str(out) in result.stdout
     log = pd.read_parquet(out / "log.parquet")
     assert log["time_s"].iloc[-1] == pytest.approx(0.6)
@@ -24,17 +33,22 @@ def test_simulate_writes_log_and_metrics(tmp_path):
     run = json.loads((out / "run.json").read_text())
     assert run["scenario"]["terrain"] == "flat"
     assert sorted(p.name for p in out.iterdir()) == [
-        "log.parquet", "metrics.json", "run.json"]
+        "log.parquet",
+        "metrics.json",
+        "run.json",
+    ]
 
 
 def test_python_api_gives_the_cli_metrics(tmp_path):
     """compute_metrics(log), with no window given, uses the scenario's own
     metrics_start_s, as `simulate` does for metrics.json."""
-    scenario = write(tmp_path, "terrain: flat\nduration_s: 0.6\n"
-                               "metrics_start_s: 0.3\n")
+    scenario = write(
+        tmp_path, "terrain: flat\nduration_s: 0.6\nmetrics_start_s: 0.3\n"
+    )
     out = tmp_path / "run"
-    result = run_cli("simulate", "--scenario", str(scenario), "--out",
-                     str(out))
+    result = run_cli(
+        "simulate", "--scenario", str(scenario), "--out", str(out)
+    )
     assert result.returncode == 0, result.stderr
     cli_metrics = json.loads((out / "metrics.json").read_text())
     api_metrics = compute_metrics(simulate(load_scenario(scenario)))
@@ -44,12 +58,24 @@ def test_python_api_gives_the_cli_metrics(tmp_path):
 
 def test_optimized_run_notes_its_unconverged_metrics(tmp_path):
     out = tmp_path / "run"
-    result = run_cli("simulate", "--suspension", "optimized", "--terrain",
-                     "single_ramp", "--duration", "0.3", "--out", str(out))
+    result = run_cli(
+        "simulate",
+        "--suspension",
+        "optimized",
+        "--terrain",
+        "single_ramp",
+        "--duration",
+        "0.3",
+        "--out",
+        str(out),
+    )
     assert result.returncode == 0, result.stderr
     assert result.stdout.count("\n") == 1
-    (note,) = [line for line in result.stderr.splitlines()
-               if line.startswith("sprayer-drake: note: ")]
+    (note,) = [
+        line
+        for line in result.stderr.splitlines()
+        if line.startswith("sprayer-drake: note: ")
+    ]
     assert "max tire load on the single ramp is low at a 2 ms step" in note
     run = json.loads((out / "run.json").read_text())
     assert run["numerics_caveats"] == [note.split("note: ", 1)[1]]
@@ -58,20 +84,34 @@ def test_optimized_run_notes_its_unconverged_metrics(tmp_path):
 def test_help_explains_every_option():
     result = run_cli("simulate", "--help")
     assert result.returncode == 0
-    for option in ("--scenario", "--suspension", "--terrain", "--duration",
-                   "--time-step", "--log-period", "--contact-model", "--out"):
+    for option in (
+        "--scenario",
+        "--suspension",
+        "--terrain",
+        "--duration",
+        "--time-step",
+        "--log-period",
+        "--contact-model",
+        "--out",
+    ):
         assert option in result.stdout
 
 
-@pytest.mark.parametrize("args, words", [
-    (["--duration", "0"], "duration_s: must be a positive"),
-    (["--duration", "-3"], "duration_s: must be a positive"),
-    (["--duration", "soon"], "invalid float value"),
-    (["--terrain", "moon"], "unknown terrain"),
-    (["--terrain", "missing/field.yaml"], "terrain file does not exist"),
-    (["--suspension", "magic"], "suspension: must be one of baseline, optimized, trajopt_replay"),
-    (["--time-step", "-0.002"], "plant.time_step: must be > 0"),
-])
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["--duration", "0"], "duration_s: must be a positive"),
+        (["--duration", "-3"], "duration_s: must be a positive"),
+        (["--duration", "soon"], "invalid float value"),
+        (["--terrain", "moon"], "unknown terrain"),
+        (["--terrain", "missing/field.yaml"], "terrain file does not exist"),
+        (
+            ["--suspension", "magic"],
+            "suspension: must be one of baseline, optimized, trajopt_replay",
+        ),
+        (["--time-step", "-0.002"], "plant.time_step: must be > 0"),
+    ],
+)
 def test_bad_input_exits_2_with_one_line(tmp_path, args, words):
     out = tmp_path / "never"
     result = run_cli("simulate", *args, "--out", str(out))
@@ -82,17 +122,21 @@ def test_bad_input_exits_2_with_one_line(tmp_path, args, words):
     assert not out.exists()
 
 
-@pytest.mark.parametrize("yaml_text, words", [
-    ("dampnig: 3\n", "dampnig: unknown field"),
-    ("hard_stop: {stiffness_N_m: -1.0e+6}\n", "hard_stop.stiffness_N_m"),
-    ("model_url: nowhere/sprayer.sdf\n", "SDF model file does not exist"),
-])
+@pytest.mark.parametrize(
+    "yaml_text, words",
+    [
+        ("dampnig: 3\n", "dampnig: unknown field"),
+        ("hard_stop: {stiffness_N_m: -1.0e+6}\n", "hard_stop.stiffness_N_m"),
+        ("model_url: nowhere/sprayer.sdf\n", "SDF model file does not exist"),
+    ],
+)
 def test_bad_scenario_file_exits_2(tmp_path, yaml_text, words):
     scenario = tmp_path / "bad.yaml"
     scenario.write_text(yaml_text)
     out = tmp_path / "never"
-    result = run_cli("simulate", "--scenario", str(scenario), "--out",
-                     str(out))
+    result = run_cli(
+        "simulate", "--scenario", str(scenario), "--out", str(out)
+    )
     assert result.returncode == 2
     assert result.stderr.startswith(f"sprayer-drake: error: {scenario}: ")
     assert words in result.stderr
@@ -105,8 +149,15 @@ def test_failed_simulation_exits_1_and_writes_nothing(tmp_path):
     scenario = tmp_path / "stiff.yaml"
     scenario.write_text("air_spring: {gas_volume_nominal_m3: 1.0e-6}\n")
     out = tmp_path / "never"
-    result = run_cli("simulate", "--scenario", str(scenario), "--duration",
-                     "2", "--out", str(out))
+    result = run_cli(
+        "simulate",
+        "--scenario",
+        str(scenario),
+        "--duration",
+        "2",
+        "--out",
+        str(out),
+    )
     assert result.returncode == 1, result.stdout
     assert "simulation failed at t = " in result.stderr
     assert "nothing written" in result.stderr
@@ -115,20 +166,31 @@ def test_failed_simulation_exits_1_and_writes_nothing(tmp_path):
 
 def test_terrain_show_writes_a_png(tmp_path):
     out = tmp_path / "pics" / "ramp.png"
-    result = run_cli("terrain", "show", "single_ramp", "--out", str(out),
-                     "--x-range", "10", "40")
+    result = run_cli(
+        "terrain",
+        "show",
+        "single_ramp",
+        "--out",
+        str(out),
+        "--x-range",
+        "10",
+        "40",
+    )
     assert result.returncode == 0, result.stderr
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert "single_ramp" in result.stdout and str(out) in result.stdout
     assert [p.name for p in out.parent.iterdir()] == ["ramp.png"]
 
 
-@pytest.mark.parametrize("args, words", [
-    (["iso8608:Z"], "class must be one of A-H"),
-    (["moon"], "unknown terrain"),
-    (["nowhere.csv"], "terrain file does not exist"),
-    (["flat", "--x-range", "5", "1"], "MIN < MAX"),
-])
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["iso8608:Z"], "class must be one of A-H"),
+        (["moon"], "unknown terrain"),
+        (["nowhere.csv"], "terrain file does not exist"),
+        (["flat", "--x-range", "5", "1"], "MIN < MAX"),
+    ],
+)
 def test_terrain_show_bad_input(tmp_path, args, words):
     out = tmp_path / "t.png"
     result = run_cli("terrain", "show", *args, "--out", str(out))
@@ -139,13 +201,15 @@ def test_terrain_show_bad_input(tmp_path, args, words):
 
 def test_replay_is_a_self_contained_page(tmp_path):
     out = tmp_path / "run"
-    result = run_cli("simulate", "--duration", "0.3", "--replay", "--out",
-                     str(out))
+    result = run_cli(
+        "simulate", "--duration", "0.3", "--replay", "--out", str(out)
+    )
     assert result.returncode == 0, result.stderr
     html = (out / "replay.html").read_text()
     assert "<html" in html[:2000].lower()
     assert 'src="http' not in html and "src='http" not in html
     # the scene and its animation are embedded: well beyond an empty page
     from pydrake.geometry import Meshcat
+
     empty = len(Meshcat().StaticHtml())
     assert len(html) > empty + 50_000

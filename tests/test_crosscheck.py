@@ -36,34 +36,49 @@ crosscheck:
 def test_shipped_crosscheck_study_loads():
     study = load_study(CROSSCHECK)
     assert len(study.crosscheck) == 2
-    terrains = {study.run(c.replay).scenario.terrain
-                for c in study.crosscheck}
+    terrains = {study.run(c.replay).scenario.terrain for c in study.crosscheck}
     assert terrains == {"single_ramp", "aggressive"}
     for run in study.runs:
         if run.scenario.suspension == "trajopt_replay":
             assert "replay" in run.id
 
 
-@pytest.mark.parametrize("text, words", [
-    ("name: t\nruns: [{id: plan, scenario: {suspension: trajopt_replay}}]\n",
-     "runs[0].id: 'plan' replays an optimised plan: its id must contain "
-     "'replay'"),
-    ("name: t\nruns: [{id: a, scenario: {suspension: optimized}}]\n"
-     "crosscheck: [{prismatic: a, replay: zz}]\n",
-     "crosscheck[0].replay: 'zz' is not a run id"),
-    ("name: t\nruns: [{id: a}, {id: replay, scenario: {suspension: "
-     "trajopt_replay}}]\ncrosscheck: [{prismatic: a, replay: replay}]\n",
-     "crosscheck[0].prismatic: 'a' must be a suspension: optimized run, it "
-     "is baseline"),
-    ("name: t\nruns: [{id: a, scenario: {suspension: optimized}}, {id: "
-     "replay, scenario: {suspension: trajopt_replay, terrain: single_ramp}}]"
-     "\ncrosscheck: [{prismatic: a, replay: replay}]\n",
-     "crosscheck[0]: the runs are on different terrains"),
-    ("name: t\nruns: [{id: a, scenario: {trajopt: {knot_period_s: 0.05}}}]\n",
-     "runs[0].scenario.trajopt.knot_period_s: must lie in (0, 0.01] s"),
-    ("name: t\nruns: [{id: a, scenario: {trajopt: {limits: {stroke_m: -1}}}}]"
-     "\n", "runs[0].scenario.trajopt.limits.stroke_m: must be >= 0"),
-])
+@pytest.mark.parametrize(
+    "text, words",
+    [
+        (
+            "name: t\nruns: [{id: plan, scenario: {suspension: trajopt_replay}}]\n",
+            "runs[0].id: 'plan' replays an optimised plan: its id must contain "
+            "'replay'",
+        ),
+        (
+            "name: t\nruns: [{id: a, scenario: {suspension: optimized}}]\n"
+            "crosscheck: [{prismatic: a, replay: zz}]\n",
+            "crosscheck[0].replay: 'zz' is not a run id",
+        ),
+        (
+            "name: t\nruns: [{id: a}, {id: replay, scenario: {suspension: "
+            "trajopt_replay}}]\ncrosscheck: [{prismatic: a, replay: replay}]\n",
+            "crosscheck[0].prismatic: 'a' must be a suspension: optimized run, it "
+            "is baseline",
+        ),
+        (
+            "name: t\nruns: [{id: a, scenario: {suspension: optimized}}, {id: "
+            "replay, scenario: {suspension: trajopt_replay, terrain: single_ramp}}]"
+            "\ncrosscheck: [{prismatic: a, replay: replay}]\n",
+            "crosscheck[0]: the runs are on different terrains",
+        ),
+        (
+            "name: t\nruns: [{id: a, scenario: {trajopt: {knot_period_s: 0.05}}}]\n",
+            "runs[0].scenario.trajopt.knot_period_s: must lie in (0, 0.01] s",
+        ),
+        (
+            "name: t\nruns: [{id: a, scenario: {trajopt: {limits: {stroke_m: -1}}}}]"
+            "\n",
+            "runs[0].scenario.trajopt.limits.stroke_m: must be >= 0",
+        ),
+    ],
+)
 def test_bad_crosscheck_definitions(tmp_path, text, words):
     path = tmp_path / "s.yaml"
     path.write_text(text)
@@ -120,15 +135,30 @@ def test_report_has_the_crosscheck(small_study):
 
 def test_cli_infeasible_limit_exits_2_and_writes_nothing(tmp_path):
     scenario = tmp_path / "s.yaml"
-    scenario.write_text("suspension: trajopt_replay\nterrain: single_ramp\n"
-                        "duration_s: 14\ntrajopt: {limits: {stroke_m: 0.05}}"
-                        "\n")
+    scenario.write_text(
+        "suspension: trajopt_replay\nterrain: single_ramp\n"
+        "duration_s: 14\ntrajopt: {limits: {stroke_m: 0.05}}"
+        "\n"
+    )
     out = tmp_path / "out"
     result = subprocess.run(
-        [sys.executable, "-m", "sprayer_drake.cli", "simulate", "--scenario", str(scenario),
-         "--out", str(out)], capture_output=True, text=True)
+        [
+            sys.executable,
+            "-m",
+            "sprayer_drake.cli",
+            "simulate",
+            "--scenario",
+            str(scenario),
+            "--out",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert result.returncode == 2, result.stderr
     assert result.stderr.count("\n") == 1
-    assert "trajopt.limits: infeasible on single_ramp: stroke_m = 50.0 mm " \
-           "is too small" in result.stderr
+    assert (
+        "trajopt.limits: infeasible on single_ramp: stroke_m = 50.0 mm "
+        "is too small" in result.stderr
+    )
     assert not out.exists()

@@ -7,12 +7,26 @@ from sprayer_drake.scenario import Scenario
 from sprayer_drake.sim.diagram import build_diagram, free_input_names
 
 NAMED_SUBSYSTEMS = {
-    "plant", "scene_graph", "chassis_suspension", "strut_state_selector",
-    "strut_actuation_map", "boom_cylinder_preload", "chassis_motion",
-    "drive_controller", "wheel_torque_map", "actuation_sum", "tire_loads",
-    "boom_height_geometry", "ultrasonic_sensors", "boom_height_controller",
-    "control_mux", "state_logger", "tire_load_logger", "control_logger",
-    "actuation_logger", "boom_ground_contact",
+    "plant",
+    "scene_graph",
+    "chassis_suspension",
+    "strut_state_selector",
+    "strut_actuation_map",
+    "boom_cylinder_preload",
+    "chassis_motion",
+    "drive_controller",
+    "wheel_torque_map",
+    "actuation_sum",
+    "tire_loads",
+    "boom_height_geometry",
+    "ultrasonic_sensors",
+    "boom_height_controller",
+    "control_mux",
+    "state_logger",
+    "tire_load_logger",
+    "control_logger",
+    "actuation_logger",
+    "boom_ground_contact",
 }
 
 
@@ -30,7 +44,8 @@ def test_boom_control_off_locks_the_cylinders_instead():
     off = build_diagram(Scenario(boom_control=False))
     names = {s.get_name() for s in off.diagram.GetSystems()}
     assert names == (NAMED_SUBSYSTEMS - {"boom_height_controller"}) | {
-        "boom_cylinder_hold"}
+        "boom_cylinder_hold"
+    }
     plant = off.plant
     desired = plant.get_desired_state_input_port(off.model.instance)
     source, _ = off.diagram.connection_map()[(plant, desired.get_index())]
@@ -83,6 +98,7 @@ def test_contact_is_hydroelastic_for_every_tire(built):
     simulator = Simulator(built.diagram)
     simulator.AdvanceTo(0.01)
     results = plant.get_contact_results_output_port().Eval(
-        plant.GetMyContextFromRoot(simulator.get_context()))
+        plant.GetMyContextFromRoot(simulator.get_context())
+    )
     assert results.num_hydroelastic_contacts() == 4
     assert results.num_point_pair_contacts() == 0

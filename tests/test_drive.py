@@ -20,8 +20,9 @@ def test_speed_profile_sits_then_ramps_then_holds():
 
 
 def controller(**overrides):
-    return DriveController(DriveConfig(**overrides), 4.47, 15650.0, 3.048,
-                           LOADED_RADIUS_M)
+    return DriveController(
+        DriveConfig(**overrides), 4.47, 15650.0, 3.048, LOADED_RADIUS_M
+    )
 
 
 def test_torque_limit_and_power_limit():
@@ -38,13 +39,15 @@ def test_torque_limit_and_power_limit():
 def test_speed_integral_does_not_wind_up_while_saturated():
     drive = controller()
     integral = 0.0
-    for _ in range(500):   # 5 s stuck at 0 m/s with the reference at 4.47
+    for _ in range(500):  # 5 s stuck at 0 m/s with the reference at 4.47
         torque, integral, _ = drive.torques(20.0, np.zeros(4), integral)
     # the integral is held where the output just saturates: one step of
     # real speed lets the command leave saturation
     force_limit = 4 * CONFIG.wheel_torque_limit_N_m / LOADED_RADIUS_M
-    assert CONFIG.speed_kp_N_s_m * 4.47 + CONFIG.speed_ki_N_m * integral == \
-        pytest.approx(force_limit)
+    assert (
+        CONFIG.speed_kp_N_s_m * 4.47 + CONFIG.speed_ki_N_m * integral
+        == pytest.approx(force_limit)
+    )
 
 
 def test_differential_torque_turns_back_to_the_path():
@@ -60,13 +63,13 @@ def test_differential_torque_turns_back_to_the_path():
 
 def test_flat_run_holds_speed_and_line(flat_drive):
     log = flat_drive
-    after = log[log["time_s"] >= 8.0]   # 3 s after the launch at 5 s
+    after = log[log["time_s"] >= 8.0]  # 3 s after the launch at 5 s
     error = (after["speed_m_s"] - 4.47).abs().max()
     assert error < 0.05
     assert log["x_m"].iloc[-1] > 100.0
     assert log["y_m"].abs().max() < 0.3
     still = log[log["time_s"] < 5.0]
-    assert still["speed_m_s"].abs().max() < 0.01      # held still
+    assert still["speed_m_s"].abs().max() < 0.01  # held still
     assert still["x_m"].abs().max() < 0.01
 
 

@@ -37,10 +37,10 @@ def test_a_damaged_mesh_cache_entry_is_rebuilt(tmp_path, monkeypatch):
     monkeypatch.setenv("SPRAYER_DRAKE_CACHE", str(tmp_path))
     path = load_terrain("single_ramp").mesh_path()
     whole = path.read_bytes()
-    path.write_bytes(whole[: len(whole) // 3])          # truncated
+    path.write_bytes(whole[: len(whole) // 3])  # truncated
     assert load_terrain("single_ramp").mesh_path() == path
     assert path.read_bytes() == whole
-    path.with_name(path.name + ".sha256").unlink()      # no digest either
+    path.with_name(path.name + ".sha256").unlink()  # no digest either
     path.write_bytes(b"v 0 0 0\n")
     load_terrain("single_ramp").mesh_path()
     assert path.read_bytes() == whole
@@ -52,12 +52,24 @@ def test_an_unwritable_cache_is_refused_before_any_work(tmp_path):
     env = dict(os.environ, SPRAYER_DRAKE_CACHE=str(blocker / "cache"))
     out = tmp_path / "out"
     started = time.monotonic()
-    for command in (["simulate", "--terrain", "single_ramp", "--duration",
-                     "0.5", "--out", str(out)],
-                    ["study", str(SMOKE), "--out", str(out)]):
-        result = subprocess.run([sys.executable, "-m", "sprayer_drake.cli",
-                                 *command], capture_output=True, text=True,
-                                env=env)
+    for command in (
+        [
+            "simulate",
+            "--terrain",
+            "single_ramp",
+            "--duration",
+            "0.5",
+            "--out",
+            str(out),
+        ],
+        ["study", str(SMOKE), "--out", str(out)],
+    ):
+        result = subprocess.run(
+            [sys.executable, "-m", "sprayer_drake.cli", *command],
+            capture_output=True,
+            text=True,
+            env=env,
+        )
         assert result.returncode == 2, result.stderr
         assert "SPRAYER_DRAKE_CACHE" in result.stderr
         assert "Traceback" not in result.stderr
@@ -80,8 +92,9 @@ def test_resume_redoes_a_half_written_run_only(smoke, tmp_path):
     assert result.outcomes[kept.name].status == "resumed"
     assert (kept / "metrics.json").stat().st_mtime_ns == kept_mtime
     assert not (damaged / ".log.parquet.partial").exists()
-    assert (out / "metrics.csv").read_bytes() == \
-        (reference / "metrics.csv").read_bytes()
+    assert (out / "metrics.csv").read_bytes() == (
+        reference / "metrics.csv"
+    ).read_bytes()
 
 
 def _ctrl_c_default() -> None:
@@ -102,38 +115,63 @@ def test_ctrl_c_stops_the_study_and_resume_completes_it(smoke, tmp_path):
     # before it is delivered
     hanging = dict(os.environ, **{HANG_ENV: study.runs[1].id})
     process = subprocess.Popen(
-        [sys.executable, "-m", "sprayer_drake.cli", "study", str(SMOKE),
-         "--out", str(out), "--workers", "1", "--no-progress"],
-        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-        start_new_session=True, env=hanging, preexec_fn=_ctrl_c_default)
+        [
+            sys.executable,
+            "-m",
+            "sprayer_drake.cli",
+            "study",
+            str(SMOKE),
+            "--out",
+            str(out),
+            "--workers",
+            "1",
+            "--no-progress",
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        env=hanging,
+        preexec_fn=_ctrl_c_default,
+    )
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and not list(
-            out.glob("runs/*/run.json")):
+        out.glob("runs/*/run.json")
+    ):
         time.sleep(0.02)
     os.killpg(process.pid, signal.SIGINT)
     _, err = process.communicate(timeout=60)
     assert process.returncode == 130, err
     assert "continue with --resume" in err
-    deadline = time.monotonic() + 10           # workers wind down
-    while subprocess.run(["pgrep", "-g", str(process.pid)],
-                         capture_output=True).returncode == 0:
+    deadline = time.monotonic() + 10  # workers wind down
+    while (
+        subprocess.run(
+            ["pgrep", "-g", str(process.pid)], capture_output=True
+        ).returncode
+        == 0
+    ):
         assert time.monotonic() < deadline, "a worker outlived the study"
         time.sleep(0.2)
     assert not [p for p in out.rglob(".*") if p.is_file()], "half-written"
-    result = run_cli("study", str(SMOKE), "--out", str(out), "--resume",
-                     "--no-progress")
+    result = run_cli(
+        "study", str(SMOKE), "--out", str(out), "--resume", "--no-progress"
+    )
     assert result.returncode == 0, result.stderr
-    assert (out / "metrics.csv").read_bytes() == \
-        (reference / "metrics.csv").read_bytes()
+    assert (out / "metrics.csv").read_bytes() == (
+        reference / "metrics.csv"
+    ).read_bytes()
 
 
-TWO_RUNS = {"name": "budget", "runs": [
-    {"id": "short", "scenario": {"terrain": "flat", "duration_s": 0.4}},
-    {"id": "long", "scenario": {"terrain": "flat", "duration_s": 30.0}}]}
+TWO_RUNS = {
+    "name": "budget",
+    "runs": [
+        {"id": "short", "scenario": {"terrain": "flat", "duration_s": 0.4}},
+        {"id": "long", "scenario": {"terrain": "flat", "duration_s": 30.0}},
+    ],
+}
 
 
-def test_a_run_past_its_wall_time_budget_fails_and_the_other_goes_on(
-        tmp_path):
+def test_a_run_past_its_wall_time_budget_fails_and_the_other_goes_on(tmp_path):
     study = study_from_dict(dict(TWO_RUNS, max_run_wall_s=4.0))
     result = run_study(study, tmp_path / "out", workers=2, progress=False)
     assert result.outcomes["short"].status == "done"
@@ -143,8 +181,9 @@ def test_a_run_past_its_wall_time_budget_fails_and_the_other_goes_on(
     assert not (tmp_path / "out" / "runs" / "long" / "metrics.json").exists()
 
 
-def test_a_run_that_hangs_is_killed_and_the_other_goes_on(tmp_path,
-                                                          monkeypatch):
+def test_a_run_that_hangs_is_killed_and_the_other_goes_on(
+    tmp_path, monkeypatch
+):
     monkeypatch.setenv(HANG_ENV, "long")
     monkeypatch.setattr(runner, "HANG_GRACE_S", 10.0)
     study = study_from_dict(dict(TWO_RUNS, max_run_wall_s=3.0))
@@ -163,15 +202,27 @@ def test_a_machine_that_leaves_its_terrain_is_a_failed_run(tmp_path):
     heights = ["0.0"] * 18 + ["-10.0"] * 22
     header = "# x0_m: -10\n# y0_m: -4\n# dx_m: 1\n# dy_m: 1\n"
     (tmp_path / "cliff.csv").write_text(
-        header + "".join(",".join(heights) + "\n" for _ in range(9)))
+        header + "".join(",".join(heights) + "\n" for _ in range(9))
+    )
     out = tmp_path / "out"
-    result = run_cli("simulate", "--terrain", str(tmp_path / "cliff.csv"),
-                     "--speed", "3", "--duration", "12", "--out", str(out))
+    result = run_cli(
+        "simulate",
+        "--terrain",
+        str(tmp_path / "cliff.csv"),
+        "--speed",
+        "3",
+        "--duration",
+        "12",
+        "--out",
+        str(out),
+    )
     assert result.returncode == 1, result.stderr
     assert "simulation failed" in result.stderr
-    assert ("every tire lost contact" in result.stderr
-            or "rolled over" in result.stderr
-            or "left the terrain" in result.stderr), result.stderr
+    assert (
+        "every tire lost contact" in result.stderr
+        or "rolled over" in result.stderr
+        or "left the terrain" in result.stderr
+    ), result.stderr
     assert not out.exists()
 
 
@@ -182,14 +233,26 @@ def test_simulate_replaces_an_earlier_run_whole(tmp_path):
     from importlib import metadata
 
     out = tmp_path / "run"
-    first = run_cli("simulate", "--terrain", "flat", "--duration", "0.3",
-                    "--replay", "--out", str(out))
+    first = run_cli(
+        "simulate",
+        "--terrain",
+        "flat",
+        "--duration",
+        "0.3",
+        "--replay",
+        "--out",
+        str(out),
+    )
     assert first.returncode == 0, first.stderr
     assert (out / "replay.html").is_file()
-    second = run_cli("simulate", "--terrain", "flat", "--duration", "0.3",
-                     "--out", str(out))
+    second = run_cli(
+        "simulate", "--terrain", "flat", "--duration", "0.3", "--out", str(out)
+    )
     assert second.returncode == 0, second.stderr
     assert sorted(p.name for p in out.iterdir()) == [
-        "log.parquet", "metrics.json", "run.json"]
+        "log.parquet",
+        "metrics.json",
+        "run.json",
+    ]
     run = json.loads((out / "run.json").read_text())
     assert run["drake_version"] == metadata.version("drake")

@@ -25,12 +25,13 @@ def hanging(tmp_path, monkeypatch):
     """A LocalBackend whose one worker has started a run that hangs; its
     pid."""
     run = load_study(SMOKE).runs[0]
-    monkeypatch.setenv(HANG_ENV, run.id)          # inherited by the worker
+    monkeypatch.setenv(HANG_ENV, run.id)  # inherited by the worker
     backend = LocalBackend(1)
     folder = tmp_path / run.id
     folder.mkdir()
-    future = backend.submit(Task(run.id, run.scenario_input, str(SMOKE),
-                                 str(folder), "smoke"))
+    future = backend.submit(
+        Task(run.id, run.scenario_input, str(SMOKE), str(folder), "smoke")
+    )
     deadline = time.monotonic() + 120
     while not any(e[0] == "start" for e in backend.events_now()):
         assert time.monotonic() < deadline, "the worker never started"
@@ -45,7 +46,7 @@ def _alive(pid: int) -> bool:
         os.kill(pid, 0)
     except ProcessLookupError:
         return False
-    try:        # a zombie (exited, not yet reaped) counts as gone
+    try:  # a zombie (exited, not yet reaped) counts as gone
         with open(f"/proc/{pid}/stat") as f:
             return f.read().split(")")[-1].split()[0] != "Z"
     except FileNotFoundError:
@@ -56,14 +57,16 @@ def test_a_worker_ignores_ctrl_c_and_abort_ends_it(hanging):
     backend, future, pid = hanging
     os.kill(pid, signal.SIGINT)
     time.sleep(1.0)
-    assert _alive(pid) and not future.done(), \
+    assert _alive(pid) and not future.done(), (
         "the worker took the study's interrupt"
+    )
     backend.abort()
     assert not _alive(pid)
 
 
 def test_abort_ends_the_workers_when_the_interrupt_left_the_pool_locked(
-        hanging):
+    hanging,
+):
     """A KeyboardInterrupt inside ``submit`` can leave the pool's shutdown
     lock held; ``shutdown`` would then wait for it forever (the study's
     process hung, its worker sleeping on)."""
@@ -97,9 +100,12 @@ def test_the_watchdog_ends_a_command_whose_unwinding_hangs():
     nobody will release: the command still leaves, 130, with its
     message."""
     process = subprocess.Popen(
-        [sys.executable, "-c", WATCHDOG_PROBE], stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE, text=True,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+        [sys.executable, "-c", WATCHDOG_PROBE],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     assert process.stdout.readline().strip() == "ready"
     process.send_signal(signal.SIGINT)
     _, err = process.communicate(timeout=30)

@@ -18,12 +18,13 @@ from sprayer_drake.core.naming import CORNERS
 def test_rms_of_a_sine():
     t = np.linspace(0, 10, 100001)
     assert rms(3.0 * np.sin(2 * np.pi * 2 * t)) == pytest.approx(
-        3.0 / np.sqrt(2), rel=1e-4)
+        3.0 / np.sqrt(2), rel=1e-4
+    )
 
 
 def test_rms_accel_comfort_is_root_sum_square_of_zero_mean_rms():
     t = np.linspace(0, 10, 100001)
-    ax = 1.0 * np.sin(2 * np.pi * t) + 5.0       # offset is removed
+    ax = 1.0 * np.sin(2 * np.pi * t) + 5.0  # offset is removed
     ay = 2.0 * np.sin(2 * np.pi * 3 * t)
     az = 2.0 * np.sin(2 * np.pi * 5 * t) - 9.81
     expected = np.sqrt(0.5 * (1 + 4 + 4))
@@ -41,16 +42,20 @@ G = 9.81
 
 def synthetic_log(duration=10.0, fs=100.0):
     t = np.arange(0, duration + 1e-9, 1 / fs)
-    cols = {"time_s": t, "x_m": t, "speed_m_s": np.ones_like(t),
-            "chassis_roll_deg": np.where(t >= 5, 2.0, 0.0),
-            "chassis_pitch_deg": np.zeros_like(t),
-            "chassis_roll_rate_deg_s": np.zeros_like(t),
-            "chassis_pitch_rate_deg_s": np.zeros_like(t),
-            "cab_acc_x_m_s2": np.zeros_like(t),
-            "cab_acc_y_m_s2": np.zeros_like(t),
-            "cab_acc_z_m_s2": np.sin(2 * np.pi * t),
-            "boom_height_R_outer_mm": 1270 + np.where(t >= 5, 10.0 * (
-                (np.arange(len(t)) % 2) * 2 - 1), 500.0)}
+    cols = {
+        "time_s": t,
+        "x_m": t,
+        "speed_m_s": np.ones_like(t),
+        "chassis_roll_deg": np.where(t >= 5, 2.0, 0.0),
+        "chassis_pitch_deg": np.zeros_like(t),
+        "chassis_roll_rate_deg_s": np.zeros_like(t),
+        "chassis_pitch_rate_deg_s": np.zeros_like(t),
+        "cab_acc_x_m_s2": np.zeros_like(t),
+        "cab_acc_y_m_s2": np.zeros_like(t),
+        "cab_acc_z_m_s2": np.sin(2 * np.pi * t),
+        "boom_height_R_outer_mm": 1270
+        + np.where(t >= 5, 10.0 * ((np.arange(len(t)) % 2) * 2 - 1), 500.0),
+    }
     for i, c in enumerate(CORNERS):
         cols[f"stroke_{c}_mm"] = np.full_like(t, 50.0 * i)
         cols[f"stroke_rate_{c}_mm_s"] = np.full_like(t, 10.0 * (i + 1))
@@ -64,22 +69,24 @@ def with_level_seat_accelerometer(log):
     """The specific-force columns of a cab that stays level: the kinematic
     acceleration with +g along z."""
     for axis in "xyz":
-        log[f"cab_specific_force_{axis}_m_s2"] = (
-            log[f"cab_acc_{axis}_m_s2"] + (G if axis == "z" else 0.0))
+        log[f"cab_specific_force_{axis}_m_s2"] = log[
+            f"cab_acc_{axis}_m_s2"
+        ] + (G if axis == "z" else 0.0)
     return log
 
 
 def test_metrics_use_the_window_after_initialisation():
     m = compute_metrics(synthetic_log(), start_s=5.0)
     assert m["window_start_s"] == 5.0
-    assert m["max_tire_load_N"] == pytest.approx(40e3 + 3)   # 99 kN is before
+    assert m["max_tire_load_N"] == pytest.approx(40e3 + 3)  # 99 kN is before
     assert m["roll_rms_deg"] == pytest.approx(2.0)
     assert m["boom_height_std_mm"] == pytest.approx(10.0, rel=0.01)
     assert m["stroke_in_range_pct_101_6"] == pytest.approx(75.0)
     assert m["stroke_in_range_pct_152_4"] == pytest.approx(100.0)
     assert m["cylinder_force_max_N"] == pytest.approx(120e3)
-    assert m["rms_accel_comfort_m_s2"] == pytest.approx(1 / np.sqrt(2),
-                                                        rel=1e-2)
+    assert m["rms_accel_comfort_m_s2"] == pytest.approx(
+        1 / np.sqrt(2), rel=1e-2
+    )
     # p95 of pooled |rates| 10, 20, 30, 40 mm/s
     assert m["stroke_rate_p95_mm_s"] == pytest.approx(40.0)
 
@@ -100,11 +107,13 @@ def test_iso2631_metrics_of_a_vertical_sine():
     assert m["iso2631_awx_m_s2"] == 0.0
     assert m["iso2631_crest_factor_z"] == pytest.approx(np.sqrt(2), rel=0.01)
     # unweighted equation 1 sees the full 1/sqrt(2)
-    assert m["rms_accel_comfort_m_s2"] == pytest.approx(1 / np.sqrt(2),
-                                                        rel=1e-3)
+    assert m["rms_accel_comfort_m_s2"] == pytest.approx(
+        1 / np.sqrt(2), rel=1e-3
+    )
     assert m["iso2631_mtvv_z_m_s2"] == pytest.approx(expected, rel=0.02)
     assert m["iso2631_av_kinematic_m_s2"] == pytest.approx(
-        m["iso2631_av_m_s2"])       # a level cab: gravity is only an offset
+        m["iso2631_av_m_s2"]
+    )  # a level cab: gravity is only an offset
 
 
 def test_comfort_is_measured_on_what_a_seat_accelerometer_reads():
@@ -120,10 +129,11 @@ def test_comfort_is_measured_on_what_a_seat_accelerometer_reads():
     log["cab_specific_force_z_m_s2"] = G * np.cos(roll)
     m = compute_metrics(log, start_s=5.0)
     assert m["rms_accel_comfort_kinematic_m_s2"] == 0.0
-    lateral = G * np.sin(np.radians(5.0)) / np.sqrt(2)     # 0.605 m/s^2
+    lateral = G * np.sin(np.radians(5.0)) / np.sqrt(2)  # 0.605 m/s^2
     assert m["rms_accel_comfort_m_s2"] == pytest.approx(lateral, rel=0.01)
     assert m["iso2631_awy_m_s2"] == pytest.approx(
-        lateral * abs(weighting_response(1.0, "Wd")), rel=0.02)
+        lateral * abs(weighting_response(1.0, "Wd")), rel=0.02
+    )
     assert m["iso2631_av_kinematic_m_s2"] == 0.0
 
 
@@ -134,15 +144,17 @@ def test_stop_episodes_are_counted_merged_and_timed():
     t = log["time_s"].to_numpy()
     stroke = np.zeros_like(t)
     stroke[(t >= 8.0) & (t < 8.5)] = 105.0
-    stroke[(t >= 8.6) & (t < 9.0)] = 103.0          # a bounce: same episode
-    stroke[(t >= 14.0) & (t < 14.2)] = 101.6        # at the stop counts
+    stroke[(t >= 8.6) & (t < 9.0)] = 103.0  # a bounce: same episode
+    stroke[(t >= 14.0) & (t < 14.2)] = 101.6  # at the stop counts
     log["stroke_FR_mm"] = stroke
     m = compute_metrics(log, start_s=5.0)
     assert m["extension_stop_episodes_FR"] == 2
     assert m["extension_stop_episode_1_FR_s"] == pytest.approx(
-        0.5 * (8.0 + 8.99))
+        0.5 * (8.0 + 8.99)
+    )
     assert m["extension_stop_episode_2_FR_s"] == pytest.approx(
-        0.5 * (14.0 + 14.19))
+        0.5 * (14.0 + 14.19)
+    )
     assert "extension_stop_episode_3_FR_s" not in m
     assert m["extension_stop_s_FR"] == pytest.approx(0.5 + 0.4 + 0.2)
     assert m["compression_stop_episodes_FR"] == 0
@@ -151,11 +163,13 @@ def test_stop_episodes_are_counted_merged_and_timed():
     assert m["extension_stop_episodes_RR"] == 1
 
 
-def test_every_metric_a_run_produces_is_a_known_name(settled_flat,
-                                                     settled_flat_optimized):
+def test_every_metric_a_run_produces_is_a_known_name(
+    settled_flat, settled_flat_optimized
+):
     """The names a calibration target may use (metric_names) cover every
     metric of a baseline and an optimized run, and no more than that."""
     from sprayer_drake.analysis.metrics import metric_names
+
     known = metric_names()
     for log in (settled_flat, settled_flat_optimized):
         names = compute_metrics(log)

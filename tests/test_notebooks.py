@@ -13,13 +13,20 @@ from nbclient import NotebookClient
 
 from sprayer_drake.core.settings import FAST_ENV
 
-NOTEBOOKS = sorted((Path(__file__).resolve().parents[1] / "notebooks")
-                   .glob("*.ipynb"))
+NOTEBOOKS = sorted(
+    (Path(__file__).resolve().parents[1] / "notebooks").glob("*.ipynb")
+)
 
 
 def test_there_are_notebooks():
-    assert [p.name[:2] for p in NOTEBOOKS] == ["01", "02", "03", "04", "05",
-                                             "06"]
+    assert [p.name[:2] for p in NOTEBOOKS] == [
+        "01",
+        "02",
+        "03",
+        "04",
+        "05",
+        "06",
+    ]
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
@@ -34,20 +41,26 @@ def test_notebook_is_stored_without_outputs(path):
 def test_notebook_runs(path, tmp_path, monkeypatch):
     monkeypatch.setenv(FAST_ENV, "1")
     notebook = nbformat.read(path, as_version=4)
-    client = NotebookClient(notebook, timeout=600, kernel_name="python3",
-                            resources={"metadata": {"path": str(tmp_path)}})
-    client.execute()      # raises CellExecutionError on any failing cell
+    client = NotebookClient(
+        notebook,
+        timeout=600,
+        kernel_name="python3",
+        resources={"metadata": {"path": str(tmp_path)}},
+    )
+    client.execute()  # raises CellExecutionError on any failing cell
     for index, cell in enumerate(notebook.cells):
         outputs = cell.get("outputs", [])
         for output in outputs:
             assert output.get("output_type") != "error"
             text = output.get("data", {}).get("text/plain", "")
-            assert not ("<Figure size" in text and "image/png" not in
-                        output.get("data", {})), (
-                f"cell {index} shows a figure as text, not as an image")
+            assert not (
+                "<Figure size" in text
+                and "image/png" not in output.get("data", {})
+            ), f"cell {index} shows a figure as text, not as an image"
         if "figure" in cell.get("metadata", {}).get("tags", []):
             assert any("image/png" in o.get("data", {}) for o in outputs), (
-                f"figure cell {index} produced no image")
+                f"figure cell {index} produced no image"
+            )
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)

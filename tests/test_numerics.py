@@ -11,9 +11,16 @@ def caveats(**overrides):
     return numerics_caveats(load_scenario(None, overrides))
 
 
-@pytest.mark.parametrize("terrain", [
-    "flat", "single_ramp", "aggressive", "aggressive:dx=0.3:dy=0.4",
-    "iso8608:C"])
+@pytest.mark.parametrize(
+    "terrain",
+    [
+        "flat",
+        "single_ramp",
+        "aggressive",
+        "aggressive:dx=0.3:dy=0.4",
+        "iso8608:C",
+    ],
+)
 def test_baseline_gets_no_note(terrain):
     """Within 2 % at the defaults on both measured terrains (the baseline
     has no stiff subsystem to rattle)."""
@@ -25,21 +32,46 @@ def test_optimized_ramp_names_only_its_peak_load():
     assert "max tire load on the single ramp is low at a 2 ms step" in note
     assert "comfort" not in note
     assert "plant.time_step: 0.0005" in note
-    assert len(caveats(suspension="optimized", terrain="single_ramp",
-                       **{"plant.time_step": 0.001})) == 1
-    assert caveats(suspension="optimized", terrain="single_ramp",
-                   **{"plant.time_step": 0.0005}) == []
+    assert (
+        len(
+            caveats(
+                suspension="optimized",
+                terrain="single_ramp",
+                **{"plant.time_step": 0.001},
+            )
+        )
+        == 1
+    )
+    assert (
+        caveats(
+            suspension="optimized",
+            terrain="single_ramp",
+            **{"plant.time_step": 0.0005},
+        )
+        == []
+    )
 
 
 def test_optimized_aggressive_is_covered_at_the_defaults():
     assert caveats(suspension="optimized", terrain="aggressive") == []
-    assert caveats(suspension="optimized", terrain="aggressive",
-                   **{"plant.time_step": 0.0005}) == []
+    assert (
+        caveats(
+            suspension="optimized",
+            terrain="aggressive",
+            **{"plant.time_step": 0.0005},
+        )
+        == []
+    )
     # a coarser step or a uniform grid was never measured to convergence
-    for overrides in ({"terrain": "aggressive",
-                       "plant.time_step": 0.004, "log_period_s": 0.004},
-                      {"terrain": "aggressive:dx=0.1:dy=0.2"},
-                      {"terrain": "aggressive:dx=0.2:dy=0.2"}):
+    for overrides in (
+        {
+            "terrain": "aggressive",
+            "plant.time_step": 0.004,
+            "log_period_s": 0.004,
+        },
+        {"terrain": "aggressive:dx=0.1:dy=0.2"},
+        {"terrain": "aggressive:dx=0.2:dy=0.2"},
+    ):
         (note,) = caveats(suspension="optimized", **overrides)
         assert "were not checked for convergence" in note
 
@@ -58,12 +90,17 @@ def test_the_paper_study_uses_the_defaults():
     # runs (boom contact off and on): predictions on a field no
     # convergence study has measured, they say so
     assert [r.id for r in paper.runs if numerics_caveats(r.scenario)] == [
-        "optimized_single_ramp", "optimized_aggressive_identified",
-        "optimized_aggressive_identified_contact"]
+        "optimized_single_ramp",
+        "optimized_aggressive_identified",
+        "optimized_aggressive_identified_contact",
+    ]
     crosscheck = load_study("trajopt_crosscheck")
-    flagged = {r.scenario.suspension for r in crosscheck.runs
-               if numerics_caveats(r.scenario)}
-    assert flagged == {"optimized"}        # the ramp's peak load
+    flagged = {
+        r.scenario.suspension
+        for r in crosscheck.runs
+        if numerics_caveats(r.scenario)
+    }
+    assert flagged == {"optimized"}  # the ramp's peak load
 
 
 def test_a_run_carries_its_caveats(ramp_optimized):

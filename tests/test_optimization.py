@@ -20,11 +20,14 @@ def settled(log):
     return log[log["time_s"] >= SETTLE_S].mean()
 
 
-def test_static_tire_loads_match_baseline(settled_flat, settled_flat_optimized):
+def test_static_tire_loads_match_baseline(
+    settled_flat, settled_flat_optimized
+):
     base, opt = settled(settled_flat), settled(settled_flat_optimized)
     for c in CORNERS:
-        assert opt[f"tire_fz_{c}_N"] == pytest.approx(base[f"tire_fz_{c}_N"],
-                                                      rel=0.01), c
+        assert opt[f"tire_fz_{c}_N"] == pytest.approx(
+            base[f"tire_fz_{c}_N"], rel=0.01
+        ), c
 
 
 def test_static_corner_heights(settled_flat_optimized):
@@ -38,8 +41,7 @@ def test_static_corner_heights(settled_flat_optimized):
         # the 10 mm the paper's method allows it
         deflection = joint - s[f"corner_height_{c}_mm"]
         assert 1.0 < deflection < 5.0, c
-        assert s[f"corner_height_{c}_mm"] == pytest.approx(1614.0,
-                                                           abs=10.0), c
+        assert s[f"corner_height_{c}_mm"] == pytest.approx(1614.0, abs=10.0), c
         assert s[f"cylinder_force_{c}_N"] > 30e3
 
 
@@ -61,6 +63,7 @@ def test_ramp_stroke_mirrors_the_ramp(ramp_optimized):
     assert stroke.min() < -TRAVEL_MM
     # and extends back once past the ramp (x of the ramp's end + 5 m)
     from sprayer_drake.terrain.library import RAMP_FOOT_X_M, RAMP_LENGTH_M
+
     after = x_fr > RAMP_FOOT_X_M + RAMP_LENGTH_M + 5.0
     assert np.abs(np.median(stroke[after])) < 20.0
 
@@ -75,28 +78,38 @@ def test_ramp_holds_the_corner_to_optimization_tire_distance(ramp_optimized):
     assert np.percentile((height - 1614.0).abs(), 99) < 10.0
 
 
-def test_ramp_roll_at_most_half_the_baseline(ramp_optimized,
-                                             ramp_control_on_off):
-    baseline = ramp_control_on_off[True]          # same scenario, baseline
-    assert ramp_optimized["chassis_roll_deg"].abs().max() <= \
-        0.5 * baseline["chassis_roll_deg"].abs().max()
+def test_ramp_roll_at_most_half_the_baseline(
+    ramp_optimized, ramp_control_on_off
+):
+    baseline = ramp_control_on_off[True]  # same scenario, baseline
+    assert (
+        ramp_optimized["chassis_roll_deg"].abs().max()
+        <= 0.5 * baseline["chassis_roll_deg"].abs().max()
+    )
 
 
 def test_baseline_ramp_compresses_then_hits_the_extension_stop(
-        ramp_control_on_off):
+    ramp_control_on_off,
+):
     log = ramp_control_on_off[True]
     stroke = log["stroke_FR_mm"].to_numpy()
     i_min, i_max = int(np.argmin(stroke)), int(np.argmax(stroke))
-    assert stroke[i_min] < -30.0 and i_min < i_max    # compression first
-    assert stroke[i_max] > TRAVEL_MM                  # into the stop
+    assert stroke[i_min] < -30.0 and i_min < i_max  # compression first
+    assert stroke[i_max] > TRAVEL_MM  # into the stop
     assert log["hard_stop_force_FR_N"].min() < -1000.0
 
 
 def test_stable_on_aggressive_terrain_at_the_baseline_step():
     """5.36 m/s over the first terrace (crossed at 17.5 s) at the default
     step."""
-    log = simulate(Scenario(suspension="optimized", terrain="aggressive",
-                            speed_m_s=5.36, duration_s=20.0))
+    log = simulate(
+        Scenario(
+            suspension="optimized",
+            terrain="aggressive",
+            speed_m_s=5.36,
+            duration_s=20.0,
+        )
+    )
     assert np.all(np.isfinite(log.select_dtypes("number").to_numpy()))
     assert log["speed_m_s"].iloc[-1] == pytest.approx(5.36, abs=0.3)
     assert log["chassis_roll_rate_deg_s"].abs().max() < 200.0
@@ -106,16 +119,31 @@ def test_stable_on_aggressive_terrain_at_the_baseline_step():
 
 def plant_inventory(built):
     plant = built.plant
-    bodies = {(plant.GetModelInstanceName(b.model_instance()), b.name(),
-               round(b.default_mass(), 6))
-              for b in (plant.get_body(BodyIndex(i))
-                        for i in range(1, plant.num_bodies()))}  # not world
-    joints = {(plant.GetModelInstanceName(j.model_instance()), j.name(),
-               j.type_name())
-              for j in (plant.get_joint(i) for i in plant.GetJointIndices())}
-    actuators = {(a.name(), a.has_controller())
-                 for a in (plant.get_joint_actuator(i)
-                           for i in plant.GetJointActuatorIndices())}
+    bodies = {
+        (
+            plant.GetModelInstanceName(b.model_instance()),
+            b.name(),
+            round(b.default_mass(), 6),
+        )
+        for b in (
+            plant.get_body(BodyIndex(i)) for i in range(1, plant.num_bodies())
+        )
+    }  # not world
+    joints = {
+        (
+            plant.GetModelInstanceName(j.model_instance()),
+            j.name(),
+            j.type_name(),
+        )
+        for j in (plant.get_joint(i) for i in plant.GetJointIndices())
+    }
+    actuators = {
+        (a.name(), a.has_controller())
+        for a in (
+            plant.get_joint_actuator(i)
+            for i in plant.GetJointActuatorIndices()
+        )
+    }
     return bodies, joints, actuators
 
 
@@ -124,36 +152,51 @@ def test_diagram_differs_exactly_as_the_paper_says():
     opt = build_diagram(Scenario(suspension="optimized"))
     systems = lambda b: {s.get_name() for s in b.diagram.GetSystems()}
     assert systems(opt) - systems(base) == {
-        f"optimization_equilibrium_{c}" for c in CORNERS}
+        f"optimization_equilibrium_{c}" for c in CORNERS
+    }
     assert systems(base) - systems(opt) == set()
     # the air spring force and the hard stops are disabled
-    assert base.suspension.air_spring_enabled and \
-        base.suspension.hard_stops_enabled
+    assert (
+        base.suspension.air_spring_enabled
+        and base.suspension.hard_stops_enabled
+    )
     assert not opt.suspension.air_spring_enabled
     assert not opt.suspension.hard_stops_enabled
     # the plant gains the four optimization subsystems and the rim ballast
     (b_bodies, b_joints, b_act), (o_bodies, o_joints, o_act) = (
-        plant_inventory(base), plant_inventory(opt))
+        plant_inventory(base),
+        plant_inventory(opt),
+    )
     assert b_bodies <= o_bodies and b_joints <= o_joints and b_act <= o_act
     added_bodies = o_bodies - b_bodies
     assert {(i, n) for i, n, _ in added_bodies} == (
-        {(f"optimization_{c}::optimization_tire", n) for c in CORNERS
-         for n in ("fork", "wheel")}
-        | {(f"sprayer::{c}", "rim_ballast") for c in CORNERS})
+        {
+            (f"optimization_{c}::optimization_tire", n)
+            for c in CORNERS
+            for n in ("fork", "wheel")
+        }
+        | {(f"sprayer::{c}", "rim_ballast") for c in CORNERS}
+    )
     ballast = {i: m for i, n, m in added_bodies if n == "rim_ballast"}
     for k, c in enumerate(CORNERS):
         g = 9.81
         assert ballast[f"sprayer::{c}"] == pytest.approx(
-            base.static_loads.strut_load_N[k] / g)
+            base.static_loads.strut_load_N[k] / g
+        )
     opt_models = [f"optimization_{c}::optimization_tire" for c in CORNERS]
     assert o_joints - b_joints == (
-        {(m, f"optimization_{c}", "prismatic")
-         for m, c in zip(opt_models, CORNERS)}
+        {
+            (m, f"optimization_{c}", "prismatic")
+            for m, c in zip(opt_models, CORNERS)
+        }
         | {(m, "axle", "revolute") for m in opt_models}
-        | {(f"sprayer::{c}", "spindle_welds_to_rim_ballast", "weld")
-           for c in CORNERS})
+        | {
+            (f"sprayer::{c}", "spindle_welds_to_rim_ballast", "weld")
+            for c in CORNERS
+        }
+    )
     assert o_act - b_act == {(f"optimization_{c}", True) for c in CORNERS}
     for c, corner in opt.optimization.items():
         gains = corner.actuator.get_controller_gains()
-        assert (gains.p, gains.d) == (1e8, 1e6)        # Table 1
+        assert (gains.p, gains.d) == (1e8, 1e6)  # Table 1
         assert corner.joint.get_default_translation() == 1.614

@@ -16,29 +16,58 @@ from sprayer_drake.study.spec import STUDY_KEYS, study_from_dict
 from sprayer_drake.terrain.readers import read_heightmap_csv
 from sprayer_drake.terrain.specs import load_terrain
 
-BOUNDED = settings(max_examples=100, deadline=None, derandomize=True,
-                   phases=[Phase.explicit, Phase.generate],
-                   suppress_health_check=[HealthCheck.too_slow,
-                                          HealthCheck.function_scoped_fixture])
+BOUNDED = settings(
+    max_examples=100,
+    deadline=None,
+    derandomize=True,
+    phases=[Phase.explicit, Phase.generate],
+    suppress_health_check=[
+        HealthCheck.too_slow,
+        HealthCheck.function_scoped_fixture,
+    ],
+)
 """A fixed seed (derandomize), a bounded number of examples and no
 shrinking: the same inputs every run, in bounded time (a failure reports
 its example as generated)."""
 SCENARIO_FIELDS = [f.name for f in dataclasses.fields(Scenario)]
-NESTED = {"plant": ["time_step", "contact_model", "penetration_allowance"],
-          "air_spring": ["effective_area_m2", "damping_rebound_N_s_m"],
-          "sensors": ["noise_seed", "positions_y_m", "latency_s"],
-          "aggressive_terrain": ["first_terrace", "long_wave", "fade_in_m"],
-          "trajopt": ["solver", "limits", "knot_period_s"]}
+NESTED = {
+    "plant": ["time_step", "contact_model", "penetration_allowance"],
+    "air_spring": ["effective_area_m2", "damping_rebound_N_s_m"],
+    "sensors": ["noise_seed", "positions_y_m", "latency_s"],
+    "aggressive_terrain": ["first_terrace", "long_wave", "fade_in_m"],
+    "trajopt": ["solver", "limits", "knot_period_s"],
+}
 
-leaves = (st.none() | st.booleans() | st.integers(-10 ** 6, 10 ** 6)
-          | st.floats(allow_nan=True, allow_infinity=True)
-          | st.text(max_size=8)
-          | st.sampled_from(["flat", "single_ramp", "aggressive", "1e6",
-                             "baseline", "optimized", "iso8608:C"]))
-values = st.recursive(leaves, lambda children: (
-    st.lists(children, max_size=3)
-    | st.dictionaries(st.text(max_size=6) | st.sampled_from(
-        sum(NESTED.values(), [])), children, max_size=3)), max_leaves=8)
+leaves = (
+    st.none()
+    | st.booleans()
+    | st.integers(-(10**6), 10**6)
+    | st.floats(allow_nan=True, allow_infinity=True)
+    | st.text(max_size=8)
+    | st.sampled_from(
+        [
+            "flat",
+            "single_ramp",
+            "aggressive",
+            "1e6",
+            "baseline",
+            "optimized",
+            "iso8608:C",
+        ]
+    )
+)
+values = st.recursive(
+    leaves,
+    lambda children: (
+        st.lists(children, max_size=3)
+        | st.dictionaries(
+            st.text(max_size=6) | st.sampled_from(sum(NESTED.values(), [])),
+            children,
+            max_size=3,
+        )
+    ),
+    max_leaves=8,
+)
 
 
 def scenario_like():
@@ -66,11 +95,21 @@ def test_scenario_parser(data):
 
 
 @BOUNDED
-@given(st.dictionaries(st.sampled_from(list(STUDY_KEYS)) | st.text(max_size=6),
-                       values | st.lists(st.dictionaries(
-                           st.sampled_from(["id", "scenario", "description"]),
-                           values | scenario_like(), max_size=3),
-                           max_size=3), max_size=5))
+@given(
+    st.dictionaries(
+        st.sampled_from(list(STUDY_KEYS)) | st.text(max_size=6),
+        values
+        | st.lists(
+            st.dictionaries(
+                st.sampled_from(["id", "scenario", "description"]),
+                values | scenario_like(),
+                max_size=3,
+            ),
+            max_size=3,
+        ),
+        max_size=5,
+    )
+)
 def test_study_parser(data):
     parse_or_input_error(study_from_dict, data)
 
@@ -79,37 +118,90 @@ SWEEP_KEYS = ["design", "parameters", "samples", "seed", "id", "scenario"]
 
 
 @BOUNDED
-@given(st.dictionaries(st.sampled_from(SWEEP_KEYS), values | st.sampled_from(
-    ["grid", "list", "sobol", "lhs"]) | st.dictionaries(
-    st.sampled_from(["speed_m_s", "duration_s", "terrain", "nope"]),
-    values, max_size=2), max_size=4))
+@given(
+    st.dictionaries(
+        st.sampled_from(SWEEP_KEYS),
+        values
+        | st.sampled_from(["grid", "list", "sobol", "lhs"])
+        | st.dictionaries(
+            st.sampled_from(["speed_m_s", "duration_s", "terrain", "nope"]),
+            values,
+            max_size=2,
+        ),
+        max_size=4,
+    )
+)
 def test_sweep_parser(sweep):
-    parse_or_input_error(study_from_dict, {"name": "s", "sweep": sweep,
-                                           "defaults": {"duration_s": 0.4}})
+    parse_or_input_error(
+        study_from_dict,
+        {"name": "s", "sweep": sweep, "defaults": {"duration_s": 0.4}},
+    )
 
 
-CALIBRATION_KEYS = ["name", "scenario", "parameters", "targets",
-                    "regularisation", "optimizer", "sensitivity"]
+CALIBRATION_KEYS = [
+    "name",
+    "scenario",
+    "parameters",
+    "targets",
+    "regularisation",
+    "optimizer",
+    "sensitivity",
+]
 
 
 @BOUNDED
-@given(st.dictionaries(st.sampled_from(CALIBRATION_KEYS), values
-                       | st.dictionaries(st.sampled_from(
-                           ["speed_m_s", "metrics", "min", "max",
-                            "max_tire_load_N", "value", "tolerance"]),
-                           values, max_size=3), max_size=6))
+@given(
+    st.dictionaries(
+        st.sampled_from(CALIBRATION_KEYS),
+        values
+        | st.dictionaries(
+            st.sampled_from(
+                [
+                    "speed_m_s",
+                    "metrics",
+                    "min",
+                    "max",
+                    "max_tire_load_N",
+                    "value",
+                    "tolerance",
+                ]
+            ),
+            values,
+            max_size=3,
+        ),
+        max_size=6,
+    )
+)
 def test_calibration_parser(data):
     parse_or_input_error(calibration_from_dict, data)
 
 
-TERRAIN_KEYS = ["kind", "class", "seed", "length_m", "width_m", "file",
-                "dx_m", "dy_m", "first_terrace", "long_wave", "fade_in_m"]
+TERRAIN_KEYS = [
+    "kind",
+    "class",
+    "seed",
+    "length_m",
+    "width_m",
+    "file",
+    "dx_m",
+    "dy_m",
+    "first_terrace",
+    "long_wave",
+    "fade_in_m",
+]
 
 
 @BOUNDED
-@given(st.dictionaries(st.sampled_from(TERRAIN_KEYS), values | st.sampled_from(
-    ["flat", "iso8608", "aggressive", "heightmap", "C", "x.csv"]),
-    max_size=4))
+@given(
+    st.dictionaries(
+        st.sampled_from(TERRAIN_KEYS),
+        values
+        | st.sampled_from(
+            ["flat", "iso8608", "aggressive", "heightmap", "C", "x.csv"]
+        ),
+        max_size=4,
+    )
+)
 def test_terrain_file_parser(tmp_path_factory, data):
     import yaml
 
@@ -119,12 +211,21 @@ def test_terrain_file_parser(tmp_path_factory, data):
 
 
 @BOUNDED
-@given(st.binary(max_size=300) | st.text(max_size=300).map(str.encode)
-       | st.lists(st.lists(st.floats(-5, 5) | st.just(float("nan")),
-                           min_size=1, max_size=4), max_size=4).map(
-           lambda rows: ("# x0_m: 0\n# y0_m: 0\n# dx_m: 1\n# dy_m: 1\n"
-                         + "\n".join(",".join(map(str, r)) for r in rows)
-                         ).encode()))
+@given(
+    st.binary(max_size=300)
+    | st.text(max_size=300).map(str.encode)
+    | st.lists(
+        st.lists(
+            st.floats(-5, 5) | st.just(float("nan")), min_size=1, max_size=4
+        ),
+        max_size=4,
+    ).map(
+        lambda rows: (
+            "# x0_m: 0\n# y0_m: 0\n# dx_m: 1\n# dy_m: 1\n"
+            + "\n".join(",".join(map(str, r)) for r in rows)
+        ).encode()
+    )
+)
 def test_heightmap_parser(tmp_path_factory, content):
     path = tmp_path_factory.mktemp("h") / "h.csv"
     path.write_bytes(content)

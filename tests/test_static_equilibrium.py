@@ -22,7 +22,8 @@ def test_corners_at_paper_height(settled_flat):
     s = settled(settled_flat)
     for c in CORNERS:
         assert s[f"corner_height_{c}_mm"] == pytest.approx(
-            NOMINAL_CORNER_HEIGHT_MM, abs=5.0), c
+            NOMINAL_CORNER_HEIGHT_MM, abs=5.0
+        ), c
 
 
 def test_struts_at_nominal_stroke(settled_flat):
@@ -69,13 +70,16 @@ def test_boom_sensors_near_target_at_rest(settled_flat):
         assert s[f"boom_height_{sensor}_mm"] == pytest.approx(1270.0, abs=5.0)
 
 
-def test_halving_the_time_step_changes_little(settled_flat,
-                                              settled_flat_half_step):
+def test_halving_the_time_step_changes_little(
+    settled_flat, settled_flat_half_step
+):
     a, b = settled(settled_flat), settled(settled_flat_half_step)
     for c in CORNERS:
-        assert abs(a[f"corner_height_{c}_mm"]
-                   - b[f"corner_height_{c}_mm"]) < 1.0
+        assert (
+            abs(a[f"corner_height_{c}_mm"] - b[f"corner_height_{c}_mm"]) < 1.0
+        )
         assert abs(a[f"stroke_{c}_mm"] - b[f"stroke_{c}_mm"]) < 1.0
-        assert a[f"tire_fz_{c}_N"] == pytest.approx(b[f"tire_fz_{c}_N"],
-                                                    rel=0.005)
+        assert a[f"tire_fz_{c}_N"] == pytest.approx(
+            b[f"tire_fz_{c}_N"], rel=0.005
+        )
     assert load_sum_N(a) == pytest.approx(load_sum_N(b), rel=0.005)

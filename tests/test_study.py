@@ -39,6 +39,7 @@ runs:
 # validation (no simulation)
 # --------------------------------------------------------------------------
 
+
 def test_good_study_loads(tmp_path):
     study = load_study(write(tmp_path, GOOD))
     assert study.name == "t" and study.run_ids == ["a", "b"]
@@ -46,23 +47,28 @@ def test_good_study_loads(tmp_path):
     assert a.scenario.terrain == b.scenario.terrain == "flat"
     assert b.scenario.air_spring.damping_rebound_N_s_m == 20000.0
     assert a.scenario.air_spring.damping_rebound_N_s_m != 20000.0
-    assert study.comparisons == []            # both baseline: nothing to pair
+    assert study.comparisons == []  # both baseline: nothing to pair
     data = study.to_dict()
     assert data["runs"][1]["scenario_given"] == {
-        "air_spring": {"damping_rebound_N_s_m": 20000.0}}
-    json.dumps(data)                          # study.json is plain data
+        "air_spring": {"damping_rebound_N_s_m": 20000.0}
+    }
+    json.dumps(data)  # study.json is plain data
 
 
 def test_shipped_smoke_study_loads():
     study = load_study(SMOKE)
     assert len(study.runs) == 2
-    assert all(r.scenario.duration_s <= 0.5 and r.scenario.terrain == "flat"
-               for r in study.runs)
+    assert all(
+        r.scenario.duration_s <= 0.5 and r.scenario.terrain == "flat"
+        for r in study.runs
+    )
 
 
-@pytest.mark.parametrize("path", [data_dir("studies") / f"{name}.yaml"
-                                  for name in shipped_studies()],
-                         ids=lambda p: p.name)
+@pytest.mark.parametrize(
+    "path",
+    [data_dir("studies") / f"{name}.yaml" for name in shipped_studies()],
+    ids=lambda p: p.name,
+)
 def test_every_shipped_study_validates(path):
     """Every run of every study in studies/ is a valid scenario (nothing
     runs: a study is validated whole before anything does)."""
@@ -77,6 +83,7 @@ def test_every_shipped_calibration_validates(name):
     the nominal values and at both corners of the bounds is valid
     (load_calibration checks; nothing runs)."""
     from sprayer_drake.calibration.spec import load_calibration
+
     calibration = load_calibration(name)
     assert calibration.parameters and calibration.metric_targets
     assert all(p.lo <= p.nominal <= p.hi for p in calibration.parameters)
@@ -98,69 +105,122 @@ def test_paper_study_names_the_matrix():
     data = yaml.safe_load(PAPER.read_text())
     runs = {r["id"]: r["scenario"] for r in data["runs"]}
     assert runs["baseline_single_ramp"] == {
-        "suspension": "baseline", "terrain": "single_ramp",
-        "speed_m_s": 4.47, "duration_s": 25}
+        "suspension": "baseline",
+        "terrain": "single_ramp",
+        "speed_m_s": 4.47,
+        "duration_s": 25,
+    }
     assert runs["optimized_aggressive"] == {
-        "suspension": "optimized", "terrain": "aggressive",
-        "speed_m_s": 5.36, "duration_s": 35}
+        "suspension": "optimized",
+        "terrain": "aggressive",
+        "speed_m_s": 5.36,
+        "duration_s": 35,
+    }
     # every run at the defaults: no step or grid of its own
-    assert all("plant" not in r and ":" not in r["terrain"]
-               for r in runs.values())
+    assert all(
+        "plant" not in r and ":" not in r["terrain"] for r in runs.values()
+    )
     assert data["defaults"]["boom_control"] is True
     assert data["defaults"]["boom_target_height_m"] == 1.27
-    assert data["paper"]["optimized_aggressive"][
-        "stroke_in_range_pct_152_4"] == 95.4
+    assert (
+        data["paper"]["optimized_aggressive"]["stroke_in_range_pct_152_4"]
+        == 95.4
+    )
     # both terrains, each beside the paper's values
-    assert runs["baseline_aggressive_identified"]["terrain"] == \
-        "aggressive_identified"
-    assert runs["optimized_aggressive_identified"]["terrain"] == \
-        "aggressive_identified"
-    assert {"baseline": "baseline_aggressive_identified",
-            "variant": "optimized_aggressive_identified"} in \
-        data["comparisons"]
-    assert data["paper"]["baseline_aggressive_identified"] == \
-        data["paper"]["baseline_aggressive"]
+    assert (
+        runs["baseline_aggressive_identified"]["terrain"]
+        == "aggressive_identified"
+    )
+    assert (
+        runs["optimized_aggressive_identified"]["terrain"]
+        == "aggressive_identified"
+    )
+    assert {
+        "baseline": "baseline_aggressive_identified",
+        "variant": "optimized_aggressive_identified",
+    } in data["comparisons"]
+    assert (
+        data["paper"]["baseline_aggressive_identified"]
+        == data["paper"]["baseline_aggressive"]
+    )
 
 
-@pytest.mark.parametrize("text, words", [
-    ("name: t\nrunz: []\n", "s.yaml: runz: unknown field"),
-    ("runs: [{id: a}]\n", "s.yaml: name: missing"),
-    ("name: t\nruns: {a: 1}\n", "s.yaml: runs: expected a list of runs, got "
-                                "a mapping"),
-    ("name: [t]\nruns: [{id: a}]\n", "s.yaml: name: expected a non-empty "
-                                     "string"),
-    ("name: t\nruns: []\n", "s.yaml: runs: is empty"),
-    ("name: t\ndefaults: 3\nruns: [{id: a}]\n", "s.yaml: defaults: expected "
-                                                "a mapping"),
-    ("name: t\nruns: [{id: a, scenario: {duration_s: soon}}]\n",
-     "s.yaml: runs[0].scenario.duration_s: expected a number"),
-    ("name: t\nruns: [{id: a}, {id: b, scenario: {terrain: moon}}]\n",
-     "s.yaml: runs[1].scenario.terrain: unknown terrain 'moon'"),
-    ("name: t\ndefaults: {terrain: moon}\nruns: [{id: a}]\n",
-     "s.yaml: defaults.terrain (in runs[0]): unknown terrain"),
-    ("name: t\nruns: [{id: a, scenario: {dampnig: 1}}]\n",
-     "s.yaml: runs[0].scenario.dampnig: unknown field"),
-    ("name: t\nruns: [{id: a}, {id: b}, {id: a}]\n",
-     "s.yaml: runs[2].id: 'a' used twice (also runs[0].id)"),
-    ("name: t\nruns: [{id: a}, {id: A}]\n",
-     "s.yaml: runs[1].id: 'A' clashes with 'a'"),
-    ("name: t\nruns: [{id: ../x}]\n", "s.yaml: runs[0].id: '../x' is not a "
-                                      "safe folder name"),
-    ("name: t\nruns: [{id: .hidden}]\n", "not a safe folder name"),
-    ("name: t\nruns: [{id: 7}]\n", "s.yaml: runs[0].id: expected a string"),
-    ("name: t\nruns: [{scenario: {}}]\n", "s.yaml: runs[0].id: missing"),
-    ("name: t\nruns: [{id: a, seed: 3}]\n", "s.yaml: runs[0].seed: unknown "
-                                            "field"),
-    ("name: t\nruns: [3]\n", "s.yaml: runs[0]: expected a mapping"),
-    ("name: t\nruns: [{id: a}]\npaper: {zz: {max_tire_load_N: 1}}\n",
-     "s.yaml: paper.zz: not a run id"),
-    ("name: t\nruns: [{id: a}]\npaper: {a: {max_tire_load_N: lots}}\n",
-     "s.yaml: paper.a.max_tire_load_N: expected a finite number"),
-    ("name: t\nruns: [{id: a}]\ncomparisons: [{baseline: a, variant: q}]\n",
-     "s.yaml: comparisons[0].variant: 'q' is not a run id"),
-    ("name: t\nruns: [{id: a}]\nname: u\n", "s.yaml: key 'name' given twice"),
-    ("name: t\nruns: [{id: a\n", "s.yaml: not valid YAML"),
-])
+@pytest.mark.parametrize(
+    "text, words",
+    [
+        ("name: t\nrunz: []\n", "s.yaml: runz: unknown field"),
+        ("runs: [{id: a}]\n", "s.yaml: name: missing"),
+        (
+            "name: t\nruns: {a: 1}\n",
+            "s.yaml: runs: expected a list of runs, got a mapping",
+        ),
+        (
+            "name: [t]\nruns: [{id: a}]\n",
+            "s.yaml: name: expected a non-empty string",
+        ),
+        ("name: t\nruns: []\n", "s.yaml: runs: is empty"),
+        (
+            "name: t\ndefaults: 3\nruns: [{id: a}]\n",
+            "s.yaml: defaults: expected a mapping",
+        ),
+        (
+            "name: t\nruns: [{id: a, scenario: {duration_s: soon}}]\n",
+            "s.yaml: runs[0].scenario.duration_s: expected a number",
+        ),
+        (
+            "name: t\nruns: [{id: a}, {id: b, scenario: {terrain: moon}}]\n",
+            "s.yaml: runs[1].scenario.terrain: unknown terrain 'moon'",
+        ),
+        (
+            "name: t\ndefaults: {terrain: moon}\nruns: [{id: a}]\n",
+            "s.yaml: defaults.terrain (in runs[0]): unknown terrain",
+        ),
+        (
+            "name: t\nruns: [{id: a, scenario: {dampnig: 1}}]\n",
+            "s.yaml: runs[0].scenario.dampnig: unknown field",
+        ),
+        (
+            "name: t\nruns: [{id: a}, {id: b}, {id: a}]\n",
+            "s.yaml: runs[2].id: 'a' used twice (also runs[0].id)",
+        ),
+        (
+            "name: t\nruns: [{id: a}, {id: A}]\n",
+            "s.yaml: runs[1].id: 'A' clashes with 'a'",
+        ),
+        (
+            "name: t\nruns: [{id: ../x}]\n",
+            "s.yaml: runs[0].id: '../x' is not a safe folder name",
+        ),
+        ("name: t\nruns: [{id: .hidden}]\n", "not a safe folder name"),
+        (
+            "name: t\nruns: [{id: 7}]\n",
+            "s.yaml: runs[0].id: expected a string",
+        ),
+        ("name: t\nruns: [{scenario: {}}]\n", "s.yaml: runs[0].id: missing"),
+        (
+            "name: t\nruns: [{id: a, seed: 3}]\n",
+            "s.yaml: runs[0].seed: unknown field",
+        ),
+        ("name: t\nruns: [3]\n", "s.yaml: runs[0]: expected a mapping"),
+        (
+            "name: t\nruns: [{id: a}]\npaper: {zz: {max_tire_load_N: 1}}\n",
+            "s.yaml: paper.zz: not a run id",
+        ),
+        (
+            "name: t\nruns: [{id: a}]\npaper: {a: {max_tire_load_N: lots}}\n",
+            "s.yaml: paper.a.max_tire_load_N: expected a finite number",
+        ),
+        (
+            "name: t\nruns: [{id: a}]\ncomparisons: [{baseline: a, variant: q}]\n",
+            "s.yaml: comparisons[0].variant: 'q' is not a run id",
+        ),
+        (
+            "name: t\nruns: [{id: a}]\nname: u\n",
+            "s.yaml: key 'name' given twice",
+        ),
+        ("name: t\nruns: [{id: a\n", "s.yaml: not valid YAML"),
+    ],
+)
 def test_bad_study_names_file_and_field(tmp_path, text, words):
     with pytest.raises(InputError) as info:
         load_study(write(tmp_path, text))
@@ -174,11 +234,16 @@ def test_missing_study_file(tmp_path):
         load_study(tmp_path / "nope.yaml")
 
 
-@pytest.mark.parametrize("text, words", [
-    ("name: t\nruns: [{id: a}, {id: a}]\n", "runs[1].id: 'a' used twice"),
-    ("name: t\nruns: [{id: a, scenario: {terrain: moon}}]\n",
-     "runs[0].scenario.terrain: unknown terrain"),
-])
+@pytest.mark.parametrize(
+    "text, words",
+    [
+        ("name: t\nruns: [{id: a}, {id: a}]\n", "runs[1].id: 'a' used twice"),
+        (
+            "name: t\nruns: [{id: a, scenario: {terrain: moon}}]\n",
+            "runs[0].scenario.terrain: unknown terrain",
+        ),
+    ],
+)
 def test_cli_bad_study_exits_2_and_writes_nothing(tmp_path, text, words):
     assert_study_rejected(write(tmp_path, text), tmp_path / "out", words)
 
@@ -186,23 +251,37 @@ def test_cli_bad_study_exits_2_and_writes_nothing(tmp_path, text, words):
 def test_cli_bad_workers_exits_2(tmp_path):
     out = tmp_path / "out"
     result = run_cli("study", str(SMOKE), "--out", str(out), "--workers", "0")
-    assert result.returncode == 2 and "--workers: must be >= 1, got 0" in \
-        result.stderr
+    assert (
+        result.returncode == 2
+        and "--workers: must be >= 1, got 0" in result.stderr
+    )
     assert not out.exists()
 
 
 def test_deep_merge_and_pairing():
-    assert deep_merge({"a": {"x": 1, "y": 2}, "b": 1},
-                      {"a": {"y": 3}, "c": 4}) == {
-        "a": {"x": 1, "y": 3}, "b": 1, "c": 4}
-    base = {"suspension": "baseline", "terrain": "aggressive",
-            "speed_m_s": 5.36}
-    runs = [("b_ramp", dict(base, terrain="single_ramp", speed_m_s=4.47)),
-            ("b_agg", base),
-            ("o_agg", dict(base, suspension="optimized")),
-            ("o_ramp", dict(base, suspension="optimized",
-                            terrain="single_ramp", speed_m_s=4.47)),
-            ("o_alone", dict(base, suspension="optimized", terrain="flat"))]
+    assert deep_merge(
+        {"a": {"x": 1, "y": 2}, "b": 1}, {"a": {"y": 3}, "c": 4}
+    ) == {"a": {"x": 1, "y": 3}, "b": 1, "c": 4}
+    base = {
+        "suspension": "baseline",
+        "terrain": "aggressive",
+        "speed_m_s": 5.36,
+    }
+    runs = [
+        ("b_ramp", dict(base, terrain="single_ramp", speed_m_s=4.47)),
+        ("b_agg", base),
+        ("o_agg", dict(base, suspension="optimized")),
+        (
+            "o_ramp",
+            dict(
+                base,
+                suspension="optimized",
+                terrain="single_ramp",
+                speed_m_s=4.47,
+            ),
+        ),
+        ("o_alone", dict(base, suspension="optimized", terrain="flat")),
+    ]
     pairs = [(c.baseline, c.variant) for c in infer_comparisons(runs)]
     assert pairs == [("b_agg", "o_agg"), ("b_ramp", "o_ramp")]
 
@@ -210,6 +289,7 @@ def test_deep_merge_and_pairing():
 # --------------------------------------------------------------------------
 # running (0.4 s flat runs)
 # --------------------------------------------------------------------------
+
 
 @pytest.fixture(scope="module")
 def smoke_run(tmp_path_factory):
@@ -227,7 +307,10 @@ def test_study_writes_runs_csv_and_report(smoke_run):
     for run in study.runs:
         folder = out / "runs" / run.id
         assert sorted(p.name for p in folder.iterdir()) == [
-            "log.parquet", "metrics.json", "run.json"]
+            "log.parquet",
+            "metrics.json",
+            "run.json",
+        ]
         info = json.loads((folder / "run.json").read_text())
         assert info["scenario"] == resolved_scenario(run.scenario)
         assert info["run_id"] == run.id and info["drake_version"]
@@ -236,7 +319,9 @@ def test_study_writes_runs_csv_and_report(smoke_run):
     assert header[:2] == ["run_id", "status"]
     assert header[2:] == sorted(header[2:]) and "max_tire_load_N" in header
     assert [line.split(",")[:2] for line in lines[1:]] == [
-        ["flat_default", "ok"], ["flat_stiff_damper", "ok"]]
+        ["flat_default", "ok"],
+        ["flat_stiff_damper", "ok"],
+    ]
     saved = json.loads((out / "study.json").read_text())
     assert saved["name"] == "smoke" and len(saved["runs"]) == 2
     html = (out / "report.html").read_text()
@@ -246,15 +331,17 @@ def test_study_writes_runs_csv_and_report(smoke_run):
 
 def test_two_workers_give_identical_metrics(smoke_run, tmp_path):
     study, out, _ = smoke_run
-    result = run_study(study, tmp_path / "two", workers=2, progress=True,
-                       report=False)
+    result = run_study(
+        study, tmp_path / "two", workers=2, progress=True, report=False
+    )
     assert result.exit_code == 0
-    assert (tmp_path / "two" / "metrics.csv").read_bytes() == \
-        (out / "metrics.csv").read_bytes()
+    assert (tmp_path / "two" / "metrics.csv").read_bytes() == (
+        out / "metrics.csv"
+    ).read_bytes()
     for run_id in study.run_ids:
-        assert (tmp_path / "two" / "runs" / run_id / "metrics.json"
-                ).read_bytes() == (out / "runs" / run_id / "metrics.json"
-                                   ).read_bytes()
+        assert (
+            tmp_path / "two" / "runs" / run_id / "metrics.json"
+        ).read_bytes() == (out / "runs" / run_id / "metrics.json").read_bytes()
 
 
 def test_resume_redoes_only_unfinished_runs(smoke_run, tmp_path):
@@ -266,19 +353,22 @@ def test_resume_redoes_only_unfinished_runs(smoke_run, tmp_path):
     kept = copy / "runs" / "flat_default"
     mtimes = {p.name: p.stat().st_mtime_ns for p in kept.iterdir()}
 
-    result = run_study(study, copy, workers=2, resume=True, progress=False,
-                       report=False)
+    result = run_study(
+        study, copy, workers=2, resume=True, progress=False, report=False
+    )
     assert result.outcomes["flat_default"].status == "resumed"
     assert result.outcomes["flat_stiff_damper"].status == "done"
     assert {p.name: p.stat().st_mtime_ns for p in kept.iterdir()} == mtimes
-    assert (copy / "metrics.csv").read_bytes() == \
-        (out / "metrics.csv").read_bytes()
+    assert (copy / "metrics.csv").read_bytes() == (
+        out / "metrics.csv"
+    ).read_bytes()
 
     # nothing left to do: no worker starts, same bytes again
     again = run_study(study, copy, resume=True, progress=False, report=False)
     assert {o.status for o in again.outcomes.values()} == {"resumed"}
-    assert (copy / "metrics.csv").read_bytes() == \
-        (out / "metrics.csv").read_bytes()
+    assert (copy / "metrics.csv").read_bytes() == (
+        out / "metrics.csv"
+    ).read_bytes()
 
 
 def test_killed_study_resumes_to_identical_metrics(smoke_run, tmp_path):
@@ -292,36 +382,66 @@ def test_killed_study_resumes_to_identical_metrics(smoke_run, tmp_path):
     study, out, _ = smoke_run
     killed = tmp_path / "killed"
     process = subprocess.Popen(
-        [sys.executable, "-m", "sprayer_drake.cli", "study", str(study.source),
-         "--out", str(killed), "--workers", "1", "--no-progress"],
-        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-        start_new_session=True)
+        [
+            sys.executable,
+            "-m",
+            "sprayer_drake.cli",
+            "study",
+            str(study.source),
+            "--out",
+            str(killed),
+            "--workers",
+            "1",
+            "--no-progress",
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
     deadline = time.monotonic() + 120
     first = None
     while first is None and time.monotonic() < deadline:
-        done = list((killed / "runs").glob("*/metrics.json")) \
-            if (killed / "runs").exists() else []
+        done = (
+            list((killed / "runs").glob("*/metrics.json"))
+            if (killed / "runs").exists()
+            else []
+        )
         first = done[0].parent if done else None
         time.sleep(0.02)
     os.killpg(process.pid, signal.SIGKILL)
     process.wait()
     assert first is not None, "the first run never finished"
-    finished = [p.parent.name for p in (killed / "runs").glob("*/metrics.json")]
+    finished = [
+        p.parent.name for p in (killed / "runs").glob("*/metrics.json")
+    ]
     assert len(finished) < len(study.runs), "killed too late to test resume"
     mtime = (first / "metrics.json").stat().st_mtime_ns
 
     result = subprocess.run(
-        [sys.executable, "-m", "sprayer_drake.cli", "study", str(study.source),
-         "--out", str(killed), "--resume", "--no-progress"],
-        capture_output=True, text=True)
+        [
+            sys.executable,
+            "-m",
+            "sprayer_drake.cli",
+            "study",
+            str(study.source),
+            "--out",
+            str(killed),
+            "--resume",
+            "--no-progress",
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert result.returncode == 0, result.stderr
     assert (first / "metrics.json").stat().st_mtime_ns == mtime
-    assert (killed / "metrics.csv").read_bytes() == \
-        (out / "metrics.csv").read_bytes()
+    assert (killed / "metrics.csv").read_bytes() == (
+        out / "metrics.csv"
+    ).read_bytes()
 
 
-def test_resume_check_needs_all_files_and_the_same_scenario(smoke_run,
-                                                            tmp_path):
+def test_resume_check_needs_all_files_and_the_same_scenario(
+    smoke_run, tmp_path
+):
     study, out, _ = smoke_run
     folder = out / "runs" / "flat_default"
     scenario = resolved_scenario(study.run("flat_default").scenario)
@@ -330,46 +450,60 @@ def test_resume_check_needs_all_files_and_the_same_scenario(smoke_run,
     assert not run_is_finished(folder, other)
     partial = tmp_path / "partial"
     partial.mkdir()
-    shutil.copy(folder / "log.parquet", partial)       # killed mid-write
+    shutil.copy(folder / "log.parquet", partial)  # killed mid-write
     assert not run_is_finished(partial, scenario)
 
 
 def test_failing_run_is_recorded_and_the_other_finishes(tmp_path):
     """Through the CLI: a diverging run (1 cm^3 air spring) fails, the
     other run is saved, the exit code is 1, the report lists the failure."""
-    path = write(tmp_path, """\
+    path = write(
+        tmp_path,
+        """\
 name: with_failure
 defaults: {terrain: flat, duration_s: 0.4}
 runs:
   - id: blows_up
     scenario: {air_spring: {gas_volume_nominal_m3: 1.0e-6}}
   - id: fine
-""")
+""",
+    )
     out = tmp_path / "out"
-    result = run_cli("study", str(path), "--out", str(out), "--workers", "2",
-                     "--no-progress")
+    result = run_cli(
+        "study",
+        str(path),
+        "--out",
+        str(out),
+        "--workers",
+        "2",
+        "--no-progress",
+    )
     assert result.returncode == 1, result.stderr
     assert "run 'blows_up' failed: simulation failed at t = " in result.stderr
     assert "Traceback" not in result.stderr
     assert "1 failed" in result.stdout
-    failed = json.loads((out / "runs" / "blows_up" / "failed.json")
-                        .read_text())
+    failed = json.loads(
+        (out / "runs" / "blows_up" / "failed.json").read_text()
+    )
     assert failed["error_type"] == "SimulationFailed"
     assert failed["error"].startswith("simulation failed at t = ")
     assert sorted(p.name for p in (out / "runs" / "blows_up").iterdir()) == [
-        "failed.json"]
+        "failed.json"
+    ]
     assert (out / "runs" / "fine" / "metrics.json").is_file()
     rows = (out / "metrics.csv").read_text().splitlines()[1:]
     assert rows[0].startswith("blows_up,failed,,")
     assert rows[1].startswith("fine,ok,")
     md = (out / "report.md").read_text()
-    assert "## Failed runs" in md and "blows_up" in md.split(
-        "## Failed runs")[1]
+    assert (
+        "## Failed runs" in md and "blows_up" in md.split("## Failed runs")[1]
+    )
     assert "simulation failed at t = " in md
 
     # resume redoes the failed run only (it fails again, the same way)
-    again = run_cli("study", str(path), "--out", str(out), "--resume",
-                    "--no-progress")
+    again = run_cli(
+        "study", str(path), "--out", str(out), "--resume", "--no-progress"
+    )
     assert again.returncode == 1
     assert "1 kept from before" in again.stdout
     assert (out / "metrics.csv").read_text().splitlines()[1:] == rows
@@ -404,14 +538,20 @@ def test_study_replays_are_written_and_linked(tmp_path):
     for run_id in study.run_ids:
         page = out / "runs" / run_id / "replay.html"
         assert page.read_text()[:200].lower().startswith("<!doctype html")
-        assert f'href="runs/{run_id}/replay.html"' in (
-            out / "report.html").read_text()
-        assert f"(runs/{run_id}/replay.html)" in (out / "report.md").read_text()
+        assert (
+            f'href="runs/{run_id}/replay.html"'
+            in (out / "report.html").read_text()
+        )
+        assert (
+            f"(runs/{run_id}/replay.html)" in (out / "report.md").read_text()
+        )
 
 
 def test_study_replay_must_be_a_boolean(tmp_path):
     path = tmp_path / "s.yaml"
-    path.write_text("name: s\nreplay: maybe\nruns:\n  - id: a\n    scenario: "
-                    "{duration_s: 0.2}\n")
+    path.write_text(
+        "name: s\nreplay: maybe\nruns:\n  - id: a\n    scenario: "
+        "{duration_s: 0.2}\n"
+    )
     with pytest.raises(InputError, match="replay: expected true or false"):
         load_study(path)

@@ -50,10 +50,12 @@ def test_ramp_height_length_angle(ramp):
     assert np.degrees(np.arctan(up)) == pytest.approx(np.full(up.shape, 6.6))
     down = slope[(x > RAMP_FOOT_X_M + 7.2) & (x < RAMP_FOOT_X_M + 9.9)]
     assert np.degrees(np.arctan(-down)) == pytest.approx(
-        np.full(down.shape, 6.6))
+        np.full(down.shape, 6.6)
+    )
     plateau = x[np.isclose(h, 0.3556)]
     assert plateau[-1] - plateau[0] == pytest.approx(
-        10.0892 - 2 * 0.3556 / np.tan(np.radians(6.6)), abs=2e-4)
+        10.0892 - 2 * 0.3556 / np.tan(np.radians(6.6)), abs=2e-4
+    )
 
 
 def test_ramp_lies_under_the_right_wheels_only(ramp):
@@ -84,14 +86,15 @@ def aggressive():
 def test_terraces_are_crossed_at_the_paper_times(aggressive):
     crests = terrace_crest_x_m()
     for crest, t in zip(crests, TERRACE_CROSSING_S):
-        assert float(distance_travelled_m(t, AGGRESSIVE_SPEED_M_S)) == \
-            pytest.approx(crest)
+        assert float(
+            distance_travelled_m(t, AGGRESSIVE_SPEED_M_S)
+        ) == pytest.approx(crest)
         # the terrace (field minus the rolling undulations) peaks at the
         # crest on the centreline: a 1 m crest, 0.2 m channel below the field
         x = np.linspace(crest - 12, crest + 12, 4801)
         y = np.zeros_like(x)
         h = aggressive.height(x, y) - aggressive_height(x, y, terraces=False)
-        crest_top = x[h > 0.495]   # the 1 m flat crest (to grid sampling)
+        crest_top = x[h > 0.495]  # the 1 m flat crest (to grid sampling)
         assert crest_top.min() - 1e-9 <= crest <= crest_top.max() + 1e-9
         assert h.max() == pytest.approx(0.5, abs=0.01)
         assert h.min() == pytest.approx(-0.2, abs=0.01)
@@ -123,7 +126,7 @@ def track_psd(terrain, step=3):
     nx = lines.shape[1]
     spectrum = np.fft.rfft(lines, axis=1)
     n = np.fft.rfftfreq(nx, dx)
-    return n, (2 * np.abs(spectrum) ** 2 / nx ** 2 / n[1]).mean(axis=0)
+    return n, (2 * np.abs(spectrum) ** 2 / nx**2 / n[1]).mean(axis=0)
 
 
 @pytest.mark.parametrize("road_class", list("ABCDEFGH"))
@@ -135,11 +138,12 @@ def test_iso8608_psd_matches_the_class_level(road_class):
     n, psd = track_psd(terrain)
     gd = ISO8608_GD_N0[road_class]
     for centre in (0.1, 0.2, 0.4, 0.8):
-        band = (n >= centre / 2 ** 0.5) & (n < centre * 2 ** 0.5)
+        band = (n >= centre / 2**0.5) & (n < centre * 2**0.5)
         expected = iso8608_expected_track_psd(
-            n[band], gd, ky_max=terrain.cross_track_nyquist).mean()
+            n[band], gd, ky_max=terrain.cross_track_nyquist
+        ).mean()
         assert psd[band].mean() == pytest.approx(expected, rel=0.05)
-        if centre <= 0.4:   # where the radial cut-off costs < 1.3 %
+        if centre <= 0.4:  # where the radial cut-off costs < 1.3 %
             iso = (gd * (n[band] / 0.1) ** -2).mean()
             assert psd[band].mean() == pytest.approx(iso, rel=0.05)
 
@@ -153,7 +157,8 @@ def test_iso8608_class_levels_are_geometric_means():
 def test_iso8608_variance_is_the_sum_of_harmonic_powers():
     terrain = iso8608("E", seed=4)
     assert terrain.z.var() == pytest.approx(
-        (terrain.harmonic_amplitudes_m ** 2 / 2).sum(), rel=1e-9)
+        (terrain.harmonic_amplitudes_m**2 / 2).sum(), rel=1e-9
+    )
 
 
 def test_iso8608_seed_reproducible_and_distinct():
@@ -170,8 +175,9 @@ def test_iso8608_tracks_are_related_as_an_isotropic_field():
     0.1 cycles/m for the 3.0 m track, 0.06 at 0.2). Two independent lines
     would give 0 everywhere; one line copied, 1."""
     from scipy.special import k1
+
     terrain = iso8608("D", seed=2)
-    d_cells = 15                               # 3.0 m at 0.2 m spacing
+    d_cells = 15  # 3.0 m at 0.2 m spacing
     d = d_cells * (terrain.ys[1] - terrain.ys[0])
     spectra = np.fft.rfft(terrain.z, axis=0)
     n = np.fft.rfftfreq(terrain.z.shape[0], terrain.xs[1] - terrain.xs[0])
@@ -179,15 +185,17 @@ def test_iso8608_tracks_are_related_as_an_isotropic_field():
     cross = (a * np.conj(b)).real.sum(axis=1)
     gamma = cross / np.sqrt((np.abs(a) ** 2).sum(1) * (np.abs(b) ** 2).sum(1))
     for centre in (0.1, 0.2, 0.4):
-        band = (n >= centre / 2 ** 0.5) & (n < centre * 2 ** 0.5)
+        band = (n >= centre / 2**0.5) & (n < centre * 2**0.5)
         x = 2 * np.pi * d * n[band]
-        assert gamma[band].mean() == pytest.approx((x * k1(x)).mean(),
-                                                   abs=0.03)
+        assert gamma[band].mean() == pytest.approx(
+            (x * k1(x)).mean(), abs=0.03
+        )
 
 
 # --- mesh and height() --------------------------------------------------------
-@pytest.mark.parametrize("spec", ["flat", "single_ramp", "aggressive",
-                                  "iso8608:D:seed=1"])
+@pytest.mark.parametrize(
+    "spec", ["flat", "single_ramp", "aggressive", "iso8608:D:seed=1"]
+)
 def test_mesh_surface_equals_height(spec, tmp_path, monkeypatch):
     monkeypatch.setenv("SPRAYER_DRAKE_CACHE", str(tmp_path))
     terrain = load_terrain(spec)
@@ -208,8 +216,9 @@ def test_mesh_surface_equals_height(spec, tmp_path, monkeypatch):
     px = rng.uniform(max(ext.x_min, -20), min(ext.x_max, 200), n)
     py = rng.uniform(-MESH_HALF_WIDTH_M, MESH_HALF_WIDTH_M, n)
     mesh_z = mesh_height(vertices, faces, terrain, px, py)
-    np.testing.assert_allclose(mesh_z, terrain.height(px, py),
-                               atol=terrain.interpolation_error_m * 4)
+    np.testing.assert_allclose(
+        mesh_z, terrain.height(px, py), atol=terrain.interpolation_error_m * 4
+    )
 
 
 def mesh_height(vertices, faces, terrain, px, py):
@@ -224,12 +233,19 @@ def mesh_height(vertices, faces, terrain, px, py):
     for k, (x, y, c) in enumerate(zip(px, py, cell)):
         for tri in (faces[c], faces[c + ncell]):
             p = vertices[tri]
-            T = np.array([[p[1, 0] - p[0, 0], p[2, 0] - p[0, 0]],
-                          [p[1, 1] - p[0, 1], p[2, 1] - p[0, 1]]])
+            T = np.array(
+                [
+                    [p[1, 0] - p[0, 0], p[2, 0] - p[0, 0]],
+                    [p[1, 1] - p[0, 1], p[2, 1] - p[0, 1]],
+                ]
+            )
             l1, l2 = np.linalg.solve(T, [x - p[0, 0], y - p[0, 1]])
             if l1 >= -1e-9 and l2 >= -1e-9 and l1 + l2 <= 1 + 1e-9:
-                out[k] = p[0, 2] + l1 * (p[1, 2] - p[0, 2]) + l2 * (
-                    p[2, 2] - p[0, 2])
+                out[k] = (
+                    p[0, 2]
+                    + l1 * (p[1, 2] - p[0, 2])
+                    + l2 * (p[2, 2] - p[0, 2])
+                )
                 break
         else:
             raise AssertionError(f"no triangle contains ({x}, {y})")
@@ -269,8 +285,9 @@ def test_tire_rolls_over_terrain(spec):
     terrace channel or the random field's hollows)."""
     terrain = load_terrain(spec)
     x0, y, min_corr = ROLL_CASES[spec]
-    run = run_tire_rig(terrain, x_start_m=x0, y_m=y, speed_m_s=4.47,
-                       duration_s=3.5)
+    run = run_tire_rig(
+        terrain, x_start_m=x0, y_m=y, speed_m_s=4.47, duration_s=3.5
+    )
     log = run.log[run.log["time_s"] > 0.5]
     deflection = TIRE_RADIUS_M - (log["wheel_z_m"] - log["ground_z_m"])
     assert deflection.max() < 0.15
@@ -278,53 +295,69 @@ def test_tire_rolls_over_terrain(spec):
     assert (log["tire_fz_N"] > 0).mean() > 0.98
     assert log["tire_fz_N"].mean() == pytest.approx(run.load_N, rel=0.05)
     if min_corr is not None:
-        assert np.corrcoef(log["wheel_z_m"], log["ground_z_m"])[0, 1] > \
-            min_corr
+        assert (
+            np.corrcoef(log["wheel_z_m"], log["ground_z_m"])[0, 1] > min_corr
+        )
 
 
 # --- bad input ----------------------------------------------------------------
-@pytest.mark.parametrize("spec, words", [
-    ("moon", "unknown terrain"),
-    ("iso8608:J", "class must be one of A-H"),
-    ("iso8608", "needs a class"),
-    ("iso8608:C:seed=x", "seed must be an integer"),
-    ("iso8608:C:sead=1", "unknown ISO 8608 option"),
-    ("no/such/terrain.yaml", "does not exist"),
-    ("missing.csv", "does not exist"),
-])
+@pytest.mark.parametrize(
+    "spec, words",
+    [
+        ("moon", "unknown terrain"),
+        ("iso8608:J", "class must be one of A-H"),
+        ("iso8608", "needs a class"),
+        ("iso8608:C:seed=x", "seed must be an integer"),
+        ("iso8608:C:sead=1", "unknown ISO 8608 option"),
+        ("no/such/terrain.yaml", "does not exist"),
+        ("missing.csv", "does not exist"),
+    ],
+)
 def test_bad_terrain_specs(spec, words):
     with pytest.raises(InputError, match=words):
         load_terrain(spec)
 
 
 def write_csv(tmp_path, rows, header=None):
-    header = header if header is not None else [
-        "# x0_m: 0", "# y0_m: -1", "# dx_m: 0.5", "# dy_m: 0.5"]
+    header = (
+        header
+        if header is not None
+        else ["# x0_m: 0", "# y0_m: -1", "# dx_m: 0.5", "# dy_m: 0.5"]
+    )
     path = tmp_path / "field.csv"
     path.write_text("\n".join(header + rows) + "\n")
     return path
 
 
 def test_heightmap_csv_loads(tmp_path):
-    path = write_csv(tmp_path, ["0,0.1,0.2", "0,0.1,0.3", "0.0,0.2,0.4",
-                                "0,0,0", "0,0,0"])
+    path = write_csv(
+        tmp_path, ["0,0.1,0.2", "0,0.1,0.3", "0.0,0.2,0.4", "0,0,0", "0,0,0"]
+    )
     terrain = load_terrain(str(path))
-    assert terrain.height(np.array([1.0]), np.array([-1.0]))[0] == \
-        pytest.approx(0.2)
-    assert terrain.height(np.array([1.0]), np.array([0.0]))[0] == \
-        pytest.approx(0.4)
+    assert terrain.height(np.array([1.0]), np.array([-1.0]))[
+        0
+    ] == pytest.approx(0.2)
+    assert terrain.height(np.array([1.0]), np.array([0.0]))[
+        0
+    ] == pytest.approx(0.4)
     assert terrain.extent.x_max == 1.0 and terrain.extent.y_max == 1.0
 
 
-@pytest.mark.parametrize("rows, header, words", [
-    (["0,nan,0", "0,0,0"], None, "NaN"),
-    (["0,0,0", "0,0"], None, "ragged row"),
-    (["0,a,0", "0,0,0"], None, "not a comma-separated row"),
-    (["0,0,0", "0,0,0"], ["# x0_m: 0", "# dx_m: 0.5"], "header lacks"),
-    (["0,0,0", "0,0,0"], ["# x0_m: 0", "# y0_m: 0", "# dx_m: -1",
-                          "# dy_m: 1"], "must be > 0"),
-    (["0,0,0"], None, "at least 2 rows"),
-])
+@pytest.mark.parametrize(
+    "rows, header, words",
+    [
+        (["0,nan,0", "0,0,0"], None, "NaN"),
+        (["0,0,0", "0,0"], None, "ragged row"),
+        (["0,a,0", "0,0,0"], None, "not a comma-separated row"),
+        (["0,0,0", "0,0,0"], ["# x0_m: 0", "# dx_m: 0.5"], "header lacks"),
+        (
+            ["0,0,0", "0,0,0"],
+            ["# x0_m: 0", "# y0_m: 0", "# dx_m: -1", "# dy_m: 1"],
+            "must be > 0",
+        ),
+        (["0,0,0"], None, "at least 2 rows"),
+    ],
+)
 def test_bad_heightmaps(tmp_path, rows, header, words):
     path = write_csv(tmp_path, rows, header)
     with pytest.raises(InputError) as info:
@@ -334,13 +367,16 @@ def test_bad_heightmaps(tmp_path, rows, header, words):
 
 
 def test_terrain_yaml(tmp_path):
-    (tmp_path / "t.yaml").write_text("kind: iso8608\nclass: B\nseed: 2\n"
-                                     "length_m: 100\n")
+    (tmp_path / "t.yaml").write_text(
+        "kind: iso8608\nclass: B\nseed: 2\nlength_m: 100\n"
+    )
     terrain = load_terrain(str(tmp_path / "t.yaml"))
     assert terrain.name == "iso8608:B:seed=2"
     assert terrain.extent.x_max - terrain.extent.x_min == pytest.approx(99.9)
     assert terrain.extent.y_max - terrain.extent.y_min == pytest.approx(39.8)
-    (tmp_path / "bad.yaml").write_text("kind: iso8608\nclass: B\ncolour: red\n")
+    (tmp_path / "bad.yaml").write_text(
+        "kind: iso8608\nclass: B\ncolour: red\n"
+    )
     with pytest.raises(InputError, match="colour: unknown field"):
         load_terrain(str(tmp_path / "bad.yaml"))
 
@@ -358,6 +394,7 @@ def test_shipped_terrain_files_load():
 def test_the_family_defaults_are_the_designed_field(aggressive):
     from sprayer_drake.terrain.aggressive import aggressive as build
     from sprayer_drake.terrain.aggressive_config import AggressiveFieldConfig
+
     again = build(config=AggressiveFieldConfig())
     np.testing.assert_array_equal(again.xs, aggressive.xs)
     np.testing.assert_array_equal(again.z, aggressive.z)
@@ -371,13 +408,16 @@ def test_a_terrace_parameter_changes_only_its_terrace():
         AggressiveFieldConfig,
         Terrace,
     )
-    higher = AggressiveFieldConfig(first_terrace=Terrace(
-        crossing_s=17.5, skew_deg=25.0, crest_height_m=0.8))
+
+    higher = AggressiveFieldConfig(
+        first_terrace=Terrace(
+            crossing_s=17.5, skew_deg=25.0, crest_height_m=0.8
+        )
+    )
     first, second = terrace_crest_x_m()
     x = np.array([first, second, 5.0, 150.0])
     y = np.zeros_like(x)
-    change = (aggressive_height(x, y, config=higher)
-              - aggressive_height(x, y))
+    change = aggressive_height(x, y, config=higher) - aggressive_height(x, y)
     np.testing.assert_allclose(change, [0.3, 0.0, 0.0, 0.0], atol=1e-12)
 
 
@@ -385,33 +425,53 @@ def test_aggressive_terrain_by_dotted_path_and_as_a_file(tmp_path):
     from sprayer_drake import load_scenario
     from sprayer_drake.scenario.terrain import scenario_terrain
     from sprayer_drake.terrain.aggressive import aggressive_height
-    scenario = load_scenario(None, {
-        "terrain": "aggressive",
-        "aggressive_terrain.second_terrace.crest_height_m": 0.9})
+
+    scenario = load_scenario(
+        None,
+        {
+            "terrain": "aggressive",
+            "aggressive_terrain.second_terrace.crest_height_m": 0.9,
+        },
+    )
     by_path = scenario_terrain(scenario)
     (tmp_path / "field.yaml").write_text(
         "kind: aggressive\nsecond_terrace: {crest_height_m: 0.9}\n"
-        "dx_m: 0.1\ndy_m: 0.2\n")
+        "dx_m: 0.1\ndy_m: 0.2\n"
+    )
     from_file = load_terrain(str(tmp_path / "field.yaml"))
     crest = terrace_crest_x_m()[1]
     for terrain in (by_path, from_file):
-        assert terrain.height(np.array([crest]), np.array([0.0]))[0] == \
-            pytest.approx(0.9 + aggressive_height(crest, 0.0,
-                                                  terraces=False), abs=1e-3)
+        assert terrain.height(np.array([crest]), np.array([0.0]))[
+            0
+        ] == pytest.approx(
+            0.9 + aggressive_height(crest, 0.0, terraces=False), abs=1e-3
+        )
     assert from_file.name == "field:dx=0.1:dy=0.2"
     assert np.allclose(np.diff(from_file.xs), 0.1)
 
 
-@pytest.mark.parametrize("text, words", [
-    ("kind: aggressive\nfirst_terrace: {height: 1}\n", "first_terrace.height:"
-     " unknown field"),
-    ("kind: aggressive\nlong_wave: {wavelength_x_m: 0}\n",
-     "long_wave.wavelength_x_m: must be > 0 m"),
-    ("kind: aggressive\nsecond_terrace: {skew_deg: 80}\n",
-     "second_terrace.skew_deg: must lie in [-60, 60] deg"),
-    ("kind: aggressive\ndx_m: 0\n", "dx_m: must lie in [0.05, 5] m"),
-    ("kind: aggressive\nfade_in_m: soon\n", "fade_in_m: expected a number"),
-])
+@pytest.mark.parametrize(
+    "text, words",
+    [
+        (
+            "kind: aggressive\nfirst_terrace: {height: 1}\n",
+            "first_terrace.height: unknown field",
+        ),
+        (
+            "kind: aggressive\nlong_wave: {wavelength_x_m: 0}\n",
+            "long_wave.wavelength_x_m: must be > 0 m",
+        ),
+        (
+            "kind: aggressive\nsecond_terrace: {skew_deg: 80}\n",
+            "second_terrace.skew_deg: must lie in [-60, 60] deg",
+        ),
+        ("kind: aggressive\ndx_m: 0\n", "dx_m: must lie in [0.05, 5] m"),
+        (
+            "kind: aggressive\nfade_in_m: soon\n",
+            "fade_in_m: expected a number",
+        ),
+    ],
+)
 def test_bad_aggressive_file_names_the_field(tmp_path, text, words):
     path = tmp_path / "bad.yaml"
     path.write_text(text)
@@ -422,7 +482,13 @@ def test_bad_aggressive_file_names_the_field(tmp_path, text, words):
 
 def test_a_file_field_and_scenario_parameters_do_not_mix(tmp_path):
     from sprayer_drake import load_scenario
+
     (tmp_path / "field.yaml").write_text("kind: aggressive\n")
     with pytest.raises(InputError, match="not both"):
-        load_scenario(None, {"terrain": str(tmp_path / "field.yaml"),
-                             "aggressive_terrain.fade_in_m": 5.0})
+        load_scenario(
+            None,
+            {
+                "terrain": str(tmp_path / "field.yaml"),
+                "aggressive_terrain.fade_in_m": 5.0,
+            },
+        )

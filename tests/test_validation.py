@@ -16,7 +16,7 @@ from sprayer_drake.analysis.validation import (
 )
 
 FS = 200.0
-T = np.arange(0.0, 20.0, 1.0 / FS)          # 40 periods of 2 Hz, 4000 samples
+T = np.arange(0.0, 20.0, 1.0 / FS)  # 40 periods of 2 Hz, 4000 samples
 SINE = np.sin(2 * np.pi * 2.0 * T)
 
 
@@ -29,8 +29,9 @@ def test_a_signal_against_itself():
     assert r.pearson_r == pytest.approx(1.0)
     assert r.t_test_p == pytest.approx(1.0) and r.f_test_p == pytest.approx(1)
     assert r.error_sd_ratio == 0.0
-    assert (r.sg_magnitude, r.sg_phase, r.sg_comprehensive) == \
-        pytest.approx((0.0, 0.0, 0.0), abs=1e-7)
+    assert (r.sg_magnitude, r.sg_phase, r.sg_comprehensive) == pytest.approx(
+        (0.0, 0.0, 0.0), abs=1e-7
+    )
     assert r.russell_comprehensive == pytest.approx(0.0, abs=1e-7)
     assert r.lag_s == 0.0 and r.passes_adams_darr
 
@@ -46,12 +47,14 @@ def test_a_scaled_signal():
     rm = math.log10(1 + (k * k - 1) / k)
     assert r.russell_magnitude == pytest.approx(rm)
     assert r.russell_comprehensive == pytest.approx(
-        math.sqrt(math.pi / 4) * rm, rel=1e-6)
+        math.sqrt(math.pi / 4) * rm, rel=1e-6
+    )
     # SD(|error|) / SD(ref) for |0.2 sin|: 0.2 sqrt(1/2 - 4/pi^2) / sqrt(1/2)
     # in the continuous limit (|sin| sampled 100 times a period: ~0.15 %)
     assert r.error_sd_ratio == pytest.approx(
-        0.2 * math.sqrt(0.5 - 4 / math.pi ** 2) / math.sqrt(0.5), rel=5e-3)
-    assert r.f_test_p < 0.05 and not r.passes_adams_darr   # 44 % more var.
+        0.2 * math.sqrt(0.5 - 4 / math.pi**2) / math.sqrt(0.5), rel=5e-3
+    )
+    assert r.f_test_p < 0.05 and not r.passes_adams_darr  # 44 % more var.
 
 
 @pytest.mark.parametrize("phi", [0.1, 0.5, 1.0])
@@ -71,10 +74,11 @@ def test_a_signal_shifted_in_time_reports_its_lag():
     """A run 0.3 s behind a band-limited random reference: the lag is
     0.3 s, and it is reported, not applied (r drops)."""
     rng = np.random.default_rng(1)
-    noise = np.convolve(rng.normal(size=T.size + 400), np.ones(40) / 40,
-                        mode="same")
-    reference = noise[200:200 + T.size]
-    lagging = noise[200 - 60:200 - 60 + T.size]            # 60 samples late
+    noise = np.convolve(
+        rng.normal(size=T.size + 400), np.ones(40) / 40, mode="same"
+    )
+    reference = noise[200 : 200 + T.size]
+    lagging = noise[200 - 60 : 200 - 60 + T.size]  # 60 samples late
     r = check(lagging, reference)
     assert r.lag_s == pytest.approx(0.3)
     assert r.pearson_r < 0.5
@@ -86,25 +90,28 @@ def test_noise_added():
     rng = np.random.default_rng(7)
     s = 0.3
     r = check(SINE + rng.normal(0.0, s, T.size))
-    assert r.pearson_r == pytest.approx(math.sqrt(0.5 / (0.5 + s * s)),
-                                        abs=0.01)
+    assert r.pearson_r == pytest.approx(
+        math.sqrt(0.5 / (0.5 + s * s)), abs=0.01
+    )
     assert r.t_test_p > 0.05
     assert r.error_sd_ratio == pytest.approx(
-        s * math.sqrt(1 - 2 / math.pi) / math.sqrt(0.5), rel=0.05)
+        s * math.sqrt(1 - 2 / math.pi) / math.sqrt(0.5), rel=0.05
+    )
     assert r.lag_s == 0.0
 
 
 def test_closed_forms_directly():
     m, p, c = sprague_geers(2 * SINE, SINE)
     assert (m, p, c) == pytest.approx((1.0, 0.0, 1.0), abs=1e-6)
-    rm, rp, rc = russell(0.5 * SINE, SINE)        # m = (1/4 - 1) / (1/2)
+    rm, rp, rc = russell(0.5 * SINE, SINE)  # m = (1/4 - 1) / (1/2)
     assert rm == pytest.approx(-math.log10(1 + 1.5))
     assert rp == pytest.approx(0.0, abs=1e-6)
 
 
 def test_common_time_base_is_the_overlap_at_the_coarser_rate():
-    base = common_time_base(np.arange(0, 10.001, 0.002),
-                            np.arange(2.0, 20.0, 0.01))
+    base = common_time_base(
+        np.arange(0, 10.001, 0.002), np.arange(2.0, 20.0, 0.01)
+    )
     assert base[0] == 2.0 and base[-1] == pytest.approx(10.0)
     assert np.diff(base) == pytest.approx(0.01)
     with pytest.raises(ValueError, match="do not overlap"):
@@ -115,8 +122,9 @@ def test_common_time_base_is_the_overlap_at_the_coarser_rate():
 @pytest.fixture(scope="module")
 def short_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("run") / "run"
-    result = run_cli("simulate", "--terrain", "flat", "--duration", "0.6",
-                     "--out", str(out))
+    result = run_cli(
+        "simulate", "--terrain", "flat", "--duration", "0.6", "--out", str(out)
+    )
     assert result.returncode == 0, result.stderr
     return out
 
@@ -125,11 +133,21 @@ def test_validate_a_run_against_itself(short_run, tmp_path):
     log = pd.read_parquet(short_run / "log.parquet")
     reference = tmp_path / "ref.csv"
     log[["time_s", "stroke_FL_mm", "tire_fz_FR_N"]].rename(
-        columns={"tire_fz_FR_N": "load"}).to_csv(reference, index=False)
+        columns={"tire_fz_FR_N": "load"}
+    ).to_csv(reference, index=False)
     out = tmp_path / "val"
-    result = run_cli("validate", "--run", str(short_run), "--reference",
-                     str(reference), "--channels", "tire_fz_FR_N=load",
-                     "stroke_FL_mm", "--out", str(out))
+    result = run_cli(
+        "validate",
+        "--run",
+        str(short_run),
+        "--reference",
+        str(reference),
+        "--channels",
+        "tire_fz_FR_N=load",
+        "stroke_FL_mm",
+        "--out",
+        str(out),
+    )
     assert result.returncode == 0, result.stderr
     table = pd.read_csv(out / "validation.csv")
     assert tuple(table.columns) == VALIDATION_COLUMNS
@@ -140,30 +158,59 @@ def test_validate_a_run_against_itself(short_run, tmp_path):
     assert (out / "validation.html").is_file()
 
 
-@pytest.mark.parametrize("make, channels, words", [
-    (lambda p: p.write_text("t,x\n0,1\n1,2\n2,3\n"), ["stroke_FL_mm"],
-     "time_s: has no time_s column"),
-    (lambda p: p.write_text("time_s,x\n5,1\n6,2\n7,3\n"),
-     ["stroke_FL_mm=x"], "do not overlap in time"),
-    (lambda p: p.write_text("time_s,x\n0,1\n0.1,a\n0.2,3\n"),
-     ["stroke_FL_mm=x"],
-     "x: holds values that are not finite numbers"),
-    (lambda p: p.write_text("time_s,x\n0,1\n0.1,2\n0.2,3\n"),
-     ["stroke_FL_mm=y"], "y: no such column"),
-    (lambda p: p.write_text("time_s,x\n0,1\n0.1,2\n0.2,3\n"),
-     ["nonsense=x"], "nonsense: no such column"),
-    (lambda p: p.write_bytes(b"\xff\xfe\x00garbage\x00\x01"), ["x"],
-     "cannot read it"),
-    (lambda p: None, ["x"], "reference file does not exist"),
-])
-def test_bad_reference_exits_2_and_writes_nothing(short_run, tmp_path,
-                                                  make, channels, words):
+@pytest.mark.parametrize(
+    "make, channels, words",
+    [
+        (
+            lambda p: p.write_text("t,x\n0,1\n1,2\n2,3\n"),
+            ["stroke_FL_mm"],
+            "time_s: has no time_s column",
+        ),
+        (
+            lambda p: p.write_text("time_s,x\n5,1\n6,2\n7,3\n"),
+            ["stroke_FL_mm=x"],
+            "do not overlap in time",
+        ),
+        (
+            lambda p: p.write_text("time_s,x\n0,1\n0.1,a\n0.2,3\n"),
+            ["stroke_FL_mm=x"],
+            "x: holds values that are not finite numbers",
+        ),
+        (
+            lambda p: p.write_text("time_s,x\n0,1\n0.1,2\n0.2,3\n"),
+            ["stroke_FL_mm=y"],
+            "y: no such column",
+        ),
+        (
+            lambda p: p.write_text("time_s,x\n0,1\n0.1,2\n0.2,3\n"),
+            ["nonsense=x"],
+            "nonsense: no such column",
+        ),
+        (
+            lambda p: p.write_bytes(b"\xff\xfe\x00garbage\x00\x01"),
+            ["x"],
+            "cannot read it",
+        ),
+        (lambda p: None, ["x"], "reference file does not exist"),
+    ],
+)
+def test_bad_reference_exits_2_and_writes_nothing(
+    short_run, tmp_path, make, channels, words
+):
     reference = tmp_path / "ref.csv"
     make(reference)
     out = tmp_path / "val"
-    result = run_cli("validate", "--run", str(short_run), "--reference",
-                     str(reference), "--channels", *channels, "--out",
-                     str(out))
+    result = run_cli(
+        "validate",
+        "--run",
+        str(short_run),
+        "--reference",
+        str(reference),
+        "--channels",
+        *channels,
+        "--out",
+        str(out),
+    )
     assert result.returncode == 2, result.stderr
     assert words in result.stderr and result.stderr.count("\n") == 1
     assert not out.exists()
@@ -180,7 +227,8 @@ def test_a_study_validates_its_run_in_the_report(short_run, tmp_path):
     (tmp_path / "study.yaml").write_text(
         "name: v\nruns:\n  - id: flat\n    scenario: {terrain: flat, "
         "duration_s: 0.6}\nvalidation:\n  - run: flat\n    reference: "
-        "ref.csv\n    channels: [stroke_FL_mm]\n")
+        "ref.csv\n    channels: [stroke_FL_mm]\n"
+    )
     study = load_study(tmp_path / "study.yaml")
     out = tmp_path / "out"
     run_study(study, out, workers=1, progress=False)
@@ -197,7 +245,8 @@ def test_a_study_validation_entry_is_checked_before_running(tmp_path):
     (tmp_path / "ref.csv").write_text("time_s,a\n0,1\n0.1,2\n0.2,3\n")
     (tmp_path / "study.yaml").write_text(
         "name: v\nruns:\n  - id: flat\nvalidation:\n  - run: flat\n"
-        "    reference: ref.csv\n    channels: [stroke_FL_mm=b]\n")
+        "    reference: ref.csv\n    channels: [stroke_FL_mm=b]\n"
+    )
     with pytest.raises(InputError) as info:
         load_study(tmp_path / "study.yaml")
     assert "validation[0].reference" in str(info.value)

@@ -62,21 +62,29 @@ def boom_target_mm(log: pd.DataFrame) -> float:
     """The boom height target of a log's scenario (``log.attrs["scenario"]
     ["boom_target_height_m"]``), else :data:`BOOM_TARGET_DEFAULT_M` [mm]."""
     scenario = log.attrs.get("scenario") or {}
-    return 1e3 * float(scenario.get("boom_target_height_m",
-                                    BOOM_TARGET_DEFAULT_M))
+    return 1e3 * float(
+        scenario.get("boom_target_height_m", BOOM_TARGET_DEFAULT_M)
+    )
 
 
 def _names(columns, prefix: str, suffix: str) -> list[str]:
-    return [c[len(prefix):-len(suffix)] for c in columns
-            if c.startswith(prefix) and c.endswith(suffix)
-            and len(c) > len(prefix) + len(suffix)]
+    return [
+        c[len(prefix) : -len(suffix)]
+        for c in columns
+        if c.startswith(prefix)
+        and c.endswith(suffix)
+        and len(c) > len(prefix) + len(suffix)
+    ]
 
 
 def true_height_sensors(columns) -> list[str]:
     """Sensors with a true-height column ``boom_height_<S>_mm`` (the
     ``boom_height_measured_<S>_mm`` readings left out), in column order."""
-    return [s for s in _names(columns, _HEIGHT, "_mm")
-            if not s.startswith("measured_")]
+    return [
+        s
+        for s in _names(columns, _HEIGHT, "_mm")
+        if not s.startswith("measured_")
+    ]
 
 
 def owner_sensor(point: str, sensors) -> str:
@@ -113,20 +121,26 @@ def strike_metrics(w: pd.DataFrame, sensor: str, points: list[str]) -> dict:
     in which any of them carries more than :data:`STRIKE_FORCE_N`, the
     time in contact [s] (samples times the sample period), the peak force
     of any of them [N] and, where logged, their lowest height [mm]."""
-    forces = np.column_stack([w[f"{_FORCE}{p}_N"].to_numpy(dtype=float)
-                              for p in points])
+    forces = np.column_stack(
+        [w[f"{_FORCE}{p}_N"].to_numpy(dtype=float) for p in points]
+    )
     touching = np.any(forces > STRIKE_FORCE_N, axis=1)
     out = {
         f"boom_strike_count_{sensor}": count_episodes(touching),
         f"boom_strike_time_{sensor}_s": float(
-            touching.sum() * sample_period_s(w["time_s"])),
+            touching.sum() * sample_period_s(w["time_s"])
+        ),
         f"boom_contact_force_max_{sensor}_N": float(forces.max(initial=0.0)),
     }
-    heights = [w[f"{_POINT}{p}_mm"].to_numpy(dtype=float) for p in points
-               if f"{_POINT}{p}_mm" in w.columns]
+    heights = [
+        w[f"{_POINT}{p}_mm"].to_numpy(dtype=float)
+        for p in points
+        if f"{_POINT}{p}_mm" in w.columns
+    ]
     if heights and len(w):
         out[f"boom_point_height_min_{sensor}_mm"] = float(
-            np.min(np.concatenate(heights)))
+            np.min(np.concatenate(heights))
+        )
     return out
 
 
@@ -139,7 +153,8 @@ def breakaway_metrics(w: pd.DataFrame) -> dict:
         if column in w.columns and len(w):
             angle = w[column].to_numpy(dtype=float)
             out[f"boom_breakaway_events_{side}"] = count_episodes(
-                angle > BREAKAWAY_ANGLE_DEG)
+                angle > BREAKAWAY_ANGLE_DEG
+            )
             out[f"boom_breakaway_angle_max_{side}_deg"] = float(angle.max())
     return out
 
@@ -153,15 +168,24 @@ def measured_height_metrics(w: pd.DataFrame) -> dict:
     valid = w[w["boom_sensors_valid"].to_numpy(dtype=float) > 0.5]
     if len(valid) < 2:
         return {}
-    return {f"boom_height_std_measured_{s}_mm": float(
-                valid[f"{_MEASURED}{s}_mm"].std())
-            for s in _names(w.columns, _MEASURED, "_mm")}
+    return {
+        f"boom_height_std_measured_{s}_mm": float(
+            valid[f"{_MEASURED}{s}_mm"].std()
+        )
+        for s in _names(w.columns, _MEASURED, "_mm")
+    }
 
 
-HEADLINES = ("boom_height_std_{}_mm", "boom_height_rmsd_{}_mm",
-             "boom_f10_{}_pct", "boom_f25_{}_pct", "boom_min_clearance_{}_mm",
-             "boom_strike_count_{}", "boom_strike_time_{}_s",
-             "boom_contact_force_max_{}_N")
+HEADLINES = (
+    "boom_height_std_{}_mm",
+    "boom_height_rmsd_{}_mm",
+    "boom_f10_{}_pct",
+    "boom_f25_{}_pct",
+    "boom_min_clearance_{}_mm",
+    "boom_strike_count_{}",
+    "boom_strike_time_{}_s",
+    "boom_contact_force_max_{}_N",
+)
 """Per-sensor names whose :data:`HEADLINE_SENSOR` value is also reported
 without the sensor (``boom_f10_pct``)."""
 

@@ -103,10 +103,28 @@ to 2e-8 of its start after 10 s, so the wrap-around left is negligible.
 # Parameters of ISO 2631-1:1997 Annex A / ISO 8041 Table 3 [Hz]; Q's are
 # dimensionless. The band-limiting Q's are 1/sqrt(2) (Butterworth).
 _PARAMS = {
-    "Wk": dict(f1=0.4, f2=100.0, f3=12.5, f4=12.5, q4=0.63,
-               f5=2.37, q5=0.91, f6=3.35, q6=0.91),
-    "Wd": dict(f1=0.4, f2=100.0, f3=2.0, f4=2.0, q4=0.63,
-               f5=math.inf, q5=1.0, f6=math.inf, q6=1.0),
+    "Wk": dict(
+        f1=0.4,
+        f2=100.0,
+        f3=12.5,
+        f4=12.5,
+        q4=0.63,
+        f5=2.37,
+        q5=0.91,
+        f6=3.35,
+        q6=0.91,
+    ),
+    "Wd": dict(
+        f1=0.4,
+        f2=100.0,
+        f3=2.0,
+        f4=2.0,
+        q4=0.63,
+        f5=math.inf,
+        q5=1.0,
+        f6=math.inf,
+        q6=1.0,
+    ),
 }
 
 WEIGHTINGS = tuple(_PARAMS)
@@ -130,11 +148,13 @@ _RUNNING_RMS = ("linear", "exponential")
 
 # ----------------------------------------------------------------- checks
 
+
 def _check_weighting(weighting) -> dict:
     if weighting not in _PARAMS:
         raise ValueError(
             f"unknown weighting {weighting!r}: expected one of "
-            f"{', '.join(map(repr, WEIGHTINGS))}")
+            f"{', '.join(map(repr, WEIGHTINGS))}"
+        )
     return _PARAMS[weighting]
 
 
@@ -164,18 +184,21 @@ def _check_signal(acc, name: str = "acc") -> np.ndarray:
     except (TypeError, ValueError):
         raise ValueError(f"{name} must be a sequence of numbers") from None
     if x.ndim != 1:
-        raise ValueError(f"{name} must be one-dimensional, got shape "
-                         f"{x.shape}")
+        raise ValueError(
+            f"{name} must be one-dimensional, got shape {x.shape}"
+        )
     if x.size == 0:
         raise ValueError(f"{name} is empty")
     if not np.all(np.isfinite(x)):
         bad = int(np.flatnonzero(~np.isfinite(x))[0])
-        raise ValueError(f"{name} has a non-finite sample (first at index "
-                         f"{bad})")
+        raise ValueError(
+            f"{name} has a non-finite sample (first at index {bad})"
+        )
     return x
 
 
 # -------------------------------------------------------------- weighting
+
 
 def _inv_omega(f_hz: float) -> float:
     """1/omega [s/rad], 0 for an infinite corner frequency."""
@@ -191,16 +214,20 @@ def _response(f: np.ndarray, p: dict) -> np.ndarray:
     s = 2j * np.pi * f
     w1 = 2.0 * math.pi * p["f1"]
     # Hh as s^2 / (s^2 + sqrt(2) w1 s + w1^2): same function, finite at f = 0.
-    hh = s ** 2 / (s ** 2 + math.sqrt(2.0) * w1 * s + w1 ** 2)
+    hh = s**2 / (s**2 + math.sqrt(2.0) * w1 * s + w1**2)
     hl = 1.0 / _quadratic(s, _inv_omega(p["f2"]), 1.0 / math.sqrt(2.0))
     ht = (1.0 + s * _inv_omega(p["f3"])) / _quadratic(
-        s, _inv_omega(p["f4"]), p["q4"])
+        s, _inv_omega(p["f4"]), p["q4"]
+    )
     if math.isinf(p["f5"]) and math.isinf(p["f6"]):
         hs = 1.0
     else:
-        gain = (p["f5"] / p["f6"]) ** 2          # (w5/w6)^2, NOT (w6/w5)^2
-        hs = gain * _quadratic(s, _inv_omega(p["f5"]), p["q5"]) / _quadratic(
-            s, _inv_omega(p["f6"]), p["q6"])
+        gain = (p["f5"] / p["f6"]) ** 2  # (w5/w6)^2, NOT (w6/w5)^2
+        hs = (
+            gain
+            * _quadratic(s, _inv_omega(p["f5"]), p["q5"])
+            / _quadratic(s, _inv_omega(p["f6"]), p["q6"])
+        )
     return hh * hl * ht * hs
 
 
@@ -231,8 +258,9 @@ def weighting_response(f_hz, weighting: str):
     try:
         f = np.asarray(f_hz, dtype=float)
     except (TypeError, ValueError):
-        raise ValueError("f_hz must be a number or a sequence of numbers") \
-            from None
+        raise ValueError(
+            "f_hz must be a number or a sequence of numbers"
+        ) from None
     if not np.all(np.isfinite(f)):
         raise ValueError("f_hz must be finite")
     w = _response(f, p)
@@ -240,6 +268,7 @@ def weighting_response(f_hz, weighting: str):
 
 
 # ------------------------------------------------------ weighted signal
+
 
 def _weighted(x: np.ndarray, fs: float, p: dict, edge: str) -> np.ndarray:
     n = x.size
@@ -258,13 +287,16 @@ def _prepare(acc, fs, weighting, edge):
     fs = _check_positive(fs, "fs")
     x = _check_signal(acc)
     if edge not in _EDGES:
-        raise ValueError(f"unknown edge {edge!r}: expected one of "
-                         f"{', '.join(map(repr, _EDGES))}")
+        raise ValueError(
+            f"unknown edge {edge!r}: expected one of "
+            f"{', '.join(map(repr, _EDGES))}"
+        )
     return x, fs, p
 
 
-def weighted_acceleration(acc, fs: float, weighting: str, *,
-                          edge: str = "zero") -> np.ndarray:
+def weighted_acceleration(
+    acc, fs: float, weighting: str, *, edge: str = "zero"
+) -> np.ndarray:
     """Frequency-weighted acceleration time history a_w(t) [m/s^2].
 
     The mean of ``acc`` is removed, the record is transformed with an FFT,
@@ -309,8 +341,9 @@ def _rms(a: np.ndarray) -> float:
     return float(np.sqrt(np.mean(a * a)))
 
 
-def weighted_rms(acc, fs: float, weighting: str, *,
-                 edge: str = "zero") -> float:
+def weighted_rms(
+    acc, fs: float, weighting: str, *, edge: str = "zero"
+) -> float:
     """Weighted r.m.s. acceleration a_w [m/s^2] (ISO 2631-1, equation 1).
 
     The r.m.s. of :func:`weighted_acceleration` over the whole record (same
@@ -319,9 +352,17 @@ def weighted_rms(acc, fs: float, weighting: str, *,
     return _rms(weighted_acceleration(acc, fs, weighting, edge=edge))
 
 
-def vibration_total_value(ax, ay, az, fs: float, kx: float = 1.0,
-                          ky: float = 1.0, kz: float = 1.0, *,
-                          edge: str = "zero") -> float:
+def vibration_total_value(
+    ax,
+    ay,
+    az,
+    fs: float,
+    kx: float = 1.0,
+    ky: float = 1.0,
+    kz: float = 1.0,
+    *,
+    edge: str = "zero",
+) -> float:
     """Vibration total value a_v [m/s^2] at the seat (ISO 2631-1, eq. 10).
 
     a_v = sqrt(kx^2 awx^2 + ky^2 awy^2 + kz^2 awz^2), where awx and awy are
@@ -353,11 +394,15 @@ def vibration_total_value(ax, ay, az, fs: float, kx: float = 1.0,
     kx = _check_factor(kx, "kx")
     ky = _check_factor(ky, "ky")
     kz = _check_factor(kz, "kz")
-    axes = [_check_signal(a, name) for a, name in
-            ((ax, "ax"), (ay, "ay"), (az, "az"))]
+    axes = [
+        _check_signal(a, name)
+        for a, name in ((ax, "ax"), (ay, "ay"), (az, "az"))
+    ]
     if len({a.size for a in axes}) != 1:
-        raise ValueError("ax, ay and az must have the same length, got "
-                         f"{', '.join(str(a.size) for a in axes)}")
+        raise ValueError(
+            "ax, ay and az must have the same length, got "
+            f"{', '.join(str(a.size) for a in axes)}"
+        )
     awx = weighted_rms(axes[0], fs, "Wd", edge=edge)
     awy = weighted_rms(axes[1], fs, "Wd", edge=edge)
     awz = weighted_rms(axes[2], fs, "Wk", edge=edge)
@@ -381,11 +426,12 @@ def vdv_of_weighted(aw, fs: float) -> float:
     sampled at ``fs`` [Hz] (for evaluating a slice of a weighted run)."""
     fs_v = _check_positive(fs, "fs")
     a = np.asarray(aw, dtype=float)
-    return float((np.sum(a ** 4) / fs_v) ** 0.25)
+    return float((np.sum(a**4) / fs_v) ** 0.25)
 
 
-def crest_factor(acc, fs: float, weighting: str, *,
-                 edge: str = "zero") -> float:
+def crest_factor(
+    acc, fs: float, weighting: str, *, edge: str = "zero"
+) -> float:
     """Crest factor, max |a_w(t)| / a_w, dimensionless (ISO 2631-1, 6.2.1).
 
     sqrt(2) for a steady sine; above 9 the standard's basic (r.m.s.)
@@ -399,7 +445,8 @@ def crest_factor(acc, fs: float, weighting: str, *,
         constant signal), for which the ratio is undefined.
     """
     return crest_factor_of_weighted(
-        weighted_acceleration(acc, fs, weighting, edge=edge))
+        weighted_acceleration(acc, fs, weighting, edge=edge)
+    )
 
 
 def crest_factor_of_weighted(aw) -> float:
@@ -417,15 +464,23 @@ def _running_ms_linear(a2: np.ndarray, m: int) -> np.ndarray:
     return np.maximum((c[m:] - c[:-m]) / m, 0.0)
 
 
-def _running_ms_exponential(a2: np.ndarray, fs: float,
-                            tau_s: float) -> np.ndarray:
+def _running_ms_exponential(
+    a2: np.ndarray, fs: float, tau_s: float
+) -> np.ndarray:
     """Exponentially averaged a2, from rest, unit gain at DC."""
     decay = math.exp(-1.0 / (fs * tau_s))
     return lfilter([1.0 - decay], [1.0, -decay], a2)
 
 
-def running_rms(acc, fs: float, weighting: str, tau_s: float = 1.0, *,
-                method: str = "linear", edge: str = "zero") -> np.ndarray:
+def running_rms(
+    acc,
+    fs: float,
+    weighting: str,
+    tau_s: float = 1.0,
+    *,
+    method: str = "linear",
+    edge: str = "zero",
+) -> np.ndarray:
     """Running r.m.s. of the weighted acceleration [m/s^2] (ISO 2631-1, 6.3.1).
 
     Parameters
@@ -455,8 +510,10 @@ def running_rms(acc, fs: float, weighting: str, tau_s: float = 1.0, *,
     """
     tau_s = _check_positive(tau_s, "tau_s")
     if method not in _RUNNING_RMS:
-        raise ValueError(f"unknown method {method!r}: expected one of "
-                         f"{', '.join(map(repr, _RUNNING_RMS))}")
+        raise ValueError(
+            f"unknown method {method!r}: expected one of "
+            f"{', '.join(map(repr, _RUNNING_RMS))}"
+        )
     x, fs, p = _prepare(acc, fs, weighting, edge)
     a2 = _weighted(x, fs, p, edge) ** 2
     if method == "exponential":
@@ -465,7 +522,8 @@ def running_rms(acc, fs: float, weighting: str, tau_s: float = 1.0, *,
     if m > a2.size:
         raise ValueError(
             f"record of {a2.size} samples ({a2.size / fs:g} s) is shorter "
-            f"than the integration time tau = {tau_s:g} s ({m} samples)")
+            f"than the integration time tau = {tau_s:g} s ({m} samples)"
+        )
     return np.sqrt(_running_ms_linear(a2, m))
 
 
@@ -480,8 +538,15 @@ def mtvv_of_weighted(aw, fs: float, tau_s: float = 1.0) -> float:
     return float(np.sqrt(np.max(_running_ms_linear(a2, m))))
 
 
-def mtvv(acc, fs: float, weighting: str, tau_s: float = 1.0, *,
-         method: str = "linear", edge: str = "zero") -> float:
+def mtvv(
+    acc,
+    fs: float,
+    weighting: str,
+    tau_s: float = 1.0,
+    *,
+    method: str = "linear",
+    edge: str = "zero",
+) -> float:
     """Maximum transient vibration value [m/s^2] (ISO 2631-1, equation 4).
 
     The largest value of :func:`running_rms` (same parameters): with the
@@ -489,11 +554,15 @@ def mtvv(acc, fs: float, weighting: str, tau_s: float = 1.0, *,
     over any 1 s of the record. About a_w for a stationary signal, above it
     for a record with a transient or shock.
     """
-    return float(np.max(running_rms(acc, fs, weighting, tau_s,
-                                    method=method, edge=edge)))
+    return float(
+        np.max(
+            running_rms(acc, fs, weighting, tau_s, method=method, edge=edge)
+        )
+    )
 
 
 # -------------------------------------------------------------- Annex C
+
 
 def comfort_reaction(a_v: float) -> str:
     """Likely comfort reaction to a vibration total value (ISO 2631-1 Annex C).
@@ -527,8 +596,9 @@ def comfort_reaction(a_v: float) -> str:
         a_v not a finite number >= 0.
     """
     v = _check_factor(a_v, "a_v")
-    return " / ".join(name for lo, hi, name in _REACTIONS
-                      if _in_band(v, lo, hi))
+    return " / ".join(
+        name for lo, hi, name in _REACTIONS if _in_band(v, lo, hi)
+    )
 
 
 def _in_band(v: float, lo: float, hi: float) -> bool:

@@ -23,8 +23,10 @@ from sprayer_drake.core.protocol import (
 
 STROKE_LIMITS_MM = {"101_6": HARD_STOP_MM, "152_4": EXTENDED_RANGE_MM}
 SETTLED_WINDOW_S = 1.0
-SEAT_SIGNALS = {"specific_force": "cab_specific_force_{axis}_m_s2",
-                "kinematic": "cab_acc_{axis}_m_s2"}
+SEAT_SIGNALS = {
+    "specific_force": "cab_specific_force_{axis}_m_s2",
+    "kinematic": "cab_acc_{axis}_m_s2",
+}
 """The two seat signals of a RunLog: what a seat accelerometer reads (the
 specific force, gravity's share included) and the seat point's kinematic
 acceleration (gravity left out)."""
@@ -59,18 +61,27 @@ def rms(signal) -> float:
 def rms_accel_comfort(ax, ay, az) -> float:
     """The paper's equation 1 [m/s^2]: root of the sum of squares of the RMS
     of each zero-mean (unweighted) cab acceleration axis."""
-    return float(np.sqrt(sum(rms(np.asarray(a) - np.mean(a)) ** 2
-                             for a in (ax, ay, az))))
+    return float(
+        np.sqrt(
+            sum(rms(np.asarray(a) - np.mean(a)) ** 2 for a in (ax, ay, az))
+        )
+    )
 
 
-def corner_height_rms_mm(frame: pd.DataFrame, start_s: float = -np.inf,
-                         target_mm: float = CORNER_HEIGHT_TARGET_MM) -> float:
+def corner_height_rms_mm(
+    frame: pd.DataFrame,
+    start_s: float = -np.inf,
+    target_mm: float = CORNER_HEIGHT_TARGET_MM,
+) -> float:
     """RMS of (corner height - ``target_mm``) over all four corners pooled,
     from ``start_s`` on [mm]; ``frame`` has ``time_s`` and
     ``corner_height_<C>_mm`` columns (a RunLog or a trajopt plan)."""
     w = frame[frame["time_s"] >= start_s]
-    return rms(np.concatenate([w[f"corner_height_{c}_mm"] - target_mm
-                               for c in CORNERS]))
+    return rms(
+        np.concatenate(
+            [w[f"corner_height_{c}_mm"] - target_mm for c in CORNERS]
+        )
+    )
 
 
 def stroke_in_range_pct(strokes_mm: np.ndarray, limit_mm: float) -> float:
@@ -78,15 +89,19 @@ def stroke_in_range_pct(strokes_mm: np.ndarray, limit_mm: float) -> float:
     return float(100.0 * np.mean(np.abs(strokes_mm) <= limit_mm))
 
 
-def seat_signal(log: pd.DataFrame, signal: str = COMFORT_SIGNAL
-                ) -> list[np.ndarray]:
+def seat_signal(
+    log: pd.DataFrame, signal: str = COMFORT_SIGNAL
+) -> list[np.ndarray]:
     """The x, y, z seat series of ``signal`` (:data:`SEAT_SIGNALS`)."""
-    return [log[SEAT_SIGNALS[signal].format(axis=axis)].to_numpy()
-            for axis in "xyz"]
+    return [
+        log[SEAT_SIGNALS[signal].format(axis=axis)].to_numpy()
+        for axis in "xyz"
+    ]
 
 
-def iso2631_metrics(log: pd.DataFrame, window: np.ndarray,
-                    signal: str = COMFORT_SIGNAL) -> dict:
+def iso2631_metrics(
+    log: pd.DataFrame, window: np.ndarray, signal: str = COMFORT_SIGNAL
+) -> dict:
     """ISO 2631-1 comfort at the seat, on ``signal``: the whole run is
     weighted (it starts at rest), then the window's samples are evaluated:
     a_w per axis and a_v (comfort factors 1), and per axis the crest factor,
@@ -98,18 +113,20 @@ def iso2631_metrics(log: pd.DataFrame, window: np.ndarray,
     fs = 1.0 / float(np.median(np.diff(t)))
     weighted = {
         axis: comfort.weighted_acceleration(
-            acc, fs, "Wk" if axis == "z" else "Wd")[window]
-        for axis, acc in zip("xyz", seat_signal(log, signal))}
+            acc, fs, "Wk" if axis == "z" else "Wd"
+        )[window]
+        for axis, acc in zip("xyz", seat_signal(log, signal))
+    }
     aw = {axis: rms(a) for axis, a in weighted.items()}
-    out = {"iso2631_av_m_s2": float(np.sqrt(sum(v * v
-                                                for v in aw.values())))}
+    out = {"iso2631_av_m_s2": float(np.sqrt(sum(v * v for v in aw.values())))}
     for axis, a in weighted.items():
         out[f"iso2631_aw{axis}_m_s2"] = aw[axis]
         out[f"iso2631_vdv_{axis}_m_s1_75"] = comfort.vdv_of_weighted(a, fs)
         out[f"iso2631_mtvv_{axis}_m_s2"] = comfort.mtvv_of_weighted(a, fs)
         if aw[axis] > 0:
-            out[f"iso2631_crest_factor_{axis}"] = \
+            out[f"iso2631_crest_factor_{axis}"] = (
                 comfort.crest_factor_of_weighted(a)
+            )
     return out
 
 
@@ -120,9 +137,9 @@ STOP_EPISODES_REPORTED = 3
 """The first this many episodes per stop get their own time metric."""
 
 
-def stop_episodes(time_s: np.ndarray, at_stop: np.ndarray,
-                  gap_s: float = STOP_EPISODE_GAP_S
-                  ) -> list[tuple[float, float]]:
+def stop_episodes(
+    time_s: np.ndarray, at_stop: np.ndarray, gap_s: float = STOP_EPISODE_GAP_S
+) -> list[tuple[float, float]]:
     """(start, end) times [s] of the episodes in which ``at_stop`` holds,
     spells closer than ``gap_s`` merged."""
     episodes: list[list[float]] = []
@@ -147,14 +164,17 @@ def stop_metrics(w: pd.DataFrame, travel_mm: float) -> dict:
     out = {}
     for c in CORNERS:
         stroke = w[f"stroke_{c}_mm"].to_numpy()
-        for side, at_stop in (("extension", stroke >= travel_mm),
-                              ("compression", stroke <= -travel_mm)):
+        for side, at_stop in (
+            ("extension", stroke >= travel_mm),
+            ("compression", stroke <= -travel_mm),
+        ):
             episodes = stop_episodes(t, at_stop)
             out[f"{side}_stop_episodes_{c}"] = len(episodes)
             out[f"{side}_stop_s_{c}"] = float(at_stop.sum() * dt)
             for k, (a, b) in enumerate(episodes[:STOP_EPISODES_REPORTED]):
                 out[f"{side}_stop_episode_{k + 1}_{c}_s"] = float(
-                    0.5 * (a + b))
+                    0.5 * (a + b)
+                )
     return out
 
 
@@ -168,25 +188,40 @@ def hard_stop_travel_mm(log: pd.DataFrame) -> float:
 
 _CORNER = "(FL|FR|RL|RR)"
 METRIC_PATTERNS = (
-    r"window_(start|end)_s", r"max_tire_load_N",
-    r"rms_accel_comfort(_kinematic)?_m_s2", r"iso2631_av(_kinematic)?_m_s2",
-    r"iso2631_aw[xyz]_m_s2", r"iso2631_vdv_[xyz]_m_s1_75",
-    r"iso2631_mtvv_[xyz]_m_s2", r"iso2631_crest_factor_[xyz]",
-    r"boom_height_(std|rmsd)(_\w+)?_mm", r"boom_f(10|25)(_\w+)?_pct",
-    r"boom_min_clearance(_\w+)?_mm", r"boom_strike_count(_\w+)?",
-    r"boom_strike_time(_\w+)?_s", r"boom_contact_force_max(_\w+)?_N",
-    r"boom_point_height_min_\w+_mm", r"boom_breakaway_events_[LR]",
+    r"window_(start|end)_s",
+    r"max_tire_load_N",
+    r"rms_accel_comfort(_kinematic)?_m_s2",
+    r"iso2631_av(_kinematic)?_m_s2",
+    r"iso2631_aw[xyz]_m_s2",
+    r"iso2631_vdv_[xyz]_m_s1_75",
+    r"iso2631_mtvv_[xyz]_m_s2",
+    r"iso2631_crest_factor_[xyz]",
+    r"boom_height_(std|rmsd)(_\w+)?_mm",
+    r"boom_f(10|25)(_\w+)?_pct",
+    r"boom_min_clearance(_\w+)?_mm",
+    r"boom_strike_count(_\w+)?",
+    r"boom_strike_time(_\w+)?_s",
+    r"boom_contact_force_max(_\w+)?_N",
+    r"boom_point_height_min_\w+_mm",
+    r"boom_breakaway_events_[LR]",
     r"boom_breakaway_angle_max_[LR]_deg",
     r"stroke_in_range_pct_(101_6|152_4)",
-    r"stroke_rate_p95_mm_s", r"(roll|pitch)_rms_deg", r"roll_peak_deg",
-    r"(roll|pitch)_rate_rms_deg_s", r"cylinder_force_max_N",
-    r"corner_height_rms_mm", r"cylinder_force_p99_N",
+    r"stroke_rate_p95_mm_s",
+    r"(roll|pitch)_rms_deg",
+    r"roll_peak_deg",
+    r"(roll|pitch)_rate_rms_deg_s",
+    r"cylinder_force_max_N",
+    r"corner_height_rms_mm",
+    r"cylinder_force_p99_N",
     r"stroke_rate_p99_mm_s",
     rf"(extension|compression)_stop_episodes_{_CORNER}",
     rf"(extension|compression)_stop_s_{_CORNER}",
     rf"(extension|compression)_stop_episode_[1-9]_{_CORNER}_s",
-    rf"corner_height_mean_{_CORNER}_mm", rf"stroke_mean_{_CORNER}_mm",
-    rf"(opt_)?tire_fz_mean_{_CORNER}_N", r"opt_tire_liftoff_s")
+    rf"corner_height_mean_{_CORNER}_mm",
+    rf"stroke_mean_{_CORNER}_mm",
+    rf"(opt_)?tire_fz_mean_{_CORNER}_N",
+    r"opt_tire_liftoff_s",
+)
 """Every name :func:`compute_metrics` can produce (docs/schema.md)."""
 
 
@@ -235,15 +270,20 @@ def cylinder_demand_p99(w: pd.DataFrame) -> dict[str, float]:
     """The cylinder sizing's headline (:mod:`.sizing`): the 99th
     percentiles of |cylinder force| [N] and |stroke rate| [mm/s], all
     corners pooled."""
+
     def pooled_p99(template: str) -> float:
         values = np.concatenate([w[template.format(c)] for c in CORNERS])
         return float(np.percentile(np.abs(values), 99))
-    return {"cylinder_force_p99_N": pooled_p99("cylinder_force_{}_N"),
-            "stroke_rate_p99_mm_s": pooled_p99("stroke_rate_{}_mm_s")}
+
+    return {
+        "cylinder_force_p99_N": pooled_p99("cylinder_force_{}_N"),
+        "stroke_rate_p99_mm_s": pooled_p99("stroke_rate_{}_mm_s"),
+    }
 
 
-def compute_metrics(log: pd.DataFrame, start_s: float | None = None
-                    ) -> dict[str, float]:
+def compute_metrics(
+    log: pd.DataFrame, start_s: float | None = None
+) -> dict[str, float]:
     """The metrics of one run (docs/schema.md, "Metrics"), plus per-corner
     settled values: a mapping of metric name to value, units in the names
     (``_N``, ``_m_s2``, ``_mm``, ``_deg``, ``_pct_``...).
@@ -264,19 +304,22 @@ def compute_metrics(log: pd.DataFrame, start_s: float | None = None
     out = {
         "window_start_s": t0,
         "window_end_s": t1,
-        "max_tire_load_N": float(max(w[f"tire_fz_{c}_N"].max()
-                                     for c in CORNERS)),
+        "max_tire_load_N": float(
+            max(w[f"tire_fz_{c}_N"].max() for c in CORNERS)
+        ),
         "rms_accel_comfort_m_s2": rms_accel_comfort(*seat_signal(w)),
         "rms_accel_comfort_kinematic_m_s2": rms_accel_comfort(
-            *seat_signal(w, "kinematic")),
+            *seat_signal(w, "kinematic")
+        ),
         "stroke_rate_p95_mm_s": float(np.percentile(np.abs(rates), 95)),
         "roll_rms_deg": rms(w["chassis_roll_deg"]),
         "pitch_rms_deg": rms(w["chassis_pitch_deg"]),
         "roll_peak_deg": float(w["chassis_roll_deg"].abs().max()),
         "roll_rate_rms_deg_s": rms(w["chassis_roll_rate_deg_s"]),
         "pitch_rate_rms_deg_s": rms(w["chassis_pitch_rate_deg_s"]),
-        "cylinder_force_max_N": float(max(
-            w[f"cylinder_force_{c}_N"].abs().max() for c in CORNERS)),
+        "cylinder_force_max_N": float(
+            max(w[f"cylinder_force_{c}_N"].abs().max() for c in CORNERS)
+        ),
         "corner_height_rms_mm": corner_height_rms_mm(w),
     }
     if has_cylinders(log):
@@ -293,10 +336,12 @@ def compute_metrics(log: pd.DataFrame, start_s: float | None = None
         out["opt_tire_liftoff_s"] = opt_tire_liftoff_s(w)
     for c in CORNERS:
         out[f"corner_height_mean_{c}_mm"] = float(
-            w[f"corner_height_{c}_mm"].mean())
+            w[f"corner_height_{c}_mm"].mean()
+        )
         out[f"stroke_mean_{c}_mm"] = float(w[f"stroke_{c}_mm"].mean())
         out[f"tire_fz_mean_{c}_N"] = float(w[f"tire_fz_{c}_N"].mean())
         if f"opt_tire_fz_{c}_N" in w.columns:
             out[f"opt_tire_fz_mean_{c}_N"] = float(
-                w[f"opt_tire_fz_{c}_N"].mean())
+                w[f"opt_tire_fz_{c}_N"].mean()
+            )
     return out

@@ -47,23 +47,26 @@ class Cylinder:
 
     def __post_init__(self):
         if not 0.0 <= self.rod_m < self.bore_m:
-            raise ValueError(f"need 0 <= rod < bore, got rod {self.rod_m} m"
-                             f", bore {self.bore_m} m")
+            raise ValueError(
+                f"need 0 <= rod < bore, got rod {self.rod_m} m"
+                f", bore {self.bore_m} m"
+            )
 
     @classmethod
-    def with_area_ratio(cls, bore_m: float, area_ratio: float = AREA_RATIO
-                        ) -> "Cylinder":
+    def with_area_ratio(
+        cls, bore_m: float, area_ratio: float = AREA_RATIO
+    ) -> "Cylinder":
         """The cylinder of ``bore_m`` whose bore area is ``area_ratio``
         times its annulus area."""
         return cls(bore_m, bore_m * float(np.sqrt(1.0 - 1.0 / area_ratio)))
 
     @property
     def bore_area_m2(self) -> float:
-        return float(np.pi / 4 * self.bore_m ** 2)
+        return float(np.pi / 4 * self.bore_m**2)
 
     @property
     def annulus_area_m2(self) -> float:
-        return float(np.pi / 4 * (self.bore_m ** 2 - self.rod_m ** 2))
+        return float(np.pi / 4 * (self.bore_m**2 - self.rod_m**2))
 
     def pressure_bar(self, force_N) -> np.ndarray:
         """Load pressure [bar]: a push over the bore area, a pull over the
@@ -83,24 +86,30 @@ class Cylinder:
 def mechanical_power_kW(force_N, stroke_rate_mm_s) -> np.ndarray:
     """F v [kW], positive when the cylinder delivers work (pushes while
     extending, pulls while retracting)."""
-    return 1e-6 * np.asarray(force_N, float) * np.asarray(stroke_rate_mm_s,
-                                                          float)
+    return (
+        1e-6 * np.asarray(force_N, float) * np.asarray(stroke_rate_mm_s, float)
+    )
 
 
 def hydraulic_power_kW(supply_pressure_bar: float, flow_L_min) -> np.ndarray:
     """p_supply Q [kW]: what a constant-pressure supply delivers."""
-    return (1e-3 * supply_pressure_bar * PA_PER_BAR
-            * np.asarray(flow_L_min, float) / L_MIN_PER_M3_S)
+    return (
+        1e-3
+        * supply_pressure_bar
+        * PA_PER_BAR
+        * np.asarray(flow_L_min, float)
+        / L_MIN_PER_M3_S
+    )
 
 
 def corner_array(frame: pd.DataFrame, template: str) -> np.ndarray:
     """The four corners' columns ``template.format(c)`` as (samples, 4)."""
-    return np.column_stack([frame[template.format(c)].to_numpy(float)
-                            for c in CORNERS])
+    return np.column_stack(
+        [frame[template.format(c)].to_numpy(float) for c in CORNERS]
+    )
 
 
-def travelled_m(frame: pd.DataFrame, speed_m_s: float | None = None
-                ) -> float:
+def travelled_m(frame: pd.DataFrame, speed_m_s: float | None = None) -> float:
     """Distance travelled over ``frame`` [m]: ``speed_m_s`` [m/s] times its
     duration if given, else the chassis path in the plane (``x_m``, and
     ``y_m`` if logged)."""
@@ -109,8 +118,11 @@ def travelled_m(frame: pd.DataFrame, speed_m_s: float | None = None
         return float(speed_m_s * (t[-1] - t[0]))
     if "x_m" not in frame.columns:
         raise ValueError("no x_m column: pass speed_m_s")
-    steps = sum(np.diff(frame[col].to_numpy(float)) ** 2
-                for col in ("x_m", "y_m") if col in frame.columns)
+    steps = sum(
+        np.diff(frame[col].to_numpy(float)) ** 2
+        for col in ("x_m", "y_m")
+        if col in frame.columns
+    )
     return float(np.sqrt(steps).sum())
 
 
@@ -119,8 +131,9 @@ def statistics(values: np.ndarray, axis=None) -> np.ndarray:
     return np.percentile(values, list(STATISTICS.values()), axis=axis)
 
 
-def per_100_m_kJ(power_kW: np.ndarray, time_s: np.ndarray,
-                 distance_m: float) -> float:
+def per_100_m_kJ(
+    power_kW: np.ndarray, time_s: np.ndarray, distance_m: float
+) -> float:
     """The energy of ``power_kW`` over ``time_s`` per 100 m of
     ``distance_m`` [kJ/100 m] (NaN when standing still)."""
     if distance_m <= 0:
@@ -160,14 +173,18 @@ class Sizing:
 def window_frame(log: pd.DataFrame, start_s: float | None) -> pd.DataFrame:
     """The log's metrics window from ``start_s`` [s] (default the
     scenario's ``metrics_start_s``), as ``compute_metrics`` uses it."""
-    return log[window_mask(log, metrics_start_s(log) if start_s is None
-                           else start_s)]
+    return log[
+        window_mask(log, metrics_start_s(log) if start_s is None else start_s)
+    ]
 
 
-def cylinder_sizing(log: pd.DataFrame, cylinder: Cylinder,
-                    supply_pressure_bar: float = MAX_WORKING_PRESSURE_BAR,
-                    start_s: float | None = None,
-                    speed_m_s: float | None = None) -> Sizing:
+def cylinder_sizing(
+    log: pd.DataFrame,
+    cylinder: Cylinder,
+    supply_pressure_bar: float = MAX_WORKING_PRESSURE_BAR,
+    start_s: float | None = None,
+    speed_m_s: float | None = None,
+) -> Sizing:
     """Size ``cylinder`` at every corner against a RunLog's
     ``cylinder_force_C_N`` and ``stroke_rate_C_mm_s`` over its metrics
     window (:func:`window_frame`), the supply at ``supply_pressure_bar``;
@@ -180,29 +197,41 @@ def cylinder_sizing(log: pd.DataFrame, cylinder: Cylinder,
     flow = cylinder.flow_L_min(rate)
     hydraulic = hydraulic_power_kW(supply_pressure_bar, flow)
     rows = {}
-    for name, x in (("force_N", np.abs(force)),
-                    ("stroke_rate_mm_s", np.abs(rate)),
-                    ("pressure_bar", cylinder.pressure_bar(force)),
-                    ("flow_L_min", flow), ("mechanical_power_kW", power),
-                    ("hydraulic_power_kW", hydraulic)):
+    for name, x in (
+        ("force_N", np.abs(force)),
+        ("stroke_rate_mm_s", np.abs(rate)),
+        ("pressure_bar", cylinder.pressure_bar(force)),
+        ("flow_L_min", flow),
+        ("mechanical_power_kW", power),
+        ("hydraulic_power_kW", hydraulic),
+    ):
         rows[name, "all"] = statistics(x)
         rows.update(zip([(name, c) for c in CORNERS], statistics(x, 0).T))
-        if name in ("flow_L_min", "mechanical_power_kW",
-                    "hydraulic_power_kW"):
+        if name in ("flow_L_min", "mechanical_power_kW", "hydraulic_power_kW"):
             rows[name, "total"] = statistics(x.sum(axis=1))
-    table = pd.DataFrame(list(rows.values()), columns=list(STATISTICS),
-                         index=pd.MultiIndex.from_tuples(
-                             rows, names=["quantity", "corner"]))
+    table = pd.DataFrame(
+        list(rows.values()),
+        columns=list(STATISTICS),
+        index=pd.MultiIndex.from_tuples(rows, names=["quantity", "corner"]),
+    )
     distance = travelled_m(w, speed_m_s)
     return Sizing(
-        cylinder, supply_pressure_bar, float(t[0]), float(t[-1]), distance,
+        cylinder,
+        supply_pressure_bar,
+        float(t[0]),
+        float(t[-1]),
+        distance,
         table,
         delivered_energy_kJ_100m=per_100_m_kJ(
-            np.clip(power, 0, None).sum(axis=1), t, distance),
-        net_mechanical_energy_kJ_100m=per_100_m_kJ(power.sum(axis=1), t,
-                                                   distance),
-        hydraulic_energy_kJ_100m=per_100_m_kJ(hydraulic.sum(axis=1), t,
-                                              distance))
+            np.clip(power, 0, None).sum(axis=1), t, distance
+        ),
+        net_mechanical_energy_kJ_100m=per_100_m_kJ(
+            power.sum(axis=1), t, distance
+        ),
+        hydraulic_energy_kJ_100m=per_100_m_kJ(
+            hydraulic.sum(axis=1), t, distance
+        ),
+    )
 
 
 @dataclass(frozen=True, eq=False)
@@ -240,24 +269,33 @@ class Suggestion:
         return self.sizing.p99("hydraulic_power_kW", "total")
 
 
-def suggest_cylinder(log: pd.DataFrame,
-                     max_pressure_bar: float = MAX_WORKING_PRESSURE_BAR,
-                     bores_mm=STANDARD_BORES_MM,
-                     area_ratio: float = AREA_RATIO,
-                     start_s: float | None = None,
-                     speed_m_s: float | None = None) -> Suggestion:
+def suggest_cylinder(
+    log: pd.DataFrame,
+    max_pressure_bar: float = MAX_WORKING_PRESSURE_BAR,
+    bores_mm=STANDARD_BORES_MM,
+    area_ratio: float = AREA_RATIO,
+    start_s: float | None = None,
+    speed_m_s: float | None = None,
+) -> Suggestion:
     """The smallest of ``bores_mm`` (rod from ``area_ratio``) whose p99
     load pressure over the window, all corners pooled, is at most
     ``max_pressure_bar``; sized (:func:`cylinder_sizing`) with the supply
     at that pressure, so that it covers the p99 demand."""
     force = corner_array(window_frame(log, start_s), "cylinder_force_{}_N")
-    candidates = [Cylinder.with_area_ratio(1e-3 * b, area_ratio)
-                  for b in sorted(bores_mm)]
-    fits = [np.percentile(c.pressure_bar(force), 99) <= max_pressure_bar
-            for c in candidates]
+    candidates = [
+        Cylinder.with_area_ratio(1e-3 * b, area_ratio)
+        for b in sorted(bores_mm)
+    ]
+    fits = [
+        np.percentile(c.pressure_bar(force), 99) <= max_pressure_bar
+        for c in candidates
+    ]
     chosen = candidates[fits.index(True)] if any(fits) else candidates[-1]
-    return Suggestion(max_pressure_bar, any(fits), cylinder_sizing(
-        log, chosen, max_pressure_bar, start_s, speed_m_s))
+    return Suggestion(
+        max_pressure_bar,
+        any(fits),
+        cylinder_sizing(log, chosen, max_pressure_bar, start_s, speed_m_s),
+    )
 
 
 def sizing_table(sizing: Sizing) -> pd.DataFrame:
@@ -265,18 +303,32 @@ def sizing_table(sizing: Sizing) -> pd.DataFrame:
     ``quantity`` (unit in the name), ``corner``, ``statistic`` and
     ``value``; the cylinder, supply, distance and energies as rows with
     corner ``total`` and statistic ``value``."""
-    stats = sizing.table.rename_axis(columns="statistic").stack().rename(
-        "value").reset_index()
+    stats = (
+        sizing.table.rename_axis(columns="statistic")
+        .stack()
+        .rename("value")
+        .reset_index()
+    )
     scalars = {
         "bore_mm": 1e3 * sizing.cylinder.bore_m,
         "rod_mm": 1e3 * sizing.cylinder.rod_m,
         "supply_pressure_bar": sizing.supply_pressure_bar,
         "travelled_m": sizing.travelled_m,
         "delivered_energy_kJ_100m": sizing.delivered_energy_kJ_100m,
-        "net_mechanical_energy_kJ_100m":
-            sizing.net_mechanical_energy_kJ_100m,
-        "hydraulic_energy_kJ_100m": sizing.hydraulic_energy_kJ_100m}
-    return pd.concat([stats, pd.DataFrame(
-        {"quantity": list(scalars), "corner": "total",
-         "statistic": "value", "value": list(scalars.values())})],
-        ignore_index=True)
+        "net_mechanical_energy_kJ_100m": sizing.net_mechanical_energy_kJ_100m,
+        "hydraulic_energy_kJ_100m": sizing.hydraulic_energy_kJ_100m,
+    }
+    return pd.concat(
+        [
+            stats,
+            pd.DataFrame(
+                {
+                    "quantity": list(scalars),
+                    "corner": "total",
+                    "statistic": "value",
+                    "value": list(scalars.values()),
+                }
+            ),
+        ],
+        ignore_index=True,
+    )

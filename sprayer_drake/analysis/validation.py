@@ -40,10 +40,19 @@ from scipy import stats
 PEARSON_MIN = 0.7
 SIGNIFICANCE = 0.05
 ERROR_SD_RATIO_MAX = 0.25
-VALIDATION_COLUMNS = ("channel", "pearson_r", "t_test_p", "f_test_p",
-                      "error_sd_ratio", "sg_magnitude", "sg_phase",
-                      "sg_comprehensive", "russell_comprehensive", "lag_s",
-                      "passes_adams_darr")
+VALIDATION_COLUMNS = (
+    "channel",
+    "pearson_r",
+    "t_test_p",
+    "f_test_p",
+    "error_sd_ratio",
+    "sg_magnitude",
+    "sg_phase",
+    "sg_comprehensive",
+    "russell_comprehensive",
+    "lag_s",
+    "passes_adams_darr",
+)
 """The columns of ``validation.csv``, in order."""
 
 
@@ -79,59 +88,76 @@ def common_time_base(t_run: np.ndarray, t_ref: np.ndarray) -> np.ndarray:
     t_run, t_ref = np.asarray(t_run, float), np.asarray(t_ref, float)
     start, end = max(t_run[0], t_ref[0]), min(t_run[-1], t_ref[-1])
     if not end > start:
-        raise ValueError(f"the run ({t_run[0]:g}..{t_run[-1]:g} s) and the "
-                         f"reference ({t_ref[0]:g}..{t_ref[-1]:g} s) do not "
-                         "overlap in time")
-    period = max(float(np.median(np.diff(t_run))),
-                 float(np.median(np.diff(t_ref))))
+        raise ValueError(
+            f"the run ({t_run[0]:g}..{t_run[-1]:g} s) and the "
+            f"reference ({t_ref[0]:g}..{t_ref[-1]:g} s) do not "
+            "overlap in time"
+        )
+    period = max(
+        float(np.median(np.diff(t_run))), float(np.median(np.diff(t_ref)))
+    )
     n = int(math.floor((end - start) / period + 1e-9)) + 1
     return start + period * np.arange(n)
 
 
-def resample(t: np.ndarray, values: np.ndarray,
-             base: np.ndarray) -> np.ndarray:
+def resample(
+    t: np.ndarray, values: np.ndarray, base: np.ndarray
+) -> np.ndarray:
     """``values`` (sampled at ``t``) linearly interpolated at ``base``."""
     return np.interp(base, np.asarray(t, float), np.asarray(values, float))
 
 
-def _inner_products(computed: np.ndarray, measured: np.ndarray,
-                    measure: str) -> tuple[float, float, float]:
+def _inner_products(
+    computed: np.ndarray, measured: np.ndarray, measure: str
+) -> tuple[float, float, float]:
     """(m·m, r·r, m·r) of the computed and measured signals; ValueError
     naming ``measure`` if either is identically zero."""
     m, r = np.asarray(computed, float), np.asarray(measured, float)
     psi_mm, psi_rr, psi_mr = m @ m, r @ r, m @ r
     if psi_rr == 0 or psi_mm == 0:
-        raise ValueError(f"{measure} needs two signals that are not "
-                         "identically zero")
+        raise ValueError(
+            f"{measure} needs two signals that are not identically zero"
+        )
     return psi_mm, psi_rr, psi_mr
 
 
-def sprague_geers(computed: np.ndarray, measured: np.ndarray
-                  ) -> tuple[float, float, float]:
+def sprague_geers(
+    computed: np.ndarray, measured: np.ndarray
+) -> tuple[float, float, float]:
     """(M, P, C) of Sprague & Geers (uniformly sampled signals)."""
-    psi_mm, psi_rr, psi_mr = _inner_products(computed, measured,
-                                             "Sprague-Geers")
+    psi_mm, psi_rr, psi_mr = _inner_products(
+        computed, measured, "Sprague-Geers"
+    )
     magnitude = math.sqrt(psi_mm / psi_rr) - 1.0
     cosine = float(np.clip(psi_mr / math.sqrt(psi_mm * psi_rr), -1.0, 1.0))
     phase = math.acos(cosine) / math.pi
     return magnitude, phase, math.hypot(magnitude, phase)
 
 
-def russell(computed: np.ndarray, measured: np.ndarray
-            ) -> tuple[float, float, float]:
+def russell(
+    computed: np.ndarray, measured: np.ndarray
+) -> tuple[float, float, float]:
     """(RM, RP, RC) of Russell's error measures."""
-    psi_mm, psi_rr, psi_mr = _inner_products(computed, measured,
-                                             "Russell's error")
+    psi_mm, psi_rr, psi_mr = _inner_products(
+        computed, measured, "Russell's error"
+    )
     ratio = (psi_mm - psi_rr) / math.sqrt(psi_mm * psi_rr)
     magnitude = math.copysign(math.log10(1.0 + abs(ratio)), ratio)
     cosine = float(np.clip(psi_mr / math.sqrt(psi_mm * psi_rr), -1.0, 1.0))
     phase = math.acos(cosine) / math.pi
-    return (magnitude, phase,
-            math.sqrt(math.pi / 4.0 * (magnitude ** 2 + phase ** 2)))
+    return (
+        magnitude,
+        phase,
+        math.sqrt(math.pi / 4.0 * (magnitude**2 + phase**2)),
+    )
 
 
-def best_lag_s(computed: np.ndarray, measured: np.ndarray, period_s: float,
-               max_lag_s: float) -> float:
+def best_lag_s(
+    computed: np.ndarray,
+    measured: np.ndarray,
+    period_s: float,
+    max_lag_s: float,
+) -> float:
     """The delay [s] of the computed signal behind the measured one that
     maximises their (biased) cross-correlation, within +/- ``max_lag_s``
     (positive: the run lags the reference); of a periodic signal's
@@ -142,9 +168,9 @@ def best_lag_s(computed: np.ndarray, measured: np.ndarray, period_s: float,
     if k_max <= 0 or not (np.any(m) and np.any(r)):
         return 0.0
     best, best_k = None, 0
-    for k in sorted(range(-k_max, k_max + 1), key=abs):   # ties: the least
-        a, b = (m[k:], r[:len(r) - k]) if k >= 0 else (m[:k], r[-k:])
-        value = float(a @ b)      # biased: more overlap weighs more
+    for k in sorted(range(-k_max, k_max + 1), key=abs):  # ties: the least
+        a, b = (m[k:], r[: len(r) - k]) if k >= 0 else (m[:k], r[-k:])
+        value = float(a @ b)  # biased: more overlap weighs more
         if best is None or value > best * (1 + 1e-12):
             best, best_k = value, k
     return best_k * period_s
@@ -159,8 +185,9 @@ def f_test_p(a: np.ndarray, b: np.ndarray) -> float:
         return 0.0
     f = va / vb
     dfa, dfb = len(a) - 1, len(b) - 1
-    return float(min(1.0, 2.0 * min(stats.f.cdf(f, dfa, dfb),
-                                    stats.f.sf(f, dfa, dfb))))
+    return float(
+        min(1.0, 2.0 * min(stats.f.cdf(f, dfa, dfb), stats.f.sf(f, dfa, dfb)))
+    )
 
 
 def t_test_p(a: np.ndarray, b: np.ndarray) -> float:
@@ -171,9 +198,13 @@ def t_test_p(a: np.ndarray, b: np.ndarray) -> float:
     return float(stats.ttest_ind(a, b, equal_var=False).pvalue)
 
 
-def validate_channel(channel: str, computed: np.ndarray,
-                     measured: np.ndarray, period_s: float,
-                     max_lag_s: float = 2.0) -> ChannelValidation:
+def validate_channel(
+    channel: str,
+    computed: np.ndarray,
+    measured: np.ndarray,
+    period_s: float,
+    max_lag_s: float = 2.0,
+) -> ChannelValidation:
     """Every statistic of one channel; ``computed`` and ``measured`` are on
     the same uniform time base of ``period_s`` [s]."""
     m, r = np.asarray(computed, float), np.asarray(measured, float)
@@ -184,17 +215,33 @@ def validate_channel(channel: str, computed: np.ndarray,
     else:
         pearson = float(np.corrcoef(m, r)[0, 1])
     sd_r = float(np.std(r, ddof=1))
-    ratio = (float(np.std(np.abs(m - r), ddof=1)) / sd_r if sd_r > 0
-             else float("inf"))
+    ratio = (
+        float(np.std(np.abs(m - r), ddof=1)) / sd_r
+        if sd_r > 0
+        else float("inf")
+    )
     sg_m, sg_p, sg_c = sprague_geers(m, r)
     r_m, r_p, r_c = russell(m, r)
     p_t, p_f = t_test_p(m, r), f_test_p(m, r)
-    passes = bool(pearson > PEARSON_MIN and p_t > SIGNIFICANCE
-                  and p_f > SIGNIFICANCE and ratio < ERROR_SD_RATIO_MAX)
+    passes = bool(
+        pearson > PEARSON_MIN
+        and p_t > SIGNIFICANCE
+        and p_f > SIGNIFICANCE
+        and ratio < ERROR_SD_RATIO_MAX
+    )
     return ChannelValidation(
-        channel=channel, pearson_r=pearson, t_test_p=p_t, f_test_p=p_f,
-        error_sd_ratio=ratio, sg_magnitude=sg_m, sg_phase=sg_p,
-        sg_comprehensive=sg_c, russell_comprehensive=r_c,
+        channel=channel,
+        pearson_r=pearson,
+        t_test_p=p_t,
+        f_test_p=p_f,
+        error_sd_ratio=ratio,
+        sg_magnitude=sg_m,
+        sg_phase=sg_p,
+        sg_comprehensive=sg_c,
+        russell_comprehensive=r_c,
         lag_s=best_lag_s(m, r, period_s, max_lag_s),
-        passes_adams_darr=passes, russell_magnitude=r_m, russell_phase=r_p,
-        samples=len(m))
+        passes_adams_darr=passes,
+        russell_magnitude=r_m,
+        russell_phase=r_p,
+        samples=len(m),
+    )

@@ -34,8 +34,11 @@ from sprayer_drake.machine.model import SprayerModel
 from sprayer_drake.scenario.config import BoomContactConfig, Scenario
 from sprayer_drake.terrain.grid import GridTerrain
 
-PD_JOINT_LOOPS = {"boom_lift": "lift", "boom_tilt_left": "tilt_left",
-                  "boom_tilt_right": "tilt_right"}
+PD_JOINT_LOOPS = {
+    "boom_lift": "lift",
+    "boom_tilt_left": "tilt_left",
+    "boom_tilt_right": "tilt_right",
+}
 """The PD-controlled boom joints and the controller loop of each."""
 
 
@@ -58,15 +61,19 @@ def pd_joint_order(plant: MultibodyPlant, model: SprayerModel) -> list[str]:
     """Loop names of the instance's PD-controlled actuators, in the order of
     its desired-state port (actuator index order)."""
     actuators = sorted(
-        (plant.get_joint_actuator(i) for i in
-         plant.GetJointActuatorIndices(model.instance)
-         if plant.get_joint_actuator(i).has_controller()),
-        key=lambda a: int(a.index()))
+        (
+            plant.get_joint_actuator(i)
+            for i in plant.GetJointActuatorIndices(model.instance)
+            if plant.get_joint_actuator(i).has_controller()
+        ),
+        key=lambda a: int(a.index()),
+    )
     return [PD_JOINT_LOOPS[a.joint().name()] for a in actuators]
 
 
-def boom_cylinder_preload(plant: MultibodyPlant,
-                          model: SprayerModel) -> np.ndarray:
+def boom_cylinder_preload(
+    plant: MultibodyPlant, model: SprayerModel
+) -> np.ndarray:
     """(n_actuators,) static actuation that holds the PD-controlled boom
     joints against gravity at the design pose [N or N*m]."""
     context = plant.CreateDefaultContext()
@@ -76,7 +83,8 @@ def boom_cylinder_preload(plant: MultibodyPlant,
         actuator = plant.get_joint_actuator(index)
         if actuator.has_controller():
             u[actuator.input_start()] = -tau_gravity[
-                actuator.joint().velocity_start()]
+                actuator.joint().velocity_start()
+            ]
     return u
 
 
@@ -90,74 +98,109 @@ def _cylinder_geometry(plant, model, mounts) -> dict[str, CylinderGeometry]:
         y_sensor[m.name] = (X_WB @ RigidTransform(m.p_BS)).translation()[1]
     geometry = {}
     for cylinder, joint_name, sensor in (
-            ("lift", "boom_lift", None),
-            ("tilt_left", "boom_tilt_left", "L_outer"),
-            ("tilt_right", "boom_tilt_right", "R_outer")):
+        ("lift", "boom_lift", None),
+        ("tilt_left", "boom_tilt_left", "L_outer"),
+        ("tilt_right", "boom_tilt_right", "R_outer"),
+    ):
         joint = plant.GetJointByName(joint_name, model.instance)
         lever = 1.0
         if sensor is not None:
-            hinge_y = joint.child_body().EvalPoseInWorld(context) \
-                .translation()[1]
+            hinge_y = (
+                joint.child_body().EvalPoseInWorld(context).translation()[1]
+            )
             lever = abs(y_sensor[sensor] - hinge_y)
         geometry[cylinder] = CylinderGeometry(
             joint.position_lower_limits()[0],
-            joint.position_upper_limits()[0], lever)
+            joint.position_upper_limits()[0],
+            lever,
+        )
     return geometry
 
 
-def add_boom_control(builder: DiagramBuilder, plant: MultibodyPlant,
-                     model: SprayerModel, scenario: Scenario,
-                     terrain: GridTerrain) -> BoomSystems:
+def add_boom_control(
+    builder: DiagramBuilder,
+    plant: MultibodyPlant,
+    model: SprayerModel,
+    scenario: Scenario,
+    terrain: GridTerrain,
+) -> BoomSystems:
     """Add the boom-height sensing and control to ``builder`` and connect
     them to the (finalized) plant: body poses -> ``boom_height_geometry`` ->
     ``ultrasonic_sensors`` -> ``boom_height_controller`` -> the boom
     cylinders' desired state (``boom_cylinder_hold`` with control off)."""
     mounts = sensor_mounts(plant, model, scenario.sensors.positions_y_m)
-    geometry = builder.AddNamedSystem("boom_height_geometry",
-                                      BoomHeightGeometry(mounts, terrain))
-    builder.Connect(plant.get_body_poses_output_port(),
-                    geometry.GetInputPort("body_poses"))
-    sensors = builder.AddNamedSystem("ultrasonic_sensors", UltrasonicSensors(
-        len(mounts), scenario.sensors))
-    builder.Connect(geometry.GetOutputPort("boom_height"),
-                    sensors.GetInputPort("true_height"))
+    geometry = builder.AddNamedSystem(
+        "boom_height_geometry", BoomHeightGeometry(mounts, terrain)
+    )
+    builder.Connect(
+        plant.get_body_poses_output_port(), geometry.GetInputPort("body_poses")
+    )
+    sensors = builder.AddNamedSystem(
+        "ultrasonic_sensors", UltrasonicSensors(len(mounts), scenario.sensors)
+    )
+    builder.Connect(
+        geometry.GetOutputPort("boom_height"),
+        sensors.GetInputPort("true_height"),
+    )
 
     order = tuple(pd_joint_order(plant, model))
     desired = plant.get_desired_state_input_port(model.instance)
     if not scenario.boom_control:
         cylinders = builder.AddNamedSystem(
-            "boom_cylinder_hold", ConstantVectorSource(np.zeros(desired.size())))
+            "boom_cylinder_hold",
+            ConstantVectorSource(np.zeros(desired.size())),
+        )
         builder.Connect(cylinders.get_output_port(), desired)
     else:
         cylinders = builder.AddNamedSystem(
-            "boom_height_controller", BoomHeightController(
-                scenario.boom_controller, [m.name for m in mounts],
+            "boom_height_controller",
+            BoomHeightController(
+                scenario.boom_controller,
+                [m.name for m in mounts],
                 _cylinder_geometry(plant, model, mounts),
-                scenario.boom_target_height_m, order))
-        builder.Connect(sensors.GetOutputPort("measured_height"),
-                        cylinders.GetInputPort("measured_height"))
-        builder.Connect(sensors.GetOutputPort("valid"),
-                        cylinders.GetInputPort("valid"))
-        builder.Connect(cylinders.GetOutputPort("cylinder_desired_state"),
-                        desired)
+                scenario.boom_target_height_m,
+                order,
+            ),
+        )
+        builder.Connect(
+            sensors.GetOutputPort("measured_height"),
+            cylinders.GetInputPort("measured_height"),
+        )
+        builder.Connect(
+            sensors.GetOutputPort("valid"), cylinders.GetInputPort("valid")
+        )
+        builder.Connect(
+            cylinders.GetOutputPort("cylinder_desired_state"), desired
+        )
     return BoomSystems(mounts, geometry, sensors, cylinders, order)
 
 
-def add_boom_ground_contact(builder: DiagramBuilder, plant: MultibodyPlant,
-                            scene_graph, model: SprayerModel,
-                            mounts: list[SensorMount], terrain: GridTerrain,
-                            config: BoomContactConfig) -> BoomGroundContact:
+def add_boom_ground_contact(
+    builder: DiagramBuilder,
+    plant: MultibodyPlant,
+    scene_graph,
+    model: SprayerModel,
+    mounts: list[SensorMount],
+    terrain: GridTerrain,
+    config: BoomContactConfig,
+) -> BoomGroundContact:
     """Add ``boom_ground_contact`` (body poses and velocities -> the
     plant's applied spatial forces) and a red marker at each contact
     point."""
     points = contact_points(model, mounts)
     show_contact_points(plant, scene_graph, points)
     contact = builder.AddNamedSystem(
-        "boom_ground_contact", BoomGroundContact(points, terrain, config))
-    builder.Connect(plant.get_body_poses_output_port(),
-                    contact.GetInputPort("body_poses"))
-    builder.Connect(plant.get_body_spatial_velocities_output_port(),
-                    contact.GetInputPort("body_spatial_velocities"))
-    builder.Connect(contact.GetOutputPort("spatial_forces"),
-                    plant.get_applied_spatial_force_input_port())
+        "boom_ground_contact", BoomGroundContact(points, terrain, config)
+    )
+    builder.Connect(
+        plant.get_body_poses_output_port(), contact.GetInputPort("body_poses")
+    )
+    builder.Connect(
+        plant.get_body_spatial_velocities_output_port(),
+        contact.GetInputPort("body_spatial_velocities"),
+    )
+    builder.Connect(
+        contact.GetOutputPort("spatial_forces"),
+        plant.get_applied_spatial_force_input_port(),
+    )
     return contact

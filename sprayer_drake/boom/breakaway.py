@@ -27,8 +27,9 @@ SIDES = {"left": "L", "right": "R"}
 """Wing side -> the sensor-name prefix of that side."""
 
 
-def breakaway_joints(plant: MultibodyPlant,
-                     model: SprayerModel) -> dict[str, RevoluteJoint]:
+def breakaway_joints(
+    plant: MultibodyPlant, model: SprayerModel
+) -> dict[str, RevoluteJoint]:
     """The model's breakaway hinges by side prefix ('L', 'R'); a model
     without them (or with them welded) has none."""
     joints = {}
@@ -41,8 +42,9 @@ def breakaway_joints(plant: MultibodyPlant,
     return joints
 
 
-def add_breakaway(plant: MultibodyPlant, model: SprayerModel,
-                  config: BreakawayConfig) -> dict[str, RevoluteJoint]:
+def add_breakaway(
+    plant: MultibodyPlant, model: SprayerModel, config: BreakawayConfig
+) -> dict[str, RevoluteJoint]:
     """Give each breakaway hinge its spring and damping, or lock the
     sections on their stops when ``config.enabled`` is false. Call before
     ``Finalize``; returns the hinges by side prefix."""
@@ -53,7 +55,11 @@ def add_breakaway(plant: MultibodyPlant, model: SprayerModel,
             joint.set_position_limits([0.0], [0.0])
             continue
         joint.set_default_damping(config.damping_N_m_s_rad)
-        plant.AddForceElement(RevoluteSpring(
-            joint, -config.breakout_torque_N_m / config.stiffness_N_m_rad,
-            config.stiffness_N_m_rad))
+        plant.AddForceElement(
+            RevoluteSpring(
+                joint,
+                -config.breakout_torque_N_m / config.stiffness_N_m_rad,
+                config.stiffness_N_m_rad,
+            )
+        )
     return joints

@@ -74,9 +74,14 @@ class CylinderGeometry:
     lever_m: float = 1.0
 
 
-def pid_step(gains: PidGains, limit: float, h: float, error: float,
-             state: np.ndarray, reference: float = 0.0
-             ) -> tuple[float, np.ndarray]:
+def pid_step(
+    gains: PidGains,
+    limit: float,
+    h: float,
+    error: float,
+    state: np.ndarray,
+    reference: float = 0.0,
+) -> tuple[float, np.ndarray]:
     """One PID update. ``state`` = (I, D, previous measurement); returns
     (u, new state). The derivative acts on the measurement
     (``reference - error``), not on the error, so a step of the reference
@@ -85,11 +90,13 @@ def pid_step(gains: PidGains, limit: float, h: float, error: float,
     measured = reference - error
     alpha = h / (gains.derivative_filter_s + h)
     derivative = derivative + alpha * (
-        -gains.kd * (measured - measured_prev) / h - derivative)
+        -gains.kd * (measured - measured_prev) / h - derivative
+    )
     unsaturated = gains.kp_1_s * error + integral + derivative
     u = float(np.clip(unsaturated, -limit, limit))
-    integral = integral + h * (gains.ki_1_s2 * error
-                               + gains.antiwindup_1_s * (u - unsaturated))
+    integral = integral + h * (
+        gains.ki_1_s2 * error + gains.antiwindup_1_s * (u - unsaturated)
+    )
     return u, np.array([integral, derivative, measured])
 
 
@@ -106,62 +113,87 @@ class BoomHeightController(LeafSystem):
     or a study can step it (:meth:`set_target`).
     """
 
-    def __init__(self, config: BoomControllerConfig, sensor_names,
-                 geometry: dict[str, CylinderGeometry],
-                 target_height_m: float, joint_order=CYLINDERS):
+    def __init__(
+        self,
+        config: BoomControllerConfig,
+        sensor_names,
+        geometry: dict[str, CylinderGeometry],
+        target_height_m: float,
+        joint_order=CYLINDERS,
+    ):
         super().__init__()
         self.config = config
         self.geometry = geometry
         self.joint_order = tuple(joint_order)
         self._sensor_index = {n: i for i, n in enumerate(sensor_names)}
-        self._height = self.DeclareVectorInputPort("measured_height",
-                                                   len(sensor_names))
+        self._height = self.DeclareVectorInputPort(
+            "measured_height", len(sensor_names)
+        )
         self._valid = self.DeclareVectorInputPort("valid", 1)
         self._target = self.DeclareNumericParameter(
-            BasicVector([target_height_m]))
+            BasicVector([target_height_m])
+        )
         self._ramped = config.setpoint_hold == "first_order"
         # per loop: I, D, y_prev, u; per cylinder: rate command, valve rate
         # v, cylinder position q_d; then the time of the last update
         self.DeclareDiscreteState(4 * len(LOOPS) + 3 * len(CYLINDERS) + 1)
-        self.DeclarePeriodicDiscreteUpdateEvent(config.update_period_s, 0.0,
-                                                self._update)
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            config.update_period_s, 0.0, self._update
+        )
         self.DeclareVectorOutputPort(
-            "cylinder_desired_state", 6, self._output_desired,
+            "cylinder_desired_state",
+            6,
+            self._output_desired,
             prerequisites_of_calc={self.xd_ticket(), self.time_ticket()}
-            if self._ramped else {self.xd_ticket()})
+            if self._ramped
+            else {self.xd_ticket()},
+        )
         self.DeclareVectorOutputPort(
-            "command", 6, self._output_command,
-            prerequisites_of_calc={self.xd_ticket()})
+            "command",
+            6,
+            self._output_command,
+            prerequisites_of_calc={self.xd_ticket()},
+        )
 
     def set_target(self, context, target_height_m: float) -> None:
         context.get_mutable_numeric_parameter(self._target).SetAtIndex(
-            0, target_height_m)
+            0, target_height_m
+        )
 
     def _loop_settings(self, loop: str):
         c = self.config
         gains = {"lift": c.lift, "wing": c.tilt, "roll": c.roll}[loop]
         if loop == "lift":
             return gains, c.lift_speed_limit_m_s
-        lever = min(self.geometry["tilt_left"].lever_m,
-                    self.geometry["tilt_right"].lever_m)
+        lever = min(
+            self.geometry["tilt_left"].lever_m,
+            self.geometry["tilt_right"].lever_m,
+        )
         return gains, 0.5 * c.tilt_rate_limit_rad_s * lever
 
     def errors(self, heights, target: float) -> dict[str, float]:
         """The three loop errors [m] from the sensor heights [m]."""
         e = {s: target - heights[i] for s, i in self._sensor_index.items()}
-        return {"lift": e["center"],
-                "wing": 0.5 * (e["L_outer"] + e["R_outer"]) - e["center"],
-                "roll": 0.5 * (e["L_outer"] - e["R_outer"])}
+        return {
+            "lift": e["center"],
+            "wing": 0.5 * (e["L_outer"] + e["R_outer"]) - e["center"],
+            "roll": 0.5 * (e["L_outer"] - e["R_outer"]),
+        }
 
     def _split(self, context):
         x = context.get_discrete_state_vector().CopyToVector()
         n = 4 * len(LOOPS)
-        return (x[:n].reshape(len(LOOPS), 4),
-                x[n:-1].reshape(len(CYLINDERS), 3), x[-1])
+        return (
+            x[:n].reshape(len(LOOPS), 4),
+            x[n:-1].reshape(len(CYLINDERS), 3),
+            x[-1],
+        )
 
     def _limits(self) -> tuple[np.ndarray, np.ndarray]:
-        return (np.array([self.geometry[c].q_min for c in CYLINDERS]),
-                np.array([self.geometry[c].q_max for c in CYLINDERS]))
+        return (
+            np.array([self.geometry[c].q_min for c in CYLINDERS]),
+            np.array([self.geometry[c].q_max for c in CYLINDERS]),
+        )
 
     def _ramp(self, cylinders: np.ndarray, dt: float):
         """(positions, rates) of the cylinders ``dt`` [s] after the last
@@ -186,34 +218,40 @@ class BoomHeightController(LeafSystem):
             reference = target if loop == "lift" else 0.0
             if valid:
                 u[loop], loops[k, 0:3] = pid_step(
-                    gains, limit, h, errors[loop], loops[k, 0:3], reference)
+                    gains, limit, h, errors[loop], loops[k, 0:3], reference
+                )
             else:
                 u[loop] = 0.0
                 loops[k, 0:3] = (0.0, 0.0, reference - errors[loop])
             loops[k, 3] = u[loop]
         left, right = self.geometry["tilt_left"], self.geometry["tilt_right"]
-        rate = {"lift": u["lift"],
-                "tilt_left": (u["wing"] + u["roll"]) / left.lever_m,
-                "tilt_right": -(u["wing"] - u["roll"]) / right.lever_m}
+        rate = {
+            "lift": u["lift"],
+            "tilt_left": (u["wing"] + u["roll"]) / left.lever_m,
+            "tilt_right": -(u["wing"] - u["roll"]) / right.lever_m,
+        }
         t = context.get_time()
         if self._ramped:
             # the cylinders where the previous ramp has taken them by now
-            cylinders[:, 2], cylinders[:, 1] = self._ramp(cylinders,
-                                                          t - t_last)
+            cylinders[:, 2], cylinders[:, 1] = self._ramp(
+                cylinders, t - t_last
+            )
         for k, cylinder in enumerate(CYLINDERS):
             g = self.geometry[cylinder]
             cylinders[k, 0] = rate[cylinder]
-            cylinders[k, 1] += h / (tau + h) * (rate[cylinder]
-                                                - cylinders[k, 1])
+            cylinders[k, 1] += (
+                h / (tau + h) * (rate[cylinder] - cylinders[k, 1])
+            )
             if self._ramped:
-                continue             # the ramp from q_k starts now
+                continue  # the ramp from q_k starts now
             q = cylinders[k, 2] + h * cylinders[k, 1]
             if not g.q_min <= q <= g.q_max:
                 q = float(np.clip(q, g.q_min, g.q_max))
                 cylinders[k, 1] = 0.0
             cylinders[k, 2] = q
         discrete_state.get_mutable_vector().SetFromVector(
-            np.concatenate([loops.ravel(), cylinders.ravel(), [t]]))
+            np.concatenate([loops.ravel(), cylinders.ravel(), [t]])
+        )
 
     def _output_desired(self, context, output: BasicVector):
         _, cylinders, t_last = self._split(context)
@@ -226,5 +264,6 @@ class BoomHeightController(LeafSystem):
 
     def _output_command(self, context, output: BasicVector):
         _, cylinders, _ = self._split(context)
-        output.SetFromVector(np.concatenate([cylinders[:, 0],
-                                             cylinders[:, 1]]))
+        output.SetFromVector(
+            np.concatenate([cylinders[:, 0], cylinders[:, 1]])
+        )

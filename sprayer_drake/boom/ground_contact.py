@@ -68,61 +68,81 @@ class ContactPoint:
     """Position of the point in the body frame [m]."""
 
 
-def contact_points(model: SprayerModel,
-                   mounts: list[SensorMount]) -> list[ContactPoint]:
+def contact_points(
+    model: SprayerModel, mounts: list[SensorMount]
+) -> list[ContactPoint]:
     """The sensor points of the wings and the SDF's ``boom_contact_*``
     frames, sensor points first. The centre sensor is left out: it sits
     above the suspended centerframe's lowest point, which is a contact
     point of its own (``center_frame``)."""
-    points = [ContactPoint(m.name, m.body_index, m.p_BS) for m in mounts
-              if m.name != "center"]
+    points = [
+        ContactPoint(m.name, m.body_index, m.p_BS)
+        for m in mounts
+        if m.name != "center"
+    ]
     for name, frame in sorted(model.contact_frames.items()):
-        points.append(ContactPoint(
-            name, int(frame.body().index()),
-            frame.GetFixedPoseInBodyFrame().translation().copy()))
+        points.append(
+            ContactPoint(
+                name,
+                int(frame.body().index()),
+                frame.GetFixedPoseInBodyFrame().translation().copy(),
+            )
+        )
     return points
 
 
-def show_contact_points(plant: MultibodyPlant, scene_graph,
-                        points: list[ContactPoint]) -> None:
+def show_contact_points(
+    plant: MultibodyPlant, scene_graph, points: list[ContactPoint]
+) -> None:
     """Add a red illustration sphere at each contact point to the (finalized)
     plant's bodies in ``scene_graph``, so Meshcat and replays show where the
     booms can touch."""
     source = plant.get_source_id()
     for p in points:
         frame = plant.GetBodyFrameIdOrThrow(BodyIndex(p.body_index))
-        instance = GeometryInstance(RigidTransform(p.p_BP),
-                                    Sphere(MARKER_RADIUS_M),
-                                    f"boom_contact_{p.name}")
+        instance = GeometryInstance(
+            RigidTransform(p.p_BP),
+            Sphere(MARKER_RADIUS_M),
+            f"boom_contact_{p.name}",
+        )
         illustration = IllustrationProperties()
         illustration.AddProperty("phong", "diffuse", MARKER_COLOUR)
         instance.set_illustration_properties(illustration)
         scene_graph.RegisterGeometry(source, frame, instance)
 
 
-def contact_forces(p_W: np.ndarray, v_W: np.ndarray, terrain: GridTerrain,
-                   config: BoomContactConfig
-                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def contact_forces(
+    p_W: np.ndarray,
+    v_W: np.ndarray,
+    terrain: GridTerrain,
+    config: BoomContactConfig,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The force law (module docstring) at points ``p_W`` moving at
     ``v_W`` (both (..., 3), world frame [m], [m/s]).
 
     Returns the force on each point (..., 3) [N, world frame], the normal
     force (...) [N] and the point's height above the terrain beneath it
     (...) [m], negative when below."""
-    ground, slope_x, slope_y = terrain.height_and_slope(p_W[..., 0],
-                                                        p_W[..., 1])
+    ground, slope_x, slope_y = terrain.height_and_slope(
+        p_W[..., 0], p_W[..., 1]
+    )
     height = p_W[..., 2] - ground
     n = np.stack([-slope_x, -slope_y, np.ones_like(slope_x)], axis=-1)
     n /= np.linalg.norm(n, axis=-1, keepdims=True)
     gap = height * n[..., 2]
     # the terrain is still: dg/dt is the point's velocity along the normal
     gap_rate = np.einsum("...i,...i->...", v_W, n)
-    f_n = np.where(gap < 0.0, np.maximum(
-        0.0, -config.stiffness_N_m * gap - config.damping_N_s_m * gap_rate),
-        0.0)
+    f_n = np.where(
+        gap < 0.0,
+        np.maximum(
+            0.0, -config.stiffness_N_m * gap - config.damping_N_s_m * gap_rate
+        ),
+        0.0,
+    )
     v_t = v_W - gap_rate[..., None] * n
-    slip = np.maximum(np.linalg.norm(v_t, axis=-1),
-                      config.slip_regularisation_m_s)
+    slip = np.maximum(
+        np.linalg.norm(v_t, axis=-1), config.slip_regularisation_m_s
+    )
     f_t = -(config.friction * f_n / slip)[..., None] * v_t
     return f_n[..., None] * n + f_t, f_n, height
 
@@ -137,8 +157,12 @@ class BoomGroundContact(LeafSystem):
     the ground.
     """
 
-    def __init__(self, points: list[ContactPoint], terrain: GridTerrain,
-                 config: BoomContactConfig):
+    def __init__(
+        self,
+        points: list[ContactPoint],
+        terrain: GridTerrain,
+        config: BoomContactConfig,
+    ):
         super().__init__()
         self.points = tuple(points)
         self.names = tuple(p.name for p in points)
@@ -150,12 +174,16 @@ class BoomGroundContact(LeafSystem):
         self._slot = [self._unique.index(b) for b in self._bodies]
         self._ceiling = terrain.ceiling(CEILING_TILE_M)
         self._poses = self.DeclareAbstractInputPort(
-            "body_poses", Value([RigidTransform()]))
+            "body_poses", Value([RigidTransform()])
+        )
         self._velocities = self.DeclareAbstractInputPort(
-            "body_spatial_velocities", Value([SpatialVelocity()]))
+            "body_spatial_velocities", Value([SpatialVelocity()])
+        )
         self.DeclareAbstractOutputPort(
-            "spatial_forces", lambda: Value([ExternallyAppliedSpatialForce()]),
-            self._calc_forces)
+            "spatial_forces",
+            lambda: Value([ExternallyAppliedSpatialForce()]),
+            self._calc_forces,
+        )
 
     def _calc_forces(self, context, output) -> None:
         # hot path (every step): the points' positions, and a tile ceiling
@@ -165,16 +193,17 @@ class BoomGroundContact(LeafSystem):
         X = X[self._slot]
         p_BP_W = (X[:, :, :3] @ self._p_BP[:, :, None])[:, :, 0]
         p_W = X[:, :, 3] + p_BP_W
-        near = np.flatnonzero(p_W[:, 2] <= self._ceiling(p_W[:, 0],
-                                                         p_W[:, 1]))
+        near = np.flatnonzero(p_W[:, 2] <= self._ceiling(p_W[:, 0], p_W[:, 1]))
         forces = []
         if near.size:
             velocities = self._velocities.Eval(context)
-            V = np.array([velocities[self._bodies[i]].get_coeffs()
-                          for i in near])
+            V = np.array(
+                [velocities[self._bodies[i]].get_coeffs() for i in near]
+            )
             v_W = V[:, 3:] + np.cross(V[:, :3], p_BP_W[near])
-            f_W, f_n, _ = contact_forces(p_W[near], v_W, self._terrain,
-                                         self._config)
+            f_W, f_n, _ = contact_forces(
+                p_W[near], v_W, self._terrain, self._config
+            )
             for i, f, fn in zip(near, f_W, f_n):
                 if fn > 0.0:
                     applied = ExternallyAppliedSpatialForce()
@@ -184,13 +213,12 @@ class BoomGroundContact(LeafSystem):
                     forces.append(applied)
         output.set_value(forces)
 
-    def contact_from_states(self, plant: MultibodyPlant, x: np.ndarray
-                            ) -> tuple[np.ndarray, np.ndarray]:
+    def contact_from_states(
+        self, plant: MultibodyPlant, x: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Normal force [N] and height above the terrain [m] of each point,
         shapes (N, n), for N plant states ``x`` (N, nx): what the force law
         gave in a context with those states."""
         p_W, v_W = point_kinematics(plant, self._bodies, self._p_BP, x)
-        _, f_n, height = contact_forces(p_W, v_W, self._terrain,
-                                        self._config)
+        _, f_n, height = contact_forces(p_W, v_W, self._terrain, self._config)
         return f_n, height
-

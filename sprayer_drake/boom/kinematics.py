@@ -7,9 +7,13 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import BodyIndex
 
 
-def point_kinematics(plant: MultibodyPlant, bodies, p_BP: np.ndarray,
-                     states: np.ndarray, with_velocities: bool = True
-                     ) -> tuple[np.ndarray, np.ndarray | None]:
+def point_kinematics(
+    plant: MultibodyPlant,
+    bodies,
+    p_BP: np.ndarray,
+    states: np.ndarray,
+    with_velocities: bool = True,
+) -> tuple[np.ndarray, np.ndarray | None]:
     """World positions [m] and (``with_velocities``) velocities [m/s] of
     the points ``p_BP`` (n, 3), each fixed on the body of the same index in
     ``bodies`` (n), shapes (N, n, 3), for N samples of ``states``: plant
@@ -30,8 +34,9 @@ def point_kinematics(plant: MultibodyPlant, bodies, p_BP: np.ndarray,
             X[i, k] = plant.EvalBodyPoseInWorld(context, body).GetAsMatrix34()
             if with_velocities:
                 V[i, k] = plant.EvalBodySpatialVelocityInWorld(
-                    context, body).get_coeffs()
-    X = X[:, slot]              # (N, n, 3, 4): each point's body pose
+                    context, body
+                ).get_coeffs()
+    X = X[:, slot]  # (N, n, 3, 4): each point's body pose
     p_BP_W = np.einsum("nkij,kj->nki", X[..., :3], np.asarray(p_BP))
     p_W = X[..., 3] + p_BP_W
     if not with_velocities:

@@ -36,8 +36,9 @@ class SensorMount:
     """Position of the sensor point in the body frame [m]."""
 
 
-def sensor_mounts(plant, model, positions_y_m: dict | None = None,
-                  source: str = "scenario") -> list[SensorMount]:
+def sensor_mounts(
+    plant, model, positions_y_m: dict | None = None, source: str = "scenario"
+) -> list[SensorMount]:
     """The sensor points of the SDF, with lateral positions optionally
     moved to ``positions_y_m`` (world y at the design pose [m]). A sensor
     outside its boom (between hinge and tip) or off the centerframe is an
@@ -77,20 +78,32 @@ def _wing_section_at(plant, model, context, name, y):
 def _check_on_boom(plant, model, context, name, y, source):
     field = f"sensors.positions_y_m.{name}"
     if name == "center":
-        half = 1.0   # suspended centerframe half-width (sdf/sprayer.sdf)
+        half = 1.0  # suspended centerframe half-width (sdf/sprayer.sdf)
         if abs(y) > half:
-            raise InputError(f"{y} m is off the suspended centerframe "
-                             f"(|y| <= {half} m)", source=source, field=field)
+            raise InputError(
+                f"{y} m is off the suspended centerframe (|y| <= {half} m)",
+                source=source,
+                field=field,
+            )
         return
     side = "left" if name.startswith("L_") else "right"
-    hinge = plant.GetBodyByName(f"boom_{side}", model.instance) \
-        .EvalPoseInWorld(context).translation()[1]
-    tip = plant.GetFrameByName(f"boom_{side}_tip", model.instance) \
-        .CalcPoseInWorld(context).translation()[1]
+    hinge = (
+        plant.GetBodyByName(f"boom_{side}", model.instance)
+        .EvalPoseInWorld(context)
+        .translation()[1]
+    )
+    tip = (
+        plant.GetFrameByName(f"boom_{side}_tip", model.instance)
+        .CalcPoseInWorld(context)
+        .translation()[1]
+    )
     lo, hi = sorted((hinge, tip))
     if not lo <= y <= hi:
-        raise InputError(f"{y} m is outside the {side} boom (y from "
-                         f"{lo:g} to {hi:g} m)", source=source, field=field)
+        raise InputError(
+            f"{y} m is outside the {side} boom (y from {lo:g} to {hi:g} m)",
+            source=source,
+            field=field,
+        )
 
 
 class BoomHeightGeometry(LeafSystem):
@@ -111,15 +124,18 @@ class BoomHeightGeometry(LeafSystem):
         self._bodies = [m.body_index for m in mounts]
         self._p_BS = [m.p_BS for m in mounts]
         self._poses = self.DeclareAbstractInputPort(
-            "body_poses", Value([RigidTransform()]))
-        self.DeclareVectorOutputPort("boom_height", len(self.names),
-                                     self._calc)
+            "body_poses", Value([RigidTransform()])
+        )
+        self.DeclareVectorOutputPort(
+            "boom_height", len(self.names), self._calc
+        )
 
     def sensor_positions_W(self, context) -> np.ndarray:
         """World positions of the sensor points [m], shape (n, 3)."""
         poses = self._poses.Eval(context)
-        return np.array([poses[b].multiply(p) for b, p in
-                         zip(self._bodies, self._p_BS)])
+        return np.array(
+            [poses[b].multiply(p) for b, p in zip(self._bodies, self._p_BS)]
+        )
 
     def _calc(self, context, output: BasicVector):
         p = self.sensor_positions_W(context)
@@ -131,8 +147,9 @@ class BoomHeightGeometry(LeafSystem):
         reports in a context with those positions (the heights depend on
         the positions only), without a Python call per step in the
         simulation."""
-        p, _ = point_kinematics(plant, self._bodies, np.array(self._p_BS),
-                                q, with_velocities=False)
+        p, _ = point_kinematics(
+            plant, self._bodies, np.array(self._p_BS), q, with_velocities=False
+        )
         return p[..., 2] - self._terrain.height(p[..., 0], p[..., 1])
 
 
@@ -155,39 +172,49 @@ class UltrasonicSensors(LeafSystem):
         self.n = n
         self.config = config
         self.initialisation_s = config.initialisation_s
-        self.delay_samples = int(round(config.latency_s /
-                                       config.sample_period_s))
+        self.delay_samples = int(
+            round(config.latency_s / config.sample_period_s)
+        )
         self._rng = np.random.default_rng(config.noise_seed)
         self._truth = self.DeclareVectorInputPort("true_height", n)
         # state: [count, delay line of (delay + 1) samples, newest last]
         self.DeclareDiscreteState(1 + n * (self.delay_samples + 1))
-        self.DeclarePeriodicDiscreteUpdateEvent(config.sample_period_s, 0.0,
-                                                self._sample)
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            config.sample_period_s, 0.0, self._sample
+        )
         self.DeclareVectorOutputPort(
-            "measured_height", n, self._output_measured,
-            prerequisites_of_calc={self.xd_ticket()})
+            "measured_height",
+            n,
+            self._output_measured,
+            prerequisites_of_calc={self.xd_ticket()},
+        )
         self.DeclareVectorOutputPort(
-            "valid", 1, self._output_valid,
-            prerequisites_of_calc={self.time_ticket(), self.xd_ticket()})
+            "valid",
+            1,
+            self._output_valid,
+            prerequisites_of_calc={self.time_ticket(), self.xd_ticket()},
+        )
 
     def _sample(self, context, discrete_state):
         x = context.get_discrete_state_vector().CopyToVector()
         reading = np.array(self._truth.Eval(context), dtype=float)
         if self.config.noise_std_m > 0:
-            reading = reading + self._rng.normal(0.0, self.config.noise_std_m,
-                                                 self.n)
+            reading = reading + self._rng.normal(
+                0.0, self.config.noise_std_m, self.n
+            )
         line = x[1:].reshape(self.delay_samples + 1, self.n)
         if x[0] == 0:
-            line[:] = reading        # before any reading: the first one
+            line[:] = reading  # before any reading: the first one
         else:
             line = np.roll(line, -1, axis=0)
             line[-1] = reading
         discrete_state.get_mutable_vector().SetFromVector(
-            np.concatenate([[x[0] + 1], line.ravel()]))
+            np.concatenate([[x[0] + 1], line.ravel()])
+        )
 
     def _output_measured(self, context, output: BasicVector):
         x = context.get_discrete_state_vector().CopyToVector()
-        output.SetFromVector(x[1:1 + self.n])     # the oldest reading
+        output.SetFromVector(x[1 : 1 + self.n])  # the oldest reading
 
     def _output_valid(self, context, output: BasicVector):
         x = context.get_discrete_state_vector().CopyToVector()

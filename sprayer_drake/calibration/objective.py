@@ -35,8 +35,9 @@ class Evaluation:
     wall_time_s: float = math.nan
 
 
-def metric_residuals(calibration: Calibration, metrics: dict
-                     ) -> dict[str, float]:
+def metric_residuals(
+    calibration: Calibration, metrics: dict
+) -> dict[str, float]:
     """(value - target) / tolerance of every target metric; a metric the
     run did not produce is :data:`MISSING_RESIDUAL` off."""
     out = {}
@@ -49,8 +50,9 @@ def metric_residuals(calibration: Calibration, metrics: dict
     return out
 
 
-def series_residuals(calibration: Calibration, log: pd.DataFrame | None
-                     ) -> dict[str, float]:
+def series_residuals(
+    calibration: Calibration, log: pd.DataFrame | None
+) -> dict[str, float]:
     """Normalised RMS error sqrt(mean((run - measured)^2) / var(measured))
     of every series channel on the common time base."""
     series = calibration.series
@@ -66,47 +68,56 @@ def series_residuals(calibration: Calibration, log: pd.DataFrame | None
         if column not in log.columns:
             out[f"series:{column}"] = MISSING_RESIDUAL
             continue
-        run = resample(log["time_s"].to_numpy(float),
-                       log[column].to_numpy(float), base)
+        run = resample(
+            log["time_s"].to_numpy(float), log[column].to_numpy(float), base
+        )
         measured = resample(t_ref, ref[ref_column].to_numpy(float), base)
         variance = float(np.var(measured))
         error = float(np.mean((run - measured) ** 2))
-        out[f"series:{column}"] = math.sqrt(error / variance) if variance \
-            > 0 else math.sqrt(error)
+        out[f"series:{column}"] = (
+            math.sqrt(error / variance) if variance > 0 else math.sqrt(error)
+        )
     return out
 
 
-def regularisation_term(calibration: Calibration,
-                        values: dict[str, float]) -> float:
+def regularisation_term(
+    calibration: Calibration, values: dict[str, float]
+) -> float:
     """regularisation * sum ((p - nominal) / range)^2 (in log space for a
     log-scale parameter)."""
     if calibration.regularisation == 0:
         return 0.0
     return calibration.regularisation * sum(
         (p.unit(values[p.path]) - p.unit(p.nominal)) ** 2
-        for p in calibration.parameters)
+        for p in calibration.parameters
+    )
 
 
-def objective(calibration: Calibration, residuals: dict[str, float],
-              values: dict[str, float]) -> float:
+def objective(
+    calibration: Calibration,
+    residuals: dict[str, float],
+    values: dict[str, float],
+) -> float:
     """J of an evaluation from its residuals and parameter values."""
     weight = calibration.series.weight if calibration.series else 0.0
     total = 0.0
     for name, residual in residuals.items():
-        total += (weight if name.startswith("series:") else 1.0) \
-            * residual ** 2
+        total += (weight if name.startswith("series:") else 1.0) * residual**2
     return total + regularisation_term(calibration, values)
 
 
-def score(calibration: Calibration, evaluation: Evaluation,
-          log: pd.DataFrame | None) -> None:
+def score(
+    calibration: Calibration, evaluation: Evaluation, log: pd.DataFrame | None
+) -> None:
     """Fill the residuals and objective of a finished (or failed)
     evaluation in place."""
     if evaluation.status != "ok":
         evaluation.objective = FAILED_OBJECTIVE
         return
-    evaluation.residuals = {**metric_residuals(calibration,
-                                               evaluation.metrics),
-                            **series_residuals(calibration, log)}
-    evaluation.objective = objective(calibration, evaluation.residuals,
-                                     evaluation.values)
+    evaluation.residuals = {
+        **metric_residuals(calibration, evaluation.metrics),
+        **series_residuals(calibration, log),
+    }
+    evaluation.objective = objective(
+        calibration, evaluation.residuals, evaluation.values
+    )

@@ -19,7 +19,7 @@ reuses every finished run.
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 
@@ -33,9 +33,11 @@ DAMPING = 1e-3
 """Levenberg-Marquardt damping, relative to each diagonal entry."""
 
 
-def polish(calibration: Calibration, best: Evaluation,
-           evaluate: Callable[[list[Evaluation]], None]
-           ) -> tuple[Evaluation, list[Evaluation], str]:
+def polish(
+    calibration: Calibration,
+    best: Evaluation,
+    evaluate: Callable[[list[Evaluation]], None],
+) -> tuple[Evaluation, list[Evaluation], str]:
     """(the final best, every evaluation the polish made, the probe prefix
     of the final best's central differences)."""
     made: list[Evaluation] = []
@@ -51,8 +53,14 @@ def polish(calibration: Calibration, best: Evaluation,
         names = list(best.residuals)
         J, failed = jacobian(calibration, names, around, prefix)
         r = np.array([best.residuals[n] for n in names])
-        weight = np.array([calibration.series.weight if n.startswith(
-            "series:") and calibration.series else 1.0 for n in names])
+        weight = np.array(
+            [
+                calibration.series.weight
+                if n.startswith("series:") and calibration.series
+                else 1.0
+                for n in names
+            ]
+        )
         Jw, rw = J * np.sqrt(weight)[:, None], r * np.sqrt(weight)
         u = np.array([p.unit(best.values[p.path]) for p in params])
         lam = calibration.regularisation
@@ -63,8 +71,9 @@ def polish(calibration: Calibration, best: Evaluation,
         step[[i for i, p in enumerate(params) if p.path in failed]] = 0.0
         step = np.clip(step, -TRUST_REGION, TRUST_REGION)
         candidate_u = np.clip(u + step, 0.0, 1.0)
-        values = {p.path: p.value(float(c)) for p, c in zip(params,
-                                                           candidate_u)}
+        values = {
+            p.path: p.value(float(c)) for p, c in zip(params, candidate_u)
+        }
         candidate = Evaluation(f"refine_{k}_step", values)
         evaluate([candidate])
         made.append(candidate)

@@ -42,9 +42,16 @@ class Evaluator:
     through its run cache: an evaluation of a point evaluated before, here
     or in another calibration, is copied, not simulated)."""
 
-    def __init__(self, calibration: Calibration, out: Path,
-                 workers: int | None, executor: str, scheduler: str | None,
-                 progress: bool | str, cache: RunCache | None = None):
+    def __init__(
+        self,
+        calibration: Calibration,
+        out: Path,
+        workers: int | None,
+        executor: str,
+        scheduler: str | None,
+        progress: bool | str,
+        cache: RunCache | None = None,
+    ):
         self.calibration = calibration
         self.folder = out / "evaluations"
         self.workers = workers
@@ -57,17 +64,28 @@ class Evaluator:
 
     def __call__(self, batch: list[Evaluation]) -> None:
         c = self.calibration
-        study = study_from_dict({
-            "name": f"{c.name}_evaluations",
-            "runs": [{"id": e.label,
-                      "scenario": c.scenario_mapping(e.values)}
-                     for e in batch]}, c.source)
-        result = run_study(study, self.folder, workers=self.workers,
-                           resume=True, progress=self.progress,
-                           report=False, executor=self.executor,
-                           scheduler=self.scheduler,
-                           max_run_wall_s=c.max_run_wall_s,
-                           cache=self.cache)
+        study = study_from_dict(
+            {
+                "name": f"{c.name}_evaluations",
+                "runs": [
+                    {"id": e.label, "scenario": c.scenario_mapping(e.values)}
+                    for e in batch
+                ],
+            },
+            c.source,
+        )
+        result = run_study(
+            study,
+            self.folder,
+            workers=self.workers,
+            resume=True,
+            progress=self.progress,
+            report=False,
+            executor=self.executor,
+            scheduler=self.scheduler,
+            max_run_wall_s=c.max_run_wall_s,
+            cache=self.cache,
+        )
         self.simulated += result.count("done") + len(result.failed)
         self.reused += result.count("cached")
         for e in batch:
@@ -80,18 +98,23 @@ class Evaluator:
             else:
                 e.status = "failed"
                 e.error = outcome.error or (saved.failure or {}).get(
-                    "error", "no result")
+                    "error", "no result"
+                )
                 log = None
             score(c, e, log)
             self.done.append(e)
 
 
-def run_calibration(calibration: Calibration, out: str | Path,
-                    workers: int | None = None, executor: str = "local",
-                    scheduler: str | None = None, resume: bool = False,
-                    progress: bool | str = "lines",
-                    cache: RunCache | bool | str | Path | None = True
-                    ) -> CalibrationResult:
+def run_calibration(
+    calibration: Calibration,
+    out: str | Path,
+    workers: int | None = None,
+    executor: str = "local",
+    scheduler: str | None = None,
+    resume: bool = False,
+    progress: bool | str = "lines",
+    cache: RunCache | bool | str | Path | None = True,
+) -> CalibrationResult:
     """Search, then the sensitivities at the optimum, then the outputs.
 
     Without ``resume``, an output folder that already holds a calibration
@@ -103,20 +126,33 @@ def run_calibration(calibration: Calibration, out: str | Path,
     if out.exists() and not out.is_dir():
         raise InputError("exists and is not a folder", source=str(out))
     if not resume and (out / "optuna.db").exists():
-        raise InputError("holds a calibration already (continue it with "
-                         "--resume, or choose another --out)",
-                         source=str(out))
-    cache = open_cache(cache)           # before anything is written
-    evaluator = Evaluator(calibration, out, workers, executor, scheduler,
-                          progress, cache)
+        raise InputError(
+            "holds a calibration already (continue it with "
+            "--resume, or choose another --out)",
+            source=str(out),
+        )
+    cache = open_cache(cache)  # before anything is written
+    evaluator = Evaluator(
+        calibration, out, workers, executor, scheduler, progress, cache
+    )
 
     def report(done: int, total: int) -> None:
-        best = min((e for e in evaluator.done if e.status == "ok"),
-                   key=lambda e: e.objective, default=None)
-        best_text = (f"best J = {best.objective:.4g} ({best.label})"
-                     if best else "no successful evaluation yet")
-        print(f"calibration {calibration.name}: {done}/{total} trials, "
-              f"{best_text}", file=sys.stderr, flush=True)
+        best = min(
+            (e for e in evaluator.done if e.status == "ok"),
+            key=lambda e: e.objective,
+            default=None,
+        )
+        best_text = (
+            f"best J = {best.objective:.4g} ({best.label})"
+            if best
+            else "no successful evaluation yet"
+        )
+        print(
+            f"calibration {calibration.name}: {done}/{total} trials, "
+            f"{best_text}",
+            file=sys.stderr,
+            flush=True,
+        )
 
     with quiet_optuna():
         study = open_study(calibration, out, resume)
@@ -126,21 +162,27 @@ def run_calibration(calibration: Calibration, out: str | Path,
     evaluations = _all_trials(calibration, study, evaluator)
     ok = [e for e in evaluations if e.status == "ok"]
     if not ok:
-        raise RuntimeError("every evaluation failed; see "
-                           f"{out / 'evaluations' / 'runs'}")
+        raise RuntimeError(
+            f"every evaluation failed; see {out / 'evaluations' / 'runs'}"
+        )
     searched = min(ok, key=lambda e: (e.objective, e.label))
     best, polished, prefix = polish(calibration, searched, evaluator)
-    result = CalibrationResult(out, evaluations + polished, best,
-                               sensitivity(calibration, best, polished,
-                                           prefix),
-                               time.perf_counter() - started,
-                               evaluator.simulated, evaluator.reused)
+    result = CalibrationResult(
+        out,
+        evaluations + polished,
+        best,
+        sensitivity(calibration, best, polished, prefix),
+        time.perf_counter() - started,
+        evaluator.simulated,
+        evaluator.reused,
+    )
     write_outputs(calibration, result)
     return result
 
 
-def _all_trials(calibration: Calibration, study, evaluator: Evaluator
-                ) -> list[Evaluation]:
+def _all_trials(
+    calibration: Calibration, study, evaluator: Evaluator
+) -> list[Evaluation]:
     """Every told trial as an Evaluation, in trial order (those this
     process did not run rebuilt from their run folders)."""
     import optuna
@@ -158,5 +200,5 @@ def _all_trials(calibration: Calibration, study, evaluator: Evaluator
             todo.append(e)
         out.append(e)
     if todo:
-        evaluator(todo)            # finished runs: read back, not rerun
+        evaluator(todo)  # finished runs: read back, not rerun
     return out

@@ -16,8 +16,8 @@ from __future__ import annotations
 import contextlib
 import logging
 import warnings
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 import optuna
 
@@ -48,10 +48,12 @@ def distributions(calibration: Calibration) -> dict:
     for p in calibration.parameters:
         if p.integer:
             out[p.path] = optuna.distributions.IntDistribution(
-                int(p.lo), int(p.hi), log=p.log)
+                int(p.lo), int(p.hi), log=p.log
+            )
         else:
             out[p.path] = optuna.distributions.FloatDistribution(
-                p.lo, p.hi, log=p.log)
+                p.lo, p.hi, log=p.log
+            )
     return out
 
 
@@ -61,14 +63,18 @@ def sampler_for(calibration: Calibration, trial_number: int):
         return optuna.samplers.CmaEsSampler(
             seed=calibration.seed,
             n_startup_trials=calibration.startup_trials,
-            warn_independent_sampling=False)
+            warn_independent_sampling=False,
+        )
     return optuna.samplers.TPESampler(
         seed=calibration.seed + trial_number,
-        n_startup_trials=calibration.startup_trials, multivariate=True)
+        n_startup_trials=calibration.startup_trials,
+        multivariate=True,
+    )
 
 
-def open_study(calibration: Calibration, out: Path,
-               resume: bool) -> optuna.Study:
+def open_study(
+    calibration: Calibration, out: Path, resume: bool
+) -> optuna.Study:
     """The Optuna study in ``out/optuna.db`` (a new one unless
     ``resume``)."""
     path = out / "optuna.db"
@@ -76,9 +82,12 @@ def open_study(calibration: Calibration, out: Path,
         path.unlink()
     out.mkdir(parents=True, exist_ok=True)
     study = optuna.create_study(
-        study_name=calibration.name, storage=f"sqlite:///{path}",
-        direction="minimize", load_if_exists=True,
-        sampler=sampler_for(calibration, 0))
+        study_name=calibration.name,
+        storage=f"sqlite:///{path}",
+        direction="minimize",
+        load_if_exists=True,
+        sampler=sampler_for(calibration, 0),
+    )
     if not study.get_trials(deepcopy=False):
         study.enqueue_trial(calibration.nominal)
     return study
@@ -88,26 +97,30 @@ def label(trial_number: int) -> str:
     return f"trial_{trial_number:04d}"
 
 
-def search(calibration: Calibration, study: optuna.Study,
-           evaluate: Evaluate, on_batch: Callable[[int, int], None]
-           = lambda done, total: None) -> None:
+def search(
+    calibration: Calibration,
+    study: optuna.Study,
+    evaluate: Evaluate,
+    on_batch: Callable[[int, int], None] = lambda done, total: None,
+) -> None:
     """Ask, evaluate and tell until the calibration's trials are done."""
     space = distributions(calibration)
     state = optuna.trial.TrialState
     while True:
         trials = study.get_trials(deepcopy=False)
-        told = [t for t in trials if t.state in (state.COMPLETE,
-                                                 state.FAIL)]
+        told = [t for t in trials if t.state in (state.COMPLETE, state.FAIL)]
         if len(told) >= calibration.trials:
             return
         batch = [t for t in trials if t.state == state.RUNNING]
         wanted = min(calibration.batch, calibration.trials - len(told))
         while len(batch) < wanted:
-            study.sampler = sampler_for(calibration,
-                                        len(study.get_trials(deepcopy=False)))
+            study.sampler = sampler_for(
+                calibration, len(study.get_trials(deepcopy=False))
+            )
             batch.append(study.ask(space))
-        evaluations = [Evaluation(label(t.number), dict(t.params))
-                       for t in batch]
+        evaluations = [
+            Evaluation(label(t.number), dict(t.params)) for t in batch
+        ]
         evaluate(evaluations)
         for t, e in zip(batch, evaluations):
             # a failed run is told its penalty, so the sampler avoids it

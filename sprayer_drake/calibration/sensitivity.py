@@ -42,25 +42,33 @@ class Sensitivity:
         return [bool(se < IDENTIFIABLE_SE) for se in self.standard_error]
 
 
-def probes(calibration: Calibration, best: dict[str, float],
-           prefix: str = "sensitivity") -> list[Evaluation]:
+def probes(
+    calibration: Calibration,
+    best: dict[str, float],
+    prefix: str = "sensitivity",
+) -> list[Evaluation]:
     """The evaluations of the central differences around ``best``:
     ``<prefix>_<i>_minus`` / ``_plus``, each one parameter moved by the
     step (a share of its range; clipped at the bounds)."""
     out = []
     for i, p in enumerate(calibration.parameters):
         u = p.unit(best[p.path])
-        for side, du in (("minus", -calibration.sensitivity_step),
-                         ("plus", calibration.sensitivity_step)):
+        for side, du in (
+            ("minus", -calibration.sensitivity_step),
+            ("plus", calibration.sensitivity_step),
+        ):
             values = dict(best)
             values[p.path] = p.value(float(np.clip(u + du, 0.0, 1.0)))
             out.append(Evaluation(f"{prefix}_{i:02d}_{side}", values))
     return out
 
 
-def jacobian(calibration: Calibration, names: list[str],
-             evaluated: list[Evaluation], prefix: str = "sensitivity"
-             ) -> tuple[np.ndarray, list[str]]:
+def jacobian(
+    calibration: Calibration,
+    names: list[str],
+    evaluated: list[Evaluation],
+    prefix: str = "sensitivity",
+) -> tuple[np.ndarray, list[str]]:
     """(d residual / d share of range, the parameters whose probes
     failed) from the probes of :func:`probes`."""
     J = np.zeros((len(names), len(calibration.parameters)))
@@ -74,14 +82,19 @@ def jacobian(calibration: Calibration, names: list[str],
             failed.append(p.path)
             continue
         for r, name in enumerate(names):
-            J[r, i] = (plus.residuals.get(name, np.nan)
-                       - minus.residuals.get(name, np.nan)) / du
+            J[r, i] = (
+                plus.residuals.get(name, np.nan)
+                - minus.residuals.get(name, np.nan)
+            ) / du
     return np.nan_to_num(J), failed
 
 
-def sensitivity(calibration: Calibration, best: Evaluation,
-                evaluated: list[Evaluation],
-                prefix: str = "sensitivity") -> Sensitivity:
+def sensitivity(
+    calibration: Calibration,
+    best: Evaluation,
+    evaluated: list[Evaluation],
+    prefix: str = "sensitivity",
+) -> Sensitivity:
     """The Jacobian and what follows from it (see the module docstring)."""
     names = list(best.residuals)
     params = [p.path for p in calibration.parameters]

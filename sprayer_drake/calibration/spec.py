@@ -73,9 +73,17 @@ from sprayer_drake.study.spec import RUN_ID_PATTERN
 from sprayer_drake.study.sweep import field_type, set_path
 from sprayer_drake.study.validation import read_reference
 
-CALIBRATION_KEYS = ("name", "description", "scenario", "parameters",
-                    "targets", "regularisation", "optimizer", "sensitivity",
-                    "max_run_wall_s")
+CALIBRATION_KEYS = (
+    "name",
+    "description",
+    "scenario",
+    "parameters",
+    "targets",
+    "regularisation",
+    "optimizer",
+    "sensitivity",
+    "max_run_wall_s",
+)
 PARAMETER_KEYS = ("min", "max", "nominal", "scale")
 TARGET_KEYS = ("metrics", "series")
 METRIC_TARGET_KEYS = ("value", "tolerance")
@@ -104,15 +112,18 @@ class Parameter:
     def unit(self, value: float) -> float:
         """``value`` mapped onto [0, 1] across the bounds (log: in log)."""
         if self.log:
-            return ((math.log(value) - math.log(self.lo))
-                    / (math.log(self.hi) - math.log(self.lo)))
+            return (math.log(value) - math.log(self.lo)) / (
+                math.log(self.hi) - math.log(self.lo)
+            )
         return (value - self.lo) / (self.hi - self.lo)
 
     def value(self, unit: float) -> float:
         """The value at ``unit`` in [0, 1] across the bounds."""
         if self.log:
-            return math.exp(math.log(self.lo) + unit
-                            * (math.log(self.hi) - math.log(self.lo)))
+            return math.exp(
+                math.log(self.lo)
+                + unit * (math.log(self.hi) - math.log(self.lo))
+            )
         return self.lo + unit * (self.hi - self.lo)
 
 
@@ -163,8 +174,9 @@ class Calibration:
         data = copy.deepcopy(self.base)
         for p in self.parameters:
             value = values[p.path]
-            set_path(data, p.path, int(round(value)) if p.integer
-                     else float(value))
+            set_path(
+                data, p.path, int(round(value)) if p.integer else float(value)
+            )
         return data
 
     @property
@@ -187,8 +199,13 @@ def load_calibration(path: str | Path) -> Calibration:
     return calibration_from_dict(data, source, path.parent)
 
 
-def _number(value: Any, fail, where: str, positive: bool = False,
-            minimum: float | None = None) -> float:
+def _number(
+    value: Any,
+    fail,
+    where: str,
+    positive: bool = False,
+    minimum: float | None = None,
+) -> float:
     number = as_number(value)
     if number is None or not math.isfinite(number):
         fail(f"expected a finite number, got {brief(value)}", where)
@@ -200,16 +217,24 @@ def _number(value: Any, fail, where: str, positive: bool = False,
 
 
 def _whole(value: Any, fail, where: str, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) \
-            or value < minimum:
-        fail(f"expected a whole number >= {minimum}, got {brief(value)}", where)
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, int)
+        or value < minimum
+    ):
+        fail(
+            f"expected a whole number >= {minimum}, got {brief(value)}", where
+        )
     return value
 
 
 def _parameters(data: Any, fail) -> list[Parameter]:
     if not isinstance(data, dict) or not data:
-        fail("expected a mapping of dotted scenario fields -> {min, max, "
-             f"nominal, scale}}, got {type_name(data)}", "parameters")
+        fail(
+            "expected a mapping of dotted scenario fields -> {min, max, "
+            f"nominal, scale}}, got {type_name(data)}",
+            "parameters",
+        )
     out = []
     for path, spec in data.items():
         where = f"parameters.{path}"
@@ -218,10 +243,14 @@ def _parameters(data: Any, fail) -> list[Parameter]:
         except InputError as exc:
             fail(exc.detail, where)
         if tp not in (float, int):
-            fail(f"a calibration parameter must be a number; this field is "
-                 f"{getattr(tp, '__name__', tp)}", where)
-        require_mapping(spec, PARAMETER_KEYS, fail, where,
-                        "{min, max, nominal, scale}")
+            fail(
+                f"a calibration parameter must be a number; this field is "
+                f"{getattr(tp, '__name__', tp)}",
+                where,
+            )
+        require_mapping(
+            spec, PARAMETER_KEYS, fail, where, "{min, max, nominal, scale}"
+        )
         for key in ("min", "max"):
             if key not in spec:
                 fail("missing", f"{where}.{key}")
@@ -231,17 +260,27 @@ def _parameters(data: Any, fail) -> list[Parameter]:
             fail(f"empty bounds: min ({lo:g}) must be < max ({hi:g})", where)
         scale = spec.get("scale", "linear")
         if scale not in ("linear", "log"):
-            fail(f"must be linear or log, got {brief(scale)}", f"{where}.scale")
+            fail(
+                f"must be linear or log, got {brief(scale)}", f"{where}.scale"
+            )
         if scale == "log" and lo <= 0:
             fail("a log scale needs min > 0", where)
-        nominal = _number(spec.get("nominal", 0.5 * (lo + hi) if scale ==
-                                   "linear" else math.sqrt(lo * hi)),
-                          fail, f"{where}.nominal")
+        nominal = _number(
+            spec.get(
+                "nominal",
+                0.5 * (lo + hi) if scale == "linear" else math.sqrt(lo * hi),
+            ),
+            fail,
+            f"{where}.nominal",
+        )
         if not lo <= nominal <= hi:
-            fail(f"must lie within [{lo:g}, {hi:g}], got {nominal:g}",
-                 f"{where}.nominal")
-        out.append(Parameter(str(path), lo, hi, nominal, scale == "log",
-                             tp is int))
+            fail(
+                f"must lie within [{lo:g}, {hi:g}], got {nominal:g}",
+                f"{where}.nominal",
+            )
+        out.append(
+            Parameter(str(path), lo, hi, nominal, scale == "log", tp is int)
+        )
     return out
 
 
@@ -249,23 +288,35 @@ def _metric_targets(data: Any, fail) -> list[MetricTarget]:
     if data is None:
         return []
     if not isinstance(data, dict):
-        fail(f"expected a mapping of metric name -> {{value, tolerance}}, "
-             f"got {type_name(data)}", "targets.metrics")
+        fail(
+            f"expected a mapping of metric name -> {{value, tolerance}}, "
+            f"got {type_name(data)}",
+            "targets.metrics",
+        )
     known = metric_names()
     out = []
     for name, spec in data.items():
         where = f"targets.metrics.{name}"
         if not known(str(name)):
             fail("names no metric (see docs/schema.md, 'Metrics')", where)
-        require_mapping(spec, METRIC_TARGET_KEYS, fail, where,
-                        "{value, tolerance}")
+        require_mapping(
+            spec, METRIC_TARGET_KEYS, fail, where, "{value, tolerance}"
+        )
         for key in METRIC_TARGET_KEYS:
             if key not in spec:
                 fail("missing", f"{where}.{key}")
-        out.append(MetricTarget(
-            str(name), _number(spec["value"], fail, f"{where}.value"),
-            _number(spec["tolerance"], fail, f"{where}.tolerance",
-                    positive=True)))
+        out.append(
+            MetricTarget(
+                str(name),
+                _number(spec["value"], fail, f"{where}.value"),
+                _number(
+                    spec["tolerance"],
+                    fail,
+                    f"{where}.tolerance",
+                    positive=True,
+                ),
+            )
+        )
     return out
 
 
@@ -273,18 +324,21 @@ def _series(data: Any, folder: Path, fail) -> SeriesTarget | None:
     if data is None:
         return None
     where = "targets.series"
-    require_mapping(data, SERIES_KEYS, fail, where,
-                    "{file, channels, weight}")
+    require_mapping(data, SERIES_KEYS, fail, where, "{file, channels, weight}")
     if "file" not in data:
         fail("missing", f"{where}.file")
     if not isinstance(data["file"], str):
-        fail(f"expected a file name, got {type_name(data['file'])}",
-             f"{where}.file")
+        fail(
+            f"expected a file name, got {type_name(data['file'])}",
+            f"{where}.file",
+        )
     path = (folder / data["file"]).resolve()
     channels = data.get("channels")
     if not isinstance(channels, dict) or not channels:
-        fail("expected a mapping of RunLog column -> file column",
-             f"{where}.channels")
+        fail(
+            "expected a mapping of RunLog column -> file column",
+            f"{where}.channels",
+        )
     try:
         reference = read_reference(path)
     except InputError as exc:
@@ -292,94 +346,153 @@ def _series(data: Any, folder: Path, fail) -> SeriesTarget | None:
     pairs = []
     for column, ref_column in channels.items():
         if not isinstance(ref_column, str):
-            fail(f"expected a column name, got {type_name(ref_column)}",
-                 f"{where}.channels.{column}")
+            fail(
+                f"expected a column name, got {type_name(ref_column)}",
+                f"{where}.channels.{column}",
+            )
         if ref_column not in reference.columns:
-            fail(f"{path.name} has no column {ref_column!r} (columns: "
-                 f"{', '.join(map(str, reference.columns))})",
-                 f"{where}.channels.{column}")
+            fail(
+                f"{path.name} has no column {ref_column!r} (columns: "
+                f"{', '.join(map(str, reference.columns))})",
+                f"{where}.channels.{column}",
+            )
         values = pd.to_numeric(reference[ref_column], errors="coerce")
         if not np.all(np.isfinite(values.to_numpy(float))):
-            fail(f"column {ref_column!r} of {path.name} holds values that "
-                 "are not finite numbers", f"{where}.channels.{column}")
+            fail(
+                f"column {ref_column!r} of {path.name} holds values that "
+                "are not finite numbers",
+                f"{where}.channels.{column}",
+            )
         pairs.append((str(column), ref_column))
-    weight = _number(data.get("weight", 1.0), fail, f"{where}.weight",
-                     positive=True)
+    weight = _number(
+        data.get("weight", 1.0), fail, f"{where}.weight", positive=True
+    )
     return SeriesTarget(path, pairs, weight, reference)
 
 
-def calibration_from_dict(data: Any, source: str = "<calibration>",
-                          folder: Path = Path(".")) -> Calibration:
+def calibration_from_dict(
+    data: Any, source: str = "<calibration>", folder: Path = Path(".")
+) -> Calibration:
     """Check a calibration mapping (as read from YAML)."""
+
     def fail(message: str, where: str | None = None):
         raise InputError(message, source=source, field=where)
 
-    require_mapping(data, CALIBRATION_KEYS, fail, None,
-                    f"a mapping with keys {', '.join(CALIBRATION_KEYS)}")
+    require_mapping(
+        data,
+        CALIBRATION_KEYS,
+        fail,
+        None,
+        f"a mapping with keys {', '.join(CALIBRATION_KEYS)}",
+    )
     name = data.get("name")
     if not isinstance(name, str) or not RUN_ID_PATTERN.match(name):
-        fail(f"expected a name made of letters, digits, '.', '_', '-', got "
-             f"{brief(name)}", "name")
+        fail(
+            f"expected a name made of letters, digits, '.', '_', '-', got "
+            f"{brief(name)}",
+            "name",
+        )
     description = optional_string(data, "description", fail, "description")
     base = data.get("scenario") or {}
     if not isinstance(base, dict):
-        fail(f"expected a mapping of scenario fields, got {type_name(base)}",
-             "scenario")
+        fail(
+            f"expected a mapping of scenario fields, got {type_name(base)}",
+            "scenario",
+        )
     parameters = _parameters(data.get("parameters"), fail)
     targets = data.get("targets")
-    require_mapping(targets, TARGET_KEYS, fail, "targets",
-                    "a mapping with metrics and/or series")
+    require_mapping(
+        targets,
+        TARGET_KEYS,
+        fail,
+        "targets",
+        "a mapping with metrics and/or series",
+    )
     metric_targets = _metric_targets(targets.get("metrics"), fail)
     series = _series(targets.get("series"), folder, fail)
     if not metric_targets and series is None:
         fail("name at least one metric or a series", "targets")
-    regularisation = _number(data.get("regularisation", 0.0), fail,
-                             "regularisation", minimum=0.0)
+    regularisation = _number(
+        data.get("regularisation", 0.0), fail, "regularisation", minimum=0.0
+    )
     optimizer = data.get("optimizer") or {}
-    require_mapping(optimizer, OPTIMIZER_KEYS, fail, "optimizer",
-                    "{sampler, trials, batch, seed, startup_trials}")
+    require_mapping(
+        optimizer,
+        OPTIMIZER_KEYS,
+        fail,
+        "optimizer",
+        "{sampler, trials, batch, seed, startup_trials}",
+    )
     sampler = optimizer.get("sampler", "tpe")
     if sampler not in SAMPLERS:
-        fail(f"must be one of {', '.join(SAMPLERS)}, got {brief(sampler)}",
-             "optimizer.sampler")
+        fail(
+            f"must be one of {', '.join(SAMPLERS)}, got {brief(sampler)}",
+            "optimizer.sampler",
+        )
     trials = _whole(optimizer.get("trials", 48), fail, "optimizer.trials", 1)
     batch = _whole(optimizer.get("batch", 2), fail, "optimizer.batch", 1)
     seed = _whole(optimizer.get("seed", 0), fail, "optimizer.seed", 0)
-    startup = _whole(optimizer.get("startup_trials", min(8, trials)), fail,
-                     "optimizer.startup_trials", 1)
+    startup = _whole(
+        optimizer.get("startup_trials", min(8, trials)),
+        fail,
+        "optimizer.startup_trials",
+        1,
+    )
     sensitivity = data.get("sensitivity") or {}
-    require_mapping(sensitivity, SENSITIVITY_KEYS, fail, "sensitivity",
-                    "{step, refine}")
-    step = _number(sensitivity.get("step", 0.05), fail, "sensitivity.step",
-                   positive=True)
+    require_mapping(
+        sensitivity, SENSITIVITY_KEYS, fail, "sensitivity", "{step, refine}"
+    )
+    step = _number(
+        sensitivity.get("step", 0.05), fail, "sensitivity.step", positive=True
+    )
     if step > 0.25:
-        fail(f"must be <= 0.25 (a share of each parameter's range), got "
-             f"{step:g}", "sensitivity.step")
-    refine = _whole(sensitivity.get("refine", 2), fail,
-                    "sensitivity.refine", 0)
+        fail(
+            f"must be <= 0.25 (a share of each parameter's range), got "
+            f"{step:g}",
+            "sensitivity.step",
+        )
+    refine = _whole(
+        sensitivity.get("refine", 2), fail, "sensitivity.refine", 0
+    )
     budget = data.get("max_run_wall_s")
     if budget is not None:
         budget = _number(budget, fail, "max_run_wall_s", positive=True)
     calibration = Calibration(
-        name=name, source=source, base=base, parameters=parameters,
-        metric_targets=metric_targets, series=series,
-        description=description, regularisation=regularisation,
-        sampler=sampler, trials=trials, batch=batch, seed=seed,
-        startup_trials=startup, sensitivity_step=step,
-        refine_iterations=refine, max_run_wall_s=budget)
+        name=name,
+        source=source,
+        base=base,
+        parameters=parameters,
+        metric_targets=metric_targets,
+        series=series,
+        description=description,
+        regularisation=regularisation,
+        sampler=sampler,
+        trials=trials,
+        batch=batch,
+        seed=seed,
+        startup_trials=startup,
+        sensitivity_step=step,
+        refine_iterations=refine,
+        max_run_wall_s=budget,
+    )
     # the scenario at the nominal values and at both corners of the bounds
     # must be valid: a fault now, not after an hour of evaluations
-    for label, values in (("nominal", calibration.nominal),
-                          ("min", {p.path: p.lo for p in parameters}),
-                          ("max", {p.path: p.hi for p in parameters})):
+    for label, values in (
+        ("nominal", calibration.nominal),
+        ("min", {p.path: p.lo for p in parameters}),
+        ("max", {p.path: p.hi for p in parameters}),
+    ):
         try:
-            scenario = scenario_from_dict(calibration.scenario_mapping(values),
-                                          source)
+            scenario = scenario_from_dict(
+                calibration.scenario_mapping(values), source
+            )
             check_terrain_covers(scenario, scenario_terrain(scenario))
         except InputError as exc:
             where = exc.field or "scenario"
-            where = (f"parameters.{where}" if any(p.path == exc.field
-                                                  for p in parameters)
-                     else f"scenario.{where}")
+            where = (
+                f"parameters.{where}"
+                if any(p.path == exc.field for p in parameters)
+                else f"scenario.{where}"
+            )
             fail(f"{exc.detail} (at the parameters' {label} values)", where)
     return calibration

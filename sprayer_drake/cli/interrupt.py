@@ -29,6 +29,7 @@ def interrupt_guard(message: str):
     """Within the block, SIGINT raises KeyboardInterrupt and arms the
     watchdog, which prints ``message`` (one line, to stderr) if it has to
     end the process."""
+
     def force_exit():
         end_local_workers()
         print(message, file=sys.stderr, flush=True)

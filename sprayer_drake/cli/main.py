@@ -33,12 +33,15 @@ class _Parser(argparse.ArgumentParser):
                     hint = did_you_mean(word.split("=")[0], options)
                     break
         elif "invalid choice:" in message:
-            choices = [c for a in self._actions if a.choices
-                       for c in a.choices]
+            choices = [
+                c for a in self._actions if a.choices for c in a.choices
+            ]
             given = message.split("invalid choice:")[1].split("(")[0]
             hint = did_you_mean(given.strip(" '"), choices)
-        raise InputError(message + hint + f" (see {self.prog} --help)",
-                         source="command line")
+        raise InputError(
+            message + hint + f" (see {self.prog} --help)",
+            source="command line",
+        )
 
 
 def _options(parser: argparse.ArgumentParser) -> list[str]:
@@ -56,74 +59,134 @@ def make_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="sprayer-drake",
         description="Self-propelled sprayer suspension and boom studies on "
-                    "Drake (after Adams, Darr & Shah, J. ASABE 2023).")
-    sub = parser.add_subparsers(dest="command", required=True,
-                                parser_class=_Parser)
+        "Drake (after Adams, Darr & Shah, J. ASABE 2023).",
+    )
+    sub = parser.add_subparsers(
+        dest="command", required=True, parser_class=_Parser
+    )
 
     sim = sub.add_parser(
-        "simulate", help="run one scenario, write log.parquet + metrics.json",
+        "simulate",
+        help="run one scenario, write log.parquet + metrics.json",
         description="Run one scenario and write OUT/log.parquet (the RunLog, "
-                    "one row per sample), OUT/metrics.json (named scalars, "
-                    "deterministic) and OUT/run.json (wall time, versions, "
-                    "the full scenario). Options override the scenario file.")
-    sim.add_argument("--scenario", metavar="FILE",
-                     help="scenario YAML (fields of sprayer_drake.Scenario); "
-                          "default: the built-in defaults")
-    sim.add_argument("--suspension", metavar="NAME",
-                     help="baseline (air springs, hard stops), optimized "
-                          "(the paper's optimization subsystem) or "
-                          "trajopt_replay (the cylinder forces of the "
-                          "trajectory optimisation, replayed) or active "
-                          "(hydraulic cylinders under a controller, "
-                          "active.control.controller) (default: baseline)")
-    sim.add_argument("--terrain", metavar="SPEC",
-                     help="terrain: flat, single_ramp, aggressive, "
-                          "iso8608:<A-H>[:seed=N], or a terrain .yaml / "
-                          "heightmap .csv file (default: flat)")
-    sim.add_argument("--duration", type=float, metavar="SECONDS",
-                     help="simulated time in s (default: 5)")
-    sim.add_argument("--speed", type=float, metavar="M_S",
-                     help="set travel speed in m/s, reached after the 5 s "
-                          "stationary start (default: 4.47)")
-    sim.add_argument("--boom-control", choices=("on", "off"),
-                     help="boom height control (default: on)")
-    sim.add_argument("--boom-ground-contact", choices=("on", "off"),
-                     help="the booms touch the ground (a force law at "
-                          "points along them; off: they pass through it, "
-                          "as in the paper's model) (default: on)")
-    sim.add_argument("--boom-target", type=float, metavar="M",
-                     help="boom height control target in m (default: 1.27)")
-    sim.add_argument("--time-step", type=float, metavar="SECONDS",
-                     help="plant time step in s (default: 0.002)")
-    sim.add_argument("--log-period", type=float, metavar="SECONDS",
-                     help="RunLog sample period in s, a multiple of the time "
-                          "step (default: 0.002)")
-    sim.add_argument("--contact-model", choices=("hydroelastic", "point"),
-                     help="tire-terrain contact model (default: hydroelastic)")
-    sim.add_argument("--replay", action="store_true",
-                     help="also write DIR/replay.html: a self-contained 3-D "
-                          "replay (Meshcat, works offline, no server)")
-    sim.add_argument("--out", required=True, metavar="DIR",
-                     help="output folder (created if missing)")
+        "one row per sample), OUT/metrics.json (named scalars, "
+        "deterministic) and OUT/run.json (wall time, versions, "
+        "the full scenario). Options override the scenario file.",
+    )
+    sim.add_argument(
+        "--scenario",
+        metavar="FILE",
+        help="scenario YAML (fields of sprayer_drake.Scenario); "
+        "default: the built-in defaults",
+    )
+    sim.add_argument(
+        "--suspension",
+        metavar="NAME",
+        help="baseline (air springs, hard stops), optimized "
+        "(the paper's optimization subsystem) or "
+        "trajopt_replay (the cylinder forces of the "
+        "trajectory optimisation, replayed) or active "
+        "(hydraulic cylinders under a controller, "
+        "active.control.controller) (default: baseline)",
+    )
+    sim.add_argument(
+        "--terrain",
+        metavar="SPEC",
+        help="terrain: flat, single_ramp, aggressive, "
+        "iso8608:<A-H>[:seed=N], or a terrain .yaml / "
+        "heightmap .csv file (default: flat)",
+    )
+    sim.add_argument(
+        "--duration",
+        type=float,
+        metavar="SECONDS",
+        help="simulated time in s (default: 5)",
+    )
+    sim.add_argument(
+        "--speed",
+        type=float,
+        metavar="M_S",
+        help="set travel speed in m/s, reached after the 5 s "
+        "stationary start (default: 4.47)",
+    )
+    sim.add_argument(
+        "--boom-control",
+        choices=("on", "off"),
+        help="boom height control (default: on)",
+    )
+    sim.add_argument(
+        "--boom-ground-contact",
+        choices=("on", "off"),
+        help="the booms touch the ground (a force law at "
+        "points along them; off: they pass through it, "
+        "as in the paper's model) (default: on)",
+    )
+    sim.add_argument(
+        "--boom-target",
+        type=float,
+        metavar="M",
+        help="boom height control target in m (default: 1.27)",
+    )
+    sim.add_argument(
+        "--time-step",
+        type=float,
+        metavar="SECONDS",
+        help="plant time step in s (default: 0.002)",
+    )
+    sim.add_argument(
+        "--log-period",
+        type=float,
+        metavar="SECONDS",
+        help="RunLog sample period in s, a multiple of the time "
+        "step (default: 0.002)",
+    )
+    sim.add_argument(
+        "--contact-model",
+        choices=("hydroelastic", "point"),
+        help="tire-terrain contact model (default: hydroelastic)",
+    )
+    sim.add_argument(
+        "--replay",
+        action="store_true",
+        help="also write DIR/replay.html: a self-contained 3-D "
+        "replay (Meshcat, works offline, no server)",
+    )
+    sim.add_argument(
+        "--out",
+        required=True,
+        metavar="DIR",
+        help="output folder (created if missing)",
+    )
     sim.set_defaults(func=run_simulate)
 
     terrain = sub.add_parser("terrain", help="terrain tools")
-    terrain_sub = terrain.add_subparsers(dest="terrain_command", required=True,
-                                         parser_class=_Parser)
+    terrain_sub = terrain.add_subparsers(
+        dest="terrain_command", required=True, parser_class=_Parser
+    )
     show = terrain_sub.add_parser(
-        "show", help="draw a terrain's plan view and wheel-track profiles",
+        "show",
+        help="draw a terrain's plan view and wheel-track profiles",
         description="Draw the plan view of a terrain (height colour map, "
-                    "wheel tracks dashed, contact strip lighter) and the "
-                    "height profiles under the left and right wheel tracks.")
-    show.add_argument("spec", metavar="SPEC",
-                      help="flat, single_ramp, aggressive, "
-                           "iso8608:<A-H>[:seed=N], or a terrain .yaml / "
-                           "heightmap .csv file")
-    show.add_argument("--out", required=True, metavar="FILE.png",
-                      help="the picture to write")
-    show.add_argument("--x-range", nargs=2, type=float, metavar=("MIN", "MAX"),
-                      help="x range to draw in m (default: the terrain's, "
-                           "at most -20..250)")
+        "wheel tracks dashed, contact strip lighter) and the "
+        "height profiles under the left and right wheel tracks.",
+    )
+    show.add_argument(
+        "spec",
+        metavar="SPEC",
+        help="flat, single_ramp, aggressive, "
+        "iso8608:<A-H>[:seed=N], or a terrain .yaml / "
+        "heightmap .csv file",
+    )
+    show.add_argument(
+        "--out", required=True, metavar="FILE.png", help="the picture to write"
+    )
+    show.add_argument(
+        "--x-range",
+        nargs=2,
+        type=float,
+        metavar=("MIN", "MAX"),
+        help="x range to draw in m (default: the terrain's, at most -20..250)",
+    )
     show.set_defaults(func=run_terrain_show)
     add_study_commands(sub, _Parser)
     add_validate_command(sub)

@@ -17,22 +17,31 @@ from sprayer_drake.sim.simulate import simulate
 
 
 def _summary(log, metrics: dict, out: Path) -> str:
-    heights = "/".join(f"{metrics[f'corner_height_mean_{c}_mm']:.1f}"
-                       for c in CORNERS)
-    strokes = "/".join(f"{metrics[f'stroke_mean_{c}_mm']:+.1f}"
-                       for c in CORNERS)
-    load_kN = sum(metrics.get(f"{kind}tire_fz_mean_{c}_N", 0.0)
-                  for kind in ("", "opt_") for c in CORNERS
-                  ) / 1e3
+    heights = "/".join(
+        f"{metrics[f'corner_height_mean_{c}_mm']:.1f}" for c in CORNERS
+    )
+    strokes = "/".join(
+        f"{metrics[f'stroke_mean_{c}_mm']:+.1f}" for c in CORNERS
+    )
+    load_kN = (
+        sum(
+            metrics.get(f"{kind}tire_fz_mean_{c}_N", 0.0)
+            for kind in ("", "opt_")
+            for c in CORNERS
+        )
+        / 1e3
+    )
     weight_kN = log.attrs["total_weight_N"] / 1e3
     s = log.attrs["scenario"]
-    return (f"{s['suspension']} on {s['terrain']}: {s['duration_s']:g} s "
-            f"simulated in {log.attrs['wall_time_s']:.1f} s "
-            f"(real-time factor {log.attrs['real_time_factor']:.2f}); "
-            f"corners FL/FR/RL/RR {heights} mm, strokes {strokes} mm, "
-            f"tire loads {load_kN:.1f} kN for {weight_kN:.1f} kN weight "
-            f"(t {metrics['window_start_s']:g}-{metrics['window_end_s']:g} s)"
-            f" -> {out}")
+    return (
+        f"{s['suspension']} on {s['terrain']}: {s['duration_s']:g} s "
+        f"simulated in {log.attrs['wall_time_s']:.1f} s "
+        f"(real-time factor {log.attrs['real_time_factor']:.2f}); "
+        f"corners FL/FR/RL/RR {heights} mm, strokes {strokes} mm, "
+        f"tire loads {load_kN:.1f} kN for {weight_kN:.1f} kN weight "
+        f"(t {metrics['window_start_s']:g}-{metrics['window_end_s']:g} s)"
+        f" -> {out}"
+    )
 
 
 def run_simulate(args: argparse.Namespace) -> int:
@@ -41,14 +50,18 @@ def run_simulate(args: argparse.Namespace) -> int:
     for flag in ("boom_control", "boom_ground_contact"):
         if getattr(args, flag) is not None:
             setattr(args, flag, getattr(args, flag) == "on")
-    for name, key in (("suspension", "suspension"), ("terrain", "terrain"),
-                      ("duration", "duration_s"), ("speed", "speed_m_s"),
-                      ("boom_control", "boom_control"),
-                      ("boom_ground_contact", "boom_ground_contact"),
-                      ("boom_target", "boom_target_height_m"),
-                      ("time_step", "plant.time_step"),
-                      ("log_period", "log_period_s"),
-                      ("contact_model", "plant.contact_model")):
+    for name, key in (
+        ("suspension", "suspension"),
+        ("terrain", "terrain"),
+        ("duration", "duration_s"),
+        ("speed", "speed_m_s"),
+        ("boom_control", "boom_control"),
+        ("boom_ground_contact", "boom_ground_contact"),
+        ("boom_target", "boom_target_height_m"),
+        ("time_step", "plant.time_step"),
+        ("log_period", "log_period_s"),
+        ("contact_model", "plant.contact_model"),
+    ):
         value = getattr(args, name)
         if value is not None:
             overrides[key] = value
@@ -65,7 +78,7 @@ def run_simulate(args: argparse.Namespace) -> int:
         return EXIT_FAILED
     metrics = compute_metrics(log, scenario.metrics_start_s)
     if out.is_dir():
-        clear_run(out)        # an earlier run's files go, all of them
+        clear_run(out)  # an earlier run's files go, all of them
     write_run_outputs(out, log, metrics, dict(log.attrs), frames)
     if meshcat is not None:
         atomic_write_bytes(out / "replay.html", meshcat.StaticHtml().encode())

@@ -26,61 +26,91 @@ def positive_int(text: str) -> int:
         value = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(
-            f"expected a whole number, got {brief(text)}") from None
+            f"expected a whole number, got {brief(text)}"
+        ) from None
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
     return value
 
 
 def _cmd_study(args) -> int:
-    study = load_study(args.study)          # validates; InputError -> 2
+    study = load_study(args.study)  # validates; InputError -> 2
     if args.scheduler is not None:
         if args.executor not in (None, "dask"):
-            raise InputError("needs --executor dask (or no --executor)",
-                             source="command line", field="--scheduler")
-        if not args.scheduler.startswith(("tcp://", "tls://", "ws://",
-                                          "wss://", "inproc://")):
-            raise InputError(f"expected an address like tcp://HOST:PORT, "
-                             f"got {brief(args.scheduler)}",
-                             source="command line", field="--scheduler")
+            raise InputError(
+                "needs --executor dask (or no --executor)",
+                source="command line",
+                field="--scheduler",
+            )
+        if not args.scheduler.startswith(
+            ("tcp://", "tls://", "ws://", "wss://", "inproc://")
+        ):
+            raise InputError(
+                f"expected an address like tcp://HOST:PORT, "
+                f"got {brief(args.scheduler)}",
+                source="command line",
+                field="--scheduler",
+            )
         args.executor = "dask"
     args.executor = args.executor or "local"
     if args.replay:
         study.replay = True
     out = writable_folder(args.out)
     if args.resume and args.overwrite:
-        raise InputError("--resume keeps finished runs, --overwrite runs "
-                         "them again: choose one", source="command line",
-                         field="--overwrite")
+        raise InputError(
+            "--resume keeps finished runs, --overwrite runs "
+            "them again: choose one",
+            source="command line",
+            field="--overwrite",
+        )
     cache = cache_option(args)
-    interrupted = (f"sprayer-drake: interrupted; finished runs are kept in "
-                   f"{out}/runs (continue with --resume)")
+    interrupted = (
+        f"sprayer-drake: interrupted; finished runs are kept in "
+        f"{out}/runs (continue with --resume)"
+    )
     try:
-        progress = False if args.no_progress else (
-            True if sys.stderr.isatty() else "lines")
+        progress = (
+            False
+            if args.no_progress
+            else (True if sys.stderr.isatty() else "lines")
+        )
         with interrupt_guard(interrupted):
             result = run_study(
-                study, out, workers=args.workers, resume=args.resume,
-                progress=progress, executor=args.executor,
-                scheduler=args.scheduler, overwrite=args.overwrite,
-                max_run_wall_s=args.max_run_wall, cache=cache)
+                study,
+                out,
+                workers=args.workers,
+                resume=args.resume,
+                progress=progress,
+                executor=args.executor,
+                scheduler=args.scheduler,
+                overwrite=args.overwrite,
+                max_run_wall_s=args.max_run_wall,
+                cache=cache,
+            )
     except KeyboardInterrupt:
         print(interrupted, file=sys.stderr)
         return EXIT_INTERRUPTED
     for run_id in result.failed:
-        print(f"sprayer-drake: run '{run_id}' failed: "
-              f"{result.outcomes[run_id].error} (see {out}/runs/{run_id}/"
-              "failed.json)", file=sys.stderr)
+        print(
+            f"sprayer-drake: run '{run_id}' failed: "
+            f"{result.outcomes[run_id].error} (see {out}/runs/{run_id}/"
+            "failed.json)",
+            file=sys.stderr,
+        )
     for outcome in result.outcomes.values():
         if outcome.note:
-            print(f"sprayer-drake: run '{outcome.id}': {outcome.note}",
-                  file=sys.stderr)
-    print(f"study {study.name}: {len(result.outcomes)} runs "
-          f"({result.count('done')} simulated, {result.count('cached')} "
-          f"reused from cache, {result.count('resumed')} "
-          f"kept from before, {len(result.failed)} failed) in "
-          f"{result.elapsed_s:.1f} s"
-          f" -> {out / 'metrics.csv'}, {out / 'report.html'}")
+            print(
+                f"sprayer-drake: run '{outcome.id}': {outcome.note}",
+                file=sys.stderr,
+            )
+    print(
+        f"study {study.name}: {len(result.outcomes)} runs "
+        f"({result.count('done')} simulated, {result.count('cached')} "
+        f"reused from cache, {result.count('resumed')} "
+        f"kept from before, {len(result.failed)} failed) in "
+        f"{result.elapsed_s:.1f} s"
+        f" -> {out / 'metrics.csv'}, {out / 'report.html'}"
+    )
     return result.exit_code
 
 
@@ -88,36 +118,48 @@ def cache_option(args):
     """The run cache ``--no-cache`` / ``--cache-dir`` ask for (InputError
     for both, or for a folder that cannot be written)."""
     if args.no_cache and args.cache_dir is not None:
-        raise InputError("--no-cache turns the run cache off, --cache-dir "
-                         "names one: choose one", source="command line",
-                         field="--cache-dir")
+        raise InputError(
+            "--no-cache turns the run cache off, --cache-dir "
+            "names one: choose one",
+            source="command line",
+            field="--cache-dir",
+        )
     if args.no_cache:
         return None
     if args.cache_dir is not None:
-        return open_cache(args.cache_dir, source="command line",
-                          field="--cache-dir")
+        return open_cache(
+            args.cache_dir, source="command line", field="--cache-dir"
+        )
     return open_cache(True)
 
 
 def add_cache_options(parser) -> None:
     """``--no-cache`` and ``--cache-dir`` (``study`` and ``calibrate``)."""
-    parser.add_argument("--no-cache", action="store_true",
-                        help="simulate every run, neither reusing nor "
-                             "storing runs in the run cache")
-    parser.add_argument("--cache-dir", metavar="DIR",
-                        help="the run cache folder (default: "
-                             "$SPRAYER_DRAKE_RUN_CACHE, else "
-                             "$SPRAYER_DRAKE_CACHE/runs, "
-                             "~/.cache/sprayer_drake/runs): a run finished "
-                             "before for the same resolved scenario and "
-                             "code is copied from it, not simulated")
+    parser.add_argument(
+        "--no-cache",
+        action="store_true",
+        help="simulate every run, neither reusing nor "
+        "storing runs in the run cache",
+    )
+    parser.add_argument(
+        "--cache-dir",
+        metavar="DIR",
+        help="the run cache folder (default: "
+        "$SPRAYER_DRAKE_RUN_CACHE, else "
+        "$SPRAYER_DRAKE_CACHE/runs, "
+        "~/.cache/sprayer_drake/runs): a run finished "
+        "before for the same resolved scenario and "
+        "code is copied from it, not simulated",
+    )
 
 
 def _cmd_report(args) -> int:
     paths = write_report(args.dir)
     n = len(list(paths["figures"].glob("*.png")))
-    print(f"report: {paths['html']}, {paths['markdown']} ({n} figures in "
-          f"{paths['figures']})")
+    print(
+        f"report: {paths['html']}, {paths['markdown']} ({n} figures in "
+        f"{paths['figures']})"
+    )
     return EXIT_OK
 
 
@@ -126,63 +168,103 @@ def add_study_commands(subparsers, parser_class=None) -> None:
 
     ``parser_class`` is the parser class of the caller's sub-commands (its
     ``error`` raises InputError); the sub-parsers are made with it."""
-    if parser_class is not None and subparsers._parser_class is not \
-            parser_class:
+    if (
+        parser_class is not None
+        and subparsers._parser_class is not parser_class
+    ):
         # add_parser() builds the subparsers' own class: make it the
         # caller's (one-line errors, exit 2).
         subparsers._parser_class = parser_class
     study = subparsers.add_parser(
-        "study", help="run a study (many scenarios) and write its report",
+        "study",
+        help="run a study (many scenarios) and write its report",
         description="Run every run of a study YAML in parallel worker "
-                    "processes and write DIR/runs/<id>/{log.parquet,"
-                    "metrics.json,run.json} (or failed.json), "
-                    "DIR/metrics.csv (one row per run), DIR/study.json and "
-                    "the report DIR/report.{html,md} with DIR/figures. "
-                    "Exit code 1 if any run failed, 2 for bad input.")
-    study.add_argument("study", metavar="STUDY",
-                       help="study definition: a YAML file, or the name of "
-                            "a study shipped with the package ("
-                            + ", ".join(shipped_studies()) + ")")
-    study.add_argument("--out", required=True, metavar="DIR",
-                       help="output folder (created if missing)")
-    study.add_argument("--workers", type=positive_int, metavar="N",
-                       help="parallel worker processes (default: one per "
-                            "core)")
-    study.add_argument("--executor", choices=("local", "dask"),
-                       help="where the runs go: local worker processes "
-                            "(default) or a Dask distributed LocalCluster "
-                            "of --workers one-thread worker processes")
-    study.add_argument("--scheduler", metavar="tcp://HOST:PORT",
-                       help="run on an existing Dask cluster (implies "
-                            "--executor dask); its workers must see --out "
-                            "at the same path")
-    study.add_argument("--resume", action="store_true",
-                       help="keep runs already finished in DIR (same "
-                            "scenario) and run only the others")
-    study.add_argument("--overwrite", action="store_true",
-                       help="run again the runs already finished in DIR, "
-                            "from the run cache where it holds them "
-                            "(without it, or --resume, a DIR holding "
-                            "finished runs is refused)")
-    study.add_argument("--max-run-wall", type=float, metavar="S",
-                       help="stop a run after S s of wall time and record "
-                            "it as failed (default: the study's "
-                            "max_run_wall_s, else none)")
-    study.add_argument("--replay", action="store_true",
-                       help="write runs/<id>/replay.html, a self-contained "
-                            "3-D replay of each run, linked from the report "
-                            "(also `replay: true` in the study file)")
-    study.add_argument("--no-progress", action="store_true",
-                       help="no progress bars (without a terminal, one "
-                            "line per finished run is printed instead)")
+        "processes and write DIR/runs/<id>/{log.parquet,"
+        "metrics.json,run.json} (or failed.json), "
+        "DIR/metrics.csv (one row per run), DIR/study.json and "
+        "the report DIR/report.{html,md} with DIR/figures. "
+        "Exit code 1 if any run failed, 2 for bad input.",
+    )
+    study.add_argument(
+        "study",
+        metavar="STUDY",
+        help="study definition: a YAML file, or the name of "
+        "a study shipped with the package ("
+        + ", ".join(shipped_studies())
+        + ")",
+    )
+    study.add_argument(
+        "--out",
+        required=True,
+        metavar="DIR",
+        help="output folder (created if missing)",
+    )
+    study.add_argument(
+        "--workers",
+        type=positive_int,
+        metavar="N",
+        help="parallel worker processes (default: one per core)",
+    )
+    study.add_argument(
+        "--executor",
+        choices=("local", "dask"),
+        help="where the runs go: local worker processes "
+        "(default) or a Dask distributed LocalCluster "
+        "of --workers one-thread worker processes",
+    )
+    study.add_argument(
+        "--scheduler",
+        metavar="tcp://HOST:PORT",
+        help="run on an existing Dask cluster (implies "
+        "--executor dask); its workers must see --out "
+        "at the same path",
+    )
+    study.add_argument(
+        "--resume",
+        action="store_true",
+        help="keep runs already finished in DIR (same "
+        "scenario) and run only the others",
+    )
+    study.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="run again the runs already finished in DIR, "
+        "from the run cache where it holds them "
+        "(without it, or --resume, a DIR holding "
+        "finished runs is refused)",
+    )
+    study.add_argument(
+        "--max-run-wall",
+        type=float,
+        metavar="S",
+        help="stop a run after S s of wall time and record "
+        "it as failed (default: the study's "
+        "max_run_wall_s, else none)",
+    )
+    study.add_argument(
+        "--replay",
+        action="store_true",
+        help="write runs/<id>/replay.html, a self-contained "
+        "3-D replay of each run, linked from the report "
+        "(also `replay: true` in the study file)",
+    )
+    study.add_argument(
+        "--no-progress",
+        action="store_true",
+        help="no progress bars (without a terminal, one "
+        "line per finished run is printed instead)",
+    )
     add_cache_options(study)
     study.set_defaults(func=_cmd_study)
 
     report = subparsers.add_parser(
-        "report", help="rebuild a study's report from its saved runs",
+        "report",
+        help="rebuild a study's report from its saved runs",
         description="Rebuild DIR/report.html (self-contained), "
-                    "DIR/report.md and DIR/figures/*.png from the runs "
-                    "saved in DIR/runs (no simulation).")
-    report.add_argument("dir", metavar="DIR",
-                        help="a study output folder (from 'study --out')")
+        "DIR/report.md and DIR/figures/*.png from the runs "
+        "saved in DIR/runs (no simulation).",
+    )
+    report.add_argument(
+        "dir", metavar="DIR", help="a study output folder (from 'study --out')"
+    )
     report.set_defaults(func=_cmd_report)

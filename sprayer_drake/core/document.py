@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 @dataclass
 class FigureEntry:
-    name: str          # file name in OUT/figures
+    name: str  # file name in OUT/figures
     caption: str
     png: bytes
 
@@ -56,23 +56,35 @@ class Document:
             elif kind == "list":
                 out.append("\n".join(f"- {item}" for item in block[1]))
             elif kind == "table":
+
                 def row(cells):
-                    return "| " + " | ".join(
-                        str(c).replace("|", "\\|").replace("\n", " ")
-                        for c in cells) + " |"
-                lines = [row(block[1]),
-                         "|" + "|".join("---" for _ in block[1]) + "|"]
+                    return (
+                        "| "
+                        + " | ".join(
+                            str(c).replace("|", "\\|").replace("\n", " ")
+                            for c in cells
+                        )
+                        + " |"
+                    )
+
+                lines = [
+                    row(block[1]),
+                    "|" + "|".join("---" for _ in block[1]) + "|",
+                ]
                 lines += [row(r) for r in block[2]]
                 out.append("\n".join(lines))
             elif kind == "code":
                 out.append(f"```{block[2]}\n{block[1].rstrip()}\n```")
             elif kind == "links":
-                out.append("\n".join(f"- [{text}]({href})"
-                                     for text, href in block[1]))
+                out.append(
+                    "\n".join(f"- [{text}]({href})" for text, href in block[1])
+                )
             elif kind == "fig":
                 entry = block[1]
-                out.append(f"![{entry.caption}](figures/{entry.name})\n\n"
-                           f"*{entry.caption}*")
+                out.append(
+                    f"![{entry.caption}](figures/{entry.name})\n\n"
+                    f"*{entry.caption}*"
+                )
         return "\n\n".join(out) + "\n"
 
     def html(self, title: str) -> str:
@@ -85,22 +97,36 @@ class Document:
             elif kind == "p":
                 body.append(f"<p>{esc(block[1])}</p>")
             elif kind == "list":
-                body.append("<ul>" + "".join(f"<li>{esc(i)}</li>"
-                                             for i in block[1]) + "</ul>")
+                body.append(
+                    "<ul>"
+                    + "".join(f"<li>{esc(i)}</li>" for i in block[1])
+                    + "</ul>"
+                )
             elif kind == "table":
                 head = "".join(f"<th>{esc(str(c))}</th>" for c in block[1])
                 rows = "".join(
-                    "<tr>" + "".join(f"<td>{esc(str(c))}</td>" for c in r)
-                    + "</tr>" for r in block[2])
-                body.append(f"<table><thead><tr>{head}</tr></thead>"
-                            f"<tbody>{rows}</tbody></table>")
+                    "<tr>"
+                    + "".join(f"<td>{esc(str(c))}</td>" for c in r)
+                    + "</tr>"
+                    for r in block[2]
+                )
+                body.append(
+                    f"<table><thead><tr>{head}</tr></thead>"
+                    f"<tbody>{rows}</tbody></table>"
+                )
             elif kind == "code":
-                body.append(f"<pre><code>{esc(block[1].rstrip())}"
-                            "</code></pre>")
+                body.append(
+                    f"<pre><code>{esc(block[1].rstrip())}</code></pre>"
+                )
             elif kind == "links":
-                body.append("<ul>" + "".join(
-                    f'<li><a href="{esc(href)}">{esc(text)}</a></li>'
-                    for text, href in block[1]) + "</ul>")
+                body.append(
+                    "<ul>"
+                    + "".join(
+                        f'<li><a href="{esc(href)}">{esc(text)}</a></li>'
+                        for text, href in block[1]
+                    )
+                    + "</ul>"
+                )
             elif kind == "fig":
                 entry = block[1]
                 data = base64.b64encode(entry.png).decode("ascii")
@@ -108,7 +134,8 @@ class Document:
                     f'<figure><img alt="{esc(entry.caption)}" '
                     f'src="data:image/png;base64,{data}">'
                     f"<figcaption>{esc(entry.caption)}</figcaption>"
-                    "</figure>")
+                    "</figure>"
+                )
         style = (
             "body{font-family:sans-serif;max-width:1100px;margin:2em auto;"
             "padding:0 1em;color:#222;line-height:1.45}"
@@ -118,18 +145,22 @@ class Document:
             "{text-align:left}"
             "pre{background:#f5f5f5;padding:.8em;overflow-x:auto}"
             "figure{margin:1.5em 0}img{max-width:100%}"
-            "figcaption{font-size:90%;color:#444}")
-        return ("<!DOCTYPE html>\n<html lang=\"en\"><head>"
-                "<meta charset=\"utf-8\">"
-                f"<title>{esc(title)}</title><style>{style}</style></head>"
-                "<body>\n" + "\n".join(body) + "\n</body></html>\n")
+            "figcaption{font-size:90%;color:#444}"
+        )
+        return (
+            '<!DOCTYPE html>\n<html lang="en"><head>'
+            '<meta charset="utf-8">'
+            f"<title>{esc(title)}</title><style>{style}</style></head>"
+            "<body>\n" + "\n".join(body) + "\n</body></html>\n"
+        )
 
 
 def fmt(value: float | None, unit_hint: str = "") -> str:
     """A number for a table: thousands with separators, small with 3
     significant digits; None -> em dash."""
-    if value is None or (isinstance(value, float) and not math.isfinite(
-            value)):
+    if value is None or (
+        isinstance(value, float) and not math.isfinite(value)
+    ):
         return "—" if value is None else str(value)
     a = abs(value)
     if a >= 1000:

@@ -17,8 +17,13 @@ class InputError(ValueError):
     """Bad user input: a scenario field, a file, a command-line value. Its
     message is one line: ``source: field: what is wrong``."""
 
-    def __init__(self, message: str, *, source: str | None = None,
-                 field: str | None = None):
+    def __init__(
+        self,
+        message: str,
+        *,
+        source: str | None = None,
+        field: str | None = None,
+    ):
         where = ": ".join(_one_line(p) for p in (source, field) if p)
         self.source = source
         self.field = field
@@ -35,24 +40,32 @@ def brief(value) -> str:
     """``repr(value)``, cut to :data:`BRIEF_CHARS` (a message stays one
     short line whatever the input holds)."""
     text = repr(value)
-    return text if len(text) <= BRIEF_CHARS else \
-        text[:BRIEF_CHARS - 3] + "..."
+    return (
+        text if len(text) <= BRIEF_CHARS else text[: BRIEF_CHARS - 3] + "..."
+    )
 
 
 def did_you_mean(name: str, known) -> str:
-    """ ``" (did you mean 'x'?)"`` for the closest of ``known``, or ""."""
+    """``" (did you mean 'x'?)"`` for the closest of ``known``, or ""."""
     import difflib
 
-    close = difflib.get_close_matches(str(name), [str(k) for k in known],
-                                      n=1, cutoff=0.6)
+    close = difflib.get_close_matches(
+        str(name), [str(k) for k in known], n=1, cutoff=0.6
+    )
     return f" (did you mean '{close[0]}'?)" if close else ""
 
 
 def type_name(value) -> str:
     """How an error message names the YAML type of ``value``."""
-    return {dict: "a mapping", list: "a list", str: "a string",
-            bool: "true/false", int: "a number", float: "a number",
-            type(None): "nothing"}.get(type(value), type(value).__name__)
+    return {
+        dict: "a mapping",
+        list: "a list",
+        str: "a string",
+        bool: "true/false",
+        int: "a number",
+        float: "a number",
+        type(None): "nothing",
+    }.get(type(value), type(value).__name__)
 
 
 def as_number(value) -> float | None:
@@ -78,9 +91,11 @@ def require_mapping(data, known, fail, where: str, expected: str) -> None:
         fail(f"expected {expected}, got {type_name(data)}", where)
     for key in data:
         if key not in known:
-            fail(f"unknown field{did_you_mean(key, known)} (known: "
-                 f"{', '.join(known)})",
-                 f"{where}.{key}" if where else str(key))
+            fail(
+                f"unknown field{did_you_mean(key, known)} (known: "
+                f"{', '.join(known)})",
+                f"{where}.{key}" if where else str(key),
+            )
 
 
 def optional_string(data: dict, key: str, fail, field: str) -> str:

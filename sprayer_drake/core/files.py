@@ -24,24 +24,32 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
     return path
 
 
-def writable_folder(path: str | Path, source: str = "command line",
-                    field: str = "--out") -> Path:
+def writable_folder(
+    path: str | Path, source: str = "command line", field: str = "--out"
+) -> Path:
     """``path`` as a folder that can be created or written; InputError
     (nothing created) if it is a file or its nearest existing folder is
     not writable."""
     path = Path(path)
     if path.exists() and not path.is_dir():
-        raise InputError(f"{path} exists and is not a folder", source=source,
-                         field=field)
+        raise InputError(
+            f"{path} exists and is not a folder", source=source, field=field
+        )
     existing = path
     while not existing.exists():
         if existing.parent == existing:
             break
         existing = existing.parent
     if not existing.is_dir():
-        raise InputError(f"{existing} is a file: {path} cannot be created",
-                         source=source, field=field)
+        raise InputError(
+            f"{existing} is a file: {path} cannot be created",
+            source=source,
+            field=field,
+        )
     if not os.access(existing, os.W_OK | os.X_OK):
-        raise InputError(f"cannot write to {existing} (permission denied)",
-                         source=source, field=field)
+        raise InputError(
+            f"cannot write to {existing} (permission denied)",
+            source=source,
+            field=field,
+        )
     return path

@@ -15,4 +15,4 @@ def discretise(A, B, E, dt):
     M[:n, n:] = np.hstack([B, E])
     Phi = scipy.linalg.expm(M * dt)
     G = Phi[:n, n:]
-    return Phi[:n, :n], G[:, :B.shape[1]], G[:, B.shape[1]:]
+    return Phi[:n, :n], G[:, : B.shape[1]], G[:, B.shape[1] :]

@@ -38,8 +38,10 @@ def _checkout_root() -> Path:
 def data_dir(folder: str) -> Path:
     """The shipped data folder ``folder`` (one of :data:`DATA_FOLDERS`)."""
     if folder not in DATA_FOLDERS:
-        raise ValueError(f"unknown data folder {folder!r} (known: "
-                         f"{', '.join(DATA_FOLDERS)})")
+        raise ValueError(
+            f"unknown data folder {folder!r} (known: "
+            f"{', '.join(DATA_FOLDERS)})"
+        )
     installed = resources.files("sprayer_drake") / "_data" / folder
     if installed.is_dir():
         return Path(str(installed))
@@ -78,14 +80,18 @@ def shipped_names(folder: str, suffix: str = ".yaml") -> list[str]:
 
 def shipped_studies() -> list[str]:
     """Names of the shipped studies (``studies/`` but its calibrations)."""
-    return [n for n in shipped_names("studies")
-            if not n.startswith(CALIBRATION_PREFIX)]
+    return [
+        n
+        for n in shipped_names("studies")
+        if not n.startswith(CALIBRATION_PREFIX)
+    ]
 
 
 def shipped_calibrations() -> list[str]:
     """Names of the shipped calibration files (``studies/calibrate_*``)."""
-    return [n for n in shipped_names("studies")
-            if n.startswith(CALIBRATION_PREFIX)]
+    return [
+        n for n in shipped_names("studies") if n.startswith(CALIBRATION_PREFIX)
+    ]
 
 
 def add_sprayer_package(package_map: PackageMap) -> None:
@@ -99,7 +105,7 @@ def resolve_url(url: str) -> Path:
     if url.startswith("package://"):
         package_map = PackageMap()
         add_sprayer_package(package_map)
-        package, _, rest = url[len("package://"):].partition("/")
+        package, _, rest = url[len("package://") :].partition("/")
         if not package_map.Contains(package):
             raise FileNotFoundError(f"unknown package '{package}' in {url}")
         return Path(package_map.GetPath(package)) / rest
@@ -121,6 +127,9 @@ def resolve_model_url(model_url: str) -> Path:
     except FileNotFoundError as exc:
         raise InputError(str(exc), source=model_url, field="model_url")
     if not path.is_file():
-        raise InputError("SDF model file does not exist", source=model_url,
-                         field="model_url")
+        raise InputError(
+            "SDF model file does not exist",
+            source=model_url,
+            field="model_url",
+        )
     return path

@@ -28,12 +28,19 @@ EXTENDED_RANGE_MM = 152.4
 """The paper's second stroke range, +/- [mm]."""
 
 
-def distance_travelled_m(t_s, speed_m_s, start_s=INITIALISATION_S,
-                         acceleration_m_s2=ASSUMED_ACCELERATION_M_S2):
+def distance_travelled_m(
+    t_s,
+    speed_m_s,
+    start_s=INITIALISATION_S,
+    acceleration_m_s2=ASSUMED_ACCELERATION_M_S2,
+):
     """Distance covered by time ``t_s`` [s] with the paper's speed profile
     [m]: still until ``start_s``, then ``acceleration_m_s2`` up to
     ``speed_m_s`` [m/s]."""
     t = np.maximum(np.asarray(t_s, dtype=float) - start_s, 0.0)
     t_ramp = speed_m_s / acceleration_m_s2
-    return np.where(t <= t_ramp, 0.5 * acceleration_m_s2 * t ** 2,
-                    0.5 * speed_m_s * t_ramp + speed_m_s * (t - t_ramp))
+    return np.where(
+        t <= t_ramp,
+        0.5 * acceleration_m_s2 * t**2,
+        0.5 * speed_m_s * t_ramp + speed_m_s * (t - t_ramp),
+    )

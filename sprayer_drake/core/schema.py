@@ -36,50 +36,75 @@ def check_fields(data: Any, schema: Any, where: str, source: str) -> None:
 
     Numbers are normalised to float in place."""
     if not isinstance(data, dict):
-        raise InputError(f"expected a mapping of fields, got {brief(data)}",
-                         source=source, field=where or None)
+        raise InputError(
+            f"expected a mapping of fields, got {brief(data)}",
+            source=source,
+            field=where or None,
+        )
     known = _schema_fields(schema)
     for key, value in data.items():
         dotted = f"{where}.{key}" if where else str(key)
         if key not in known:
             raise InputError(
                 f"unknown field{did_you_mean(key, known)} (known: "
-                f"{', '.join(sorted(known))})", source=source, field=dotted)
+                f"{', '.join(sorted(known))})",
+                source=source,
+                field=dotted,
+            )
         tp = known[key]
         if _is_schema(tp):
             check_fields(value, tp, dotted, source)
         elif tp is float:
             number = as_number(value)
             if number is None:
-                raise InputError(f"expected a number, got {brief(value)}",
-                                 source=source, field=dotted)
+                raise InputError(
+                    f"expected a number, got {brief(value)}",
+                    source=source,
+                    field=dotted,
+                )
             data[key] = number
         elif tp is int:
             if isinstance(value, bool) or not isinstance(value, int):
-                raise InputError(f"expected a whole number, got {brief(value)}",
-                                 source=source, field=dotted)
+                raise InputError(
+                    f"expected a whole number, got {brief(value)}",
+                    source=source,
+                    field=dotted,
+                )
         elif typing.get_origin(tp) is dict:
             if not isinstance(value, dict):
-                raise InputError(f"expected a mapping, got {brief(value)}",
-                                 source=source, field=dotted)
+                raise InputError(
+                    f"expected a mapping, got {brief(value)}",
+                    source=source,
+                    field=dotted,
+                )
             for name, item in value.items():
                 number = as_number(item)
                 if number is None:
-                    raise InputError(f"expected a number, got {brief(item)}",
-                                     source=source, field=f"{dotted}.{name}")
+                    raise InputError(
+                        f"expected a number, got {brief(item)}",
+                        source=source,
+                        field=f"{dotted}.{name}",
+                    )
                 value[name] = number
         elif tp is bool:
             if not isinstance(value, bool):
-                raise InputError(f"expected true or false, got {brief(value)}",
-                                 source=source, field=dotted)
+                raise InputError(
+                    f"expected true or false, got {brief(value)}",
+                    source=source,
+                    field=dotted,
+                )
         elif tp is str:
             if not isinstance(value, str):
-                raise InputError(f"expected a string, got {brief(value)}",
-                                 source=source, field=dotted)
+                raise InputError(
+                    f"expected a string, got {brief(value)}",
+                    source=source,
+                    field=dotted,
+                )
 
 
-def load_typed(schema: Any, data: dict, source: str, defaults: Any,
-               where: str = "") -> Any:
+def load_typed(
+    schema: Any, data: dict, source: str, defaults: Any, where: str = ""
+) -> Any:
     """``data`` (a partial mapping, checked by :func:`check_fields`) on top
     of ``defaults``, as an instance of ``schema``."""
     check_fields(data, schema, where, source)

@@ -11,8 +11,11 @@ FAST_ENV = "SPRAYER_DRAKE_FAST"
 
 def fast() -> bool:
     """True when SPRAYER_DRAKE_FAST is set to anything but '', '0', 'false'."""
-    return os.environ.get(FAST_ENV, "").strip().lower() not in ("", "0",
-                                                                 "false")
+    return os.environ.get(FAST_ENV, "").strip().lower() not in (
+        "",
+        "0",
+        "false",
+    )
 
 
 def horizon(full_s: float, fast_s: float) -> float:

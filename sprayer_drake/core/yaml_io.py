@@ -24,24 +24,33 @@ def _construct_unique_mapping(loader, node, deep=False):
     for key_node, _ in node.value:
         key = loader.construct_object(key_node, deep=True)
         if key in seen:
-            raise _DuplicateKey(f"key '{key}' given twice (line "
-                                f"{key_node.start_mark.line + 1})")
+            raise _DuplicateKey(
+                f"key '{key}' given twice (line "
+                f"{key_node.start_mark.line + 1})"
+            )
         seen.add(key)
     return yaml.SafeLoader.construct_mapping(loader, node, deep=deep)
 
 
 _UniqueKeyLoader.add_constructor(
-    yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_unique_mapping)
+    yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_unique_mapping
+)
 
 
 def yaml_error_text(exc: yaml.YAMLError) -> str:
     """A YAML error as one line, with the line and column it points at."""
     mark = getattr(exc, "problem_mark", None) or getattr(
-        exc, "context_mark", None)
-    problem = getattr(exc, "problem", None) or (
-        str(exc).strip().splitlines() or ["invalid"])[0]
-    where = (f"line {mark.line + 1}, column {mark.column + 1}: "
-             if mark is not None else "")
+        exc, "context_mark", None
+    )
+    problem = (
+        getattr(exc, "problem", None)
+        or (str(exc).strip().splitlines() or ["invalid"])[0]
+    )
+    where = (
+        f"line {mark.line + 1}, column {mark.column + 1}: "
+        if mark is not None
+        else ""
+    )
     return f"not valid YAML ({where}{problem})"
 
 
@@ -55,16 +64,22 @@ def read_text_file(path: Path, source: str, what: str) -> str:
     try:
         data = path.read_bytes()
     except OSError as exc:
-        raise InputError(f"cannot read it ({exc.strerror or exc})",
-                         source=source) from None
+        raise InputError(
+            f"cannot read it ({exc.strerror or exc})", source=source
+        ) from None
     if b"\x00" in data:
-        raise InputError(f"not a text file (NUL bytes: binary, or UTF-16); "
-                         f"a {what} file is UTF-8 text", source=source)
+        raise InputError(
+            f"not a text file (NUL bytes: binary, or UTF-16); "
+            f"a {what} file is UTF-8 text",
+            source=source,
+        )
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as exc:
-        raise InputError(f"not UTF-8 text (byte {exc.start}); a {what} file "
-                         "is UTF-8 text", source=source) from None
+        raise InputError(
+            f"not UTF-8 text (byte {exc.start}); a {what} file is UTF-8 text",
+            source=source,
+        ) from None
 
 
 def read_yaml_file(path: Path, source: str, what: str = "study") -> Any:

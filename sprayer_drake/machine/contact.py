@@ -26,15 +26,18 @@ class TireLoads(LeafSystem):
     a logger asks for it, so it costs nothing between log samples.
     """
 
-    def __init__(self, tire_geometries: list[tuple[GeometryId, ...]],
-                 tire_bodies: list):
+    def __init__(
+        self, tire_geometries: list[tuple[GeometryId, ...]], tire_bodies: list
+    ):
         super().__init__()
         self._slot_of_geometry = {
-            g: i for i, ids in enumerate(tire_geometries) for g in ids}
+            g: i for i, ids in enumerate(tire_geometries) for g in ids
+        }
         self._slot_of_body = {b.index(): i for i, b in enumerate(tire_bodies)}
         self._n = len(tire_geometries)
         self._results = self.DeclareAbstractInputPort(
-            "contact_results", Value(ContactResults()))
+            "contact_results", Value(ContactResults())
+        )
         self.DeclareVectorOutputPort("tire_fz", self._n, self._calc)
 
     def _calc(self, context, output: BasicVector):
@@ -62,8 +65,9 @@ class TireLoads(LeafSystem):
         output.SetFromVector(fz)
 
 
-def set_resolution_hint(plant: MultibodyPlant, scene_graph: SceneGraph,
-                        geometries, hint_m: float) -> None:
+def set_resolution_hint(
+    plant: MultibodyPlant, scene_graph: SceneGraph, geometries, hint_m: float
+) -> None:
     """Replace the hydroelastic ``resolution_hint`` [m] of compliant
     geometries (before any context exists); ``hint_m`` 0 leaves them as
     parsed."""
@@ -73,5 +77,6 @@ def set_resolution_hint(plant: MultibodyPlant, scene_graph: SceneGraph,
     for geometry in geometries:
         props = ProximityProperties(inspector.GetProximityProperties(geometry))
         props.UpdateProperty("hydroelastic", "resolution_hint", hint_m)
-        scene_graph.AssignRole(plant.get_source_id(), geometry, props,
-                               RoleAssign.kReplace)
+        scene_graph.AssignRole(
+            plant.get_source_id(), geometry, props, RoleAssign.kReplace
+        )

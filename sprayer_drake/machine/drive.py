@@ -35,8 +35,9 @@ from sprayer_drake.scenario.config import DriveConfig
 def speed_reference(t, config: DriveConfig, speed_m_s: float):
     """(v_ref [m/s], a_ref [m/s^2]) of the paper's profile at time ``t``."""
     t = np.asarray(t, dtype=float)
-    ramp = np.clip((t - config.start_s) * config.acceleration_m_s2, 0.0,
-                   speed_m_s)
+    ramp = np.clip(
+        (t - config.start_s) * config.acceleration_m_s2, 0.0, speed_m_s
+    )
     accelerating = (t >= config.start_s) & (ramp < speed_m_s)
     return ramp, np.where(accelerating, config.acceleration_m_s2, 0.0)
 
@@ -52,9 +53,14 @@ class DriveController(LeafSystem):
     Discrete state: integral of the speed error [m], the held torques.
     """
 
-    def __init__(self, config: DriveConfig, speed_m_s: float,
-                 total_mass_kg: float, track_m: float,
-                 loaded_radius_m: float):
+    def __init__(
+        self,
+        config: DriveConfig,
+        speed_m_s: float,
+        total_mass_kg: float,
+        track_m: float,
+        loaded_radius_m: float,
+    ):
         """``speed_m_s`` the set speed [m/s], ``total_mass_kg`` the mass
         the launch accelerates [kg], ``track_m`` the track [m],
         ``loaded_radius_m`` the lever of the motor torque [m]."""
@@ -68,13 +74,20 @@ class DriveController(LeafSystem):
         # state: [speed error integral, torque FL, FR, RL, RR, v_ref]
         self._state = self.DeclareDiscreteState(6)
         self.DeclarePeriodicDiscreteUpdateEvent(
-            config.update_period_s, 0.0, self._update)
+            config.update_period_s, 0.0, self._update
+        )
         self.DeclareVectorOutputPort(
-            "wheel_torque", 4, self._output_torque,
-            prerequisites_of_calc={self.xd_ticket()})
+            "wheel_torque",
+            4,
+            self._output_torque,
+            prerequisites_of_calc={self.xd_ticket()},
+        )
         self.DeclareVectorOutputPort(
-            "speed_reference", 1, self._output_reference,
-            prerequisites_of_calc={self.xd_ticket()})
+            "speed_reference",
+            1,
+            self._output_reference,
+            prerequisites_of_calc={self.xd_ticket()},
+        )
 
     def torques(self, t: float, motion: np.ndarray, integral: float):
         """(wheel torques (4,), new speed-error integral) at time t."""
@@ -83,58 +96,76 @@ class DriveController(LeafSystem):
         v_ref, a_ref = speed_reference(t, c, self.speed_m_s)
         error = float(v_ref) - v
         integral = integral + error * c.update_period_s
-        force = (self.mass * float(a_ref) + c.speed_kp_N_s_m * error
-                 + c.speed_ki_N_m * integral)
+        force = (
+            self.mass * float(a_ref)
+            + c.speed_kp_N_s_m * error
+            + c.speed_ki_N_m * integral
+        )
         max_force = 4.0 * c.wheel_torque_limit_N_m / self.loaded_radius_m
         if abs(v) > 1e-3:
             max_force = min(max_force, c.power_limit_W / abs(v))
         clipped = float(np.clip(force, -max_force, max_force))
         if clipped != force and c.speed_ki_N_m > 0:
             # anti-windup: keep the integral where it just saturates
-            integral = (clipped - self.mass * float(a_ref)
-                        - c.speed_kp_N_s_m * error) / c.speed_ki_N_m
+            integral = (
+                clipped - self.mass * float(a_ref) - c.speed_kp_N_s_m * error
+            ) / c.speed_ki_N_m
         if float(v_ref) > 0.0:
             psi_ref = -c.lateral_gain_rad_m * y
-            yaw_moment = (c.heading_kp_N_m_rad * (psi_ref - psi)
-                          - c.yaw_rate_kd_N_m_s_rad * r)
+            yaw_moment = (
+                c.heading_kp_N_m_rad * (psi_ref - psi)
+                - c.yaw_rate_kd_N_m_s_rad * r
+            )
         else:
             yaw_moment = 0.0
         delta = yaw_moment / (2.0 * self.track)
         per_wheel = clipped / 4.0
-        forces = np.array([per_wheel - delta, per_wheel + delta,
-                           per_wheel - delta, per_wheel + delta])
-        torque = np.clip(forces * self.loaded_radius_m,
-                         -c.wheel_torque_limit_N_m,
-                         c.wheel_torque_limit_N_m)
+        forces = np.array(
+            [
+                per_wheel - delta,
+                per_wheel + delta,
+                per_wheel - delta,
+                per_wheel + delta,
+            ]
+        )
+        torque = np.clip(
+            forces * self.loaded_radius_m,
+            -c.wheel_torque_limit_N_m,
+            c.wheel_torque_limit_N_m,
+        )
         return torque, integral, float(v_ref)
 
     def _update(self, context, discrete_state):
         x = context.get_discrete_state_vector().CopyToVector()
         torque, integral, v_ref = self.torques(
-            context.get_time(), self._motion.Eval(context), x[0])
+            context.get_time(), self._motion.Eval(context), x[0]
+        )
         discrete_state.get_mutable_vector().SetFromVector(
-            np.concatenate([[integral], torque, [v_ref]]))
+            np.concatenate([[integral], torque, [v_ref]])
+        )
 
     def _output_torque(self, context, output: BasicVector):
         output.SetFromVector(
-            context.get_discrete_state_vector().CopyToVector()[1:5])
+            context.get_discrete_state_vector().CopyToVector()[1:5]
+        )
 
     def _output_reference(self, context, output: BasicVector):
         output.SetFromVector(
-            context.get_discrete_state_vector().CopyToVector()[5:6])
+            context.get_discrete_state_vector().CopyToVector()[5:6]
+        )
 
 
 def chassis_motion(q: np.ndarray, v: np.ndarray, iq: int, iv: int):
     """(forward speed, y, heading, yaw rate) of a floating chassis from the
     plant's q, v (quaternion w x y z then position; angular then linear
     velocity, both in world) with the chassis' start indices iq, iv."""
-    w, x, y, z = q[iq:iq + 4] / np.linalg.norm(q[iq:iq + 4])
+    w, x, y, z = q[iq : iq + 4] / np.linalg.norm(q[iq : iq + 4])
     heading = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-    forward = np.array([1 - 2 * (y * y + z * z), 2 * (x * y + w * z),
-                        2 * (x * z - w * y)])
-    velocity = v[iv + 3:iv + 6]
-    return np.array([float(forward @ velocity), q[iq + 5], heading,
-                     v[iv + 2]])
+    forward = np.array(
+        [1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)]
+    )
+    velocity = v[iv + 3 : iv + 6]
+    return np.array([float(forward @ velocity), q[iq + 5], heading, v[iv + 2]])
 
 
 class ChassisMotion(LeafSystem):
@@ -146,10 +177,12 @@ class ChassisMotion(LeafSystem):
         self._iq = chassis.floating_positions_start()
         self._iv = chassis.floating_velocities_start_in_v()
         self._state = self.DeclareVectorInputPort(
-            "plant_state", plant.num_multibody_states())
+            "plant_state", plant.num_multibody_states()
+        )
         self.DeclareVectorOutputPort("chassis_motion", 4, self._calc)
 
     def _calc(self, context, output: BasicVector):
         x = self._state.Eval(context)
-        output.SetFromVector(chassis_motion(x[:self._nq], x[self._nq:],
-                                            self._iq, self._iv))
+        output.SetFromVector(
+            chassis_motion(x[: self._nq], x[self._nq :], self._iq, self._iv)
+        )

@@ -64,30 +64,53 @@ class SprayerModel:
 
     def unsprung_mass_kg(self, plant: MultibodyPlant) -> np.ndarray:
         """Mass below each strut (spindle + wheel) [kg], shape (4,)."""
-        return np.array([
-            self.corners[c].spindle.default_mass()
-            + self.corners[c].wheel.default_mass() for c in CORNERS])
+        return np.array(
+            [
+                self.corners[c].spindle.default_mass()
+                + self.corners[c].wheel.default_mass()
+                for c in CORNERS
+            ]
+        )
 
     def wheel_centre_heights_m(self, plant: MultibodyPlant) -> np.ndarray:
         """Wheel-centre height above the ground at the design pose [m],
         shape (4,): each tire's loaded radius (sdf/sprayer.sdf)."""
         context = plant.CreateDefaultContext()
         X_WC = plant.EvalBodyPoseInWorld(context, self.chassis)
-        return np.array([
-            (X_WC.inverse() @ plant.EvalBodyPoseInWorld(
-                context, self.corners[c].wheel)).translation()[2]
-            for c in CORNERS]) + self.chassis_design_height_m
+        return (
+            np.array(
+                [
+                    (
+                        X_WC.inverse()
+                        @ plant.EvalBodyPoseInWorld(
+                            context, self.corners[c].wheel
+                        )
+                    ).translation()[2]
+                    for c in CORNERS
+                ]
+            )
+            + self.chassis_design_height_m
+        )
 
-    def strut_positions_xy(self, plant: MultibodyPlant,
-                           context: Context) -> np.ndarray:
+    def strut_positions_xy(
+        self, plant: MultibodyPlant, context: Context
+    ) -> np.ndarray:
         """World (x, y) of each strut / wheel centre [m], shape (4, 2)."""
-        return np.array([
-            plant.EvalBodyPoseInWorld(context, self.corners[c].wheel)
-            .translation()[:2] for c in CORNERS])
+        return np.array(
+            [
+                plant.EvalBodyPoseInWorld(
+                    context, self.corners[c].wheel
+                ).translation()[:2]
+                for c in CORNERS
+            ]
+        )
 
 
-def add_sprayer(plant: MultibodyPlant, model_url: str,
-                X_WModel: RigidTransform = RigidTransform()) -> SprayerModel:
+def add_sprayer(
+    plant: MultibodyPlant,
+    model_url: str,
+    X_WModel: RigidTransform | None = None,
+) -> SprayerModel:
     """Parse the sprayer SDF into ``plant`` (not yet finalized).
 
     ``X_WModel`` places the model frame (ground under mid-wheelbase at the
@@ -103,16 +126,22 @@ def add_sprayer(plant: MultibodyPlant, model_url: str,
             instances = parser.AddModels(file_name=str(path))
     except (RuntimeError, ValueError) as exc:
         first = str(exc).strip().splitlines()[0]
-        raise InputError(f"cannot parse model ({first})", source=model_url,
-                         field="model_url") from None
+        raise InputError(
+            f"cannot parse model ({first})",
+            source=model_url,
+            field="model_url",
+        ) from None
     top = [i for i in instances if "::" not in plant.GetModelInstanceName(i)]
     if len(top) != 1:
-        raise InputError("expected exactly one top-level model",
-                         source=model_url, field="model_url")
+        raise InputError(
+            "expected exactly one top-level model",
+            source=model_url,
+            field="model_url",
+        )
     model = _collect_handles(plant, top[0])
     X_MC = plant.GetDefaultFloatingBaseBodyPose(model.chassis)
     model.chassis_design_height_m = float(X_MC.translation()[2])
-    X_WC = X_WModel @ X_MC
+    X_WC = (X_WModel or RigidTransform()) @ X_MC
     plant.SetDefaultFloatingBaseBodyPose(model.chassis, X_WC)
     return model
 
@@ -121,17 +150,22 @@ CONTACT_PREFIX = "boom_contact_"
 """SDF frames named ``boom_contact_<P>`` are boom ground-contact points."""
 
 
-def _frames_named(plant: MultibodyPlant, instance: ModelInstanceIndex,
-                  prefix: str) -> dict[str, Frame]:
+def _frames_named(
+    plant: MultibodyPlant, instance: ModelInstanceIndex, prefix: str
+) -> dict[str, Frame]:
     """The instance's frames whose name starts with ``prefix``, by the rest
     of the name."""
     frames = (plant.get_frame(i) for i in plant.GetFrameIndices(instance))
-    return {f.name()[len(prefix):]: f for f in frames
-            if f.name().startswith(prefix)}
+    return {
+        f.name()[len(prefix) :]: f
+        for f in frames
+        if f.name().startswith(prefix)
+    }
 
 
-def _collect_handles(plant: MultibodyPlant,
-                     instance: ModelInstanceIndex) -> SprayerModel:
+def _collect_handles(
+    plant: MultibodyPlant, instance: ModelInstanceIndex
+) -> SprayerModel:
     name = plant.GetModelInstanceName(instance)
     try:
         corners = {}
@@ -143,15 +177,19 @@ def _collect_handles(plant: MultibodyPlant,
                 name=c,
                 strut=strut,
                 strut_actuator=plant.GetJointActuatorByName(
-                    f"strut_{c}", corner_instance),
+                    f"strut_{c}", corner_instance
+                ),
                 spindle=plant.GetBodyByName("spindle", corner_instance),
                 wheel=wheel,
                 corner_frame=plant.GetFrameByName(f"corner_{c}", instance),
                 tire_geometries=tuple(
-                    plant.GetCollisionGeometriesForBody(wheel)),
+                    plant.GetCollisionGeometriesForBody(wheel)
+                ),
             )
-        sensors = {s: plant.GetFrameByName(f"sensor_{s}", instance)
-                   for s in BOOM_SENSORS}
+        sensors = {
+            s: plant.GetFrameByName(f"sensor_{s}", instance)
+            for s in BOOM_SENSORS
+        }
         return SprayerModel(
             instance=instance,
             chassis=plant.GetBodyByName("chassis", instance),
@@ -163,12 +201,16 @@ def _collect_handles(plant: MultibodyPlant,
         )
     except RuntimeError as exc:
         first = str(exc).strip().splitlines()[0]
-        raise InputError(f"model lacks a required element ({first})",
-                         source=name, field="model_url") from None
+        raise InputError(
+            f"model lacks a required element ({first})",
+            source=name,
+            field="model_url",
+        ) from None
 
 
-def static_tire_loads_N(positions_xy: np.ndarray, cg_xy: np.ndarray,
-                        weight_N: float) -> np.ndarray:
+def static_tire_loads_N(
+    positions_xy: np.ndarray, cg_xy: np.ndarray, weight_N: float
+) -> np.ndarray:
     """Vertical tire loads of a rigid machine on four level supports [N].
 
     Force and the two tipping moments balance; a four-point support is
@@ -194,17 +236,20 @@ class StaticLoads:
     """Force each strut carries at rest [N] (tire load - unsprung weight)."""
 
 
-def compute_static_loads(plant: MultibodyPlant, context: Context,
-                         model: SprayerModel) -> StaticLoads:
+def compute_static_loads(
+    plant: MultibodyPlant, context: Context, model: SprayerModel
+) -> StaticLoads:
     """Static tire and strut loads from the plant's mass properties."""
     g = -plant.gravity_field().gravity_vector()[2]
     total = plant.CalcTotalMass(context)
     cg = plant.CalcCenterOfMassPositionInWorld(context)
-    tire = static_tire_loads_N(model.strut_positions_xy(plant, context),
-                               cg[:2], total * g)
+    tire = static_tire_loads_N(
+        model.strut_positions_xy(plant, context), cg[:2], total * g
+    )
     strut = tire - model.unsprung_mass_kg(plant) * g
-    return StaticLoads(total_mass_kg=total, tire_load_N=tire,
-                       strut_load_N=strut)
+    return StaticLoads(
+        total_mass_kg=total, tire_load_N=tire, strut_load_N=strut
+    )
 
 
 def baseline_static_loads(model_url: str) -> StaticLoads:

@@ -9,8 +9,8 @@ as the cost floor of one hydroelastic tire.
 """
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 import pandas as pd
@@ -54,14 +54,19 @@ class TireRigRun:
     wall_s: float
 
 
-def run_tire_rig(terrain: GridTerrain, *, x_start_m: float, y_m: float,
-                 speed_m_s: float, duration_s: float,
-                 load_N: float = 40000.0,
-                 plant_config: MultibodyPlantConfig | None = None,
-                 log_period_s: float = 0.01,
-                 tire_hint_m: float = 0.0,
-                 advance: Callable[[Simulator], float] | None = None
-                 ) -> TireRigRun:
+def run_tire_rig(
+    terrain: GridTerrain,
+    *,
+    x_start_m: float,
+    y_m: float,
+    speed_m_s: float,
+    duration_s: float,
+    load_N: float = 40000.0,
+    plant_config: MultibodyPlantConfig | None = None,
+    log_period_s: float = 0.01,
+    tire_hint_m: float = 0.0,
+    advance: Callable[[Simulator], float] | None = None,
+) -> TireRigRun:
     """Roll one tire over ``terrain`` along y = ``y_m`` from ``x_start_m``
     (``tire_hint_m`` > 0 replaces the tire's mesh resolution hint [m]).
 
@@ -77,54 +82,85 @@ def run_tire_rig(terrain: GridTerrain, *, x_start_m: float, y_m: float,
     (corner,) = parser.AddModels(url="package://sprayer/corner.sdf")
     rig = plant.AddModelInstance("rig")
     carriage = plant.AddRigidBody(
-        "carriage", rig, SpatialInertia(50.0, [0, 0, 0],
-                                        UnitInertia.SolidSphere(0.2)))
+        "carriage",
+        rig,
+        SpatialInertia(50.0, [0, 0, 0], UnitInertia.SolidSphere(0.2)),
+    )
     spindle = plant.GetBodyByName("spindle", corner)
     wheel = plant.GetBodyByName("wheel", corner)
     g = 9.81
     unsprung = spindle.default_mass() + wheel.default_mass()
     ballast = plant.AddRigidBody(
-        "ballast", rig, SpatialInertia(load_N / g - unsprung, [0, 0, 0],
-                                       UnitInertia.SolidSphere(0.3)))
+        "ballast",
+        rig,
+        SpatialInertia(
+            load_N / g - unsprung, [0, 0, 0], UnitInertia.SolidSphere(0.3)
+        ),
+    )
     plant.WeldFrames(spindle.body_frame(), ballast.body_frame())
-    track = plant.AddFrame(FixedOffsetFrame(
-        "rig_track", plant.world_frame(), RigidTransform([0.0, y_m, 0.0])))
-    rig_x = plant.AddJoint(PrismaticJoint(
-        "rig_x", track, carriage.body_frame(), [1, 0, 0]))
-    rig_z = plant.AddJoint(PrismaticJoint(
-        "rig_z", carriage.body_frame(), spindle.body_frame(), [0, 0, 1]))
+    track = plant.AddFrame(
+        FixedOffsetFrame(
+            "rig_track", plant.world_frame(), RigidTransform([0.0, y_m, 0.0])
+        )
+    )
+    rig_x = plant.AddJoint(
+        PrismaticJoint("rig_x", track, carriage.body_frame(), [1, 0, 0])
+    )
+    rig_z = plant.AddJoint(
+        PrismaticJoint(
+            "rig_z", carriage.body_frame(), spindle.body_frame(), [0, 0, 1]
+        )
+    )
     actuator = plant.AddJointActuator("rig_x", rig_x)
     actuator.set_controller_gains(PdControllerGains(p=1.0e6, d=2.0e5))
-    set_resolution_hint(plant, scene_graph,
-                        plant.GetCollisionGeometriesForBody(wheel), tire_hint_m)
+    set_resolution_hint(
+        plant,
+        scene_graph,
+        plant.GetCollisionGeometriesForBody(wheel),
+        tire_hint_m,
+    )
     plant.Finalize()
 
     x_end = x_start_m + speed_m_s * duration_s
     desired = PiecewisePolynomial.FirstOrderHold(
-        [0.0, duration_s], np.array([[x_start_m, x_end],
-                                     [speed_m_s, speed_m_s]]))
+        [0.0, duration_s],
+        np.array([[x_start_m, x_end], [speed_m_s, speed_m_s]]),
+    )
     source = builder.AddNamedSystem("rig_speed", TrajectorySource(desired))
-    builder.Connect(source.get_output_port(),
-                    plant.get_desired_state_input_port(rig))
+    builder.Connect(
+        source.get_output_port(), plant.get_desired_state_input_port(rig)
+    )
     zero = builder.AddNamedSystem(
-        "no_actuation", ConstantVectorSource(np.zeros(plant.num_actuated_dofs())))
+        "no_actuation",
+        ConstantVectorSource(np.zeros(plant.num_actuated_dofs())),
+    )
     builder.Connect(zero.get_output_port(), plant.get_actuation_input_port())
-    loads = builder.AddNamedSystem("tire_loads", TireLoads(
-        [tuple(plant.GetCollisionGeometriesForBody(wheel))], [wheel]))
-    builder.Connect(plant.get_contact_results_output_port(),
-                    loads.GetInputPort("contact_results"))
+    loads = builder.AddNamedSystem(
+        "tire_loads",
+        TireLoads(
+            [tuple(plant.GetCollisionGeometriesForBody(wheel))], [wheel]
+        ),
+    )
+    builder.Connect(
+        plant.get_contact_results_output_port(),
+        loads.GetInputPort("contact_results"),
+    )
     state_log = builder.AddNamedSystem(
-        "state_logger", VectorLogSink(plant.num_multibody_states(),
-                                      log_period_s))
+        "state_logger",
+        VectorLogSink(plant.num_multibody_states(), log_period_s),
+    )
     builder.Connect(plant.get_state_output_port(), state_log.get_input_port())
-    load_log = builder.AddNamedSystem("tire_load_logger",
-                                      VectorLogSink(1, log_period_s))
+    load_log = builder.AddNamedSystem(
+        "tire_load_logger", VectorLogSink(1, log_period_s)
+    )
     builder.Connect(loads.GetOutputPort("tire_fz"), load_log.get_input_port())
     drive_log = builder.AddNamedSystem(
-        "rig_drive_logger", VectorLogSink(plant.num_actuated_dofs(),
-                                          log_period_s))
-    builder.Connect(plant.get_net_actuation_output_port(),
-                    drive_log.get_input_port())
+        "rig_drive_logger",
+        VectorLogSink(plant.num_actuated_dofs(), log_period_s),
+    )
+    builder.Connect(
+        plant.get_net_actuation_output_port(), drive_log.get_input_port()
+    )
     diagram = builder.Build()
 
     simulator = Simulator(diagram)
@@ -147,12 +183,16 @@ def run_tire_rig(terrain: GridTerrain, *, x_start_m: float, y_m: float,
     x = data.data().T
     xq = x[:, rig_x.position_start()]
     zq = x[:, rig_z.position_start()]
-    log = pd.DataFrame({
-        "time_s": data.sample_times(),
-        "x_m": xq,
-        "wheel_z_m": zq,
-        "ground_z_m": terrain.height(xq, np.full_like(xq, y_m)),
-        "tire_fz_N": load_log.FindLog(context).data()[0],
-        "drag_N": drive_log.FindLog(context).data()[actuator.input_start()],
-    })
+    log = pd.DataFrame(
+        {
+            "time_s": data.sample_times(),
+            "x_m": xq,
+            "wheel_z_m": zq,
+            "ground_z_m": terrain.height(xq, np.full_like(xq, y_m)),
+            "tire_fz_N": load_log.FindLog(context).data()[0],
+            "drag_N": drive_log.FindLog(context).data()[
+                actuator.input_start()
+            ],
+        }
+    )
     return TireRigRun(log=log, load_N=load_N, wall_s=wall)

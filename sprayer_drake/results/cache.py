@@ -62,13 +62,15 @@ ENTRY_FILE = "entry.json"
 # the key
 # --------------------------------------------------------------------------
 
+
 def _sha256(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
 
 
 def _canonical(data) -> bytes:
-    return json.dumps(data, sort_keys=True, separators=(",", ":"),
-                      default=str).encode()
+    return json.dumps(
+        data, sort_keys=True, separators=(",", ":"), default=str
+    ).encode()
 
 
 def tree_digest(root: Path, patterns: tuple[str, ...] = ("*",)) -> str:
@@ -76,13 +78,16 @@ def tree_digest(root: Path, patterns: tuple[str, ...] = ("*",)) -> str:
     paths relative to ``root`` and their bytes), hidden files and
     ``__pycache__`` left out; the same for an empty or missing folder."""
     root = Path(root)
-    files = {p for pattern in patterns for p in root.rglob(pattern)
-             if p.is_file()}
+    files = {
+        p for pattern in patterns for p in root.rglob(pattern) if p.is_file()
+    }
     digest = hashlib.sha256()
     for path in sorted(files):
         relative = path.relative_to(root)
-        if any(part.startswith(".") or part == "__pycache__"
-               for part in relative.parts):
+        if any(
+            part.startswith(".") or part == "__pycache__"
+            for part in relative.parts
+        ):
             continue
         data = path.read_bytes()
         digest.update(f"{relative.as_posix()}\0{len(data)}\0".encode())
@@ -94,16 +99,20 @@ PACKAGE_ROOT = Path(__file__).resolve().parents[1]
 """The installed ``sprayer_drake`` package folder."""
 
 
-def code_parts(package: Path = PACKAGE_ROOT,
-               models: Path | None = None) -> dict:
+def code_parts(
+    package: Path = PACKAGE_ROOT, models: Path | None = None
+) -> dict:
     """What of the code decides a run's numbers: the package's Python
     source, the model files (``sdf/``: SDF, package.xml, meshes) and the
     Drake and Python versions."""
-    return {"source": tree_digest(package, ("*.py",)),
-            "models": tree_digest(models if models is not None
-                                  else data_dir("sdf")),
-            "drake": package_version("drake"),
-            "python": platform.python_version()}
+    return {
+        "source": tree_digest(package, ("*.py",)),
+        "models": tree_digest(
+            models if models is not None else data_dir("sdf")
+        ),
+        "drake": package_version("drake"),
+        "python": platform.python_version(),
+    }
 
 
 @functools.cache
@@ -150,15 +159,25 @@ def referenced_files(scenario: dict) -> dict[str, Path]:
 def run_key(scenario: dict, code: str | None = None) -> str:
     """The cache key of a run of the resolved ``scenario`` with the code
     version ``code`` (default: :func:`code_version`)."""
-    files = {role: _file_digest(path)
-             for role, path in referenced_files(scenario).items()}
-    return _sha256(_canonical({"scenario": scenario, "files": files,
-                               "code": code or code_version()}))
+    files = {
+        role: _file_digest(path)
+        for role, path in referenced_files(scenario).items()
+    }
+    return _sha256(
+        _canonical(
+            {
+                "scenario": scenario,
+                "files": files,
+                "code": code or code_version(),
+            }
+        )
+    )
 
 
 # --------------------------------------------------------------------------
 # the store
 # --------------------------------------------------------------------------
+
 
 def _copy(source: Path, target: Path) -> None:
     """``source`` to ``target`` via a temporary file and a rename."""
@@ -179,8 +198,11 @@ def _run_files(folder: Path, replay: bool) -> list[Path]:
     skip = {"run.json", ENTRY_FILE, FAILED_FILE}
     if not replay:
         skip.add(REPLAY_FILE)
-    return sorted(p for p in folder.iterdir() if p.is_file()
-                  and not p.name.startswith(".") and p.name not in skip)
+    return sorted(
+        p
+        for p in folder.iterdir()
+        if p.is_file() and not p.name.startswith(".") and p.name not in skip
+    )
 
 
 class RunCache:
@@ -192,8 +214,9 @@ class RunCache:
     def entry(self, key: str) -> Path:
         return self.root / key[:2] / key
 
-    def lookup(self, key: str, scenario: dict,
-               replay: bool = False) -> Path | None:
+    def lookup(
+        self, key: str, scenario: dict, replay: bool = False
+    ) -> Path | None:
         """The whole entry of ``key`` for ``scenario`` (with its 3-D
         replay if ``replay``), or None: missing, partial or damaged."""
         folder = self.entry(key)
@@ -206,8 +229,15 @@ class RunCache:
             return None
         return folder
 
-    def restore(self, key: str, scenario: dict, folder: Path, run_id: str,
-                study: str, replay: bool = False) -> dict | None:
+    def restore(
+        self,
+        key: str,
+        scenario: dict,
+        folder: Path,
+        run_id: str,
+        study: str,
+        replay: bool = False,
+    ) -> dict | None:
         """Fill the run folder ``folder`` from the entry of ``key``; its
         run.json (the entry's, with this run's id and study) says where
         it came from under ``cache``. None, and nothing restored, on a
@@ -217,30 +247,41 @@ class RunCache:
             return None
         meta = read_json(entry / ENTRY_FILE) or {}
         info = read_json(entry / "run.json")
-        if not isinstance(info, dict):     # removed since the lookup
+        if not isinstance(info, dict):  # removed since the lookup
             return None
         try:
             for path in _run_files(entry, replay):
                 _copy(path, folder / path.name)
         except OSError:
             return None
-        info.update({"run_id": run_id, "study": study,
-                     "cache": {"hit": True, "key": key,
-                               "source": meta.get("source"),
-                               "stored_at": meta.get("stored_at")}})
+        info.update(
+            {
+                "run_id": run_id,
+                "study": study,
+                "cache": {
+                    "hit": True,
+                    "key": key,
+                    "source": meta.get("source"),
+                    "stored_at": meta.get("stored_at"),
+                },
+            }
+        )
         write_json(folder / "run.json", info)
         return info
 
-    def store(self, key: str, scenario: dict, folder: Path,
-              source: dict) -> bool:
+    def store(
+        self, key: str, scenario: dict, folder: Path, source: dict
+    ) -> bool:
         """Keep the finished run in ``folder`` as the entry of ``key``
         (``source``: where it was made, recorded in entry.json). An entry
         already whole is kept; a damaged one is replaced. False if
         nothing was stored."""
         folder = Path(folder)
         replay = (folder / REPLAY_FILE).is_file()
-        if not run_is_finished(folder, scenario) or \
-                self.lookup(key, scenario, replay) is not None:
+        if (
+            not run_is_finished(folder, scenario)
+            or self.lookup(key, scenario, replay) is not None
+        ):
             return False
         final = self.entry(key)
         final.parent.mkdir(parents=True, exist_ok=True)
@@ -248,13 +289,18 @@ class RunCache:
         try:
             for path in [*_run_files(folder, replay), folder / "run.json"]:
                 shutil.copyfile(path, tmp / path.name)
-            write_json(tmp / ENTRY_FILE, {
-                "key": key, "source": source,
-                "stored_at": time.strftime("%Y-%m-%dT%H:%M:%S%z")})
-            if final.exists():          # damaged, or without the replay
+            write_json(
+                tmp / ENTRY_FILE,
+                {
+                    "key": key,
+                    "source": source,
+                    "stored_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+                },
+            )
+            if final.exists():  # damaged, or without the replay
                 shutil.rmtree(final, ignore_errors=True)
             os.rename(tmp, final)
-        except OSError:                 # another process stored it first
+        except OSError:  # another process stored it first
             shutil.rmtree(tmp, ignore_errors=True)
             return False
         return True
@@ -270,9 +316,11 @@ def default_cache_dir() -> Path | None:
     return Path(value) if value else cache_root() / "runs"
 
 
-def open_cache(cache: RunCache | bool | str | Path | None = True,
-               source: str | None = None,
-               field: str = "run cache") -> RunCache | None:
+def open_cache(
+    cache: RunCache | bool | str | Path | None = True,
+    source: str | None = None,
+    field: str = "run cache",
+) -> RunCache | None:
     """The run cache ``cache`` asks for: True for the default folder
     (:func:`default_cache_dir`), False or None for none, a folder, or a
     :class:`RunCache` as it is. InputError (``source``: ``field``) if the
@@ -285,8 +333,11 @@ def open_cache(cache: RunCache | bool | str | Path | None = True,
         root = default_cache_dir()
         if root is None:
             return None
-        source = source or (RUN_CACHE_ENV if os.environ.get(RUN_CACHE_ENV)
-                            else "default run cache")
+        source = source or (
+            RUN_CACHE_ENV
+            if os.environ.get(RUN_CACHE_ENV)
+            else "default run cache"
+        )
     else:
         root = Path(cache)
     writable_folder(root, source=source or "run cache", field=field)

@@ -7,8 +7,9 @@ atomic_write_bytes`): nothing half-written is ever left behind.
 import csv
 import io
 import json
+from collections.abc import Iterable
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
 from sprayer_drake.core.files import atomic_write_bytes
 from sprayer_drake.results.store import run_dir, run_status
@@ -16,12 +17,17 @@ from sprayer_drake.results.store import run_dir, run_status
 
 def write_json(path: Path, data: Any) -> None:
     """``data`` as indented, key-sorted JSON (atomically)."""
-    atomic_write_bytes(path, (json.dumps(data, indent=2, sort_keys=True,
-                                          default=str) + "\n").encode())
+    atomic_write_bytes(
+        path,
+        (
+            json.dumps(data, indent=2, sort_keys=True, default=str) + "\n"
+        ).encode(),
+    )
 
 
-def write_run_outputs(out: Path, log, metrics: dict, run_info: dict,
-                      frames: dict | None = None) -> None:
+def write_run_outputs(
+    out: Path, log, metrics: dict, run_info: dict, frames: dict | None = None
+) -> None:
     """``log.parquet``, ``metrics.json`` and ``run.json`` into ``out``, and
     each of ``frames`` (stem -> DataFrame) as ``<stem>.parquet`` first.
 
@@ -48,8 +54,9 @@ def _csv_value(value: Any) -> str:
     return str(value)
 
 
-def metrics_table(run_ids: Iterable[str], out_dir: Path
-                  ) -> tuple[list[str], list[dict]]:
+def metrics_table(
+    run_ids: Iterable[str], out_dir: Path
+) -> tuple[list[str], list[dict]]:
     """Columns and rows of metrics.csv: ``run_id``, ``status``, then every
     metric name sorted; rows sorted by run id."""
     rows = []

@@ -14,7 +14,9 @@ def package_version(name: str) -> str:
 
 def versions() -> dict:
     """Versions that decide a run's numbers (recorded in run.json)."""
-    return {"python_version": platform.python_version(),
-            "package_version": package_version("sprayer_drake"),
-            "drake_version": package_version("drake"),
-            "platform": platform.platform()}
+    return {
+        "python_version": platform.python_version(),
+        "package_version": package_version("sprayer_drake"),
+        "drake_version": package_version("drake"),
+        "platform": platform.platform(),
+    }

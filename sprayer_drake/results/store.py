@@ -54,7 +54,8 @@ def run_is_finished(folder: Path, scenario: dict | None = None) -> bool:
         return False
     saved = read_json(folder / "run.json")
     if not isinstance(saved, dict) or not isinstance(
-            read_json(folder / "metrics.json"), dict):
+        read_json(folder / "metrics.json"), dict
+    ):
         return False
     try:
         pq.read_metadata(folder / "log.parquet")
@@ -88,16 +89,17 @@ class SavedRun:
 
     id: str
     folder: Path
-    status: str                      # 'ok', 'failed', 'missing'
+    status: str  # 'ok', 'failed', 'missing'
     scenario: dict = field(default_factory=dict)
     metrics: dict | None = None
-    info: dict | None = None         # run.json
-    failure: dict | None = None      # failed.json
+    info: dict | None = None  # run.json
+    failure: dict | None = None  # failed.json
     _log: Any = None
 
     @classmethod
-    def read(cls, run_id: str, folder: Path,
-             scenario: dict | None = None) -> "SavedRun":
+    def read(
+        cls, run_id: str, folder: Path, scenario: dict | None = None
+    ) -> "SavedRun":
         """The run saved in ``folder``; ``scenario`` (the resolved scenario,
         if known) defaults to the one its run.json or failed.json holds."""
         run = cls(run_id, folder, run_status(folder), dict(scenario or {}))

@@ -17,8 +17,19 @@ from sprayer_drake.scenario.config import (
 )
 from sprayer_drake.scenario.load import load_scenario, scenario_from_dict
 
-__all__ = ["AirSpringConfig", "BoomControllerConfig", "DriveConfig",
-           "HardStopConfig", "OptimizationConfig", "PidGains",
-           "ResolutionConfig", "Scenario", "SensorConfig", "TrajoptConfig",
-           "TrajoptLimits", "default_plant_config", "load_scenario",
-           "scenario_from_dict"]
+__all__ = [
+    "AirSpringConfig",
+    "BoomControllerConfig",
+    "DriveConfig",
+    "HardStopConfig",
+    "OptimizationConfig",
+    "PidGains",
+    "ResolutionConfig",
+    "Scenario",
+    "SensorConfig",
+    "TrajoptConfig",
+    "TrajoptLimits",
+    "default_plant_config",
+    "load_scenario",
+    "scenario_from_dict",
+]

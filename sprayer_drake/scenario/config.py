@@ -14,7 +14,6 @@ Example (``scenarios/flat_settle.yaml``)::
 """
 
 from dataclasses import dataclass, field
-from typing import Dict
 
 from pydrake.multibody.plant import MultibodyPlantConfig
 
@@ -35,8 +34,8 @@ CONTACT_APPROXIMATIONS = ("sap", "lagged", "similar", "tamsi")
 class AirSpringConfig:
     """Nonlinear air spring and damper acting along each strut.
 
-    Gas law (see :mod:`sprayer_drake.suspension.air_spring`): polytropic gas in a volume
-    ``V(s) = V0 + A0*s + A1*s**2/2`` over an effective area
+    Gas law (see :mod:`sprayer_drake.suspension.air_spring`): polytropic
+    gas in a volume ``V(s) = V0 + A0*s + A1*s**2/2`` over an effective area
     ``A(s) = A0 + A1*s`` (s = stroke, positive = extension). The absolute
     charge pressure at nominal stroke is derived from the static corner load,
     so the spring carries the machine at nominal stroke by construction.
@@ -45,7 +44,8 @@ class AirSpringConfig:
     effective_area_m2: float = 0.05
     """A0, effective area at nominal stroke [m^2]."""
     effective_area_gradient_m: float = -0.05
-    """A1 = dA/ds [m^2/m]: a rolling-lobe piston's area grows in compression."""
+    """A1 = dA/ds [m^2/m]: a rolling-lobe piston's area grows in
+    compression."""
     gas_volume_nominal_m3: float = 0.020
     """V0, gas volume (bellows + reservoir) at nominal stroke [m^3]."""
     polytropic_exponent: float = 1.3
@@ -60,7 +60,8 @@ class AirSpringConfig:
 
 @dataclass
 class HardStopConfig:
-    """Compression (air-spring bump stop) and extension (spindle) hard stops."""
+    """Compression (air-spring bump stop) and extension (spindle) hard
+    stops."""
 
     travel_m: float = 0.1016
     """Stops engage at stroke = +/- travel [m] (paper: +/-101.6 mm)."""
@@ -118,7 +119,7 @@ class SensorConfig:
     initialisation_s: float = INITIALISATION_S
     """Readings are valid (the controller acts) from this time on [s]
     (paper: the sensors initialise during the first 5 s)."""
-    positions_y_m: Dict[str, float] = field(default_factory=dict)
+    positions_y_m: dict[str, float] = field(default_factory=dict)
     """Optional lateral positions [m] (world y at the design pose) of the
     named sensors, replacing the SDF's: L_* on the left wing, R_* on the
     right wing, center on the suspended centerframe."""
@@ -183,13 +184,16 @@ class BoomControllerConfig:
     """Boom-height control: centre lift and left/right tilt loops driving
     the hydraulic cylinders through proportional valves."""
 
-    lift: PidGains = field(default_factory=lambda: PidGains(
-        kp_1_s=2.0, ki_1_s2=0.5, kd=0.3))
-    tilt: PidGains = field(default_factory=lambda: PidGains(
-        kp_1_s=1.5, ki_1_s2=0.4, kd=0.1))
+    lift: PidGains = field(
+        default_factory=lambda: PidGains(kp_1_s=2.0, ki_1_s2=0.5, kd=0.3)
+    )
+    tilt: PidGains = field(
+        default_factory=lambda: PidGains(kp_1_s=1.5, ki_1_s2=0.4, kd=0.1)
+    )
     """The symmetric wing loop (both tips together, relative to centre)."""
-    roll: PidGains = field(default_factory=lambda: PidGains(
-        kp_1_s=0.0, ki_1_s2=0.0, kd=0.0))
+    roll: PidGains = field(
+        default_factory=lambda: PidGains(kp_1_s=0.0, ki_1_s2=0.0, kd=0.0)
+    )
     """The anti-symmetric loop levelling the boom against the pendulum; off
     by default: on the single ramp kp = 0.3 /s, ki = 0.05 /s^2 raised the
     right outer sensor's height SD from 973 to 1374 mm (docs/control.md)."""
@@ -439,7 +443,8 @@ class Scenario:
     terrain: str = "flat"
     """Terrain spec, see :func:`sprayer_drake.terrain.load_terrain`."""
     aggressive_terrain: AggressiveFieldConfig = field(
-        default_factory=AggressiveFieldConfig)
+        default_factory=AggressiveFieldConfig
+    )
     """The aggressive field's parameters, used when ``terrain`` is
     ``aggressive`` (or ``aggressive:dx=..:dy=..``); default: the designed
     field (docs/terrain.md)."""
@@ -454,16 +459,19 @@ class Scenario:
     air_spring: AirSpringConfig = field(default_factory=AirSpringConfig)
     hard_stop: HardStopConfig = field(default_factory=HardStopConfig)
     optimization: OptimizationConfig = field(
-        default_factory=OptimizationConfig)
+        default_factory=OptimizationConfig
+    )
     drive: DriveConfig = field(default_factory=DriveConfig)
     sensors: SensorConfig = field(default_factory=SensorConfig)
     boom_controller: BoomControllerConfig = field(
-        default_factory=BoomControllerConfig)
+        default_factory=BoomControllerConfig
+    )
     resolution: ResolutionConfig = field(default_factory=ResolutionConfig)
     trajopt: TrajoptConfig = field(default_factory=TrajoptConfig)
     """Trajectory optimisation (used by ``suspension: trajopt_replay``)."""
     active: ActiveSuspensionConfig = field(
-        default_factory=ActiveSuspensionConfig)
+        default_factory=ActiveSuspensionConfig
+    )
     """The active suspension (used by ``suspension: active``)."""
     log_period_s: float = 0.002
     """RunLog sample period [s]; a whole multiple of plant.time_step."""

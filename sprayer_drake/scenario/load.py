@@ -27,8 +27,9 @@ def scenario_from_dict(data: dict, source: str = "<scenario>") -> Scenario:
     return scenario
 
 
-def load_scenario(path: str | Path | None = None,
-                  overrides: dict | None = None) -> Scenario:
+def load_scenario(
+    path: str | Path | None = None, overrides: dict | None = None
+) -> Scenario:
     """Load a scenario YAML (or, with no ``path``, the defaults), apply
     ``overrides``, validate; return the :class:`Scenario`.
 
@@ -48,18 +49,33 @@ def load_scenario(path: str | Path | None = None,
         data = read_yaml_file(Path(path), source, what="scenario")
         if data is None:
             data = {}
-        if isinstance(data, dict) and "runs" in data or isinstance(
-                data, dict) and "sweep" in data:
-            raise InputError("is a study file (it has runs or a sweep): run "
-                             "it with `sprayer-drake study FILE`",
-                             source=source)
-        if isinstance(data, dict) and "parameters" in data and \
-                "targets" in data:
-            raise InputError("is a calibration file: run it with "
-                             "`sprayer-drake calibrate FILE`", source=source)
+        if (
+            isinstance(data, dict)
+            and "runs" in data
+            or isinstance(data, dict)
+            and "sweep" in data
+        ):
+            raise InputError(
+                "is a study file (it has runs or a sweep): run "
+                "it with `sprayer-drake study FILE`",
+                source=source,
+            )
+        if (
+            isinstance(data, dict)
+            and "parameters" in data
+            and "targets" in data
+        ):
+            raise InputError(
+                "is a calibration file: run it with "
+                "`sprayer-drake calibrate FILE`",
+                source=source,
+            )
         if not isinstance(data, dict):
-            raise InputError(f"a scenario file is a mapping of scenario "
-                             f"fields, got {type_name(data)}", source=source)
+            raise InputError(
+                f"a scenario file is a mapping of scenario "
+                f"fields, got {type_name(data)}",
+                source=source,
+            )
     overrides = overrides or {}
     for dotted, value in overrides.items():
         node = data
@@ -71,8 +87,9 @@ def load_scenario(path: str | Path | None = None,
         return scenario_from_dict(data, source)
     except InputError as exc:
         if exc.field in overrides:
-            raise InputError(exc.detail, source="command line",
-                             field=exc.field) from None
+            raise InputError(
+                exc.detail, source="command line", field=exc.field
+            ) from None
         raise
 
 

@@ -17,8 +17,10 @@ def push_at_frame(frame_name: str, force_W_N: Sequence[float]):
     push is held at a time: a later push replaces it."""
     force = np.asarray(force_W_N, dtype=float)
     if force.shape != (3,):
-        raise ValueError(f"push_at_frame: force_W_N must have 3 components "
-                         f"[N], got {force.shape}")
+        raise ValueError(
+            f"push_at_frame: force_W_N must have 3 components "
+            f"[N], got {force.shape}"
+        )
 
     def act(sd, context):
         plant = sd.plant
@@ -28,5 +30,7 @@ def push_at_frame(frame_name: str, force_W_N: Sequence[float]):
         applied.p_BoBq_B = frame.GetFixedPoseInBodyFrame().translation()
         applied.F_Bq_W = SpatialForce(np.zeros(3), force)
         plant.get_applied_spatial_force_input_port().FixValue(
-            plant.GetMyMutableContextFromRoot(context), [applied])
+            plant.GetMyMutableContextFromRoot(context), [applied]
+        )
+
     return act

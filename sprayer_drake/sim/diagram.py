@@ -115,8 +115,9 @@ class SprayerDiagram:
     """The breakaway hinges by side prefix ('L', 'R')."""
 
 
-def _strut_state_selector(plant: MultibodyPlant,
-                          model: SprayerModel) -> np.ndarray:
+def _strut_state_selector(
+    plant: MultibodyPlant, model: SprayerModel
+) -> np.ndarray:
     """(8, nx) matrix picking strut positions then velocities from x."""
     nq = plant.num_positions()
     S = np.zeros((8, plant.num_multibody_states()))
@@ -126,8 +127,9 @@ def _strut_state_selector(plant: MultibodyPlant,
     return S
 
 
-def _strut_actuation_map(plant: MultibodyPlant,
-                         model: SprayerModel) -> np.ndarray:
+def _strut_actuation_map(
+    plant: MultibodyPlant, model: SprayerModel
+) -> np.ndarray:
     """(n_actuators, 4) matrix placing strut forces into the actuation u."""
     B = np.zeros((plant.num_actuated_dofs(), 4))
     for i, c in enumerate(CORNERS):
@@ -135,8 +137,9 @@ def _strut_actuation_map(plant: MultibodyPlant,
     return B
 
 
-def _wheel_actuation_map(plant: MultibodyPlant,
-                         model: SprayerModel) -> np.ndarray:
+def _wheel_actuation_map(
+    plant: MultibodyPlant, model: SprayerModel
+) -> np.ndarray:
     """(n_actuators, 4) matrix placing wheel torques into the actuation u."""
     B = np.zeros((plant.num_actuated_dofs(), 4))
     for i, c in enumerate(CORNERS):
@@ -147,22 +150,34 @@ def _wheel_actuation_map(plant: MultibodyPlant,
 
 
 def _add_drive(builder, plant, model, scenario, static_loads):
-    motion = builder.AddNamedSystem("chassis_motion",
-                                    ChassisMotion(plant, model.chassis))
-    builder.Connect(plant.get_state_output_port(),
-                    motion.GetInputPort("plant_state"))
+    motion = builder.AddNamedSystem(
+        "chassis_motion", ChassisMotion(plant, model.chassis)
+    )
+    builder.Connect(
+        plant.get_state_output_port(), motion.GetInputPort("plant_state")
+    )
     wheels = model.strut_positions_xy(plant, plant.CreateDefaultContext())
     track = float(np.mean(wheels[[0, 2], 1] - wheels[[1, 3], 1]))
-    drive = builder.AddNamedSystem("drive_controller", DriveController(
-        scenario.drive, scenario.speed_m_s, static_loads.total_mass_kg,
-        track, float(np.mean(model.wheel_centre_heights_m(plant)))))
-    builder.Connect(motion.GetOutputPort("chassis_motion"),
-                    drive.GetInputPort("chassis_motion"))
+    drive = builder.AddNamedSystem(
+        "drive_controller",
+        DriveController(
+            scenario.drive,
+            scenario.speed_m_s,
+            static_loads.total_mass_kg,
+            track,
+            float(np.mean(model.wheel_centre_heights_m(plant))),
+        ),
+    )
+    builder.Connect(
+        motion.GetOutputPort("chassis_motion"),
+        drive.GetInputPort("chassis_motion"),
+    )
     return drive
 
 
-def _stand_on_terrain(plant: MultibodyPlant, model: SprayerModel,
-                      terrain: GridTerrain) -> None:
+def _stand_on_terrain(
+    plant: MultibodyPlant, model: SprayerModel, terrain: GridTerrain
+) -> None:
     """Raise the default pose by the mean terrain height under the wheels,
     so the machine starts standing on the terrain, level; the 5 s
     initialisation settles it onto uneven ground."""
@@ -186,12 +201,15 @@ def _free_input_ports(diagram: Diagram) -> list[InputPort]:
 
 def free_input_names(diagram: Diagram) -> list[str]:
     """``system/port`` of every subsystem input that nothing feeds."""
-    return sorted(f"{p.get_system().get_name()}/{p.get_name()}"
-                  for p in _free_input_ports(diagram))
+    return sorted(
+        f"{p.get_system().get_name()}/{p.get_name()}"
+        for p in _free_input_ports(diagram)
+    )
 
 
-def _plant_ports_left_free(plant: MultibodyPlant, model: SprayerModel,
-                           boom_contact: bool) -> list[str]:
+def _plant_ports_left_free(
+    plant: MultibodyPlant, model: SprayerModel, boom_contact: bool
+) -> list[str]:
     """Plant inputs that stay free by design.
 
     - applied generalized forces, and spatial forces unless the booms'
@@ -209,16 +227,23 @@ def _plant_ports_left_free(plant: MultibodyPlant, model: SprayerModel,
     for i in range(plant.num_model_instances()):
         instance = ModelInstanceIndex(i)
         names.append(plant.get_actuation_input_port(instance).get_name())
-        if not any(plant.get_joint_actuator(a).has_controller()
-                   for a in plant.GetJointActuatorIndices(instance)):
+        if not any(
+            plant.get_joint_actuator(a).has_controller()
+            for a in plant.GetJointActuatorIndices(instance)
+        ):
             names.append(
-                plant.get_desired_state_input_port(instance).get_name())
+                plant.get_desired_state_input_port(instance).get_name()
+            )
     return sorted(f"plant/{n}" for n in names)
 
 
-def build_diagram(scenario: Scenario, meshcat=None, *,
-                  plan: TrajoptResult | None = None,
-                  terrain: GridTerrain | None = None) -> SprayerDiagram:
+def build_diagram(
+    scenario: Scenario,
+    meshcat=None,
+    *,
+    plan: TrajoptResult | None = None,
+    terrain: GridTerrain | None = None,
+) -> SprayerDiagram:
     """Build the sprayer diagram for ``scenario``; return it with the
     handles a caller needs (:class:`SprayerDiagram`).
 
@@ -249,16 +274,25 @@ def build_diagram(scenario: Scenario, meshcat=None, *,
 
     terrain = terrain or scenario_terrain(scenario)
     terrain.register(plant)
-    model = add_sprayer(plant, scenario.model_url,
-                        RigidTransform([scenario.initial_x_m, 0.0, 0.0]))
+    model = add_sprayer(
+        plant,
+        scenario.model_url,
+        RigidTransform([scenario.initial_x_m, 0.0, 0.0]),
+    )
     variant.add_to_plant(plant, model)
     breakaway = add_breakaway(plant, model, scenario.breakaway)
-    set_resolution_hint(plant, scene_graph, [
-        g for c in CORNERS for g in model.corners[c].tire_geometries],
-        scenario.resolution.tire_hint_m)
-    set_resolution_hint(plant, scene_graph, [
-        g for geometries, _ in variant.extra_tires for g in geometries],
-        scenario.resolution.optimization_tire_hint_m)
+    set_resolution_hint(
+        plant,
+        scene_graph,
+        [g for c in CORNERS for g in model.corners[c].tire_geometries],
+        scenario.resolution.tire_hint_m,
+    )
+    set_resolution_hint(
+        plant,
+        scene_graph,
+        [g for geometries, _ in variant.extra_tires for g in geometries],
+        scenario.resolution.optimization_tire_hint_m,
+    )
     plant.Finalize()
     _stand_on_terrain(plant, model, terrain)
     static_loads = variant.static_loads(plant, model)
@@ -269,93 +303,138 @@ def build_diagram(scenario: Scenario, meshcat=None, *,
     suspension = variant.add_strut_forces(builder, plant, model, static_loads)
     variant.connect(builder, plant, suspension)
     selector = builder.AddNamedSystem(
-        "strut_state_selector", MatrixGain(_strut_state_selector(plant, model)))
+        "strut_state_selector", MatrixGain(_strut_state_selector(plant, model))
+    )
     strut_map = builder.AddNamedSystem(
-        "strut_actuation_map", MatrixGain(_strut_actuation_map(plant, model)))
+        "strut_actuation_map", MatrixGain(_strut_actuation_map(plant, model))
+    )
     builder.Connect(plant.get_state_output_port(), selector.get_input_port())
-    builder.Connect(selector.get_output_port(),
-                    suspension.GetInputPort("strut_state"))
-    builder.Connect(suspension.GetOutputPort("strut_force"),
-                    strut_map.get_input_port())
+    builder.Connect(
+        selector.get_output_port(), suspension.GetInputPort("strut_state")
+    )
+    builder.Connect(
+        suspension.GetOutputPort("strut_force"), strut_map.get_input_port()
+    )
 
     preload = builder.AddNamedSystem(
         "boom_cylinder_preload",
-        ConstantVectorSource(boom_cylinder_preload(plant, model)))
+        ConstantVectorSource(boom_cylinder_preload(plant, model)),
+    )
 
     drive = _add_drive(builder, plant, model, scenario, static_loads)
     wheel_map = builder.AddNamedSystem(
-        "wheel_torque_map", MatrixGain(_wheel_actuation_map(plant, model)))
-    builder.Connect(drive.GetOutputPort("wheel_torque"),
-                    wheel_map.get_input_port())
+        "wheel_torque_map", MatrixGain(_wheel_actuation_map(plant, model))
+    )
+    builder.Connect(
+        drive.GetOutputPort("wheel_torque"), wheel_map.get_input_port()
+    )
 
     actuation = builder.AddNamedSystem(
-        "actuation_sum", Adder(3, plant.num_actuated_dofs()))
+        "actuation_sum", Adder(3, plant.num_actuated_dofs())
+    )
     builder.Connect(strut_map.get_output_port(), actuation.get_input_port(0))
     builder.Connect(wheel_map.get_output_port(), actuation.get_input_port(1))
     builder.Connect(preload.get_output_port(), actuation.get_input_port(2))
-    builder.Connect(actuation.get_output_port(),
-                    plant.get_actuation_input_port())
+    builder.Connect(
+        actuation.get_output_port(), plant.get_actuation_input_port()
+    )
 
-    tires = [(model.corners[c].tire_geometries, model.corners[c].wheel)
-             for c in CORNERS] + variant.extra_tires
-    tire_loads = builder.AddNamedSystem("tire_loads", TireLoads(
-        [g for g, _ in tires], [b for _, b in tires]))
-    builder.Connect(plant.get_contact_results_output_port(),
-                    tire_loads.GetInputPort("contact_results"))
+    tires = [
+        (model.corners[c].tire_geometries, model.corners[c].wheel)
+        for c in CORNERS
+    ] + variant.extra_tires
+    tire_loads = builder.AddNamedSystem(
+        "tire_loads", TireLoads([g for g, _ in tires], [b for _, b in tires])
+    )
+    builder.Connect(
+        plant.get_contact_results_output_port(),
+        tire_loads.GetInputPort("contact_results"),
+    )
 
     boom = add_boom_control(builder, plant, model, scenario, terrain)
     ground = None
     if scenario.boom_ground_contact:
-        ground = add_boom_ground_contact(builder, plant, scene_graph, model,
-                                         boom.mounts, terrain,
-                                         scenario.boom_contact)
-    controls = builder.AddNamedSystem("control_mux", Multiplexer(
-        [4, 1, len(boom.mounts), 1, 6]))
-    for i, port in enumerate((
+        ground = add_boom_ground_contact(
+            builder,
+            plant,
+            scene_graph,
+            model,
+            boom.mounts,
+            terrain,
+            scenario.boom_contact,
+        )
+    controls = builder.AddNamedSystem(
+        "control_mux", Multiplexer([4, 1, len(boom.mounts), 1, 6])
+    )
+    for i, port in enumerate(
+        (
             drive.GetOutputPort("wheel_torque"),
             drive.GetOutputPort("speed_reference"),
             boom.sensors.GetOutputPort("measured_height"),
             boom.sensors.GetOutputPort("valid"),
-            boom.cylinders.get_output_port(0))):
+            boom.cylinders.get_output_port(0),
+        )
+    ):
         builder.Connect(port, controls.get_input_port(i))
 
     visualizer = None
     if meshcat is not None:
         visualizer = MeshcatVisualizer.AddToBuilder(
-            builder, scene_graph, meshcat, MeshcatVisualizerParams(
-                role=Role.kIllustration, publish_period=REPLAY_PERIOD_S))
+            builder,
+            scene_graph,
+            meshcat,
+            MeshcatVisualizerParams(
+                role=Role.kIllustration, publish_period=REPLAY_PERIOD_S
+            ),
+        )
         visualizer.set_name("meshcat_visualizer")
 
     period = scenario.log_period_s
     loggers = {}
-    logged = [("state_logger", plant.get_state_output_port()),
-              ("tire_load_logger", tire_loads.GetOutputPort("tire_fz")),
-              ("control_logger", controls.get_output_port()),
-              ("actuation_logger", plant.get_net_actuation_output_port())]
+    logged = [
+        ("state_logger", plant.get_state_output_port()),
+        ("tire_load_logger", tire_loads.GetOutputPort("tire_fz")),
+        ("control_logger", controls.get_output_port()),
+        ("actuation_logger", plant.get_net_actuation_output_port()),
+    ]
     if variant.logs_force_breakdown:
         # forces that are not a function of the logged state alone (a plan
         # followed in time): log them (the air-spring law is recomputed by
         # the RunLog)
-        logged.append(("strut_force_logger",
-                       suspension.GetOutputPort("force_breakdown")))
+        logged.append(
+            ("strut_force_logger", suspension.GetOutputPort("force_breakdown"))
+        )
     for name, port in logged:
-        logger = builder.AddNamedSystem(name, VectorLogSink(port.size(),
-                                                            period))
+        logger = builder.AddNamedSystem(
+            name, VectorLogSink(port.size(), period)
+        )
         builder.Connect(port, logger.get_input_port())
         loggers[name] = logger
 
     diagram = builder.Build()
     diagram.set_name("sprayer")
     return SprayerDiagram(
-        scenario=scenario, diagram=diagram, plant=plant,
-        scene_graph=scene_graph, model=model, terrain=terrain,
-        static_loads=static_loads, suspension=suspension, loggers=loggers,
-        variant=variant, boom_geometry=boom.geometry,
-        optimization=variant.optimization, visualizer=visualizer,
+        scenario=scenario,
+        diagram=diagram,
+        plant=plant,
+        scene_graph=scene_graph,
+        model=model,
+        terrain=terrain,
+        static_loads=static_loads,
+        suspension=suspension,
+        loggers=loggers,
+        variant=variant,
+        boom_geometry=boom.geometry,
+        optimization=variant.optimization,
+        visualizer=visualizer,
         total_mass_kg=plant.CalcTotalMass(plant.CreateDefaultContext()),
         sensor_names=tuple(m.name for m in boom.mounts),
         cylinder_order=boom.cylinder_order,
         deliberately_free_inputs=_plant_ports_left_free(
-            plant, model, ground is not None),
-        boom_contact=ground, breakaway_joints=breakaway,
-        force_breakdown_names=variant.breakdown_names, trajopt=plan)
+            plant, model, ground is not None
+        ),
+        boom_contact=ground,
+        breakaway_joints=breakaway,
+        force_breakdown_names=variant.breakdown_names,
+        trajopt=plan,
+    )

@@ -53,22 +53,28 @@ def numerics_caveats(scenario: Scenario) -> list[str]:
     step = scenario.plant.time_step
     terrain = scenario.terrain
     if scenario.aggressive_terrain != DESIGNED and (
-            terrain.partition(":")[0] == "aggressive"):
+        terrain.partition(":")[0] == "aggressive"
+    ):
         terrain = "aggressive (with its own aggressive_terrain)"
     which = "the optimized configuration's"
     checked = step <= CHECKED_STEP_S * (1 + 1e-9) and (
-        terrain in ("single_ramp", CHECKED_AGGRESSIVE))
+        terrain in ("single_ramp", CHECKED_AGGRESSIVE)
+    )
     if not checked:
-        return [f"{which} metrics were not checked for convergence on "
-                f"terrain '{terrain}' at a {_ms(step)} step (at the 2 ms "
-                f"default they are converged on the single ramp, but for "
-                f"its max tire load, and on the aggressive field); compare "
-                f"them with a run at plant.time_step: 0.0005 ({WHERE})"]
+        return [
+            f"{which} metrics were not checked for convergence on "
+            f"terrain '{terrain}' at a {_ms(step)} step (at the 2 ms "
+            f"default they are converged on the single ramp, but for "
+            f"its max tire load, and on the aggressive field); compare "
+            f"them with a run at plant.time_step: 0.0005 ({WHERE})"
+        ]
     if terrain == "single_ramp" and step > PEAK_LOAD_STEP_RAMP_S * (1 + 1e-9):
-        return [f"{which} max tire load on the single ramp is low at a "
-                f"{_ms(step)} step (-5.7 % at 2 ms against a 0.5 ms "
-                f"reference: the step's numerical damping of the "
-                f"free-floating wheel and ballast's 2.3 Hz ring); use "
-                f"plant.time_step: {PEAK_LOAD_STEP_RAMP_S:g} for it "
-                f"({WHERE})"]
+        return [
+            f"{which} max tire load on the single ramp is low at a "
+            f"{_ms(step)} step (-5.7 % at 2 ms against a 0.5 ms "
+            f"reference: the step's numerical damping of the "
+            f"free-floating wheel and ballast's 2.3 Hz ring); use "
+            f"plant.time_step: {PEAK_LOAD_STEP_RAMP_S:g} for it "
+            f"({WHERE})"
+        ]
     return []

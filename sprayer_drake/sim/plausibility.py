@@ -49,33 +49,43 @@ class PlausibilityMonitor:
         if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
             raise SimulationFailed("state became non-finite", time_s=t)
         if np.max(np.abs(v)) > MAX_PLAUSIBLE_SPEED_M_S * 10:
-            raise SimulationFailed("state diverged (implausible velocity)",
-                                   time_s=t)
+            raise SimulationFailed(
+                "state diverged (implausible velocity)", time_s=t
+            )
         R = plant.EvalBodyPoseInWorld(pc, model.chassis).rotation().matrix()
         tilt = math.degrees(math.acos(float(np.clip(R[2, 2], -1.0, 1.0))))
         if tilt > MAX_TILT_DEG:
             raise SimulationFailed(
                 f"the machine rolled over (chassis tilted {tilt:.0f} deg)",
-                time_s=t)
+                time_s=t,
+            )
         e = sd.terrain.extent
         for c in CORNERS:
             x, y, _ = plant.EvalBodyPoseInWorld(
-                pc, model.corners[c].wheel).translation()
+                pc, model.corners[c].wheel
+            ).translation()
             if not (e.x_min <= x <= e.x_max and e.y_min <= y <= e.y_max):
                 raise SimulationFailed(
                     f"the machine left the terrain (the {c} wheel is at x = "
                     f"{x:.1f} m, y = {y:.1f} m; the terrain spans x "
                     f"{e.x_min:g}..{e.x_max:g} m, y {e.y_min:g}..{e.y_max:g}"
-                    " m)", time_s=t)
+                    " m)",
+                    time_s=t,
+                )
         loads = self._tire_loads.GetOutputPort("tire_fz").Eval(
-            self._tire_loads.GetMyContextFromRoot(root_context))[:4]
-        self.off_ground = (self.off_ground + 1
-                           if np.all(loads < CONTACT_LOAD_N) else 0)
+            self._tire_loads.GetMyContextFromRoot(root_context)
+        )[:4]
+        self.off_ground = (
+            self.off_ground + 1 if np.all(loads < CONTACT_LOAD_N) else 0
+        )
         if self.off_ground >= LOST_CONTACT_CHECKS:
-            raise SimulationFailed("every tire lost contact with the terrain",
-                                   time_s=t)
+            raise SimulationFailed(
+                "every tire lost contact with the terrain", time_s=t
+            )
         if self.max_wall_s is not None and (
-                time.perf_counter() - self.started > self.max_wall_s):
+            time.perf_counter() - self.started > self.max_wall_s
+        ):
             raise SimulationFailed(
                 f"stopped at its wall-time budget of {self.max_wall_s:g} s",
-                time_s=t)
+                time_s=t,
+            )

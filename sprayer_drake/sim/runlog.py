@@ -1,7 +1,8 @@
 """Turn the diagram's logs into the RunLog: one pandas row per sample.
 
-Column names and meanings are fixed by docs/schema.md. Everything is computed vectorised from the logged plant state and
-the logged force/contact outputs; nothing here runs inside the simulation.
+Column names and meanings are fixed by docs/schema.md. Everything is
+computed vectorised from the logged plant state and the logged
+force/contact outputs; nothing here runs inside the simulation.
 
 Angles: roll and pitch are the Z-Y-X (yaw-pitch-roll) Euler angles of the
 chassis frame in world; positive roll lowers the right side, positive pitch
@@ -22,14 +23,35 @@ def rotation_matrices(quat_wxyz: np.ndarray) -> np.ndarray:
     """(N, 4) unit quaternions (w, x, y, z) -> (N, 3, 3) rotation matrices."""
     q = quat_wxyz / np.linalg.norm(quat_wxyz, axis=1, keepdims=True)
     w, x, y, z = q.T
-    return np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z),
-                  2 * (x * z + w * y)], axis=-1),
-        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z),
-                  2 * (y * z - w * x)], axis=-1),
-        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x),
-                  1 - 2 * (x * x + y * y)], axis=-1),
-    ], axis=1)
+    return np.stack(
+        [
+            np.stack(
+                [
+                    1 - 2 * (y * y + z * z),
+                    2 * (x * y - w * z),
+                    2 * (x * z + w * y),
+                ],
+                axis=-1,
+            ),
+            np.stack(
+                [
+                    2 * (x * y + w * z),
+                    1 - 2 * (x * x + z * z),
+                    2 * (y * z - w * x),
+                ],
+                axis=-1,
+            ),
+            np.stack(
+                [
+                    2 * (x * z - w * y),
+                    2 * (y * z + w * x),
+                    1 - 2 * (x * x + y * y),
+                ],
+                axis=-1,
+            ),
+        ],
+        axis=1,
+    )
 
 
 def roll_pitch_rad(R_WC: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -63,10 +85,10 @@ def make_runlog(sd, ctx) -> pd.DataFrame:
     chassis = model.chassis
     iq = chassis.floating_positions_start()
     iv = chassis.floating_velocities_start_in_v()
-    R_WC = rotation_matrices(q[:, iq:iq + 4])
-    p_WC = q[:, iq + 4:iq + 7]
-    w_W = v[:, iv:iv + 3]
-    v_WC = v[:, iv + 3:iv + 6]
+    R_WC = rotation_matrices(q[:, iq : iq + 4])
+    p_WC = q[:, iq + 4 : iq + 7]
+    w_W = v[:, iv : iv + 3]
+    v_WC = v[:, iv + 3 : iv + 6]
 
     plant_context = plant.CreateDefaultContext()
     chassis_frame = chassis.body_frame()
@@ -91,18 +113,23 @@ def make_runlog(sd, ctx) -> pd.DataFrame:
     else:
         # the force law is a function of the logged strut state alone: the
         # same numbers the suspension system applied at each logged step
-        strut_q = np.column_stack([q[:, j.position_start()]
-                                   for j in model.strut_joints])
-        strut_v = np.column_stack([v[:, j.velocity_start()]
-                                   for j in model.strut_joints])
-        blocks = [np.broadcast_to(f, strut_q.shape) for f in
-                  sd.suspension.forces(strut_q, strut_v)]
+        strut_q = np.column_stack(
+            [q[:, j.position_start()] for j in model.strut_joints]
+        )
+        strut_v = np.column_stack(
+            [v[:, j.velocity_start()] for j in model.strut_joints]
+        )
+        blocks = [
+            np.broadcast_to(f, strut_q.shape)
+            for f in sd.suspension.forces(strut_q, strut_v)
+        ]
     tire_fz = sd.loggers["tire_load_logger"].FindLog(ctx).data().T
     for i, c in enumerate(CORNERS):
         corner = model.corners[c]
         joint = corner.strut
         p_C_corner = corner.corner_frame.CalcPose(
-            plant_context, chassis_frame).translation()
+            plant_context, chassis_frame
+        ).translation()
         p_W_corner = p_WC + _apply(R_WC, np.tile(p_C_corner, (len(t), 1)))
         ground = sd.terrain.height(p_W_corner[:, 0], p_W_corner[:, 1])
         cols[f"stroke_{c}_mm"] = 1e3 * q[:, joint.position_start()]
@@ -110,7 +137,8 @@ def make_runlog(sd, ctx) -> pd.DataFrame:
         cols[f"tire_fz_{c}_N"] = tire_fz[:, i]
         cols[f"corner_height_{c}_mm"] = 1e3 * (p_W_corner[:, 2] - ground)
         cols[f"cylinder_force_{c}_N"] = sum(
-            blocks[k][:, i] for k in sd.variant.cylinder_blocks)
+            blocks[k][:, i] for k in sd.variant.cylinder_blocks
+        )
         for stem, block in zip(sd.force_breakdown_names, blocks):
             if stem is not None:
                 cols[f"{stem}_{c}_N"] = block[:, i]
@@ -119,13 +147,18 @@ def make_runlog(sd, ctx) -> pd.DataFrame:
     for c, opt in sd.optimization.items():
         # the force the optimization joint carries: what a real cylinder
         # would have to supply (positive holds the corner up)
-        cols[f"cylinder_force_{c}_N"] = actuation[:, opt.actuator.input_start()]
+        cols[f"cylinder_force_{c}_N"] = actuation[
+            :, opt.actuator.input_start()
+        ]
         cols[f"opt_tire_fz_{c}_N"] = tire_fz[:, 4 + CORNERS.index(c)]
-        cols[f"opt_joint_position_{c}_mm"] = 1e3 * q[
-            :, opt.joint.position_start()]
-    for name, column in (("boom_lift", "boom_lift_force_N"),
-                         ("boom_tilt_left", "boom_tilt_left_torque_N_m"),
-                         ("boom_tilt_right", "boom_tilt_right_torque_N_m")):
+        cols[f"opt_joint_position_{c}_mm"] = (
+            1e3 * q[:, opt.joint.position_start()]
+        )
+    for name, column in (
+        ("boom_lift", "boom_lift_force_N"),
+        ("boom_tilt_left", "boom_tilt_left_torque_N_m"),
+        ("boom_tilt_right", "boom_tilt_right_torque_N_m"),
+    ):
         actuator = plant.GetJointActuatorByName(name, model.instance)
         cols[column] = actuation[:, actuator.input_start()]
 
@@ -141,7 +174,8 @@ def make_runlog(sd, ctx) -> pd.DataFrame:
             cols[f"boom_point_height_{p}_mm"] = 1e3 * height[:, i]
     for side, joint in sd.breakaway_joints.items():
         cols[f"breakaway_angle_{side}_deg"] = np.degrees(
-            q[:, joint.position_start()])
+            q[:, joint.position_start()]
+        )
 
     controls = sd.loggers["control_logger"].FindLog(ctx).data().T
     n_s = len(sd.sensor_names)
@@ -151,25 +185,29 @@ def make_runlog(sd, ctx) -> pd.DataFrame:
     for i, s in enumerate(sd.sensor_names):
         cols[f"boom_height_measured_{s}_mm"] = 1e3 * controls[:, 5 + i]
     cols["boom_sensors_valid"] = controls[:, 5 + n_s]
-    desired = controls[:, 6 + n_s:]
+    desired = controls[:, 6 + n_s :]
     for i, loop in enumerate(sd.cylinder_order):
         unit, scale = ("mm", 1e3) if loop == "lift" else ("deg", 180 / np.pi)
         cols[f"boom_{loop}_cmd_{unit}"] = scale * desired[:, i]
         cols[f"boom_{loop}_cmd_rate_{unit}_s"] = scale * desired[:, 3 + i]
-    for joint, column, scale in (("boom_lift", "boom_lift_mm", 1e3),
-                                 ("boom_roll", "boom_roll_deg", 180 / np.pi),
-                                 ("boom_tilt_left", "boom_tilt_left_deg",
-                                  180 / np.pi),
-                                 ("boom_tilt_right", "boom_tilt_right_deg",
-                                  180 / np.pi)):
+    for joint, column, scale in (
+        ("boom_lift", "boom_lift_mm", 1e3),
+        ("boom_roll", "boom_roll_deg", 180 / np.pi),
+        ("boom_tilt_left", "boom_tilt_left_deg", 180 / np.pi),
+        ("boom_tilt_right", "boom_tilt_right_deg", 180 / np.pi),
+    ):
         j = plant.GetJointByName(joint, model.instance)
         cols[column] = scale * q[:, j.position_start()]
 
     # Operator seat point: velocity in world, differentiated in time, then
     # expressed in the cab frame (kinematic acceleration, no gravity).
     p_C_seat = model.seat.CalcPose(plant_context, chassis_frame).translation()
-    R_C_cab = model.cab.body_frame().CalcPose(
-        plant_context, chassis_frame).rotation().matrix()
+    R_C_cab = (
+        model.cab.body_frame()
+        .CalcPose(plant_context, chassis_frame)
+        .rotation()
+        .matrix()
+    )
     r_W = _apply(R_WC, np.tile(p_C_seat, (len(t), 1)))
     v_seat_W = v_WC + np.cross(w_W, r_W)
     if len(t) > 1:

@@ -4,7 +4,7 @@ A ``trajopt_replay`` scenario's cylinder-force plan is solved here, before
 the diagram is built (the builder only wires a solved plan in)."""
 
 import time
-from typing import Callable
+from collections.abc import Callable
 
 import pandas as pd
 from pydrake.systems.analysis import Simulator
@@ -36,9 +36,12 @@ Action = tuple[float, Callable]
 time_s, e.g. to step the boom target height."""
 
 
-def run_diagram(sd: SprayerDiagram, progress: Progress | None = None,
-                actions: list[Action] = (),
-                max_wall_s: float | None = None) -> pd.DataFrame:
+def run_diagram(
+    sd: SprayerDiagram,
+    progress: Progress | None = None,
+    actions: list[Action] = (),
+    max_wall_s: float | None = None,
+) -> pd.DataFrame:
     """Advance a built diagram to the scenario's duration; return the RunLog.
 
     ``actions`` are called at their times (see :data:`Action`). Raises
@@ -77,26 +80,33 @@ def run_diagram(sd: SprayerDiagram, progress: Progress | None = None,
         sd.visualizer.PublishRecording()
 
     log = make_runlog(sd, context)
-    log.attrs.update({
-        "scenario": scenario_as_dict(sd.scenario),
-        "wall_time_s": wall,
-        "real_time_factor": duration / wall if wall > 0 else float("inf"),
-        "drake_version": package_version("drake"),
-        "total_mass_kg": sd.total_mass_kg,
-        "total_weight_N": sd.total_mass_kg * float(
-            -sd.plant.gravity_field().gravity_vector()[2]),
-        "static_tire_load_N": sd.static_loads.tire_load_N.tolist(),
-        "static_strut_load_N": sd.static_loads.strut_load_N.tolist(),
-        "numerics_caveats": numerics_caveats(sd.scenario),
-    })
+    log.attrs.update(
+        {
+            "scenario": scenario_as_dict(sd.scenario),
+            "wall_time_s": wall,
+            "real_time_factor": duration / wall if wall > 0 else float("inf"),
+            "drake_version": package_version("drake"),
+            "total_mass_kg": sd.total_mass_kg,
+            "total_weight_N": sd.total_mass_kg
+            * float(-sd.plant.gravity_field().gravity_vector()[2]),
+            "static_tire_load_N": sd.static_loads.tire_load_N.tolist(),
+            "static_strut_load_N": sd.static_loads.strut_load_N.tolist(),
+            "numerics_caveats": numerics_caveats(sd.scenario),
+        }
+    )
     if sd.trajopt is not None:
         log.attrs["trajopt"] = sd.trajopt.summary()
     return log
 
 
-def simulate(scenario: Scenario, progress: Progress | None = None,
-             meshcat=None, *, frames: dict | None = None,
-             max_wall_s: float | None = None) -> pd.DataFrame:
+def simulate(
+    scenario: Scenario,
+    progress: Progress | None = None,
+    meshcat=None,
+    *,
+    frames: dict | None = None,
+    max_wall_s: float | None = None,
+) -> pd.DataFrame:
     """Build and run ``scenario``; return its RunLog.
 
     The RunLog is a pandas DataFrame, one row per ``log_period_s`` sample,

@@ -54,8 +54,11 @@ def _is_local_worker(process) -> bool:
     """Whether ``process`` is a pool worker started by a LocalBackend (a
     ``concurrent.futures`` worker with :func:`_init_local_worker`)."""
     args = getattr(process, "_args", ())
-    return (getattr(process, "_target", None) is _process_worker
-            and len(args) > 2 and args[2] is _init_local_worker)
+    return (
+        getattr(process, "_target", None) is _process_worker
+        and len(args) > 2
+        and args[2] is _init_local_worker
+    )
 
 
 class LocalBackend:
@@ -70,12 +73,15 @@ class LocalBackend:
         self.context = multiprocessing.get_context("spawn")
         self.events = self.context.Queue()
         self.pools: list[ProcessPoolExecutor | None] = [None] * workers
-        self.slots: dict = {}          # future -> slot
+        self.slots: dict = {}  # future -> slot
 
     def _new_pool(self) -> ProcessPoolExecutor:
-        return ProcessPoolExecutor(max_workers=1, mp_context=self.context,
-                                   initializer=_init_local_worker,
-                                   initargs=(self.events,))
+        return ProcessPoolExecutor(
+            max_workers=1,
+            mp_context=self.context,
+            initializer=_init_local_worker,
+            initargs=(self.events,),
+        )
 
     def _replace(self, slot: int) -> None:
         pool = self.pools[slot]
@@ -100,10 +106,11 @@ class LocalBackend:
         slot = self.slots.pop(future)
         try:
             return future.result()
-        except Exception as exc:      # the worker process itself died
+        except Exception as exc:  # the worker process itself died
             self._replace(slot)
-            raise WorkerLost("its worker process died"
-                              + (f" ({exc})" if str(exc) else "")) from None
+            raise WorkerLost(
+                "its worker process died" + (f" ({exc})" if str(exc) else "")
+            ) from None
 
     def events_now(self):
         while True:
@@ -153,47 +160,65 @@ class DaskBackend:
     def __init__(self, workers: int | None, scheduler: str | None):
         self.cluster = None
         if scheduler is None:
-            with dask.config.set({
+            with dask.config.set(
+                {
                     "distributed.scheduler.allowed-failures": 0,
-                    "distributed.worker.daemon": False}):
+                    "distributed.worker.daemon": False,
+                }
+            ):
                 self.cluster = LocalCluster(
                     n_workers=workers or default_workers(),
-                    threads_per_worker=1, processes=True,
-                    dashboard_address=":0", memory_limit=0,
-                    silence_logs=logging.CRITICAL)
+                    threads_per_worker=1,
+                    processes=True,
+                    dashboard_address=":0",
+                    memory_limit=0,
+                    silence_logs=logging.CRITICAL,
+                )
             self.client = Client(self.cluster)
         else:
             try:
-                self.client = Client(scheduler,
-                                     timeout=f"{SCHEDULER_TIMEOUT_S}s")
+                self.client = Client(
+                    scheduler, timeout=f"{SCHEDULER_TIMEOUT_S}s"
+                )
             except (OSError, TimeoutError, ValueError) as exc:
                 # (the message may span lines: keep the first)
                 first = (str(exc).strip().splitlines() or [""])[0]
-                raise InputError(f"cannot reach the Dask scheduler "
-                                 f"{scheduler!r} ({type(exc).__name__}"
-                                 f"{': ' + first if first else ''})",
-                                 source="command line",
-                                 field="--scheduler") from None
+                raise InputError(
+                    f"cannot reach the Dask scheduler "
+                    f"{scheduler!r} ({type(exc).__name__}"
+                    f"{': ' + first if first else ''})",
+                    source="command line",
+                    field="--scheduler",
+                ) from None
         self.events = queue_module.SimpleQueue()
         self.client.subscribe_topic(
-            PROGRESS_TOPIC, lambda event: self.events.put(tuple(event[1])))
+            PROGRESS_TOPIC, lambda event: self.events.put(tuple(event[1]))
+        )
         threads = sum(self.client.nthreads().values()) or 1
-        self.workers = min(workers or threads, threads) \
-            if scheduler is not None else (workers or default_workers())
+        self.workers = (
+            min(workers or threads, threads)
+            if scheduler is not None
+            else (workers or default_workers())
+        )
 
     def submit(self, task: Task):
         task = dataclasses.replace(task, dask_events=True)
         return self.client.submit(
-            execute, task, pure=False,
-            key=f"run-{task.run_id}-attempt{task.attempt}")
+            execute,
+            task,
+            pure=False,
+            key=f"run-{task.run_id}-attempt{task.attempt}",
+        )
 
     @staticmethod
     def result(future) -> dict:
         try:
             return future.result()
-        except Exception as exc:       # KilledWorker, a lost scheduler...
-            raise WorkerLost(f"the Dask worker running it died "
-                              f"({type(exc).__name__}: {exc})") from None
+        except Exception as exc:  # KilledWorker, a lost scheduler...
+            raise WorkerLost(
+                f"the Dask worker running it died "
+                f"({type(exc).__name__}: {exc})"
+            ) from None
 
     def events_now(self):
         while True:
@@ -225,8 +250,9 @@ class DaskBackend:
 
 def end_local_workers() -> None:
     """End every LocalBackend worker of this process, pool or no pool."""
-    end_processes([p for p in multiprocessing.active_children()
-                   if _is_local_worker(p)])
+    end_processes(
+        [p for p in multiprocessing.active_children() if _is_local_worker(p)]
+    )
 
 
 STOP_WAIT_S = 5.0

@@ -3,8 +3,9 @@ inferred from the scenarios) and the trajectory-optimisation cross-checks."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any
 
 from sprayer_drake.core.errors import brief, require_mapping, type_name
 from sprayer_drake.scenario.load import resolved_scenario
@@ -54,14 +55,20 @@ def parse_retained(data: Any, runs: list, fail) -> list[Retained]:
     """Validate the ``retained`` list (see :data:`RETAINED_KEYS`)."""
     by_id = {r.id: r for r in runs}
     out = []
-    for where, item in _mapping_items(data, "retained", RETAINED_KEYS,
-                                      "{baseline: ID, ideal: ID, runs: "
-                                      "[ID, ...]}", fail):
+    for where, item in _mapping_items(
+        data,
+        "retained",
+        RETAINED_KEYS,
+        "{baseline: ID, ideal: ID, runs: [ID, ...]}",
+        fail,
+    ):
         members = item.get("runs")
         if not isinstance(members, list) or not members:
             fail("expected a non-empty list of run ids", f"{where}.runs")
-        refs = [("baseline", item.get("baseline")),
-                ("ideal", item.get("ideal"))]
+        refs = [
+            ("baseline", item.get("baseline")),
+            ("ideal", item.get("ideal")),
+        ]
         refs += [(f"runs[{j}]", v) for j, v in enumerate(members)]
         for key, value in refs:
             if value is None:
@@ -69,13 +76,17 @@ def parse_retained(data: Any, runs: list, fail) -> list[Retained]:
             if value not in by_id:
                 fail(f"{brief(value)} is not a run id", f"{where}.{key}")
         if by_id[item["baseline"]].scenario.suspension != BASELINE:
-            fail(f"{item['baseline']!r} must be a suspension: baseline run",
-                 f"{where}.baseline")
+            fail(
+                f"{item['baseline']!r} must be a suspension: baseline run",
+                f"{where}.baseline",
+            )
         # one terrain (its mesh options, e.g. a finer grid, aside)
-        _one_terrain([by_id[v].scenario.terrain.partition(":")[0]
-                      for _, v in refs], where, fail)
-        out.append(Retained(item["baseline"], item["ideal"],
-                            tuple(members)))
+        _one_terrain(
+            [by_id[v].scenario.terrain.partition(":")[0] for _, v in refs],
+            where,
+            fail,
+        )
+        out.append(Retained(item["baseline"], item["ideal"], tuple(members)))
     return out
 
 
@@ -93,12 +104,16 @@ def _mapping_items(data: Any, name: str, keys: tuple, shape: str, fail):
 
 def _one_terrain(terrains: list[str], where: str, fail) -> None:
     if len(set(terrains)) > 1:
-        fail(f"the runs are on different terrains "
-             f"({', '.join(sorted(set(terrains)))})", where)
+        fail(
+            f"the runs are on different terrains "
+            f"({', '.join(sorted(set(terrains)))})",
+            where,
+        )
 
 
-def parse_comparisons(data: Any, runs: list, fail
-                      ) -> tuple[list[Comparison], bool]:
+def parse_comparisons(
+    data: Any, runs: list, fail
+) -> tuple[list[Comparison], bool]:
     """Validate a study's ``comparisons`` list (None: pair the runs
     automatically, :func:`infer_comparisons`); return (the comparisons,
     whether they were inferred)."""
@@ -107,19 +122,30 @@ def parse_comparisons(data: Any, runs: list, fail
     inferred = data is None
     if data is not None:
         if not isinstance(data, list):
-            fail(f"expected a list of {{baseline: ID, variant: ID}}, got "
-                 f"{type_name(data)}", "comparisons")
+            fail(
+                f"expected a list of {{baseline: ID, variant: ID}}, got "
+                f"{type_name(data)}",
+                "comparisons",
+            )
         for i, item in enumerate(data):
             where = f"comparisons[{i}]"
-            require_mapping(item, COMPARISON_KEYS, fail, where,
-                            "a mapping {baseline: ID, variant: ID}")
+            require_mapping(
+                item,
+                COMPARISON_KEYS,
+                fail,
+                where,
+                "a mapping {baseline: ID, variant: ID}",
+            )
             for key in COMPARISON_KEYS:
                 value = item.get(key)
                 if value is None:
                     fail("missing", f"{where}.{key}")
                 if value not in ids:
-                    fail(f"{brief(value)} is not a run id (runs: "
-                         f"{', '.join(ids)})", f"{where}.{key}")
+                    fail(
+                        f"{brief(value)} is not a run id (runs: "
+                        f"{', '.join(ids)})",
+                        f"{where}.{key}",
+                    )
             if item["baseline"] == item["variant"]:
                 fail("baseline and variant are the same run", where)
             comparisons.append(Comparison(item["baseline"], item["variant"]))
@@ -127,29 +153,44 @@ def parse_comparisons(data: Any, runs: list, fail
         # sweep points are not paired (name them in comparisons to pair
         # them): each would get a Table 3 and a set of figures
         comparisons = infer_comparisons(
-            [(r.id, resolved_scenario(r.scenario)) for r in runs
-             if r.sweep_values is None])
+            [
+                (r.id, resolved_scenario(r.scenario))
+                for r in runs
+                if r.sweep_values is None
+            ]
+        )
     return comparisons, inferred
 
 
 def parse_crosscheck(data: Any, runs: list, fail) -> list[CrossCheck]:
     """Validate the ``crosscheck`` list (see :data:`CROSSCHECK_KEYS`)."""
     by_id = {r.id: r for r in runs}
-    need = {"prismatic": "optimized", "replay": "trajopt_replay",
-            "baseline": "baseline", "limited": "trajopt_replay"}
+    need = {
+        "prismatic": "optimized",
+        "replay": "trajopt_replay",
+        "baseline": "baseline",
+        "limited": "trajopt_replay",
+    }
     out = []
-    for where, item in _mapping_items(data, "crosscheck", CROSSCHECK_KEYS,
-                                      "{prismatic: ID, replay: ID, ...}",
-                                      fail):
+    for where, item in _mapping_items(
+        data,
+        "crosscheck",
+        CROSSCHECK_KEYS,
+        "{prismatic: ID, replay: ID, ...}",
+        fail,
+    ):
         for key in ("prismatic", "replay"):
             if item.get(key) is None:
                 fail("missing", f"{where}.{key}")
         limited = item.get("limited") or []
         if not isinstance(limited, list):
-            fail(f"expected a list of run ids, got {type_name(limited)}",
-                 f"{where}.limited")
-        refs = [(key, item.get(key)) for key in ("prismatic", "replay",
-                                                 "baseline")]
+            fail(
+                f"expected a list of run ids, got {type_name(limited)}",
+                f"{where}.limited",
+            )
+        refs = [
+            (key, item.get(key)) for key in ("prismatic", "replay", "baseline")
+        ]
         refs += [(f"limited[{j}]", v) for j, v in enumerate(limited)]
         for key, value in refs:
             if value is None:
@@ -158,12 +199,22 @@ def parse_crosscheck(data: Any, runs: list, fail) -> list[CrossCheck]:
                 fail(f"{brief(value)} is not a run id", f"{where}.{key}")
             kind = need[key.split("[")[0]]
             if by_id[value].scenario.suspension != kind:
-                fail(f"{brief(value)} must be a suspension: {kind} run, it is "
-                     f"{by_id[value].scenario.suspension}", f"{where}.{key}")
-        _one_terrain([by_id[v].scenario.terrain for _, v in refs if v],
-                     where, fail)
-        out.append(CrossCheck(item["prismatic"], item["replay"],
-                              item.get("baseline"), tuple(limited)))
+                fail(
+                    f"{brief(value)} must be a suspension: {kind} run, it is "
+                    f"{by_id[value].scenario.suspension}",
+                    f"{where}.{key}",
+                )
+        _one_terrain(
+            [by_id[v].scenario.terrain for _, v in refs if v], where, fail
+        )
+        out.append(
+            CrossCheck(
+                item["prismatic"],
+                item["replay"],
+                item.get("baseline"),
+                tuple(limited),
+            )
+        )
     return out
 
 
@@ -176,6 +227,7 @@ def infer_comparisons(runs: Sequence[tuple[str, dict]]) -> list[Comparison]:
     ``terrain`` (and ``speed_m_s`` where the scenario has one). Unpaired
     runs stay unpaired.
     """
+
     def strip(s: dict) -> dict:
         return {k: v for k, v in s.items() if k != "suspension"}
 
@@ -186,9 +238,12 @@ def infer_comparisons(runs: Sequence[tuple[str, dict]]) -> list[Comparison]:
             continue
         same = [b for b, bs in baselines if strip(bs) == strip(s)]
         if len(same) != 1:
-            same = [b for b, bs in baselines
-                    if bs.get("terrain") == s.get("terrain")
-                    and bs.get("speed_m_s") == s.get("speed_m_s")]
+            same = [
+                b
+                for b, bs in baselines
+                if bs.get("terrain") == s.get("terrain")
+                and bs.get("speed_m_s") == s.get("speed_m_s")
+            ]
         if len(same) == 1:
             out.append(Comparison(same[0], run_id))
     return out

@@ -24,8 +24,14 @@ class Progress:
     the optimized configuration): time left = remaining cost / the cost
     finished per wall second so far."""
 
-    def __init__(self, mode: bool | str, total: int, workers: int,
-                 name: str, costs: dict[str, float] | None = None):
+    def __init__(
+        self,
+        mode: bool | str,
+        total: int,
+        workers: int,
+        name: str,
+        costs: dict[str, float] | None = None,
+    ):
         self.enabled = mode is True
         self.lines = mode == "lines"
         self.total = total
@@ -43,30 +49,36 @@ class Progress:
         if self.enabled:
             try:
                 from tqdm import tqdm
-            except ImportError:        # no tqdm: one line per run instead
+            except ImportError:  # no tqdm: one line per run instead
                 self.enabled, self.lines = False, True
                 return
             self.tqdm = tqdm
-            self.overall = tqdm(total=total, desc=f"study {name}",
-                                unit="run", position=0, dynamic_ncols=True,
-                                bar_format="{desc}: {n}/{total} runs "
-                                           "|{bar}| {postfix}")
+            self.overall = tqdm(
+                total=total,
+                desc=f"study {name}",
+                unit="run",
+                position=0,
+                dynamic_ncols=True,
+                bar_format="{desc}: {n}/{total} runs |{bar}| {postfix}",
+            )
             self._postfix()
 
     def eta_s(self) -> float | None:
         """Estimated wall time left [s]; None before the first run ends."""
         if self.done_cost <= 0:
             return None
-        rate = self.done_cost / max(time.perf_counter() - self.started,
-                                    1e-9)
+        rate = self.done_cost / max(time.perf_counter() - self.started, 1e-9)
         return max(self.total_cost - self.done_cost, 0.0) / rate
 
     def status(self) -> str:
         eta = self.eta_s()
-        left = "estimating time left" if eta is None else \
-            f"~{_clock(eta)} left"
-        return (f"{self.done}/{self.total} done, {len(self.running)} "
-                f"running, {self.failed} failed, {left}")
+        left = (
+            "estimating time left" if eta is None else f"~{_clock(eta)} left"
+        )
+        return (
+            f"{self.done}/{self.total} done, {len(self.running)} "
+            f"running, {self.failed} failed, {left}"
+        )
 
     def _postfix(self) -> None:
         if self.overall is not None:
@@ -78,18 +90,22 @@ class Progress:
         self._postfix()
 
     def start(self, run_id: str, duration: float) -> None:
-        if run_id in self.finished:     # a late event (Dask delivers them
-            return                      # asynchronously)
+        if run_id in self.finished:  # a late event (Dask delivers them
+            return  # asynchronously)
         self.running.add(run_id)
         if not self.enabled or run_id in self.bars:
             return
         pos = self.free.pop(0) if self.free else len(self.positions) + 1
         self.positions[run_id] = pos
         self.bars[run_id] = self.tqdm(
-            total=duration, desc=run_id, position=pos, leave=False,
+            total=duration,
+            desc=run_id,
+            position=pos,
+            leave=False,
             dynamic_ncols=True,
             bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f}"
-                       " s simulated [{elapsed}<{remaining}]")
+            " s simulated [{elapsed}<{remaining}]",
+        )
         self._postfix()
 
     def advance(self, run_id: str, t: float) -> None:
@@ -109,8 +125,7 @@ class Progress:
         """The run's worker died; it goes back to the queue."""
         self.running.discard(run_id)
         if self.lines:
-            print(f"[{self.status()}] {message}", file=sys.stderr,
-                  flush=True)
+            print(f"[{self.status()}] {message}", file=sys.stderr, flush=True)
         if self.enabled:
             self._close_bar(run_id)
             self.tqdm.write(message, file=sys.stderr)
@@ -123,8 +138,7 @@ class Progress:
         self.failed += not ok
         self.done_cost += self.costs.get(run_id, 1.0)
         if self.lines:
-            print(f"[{self.status()}] {message}", file=sys.stderr,
-                  flush=True)
+            print(f"[{self.status()}] {message}", file=sys.stderr, flush=True)
         if not self.enabled:
             return
         self._close_bar(run_id)

@@ -79,13 +79,19 @@ class StudyResult:
         return sum(o.status == status for o in self.outcomes.values())
 
 
-def run_study(study: Study, out_dir: str | Path, workers: int | None = None,
-              resume: bool = False, progress: bool | str = True,
-              report: bool = True, executor: str = "local",
-              scheduler: str | None = None, overwrite: bool = False,
-              max_run_wall_s: float | None = None,
-              cache: RunCache | bool | str | Path | None = True
-              ) -> StudyResult:
+def run_study(
+    study: Study,
+    out_dir: str | Path,
+    workers: int | None = None,
+    resume: bool = False,
+    progress: bool | str = True,
+    report: bool = True,
+    executor: str = "local",
+    scheduler: str | None = None,
+    overwrite: bool = False,
+    max_run_wall_s: float | None = None,
+    cache: RunCache | bool | str | Path | None = True,
+) -> StudyResult:
     """Run every run of ``study`` in worker processes; write OUT (see the
     module docstring). A failing run is recorded in its ``failed.json`` and
     the others go on. With ``resume``, runs already finished in OUT (for the
@@ -115,30 +121,37 @@ def run_study(study: Study, out_dir: str | Path, workers: int | None = None,
     started = time.perf_counter()
     out = Path(out_dir)
     if executor not in EXECUTORS:
-        raise InputError(f"must be one of {', '.join(EXECUTORS)}, got "
-                         f"{executor!r}", field="executor")
+        raise InputError(
+            f"must be one of {', '.join(EXECUTORS)}, got {executor!r}",
+            field="executor",
+        )
     if scheduler is not None and executor != "dask":
-        raise InputError("needs the dask executor (--executor dask)",
-                         field="scheduler")
+        raise InputError(
+            "needs the dask executor (--executor dask)", field="scheduler"
+        )
     writable_folder(out, source=str(out), field="out")
     writable_folder(cache_root(), source=CACHE_ENV, field="terrain mesh cache")
     cache = open_cache(cache)
     if workers is not None and workers < 1:
         raise InputError(f"must be >= 1, got {workers}", field="workers")
-    budget = max_run_wall_s if max_run_wall_s is not None \
-        else study.max_run_wall_s
+    budget = (
+        max_run_wall_s if max_run_wall_s is not None else study.max_run_wall_s
+    )
     if budget is not None and not budget > 0:
-        raise InputError(f"must be > 0 s, got {budget}",
-                         field="max_run_wall_s")
+        raise InputError(
+            f"must be > 0 s, got {budget}", field="max_run_wall_s"
+        )
     if not resume and not overwrite:
-        finished = [r.id for r in study.runs
-                    if run_is_finished(run_dir(out, r.id))]
+        finished = [
+            r.id for r in study.runs if run_is_finished(run_dir(out, r.id))
+        ]
         if finished:
             raise InputError(
                 f"holds {len(finished)} finished run(s) of this study ("
                 f"{_listed(finished)}): continue with --resume, or "
                 "--overwrite to run them again",
-                source=str(out))
+                source=str(out),
+            )
     outcomes: dict[str, RunOutcome] = {}
     todo: list[tuple[StudyRun, str]] = []
     keys: dict[str, str] = {}
@@ -148,8 +161,9 @@ def run_study(study: Study, out_dir: str | Path, workers: int | None = None,
         scenario = resolved_scenario(run.scenario)
         if resume and run_is_finished(folder, scenario):
             saved = json.loads((folder / "run.json").read_text())
-            outcomes[run.id] = RunOutcome(run.id, "resumed",
-                                          saved.get("wall_time_s"))
+            outcomes[run.id] = RunOutcome(
+                run.id, "resumed", saved.get("wall_time_s")
+            )
             continue
         note = ""
         if resume and run_is_finished(folder):
@@ -164,8 +178,7 @@ def run_study(study: Study, out_dir: str | Path, workers: int | None = None,
 
     # the backend first: a scheduler that cannot be reached is bad input,
     # and nothing is written yet
-    backend = _backend(executor, workers, scheduler,
-                       len(todo) - len(cached))
+    backend = _backend(executor, workers, scheduler, len(todo) - len(cached))
     try:
         (out / "runs").mkdir(parents=True, exist_ok=True)
         write_json(out / "study.json", study.to_dict())
@@ -175,20 +188,33 @@ def run_study(study: Study, out_dir: str | Path, workers: int | None = None,
             folder.mkdir(parents=True, exist_ok=True)
             clear_run(folder)
             if run.id in cached:
-                info = cache.restore(keys[run.id],
-                                     resolved_scenario(run.scenario), folder,
-                                     run.id, study.name, study.replay)
+                info = cache.restore(
+                    keys[run.id],
+                    resolved_scenario(run.scenario),
+                    folder,
+                    run.id,
+                    study.name,
+                    study.replay,
+                )
                 if info is not None:
                     outcomes[run.id] = RunOutcome(
-                        run.id, "cached", info.get("wall_time_s"),
-                        note=note)
+                        run.id, "cached", info.get("wall_time_s"), note=note
+                    )
                     continue
-                clear_run(folder)       # damaged since the lookup: run it
+                clear_run(folder)  # damaged since the lookup: run it
             outcomes[run.id] = RunOutcome(run.id, "pending", note=note)
-            tasks.append(Task(run.id, run.scenario_input, study.source,
-                              str(folder), study.name, study.replay,
-                              max_wall_s=budget,
-                              cache_key=keys.get(run.id)))
+            tasks.append(
+                Task(
+                    run.id,
+                    run.scenario_input,
+                    study.source,
+                    str(folder),
+                    study.name,
+                    study.replay,
+                    max_wall_s=budget,
+                    cache_key=keys.get(run.id),
+                )
+            )
         if tasks and backend is None:
             backend = _backend(executor, workers, scheduler, len(tasks))
     except BaseException:
@@ -198,9 +224,12 @@ def run_study(study: Study, out_dir: str | Path, workers: int | None = None,
 
     reused = [i for i, o in outcomes.items() if o.status == "cached"]
     if reused and progress:
-        print(f"study {study.name}: {len(reused)} of {len(study.runs)} runs "
-              f"reused from the run cache ({_listed(reused)})",
-              file=sys.stderr, flush=True)
+        print(
+            f"study {study.name}: {len(reused)} of {len(study.runs)} runs "
+            f"reused from the run cache ({_listed(reused)})",
+            file=sys.stderr,
+            flush=True,
+        )
     if tasks:
         # longest first (the optimized configuration costs about twice the
         # baseline per simulated second), so the pool ends together; the
@@ -213,26 +242,44 @@ def run_study(study: Study, out_dir: str | Path, workers: int | None = None,
             # this study
             if cache is not None and task.cache_key is not None:
                 try:
-                    cache.store(task.cache_key, resolved_scenario(
-                        study.run(task.run_id).scenario), Path(task.folder),
-                        {"study": study.name, "run_id": task.run_id,
-                         "folder": str(Path(task.folder).resolve())})
+                    cache.store(
+                        task.cache_key,
+                        resolved_scenario(study.run(task.run_id).scenario),
+                        Path(task.folder),
+                        {
+                            "study": study.name,
+                            "run_id": task.run_id,
+                            "folder": str(Path(task.folder).resolve()),
+                        },
+                    )
                 except OSError as exc:
-                    outcomes[task.run_id].note = (
-                        f"not stored in the run cache ({exc})")
+                    outcomes[
+                        task.run_id
+                    ].note = f"not stored in the run cache ({exc})"
 
-        _run_tasks(study, tasks, backend, outcomes, progress,
-                   {t.run_id: cost[t.run_id] for t in tasks}, keep)
+        _run_tasks(
+            study,
+            tasks,
+            backend,
+            outcomes,
+            progress,
+            {t.run_id: cost[t.run_id] for t in tasks},
+            keep,
+        )
 
     write_metrics_csv(study.run_ids, out)
     if report:
         write_report(out)
-    return StudyResult(out, {r.id: outcomes[r.id] for r in study.runs},
-                       time.perf_counter() - started)
+    return StudyResult(
+        out,
+        {r.id: outcomes[r.id] for r in study.runs},
+        time.perf_counter() - started,
+    )
 
 
-def _backend(executor: str, workers: int | None, scheduler: str | None,
-             n_tasks: int):
+def _backend(
+    executor: str, workers: int | None, scheduler: str | None, n_tasks: int
+):
     """Where ``n_tasks`` runs go (None for none)."""
     if not n_tasks:
         return None
@@ -248,8 +295,9 @@ def _listed(ids: list[str], most: int = 3) -> str:
 def run_cost(scenario: Scenario) -> float:
     """Relative cost of a run: simulated seconds, twice for the optimized
     configuration (it costs about twice the baseline per second)."""
-    return scenario.duration_s * (2.0 if scenario.suspension == "optimized"
-                                  else 1.0)
+    return scenario.duration_s * (
+        2.0 if scenario.suspension == "optimized" else 1.0
+    )
 
 
 MAX_ATTEMPTS = 2
@@ -263,9 +311,15 @@ SPAWN_ALLOWANCE_S = 120.0
 imports Drake) before the hang check counts [s]."""
 
 
-def _run_tasks(study: Study, tasks: list[Task], backend,
-               outcomes: dict[str, RunOutcome], progress: bool | str,
-               costs: dict[str, float], keep=None) -> None:
+def _run_tasks(
+    study: Study,
+    tasks: list[Task],
+    backend,
+    outcomes: dict[str, RunOutcome],
+    progress: bool | str,
+    costs: dict[str, float],
+    keep=None,
+) -> None:
     """Run ``tasks`` on ``backend`` with at most one per worker in flight
     (so nothing sits in a queue when the study is interrupted, and the
     progress knows what is running). The worker writes the run folder; here
@@ -320,36 +374,47 @@ def _run_tasks(study: Study, tasks: list[Task], backend,
                 task = in_flight[future]
                 # from the run's start (its worker is up), else from its
                 # submission with time for a worker process to start
-                begun = started.get(task.run_id,
-                                    submitted[future] + SPAWN_ALLOWANCE_S)
+                begun = started.get(
+                    task.run_id, submitted[future] + SPAWN_ALLOWANCE_S
+                )
                 if task.max_wall_s is not None and (
-                        time.monotonic() - begun
-                        > task.max_wall_s + HANG_GRACE_S):
+                    time.monotonic() - begun > task.max_wall_s + HANG_GRACE_S
+                ):
                     # the worker did not stop the run itself: it hangs
                     backend.kill(future)
                     in_flight.pop(future)
-                    record(task, {
-                        "status": "failed", "error_type": "WallTimeBudget",
-                        "attempt": task.attempt,
-                        "error": f"no answer {HANG_GRACE_S:g} s past its "
-                                 f"wall-time budget of {task.max_wall_s:g} "
-                                 "s: its worker was killed"})
+                    record(
+                        task,
+                        {
+                            "status": "failed",
+                            "error_type": "WallTimeBudget",
+                            "attempt": task.attempt,
+                            "error": f"no answer {HANG_GRACE_S:g} s past its "
+                            f"wall-time budget of {task.max_wall_s:g} "
+                            "s: its worker was killed",
+                        },
+                    )
             for future in [f for f in in_flight if f.done()]:
                 task = in_flight.pop(future)
                 try:
                     result = backend.result(future)
                 except WorkerLost as exc:
                     if task.attempt < MAX_ATTEMPTS:
-                        retry = dataclasses.replace(task,
-                                                    attempt=task.attempt + 1)
+                        retry = dataclasses.replace(
+                            task, attempt=task.attempt + 1
+                        )
                         waiting.insert(0, retry)
-                        bars.retry(task.run_id, f"{task.run_id}: {exc}; "
-                                   "retrying")
+                        bars.retry(
+                            task.run_id, f"{task.run_id}: {exc}; retrying"
+                        )
                         continue
-                    result = {"status": "failed", "error_type": "WorkerLost",
-                              "attempt": task.attempt,
-                              "error": f"{exc}, on each of {task.attempt} "
-                                       "attempts; rerun with --resume"}
+                    result = {
+                        "status": "failed",
+                        "error_type": "WorkerLost",
+                        "attempt": task.attempt,
+                        "error": f"{exc}, on each of {task.attempt} "
+                        "attempts; rerun with --resume",
+                    }
                 record(task, result)
         drain()
     except BaseException:

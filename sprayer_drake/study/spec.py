@@ -73,9 +73,20 @@ from sprayer_drake.study.comparisons import (
 from sprayer_drake.study.sweep import parse_sweep, point_mapping
 from sprayer_drake.study.validation import ValidationEntry, parse_validation
 
-STUDY_KEYS = ("name", "description", "defaults", "runs", "sweep",
-              "comparisons", "paper", "replay", "crosscheck", "validation",
-              "retained", "max_run_wall_s")
+STUDY_KEYS = (
+    "name",
+    "description",
+    "defaults",
+    "runs",
+    "sweep",
+    "comparisons",
+    "paper",
+    "replay",
+    "crosscheck",
+    "validation",
+    "retained",
+    "max_run_wall_s",
+)
 RUN_KEYS = ("id", "scenario", "description")
 RUN_ID_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")
 """A run id is a folder name on any file system: letters, digits, ``.``,
@@ -144,27 +155,47 @@ class Study:
             "description": self.description,
             "source": self.source,
             "defaults": self.defaults,
-            "runs": [{"id": r.id, "description": r.description,
-                      "scenario_given": r.scenario_given,
-                      "scenario_input": r.scenario_input,
-                      "scenario": resolved_scenario(r.scenario),
-                      **({"sweep": r.sweep_values}
-                         if r.sweep_values is not None else {})}
-                     for r in self.runs],
-            "sweep": self.sweep.to_dict() if self.sweep is not None
-            else None,
-            "comparisons": [{"baseline": c.baseline, "variant": c.variant}
-                            for c in self.comparisons],
+            "runs": [
+                {
+                    "id": r.id,
+                    "description": r.description,
+                    "scenario_given": r.scenario_given,
+                    "scenario_input": r.scenario_input,
+                    "scenario": resolved_scenario(r.scenario),
+                    **(
+                        {"sweep": r.sweep_values}
+                        if r.sweep_values is not None
+                        else {}
+                    ),
+                }
+                for r in self.runs
+            ],
+            "sweep": self.sweep.to_dict() if self.sweep is not None else None,
+            "comparisons": [
+                {"baseline": c.baseline, "variant": c.variant}
+                for c in self.comparisons
+            ],
             "comparisons_inferred": self.comparisons_inferred,
             "paper": self.paper,
             "replay": self.replay,
-            "crosscheck": [{"prismatic": c.prismatic, "replay": c.replay,
-                            "baseline": c.baseline,
-                            "limited": list(c.limited)}
-                           for c in self.crosscheck],
+            "crosscheck": [
+                {
+                    "prismatic": c.prismatic,
+                    "replay": c.replay,
+                    "baseline": c.baseline,
+                    "limited": list(c.limited),
+                }
+                for c in self.crosscheck
+            ],
             "validation": [v.to_dict() for v in self.validation],
-            "retained": [{"baseline": r.baseline, "ideal": r.ideal,
-                          "runs": list(r.runs)} for r in self.retained],
+            "retained": [
+                {
+                    "baseline": r.baseline,
+                    "ideal": r.ideal,
+                    "runs": list(r.runs),
+                }
+                for r in self.retained
+            ],
         }
 
 
@@ -203,29 +234,39 @@ def load_study(path: str | Path) -> Study:
     return study_from_dict(read_yaml_file(path, source), source, path.parent)
 
 
-def study_from_dict(data: Any, source: str = "<study>",
-                    folder: Path | None = None) -> Study:
+def study_from_dict(
+    data: Any, source: str = "<study>", folder: Path | None = None
+) -> Study:
     """Validate a study mapping (as read from YAML) and build the Study;
     ``folder`` is where the study's relative file names start (its file's
     folder; default: the current one)."""
     folder = Path(".") if folder is None else folder
+
     def fail(message: str, where: str | None = None):
         raise InputError(message, source=source, field=where)
 
     if not isinstance(data, dict):
-        fail(f"expected a mapping with keys {', '.join(STUDY_KEYS)}, got "
-             f"{type_name(data)}")
+        fail(
+            f"expected a mapping with keys {', '.join(STUDY_KEYS)}, got "
+            f"{type_name(data)}"
+        )
     scenario_fields = {f.name for f in dataclasses.fields(Scenario)}
     if not set(data) & set(STUDY_KEYS) and set(data) & scenario_fields:
-        fail("is a scenario file (its fields are a scenario's): run it with "
-             "`sprayer-drake simulate --scenario FILE`")
+        fail(
+            "is a scenario file (its fields are a scenario's): run it with "
+            "`sprayer-drake simulate --scenario FILE`"
+        )
     if "parameters" in data and "targets" in data:
-        fail("is a calibration file: run it with `sprayer-drake calibrate "
-             "FILE`")
+        fail(
+            "is a calibration file: run it with `sprayer-drake calibrate FILE`"
+        )
     for key in data:
         if key not in STUDY_KEYS:
-            fail(f"unknown field{did_you_mean(key, STUDY_KEYS)} (known: "
-                 f"{', '.join(STUDY_KEYS)})", str(key))
+            fail(
+                f"unknown field{did_you_mean(key, STUDY_KEYS)} (known: "
+                f"{', '.join(STUDY_KEYS)})",
+                str(key),
+            )
 
     name = data.get("name")
     if name is None:
@@ -236,20 +277,24 @@ def study_from_dict(data: Any, source: str = "<study>",
 
     defaults = data.get("defaults") or {}
     if not isinstance(defaults, dict):
-        fail(f"expected a mapping of scenario fields, got "
-             f"{type_name(defaults)}", "defaults")
+        fail(
+            f"expected a mapping of scenario fields, got "
+            f"{type_name(defaults)}",
+            "defaults",
+        )
 
     has_sweep = data.get("sweep") is not None
-    seen: dict[str, tuple[str, str]] = {}   # casefolded id -> (where, id)
-    runs = _parse_runs(data.get("runs"), has_sweep, defaults, seen, source,
-                       fail)
+    seen: dict[str, tuple[str, str]] = {}  # casefolded id -> (where, id)
+    runs = _parse_runs(
+        data.get("runs"), has_sweep, defaults, seen, source, fail
+    )
     sweep = None
     if has_sweep:
-        sweep = _sweep_runs(data["sweep"], defaults, runs, seen, source,
-                            fail)
+        sweep = _sweep_runs(data["sweep"], defaults, runs, seen, source, fail)
     _check_terrains(runs, fail)
-    comparisons, inferred = parse_comparisons(data.get("comparisons"), runs,
-                                              fail)
+    comparisons, inferred = parse_comparisons(
+        data.get("comparisons"), runs, fail
+    )
     paper = _parse_paper(data.get("paper") or {}, runs, fail)
     replay = data.get("replay", False)
     if not isinstance(replay, bool):
@@ -257,10 +302,16 @@ def study_from_dict(data: Any, source: str = "<study>",
     ids = [r.id for r in runs]
     for r in runs:
         if r.scenario.suspension == "trajopt_replay" and "replay" not in r.id:
-            where = ("sweep.id" if r.sweep_values is not None
-                     else f"runs[{ids.index(r.id)}].id")
-            fail(f"{r.id!r} replays an optimised plan: its id must contain "
-                 "'replay'", where)
+            where = (
+                "sweep.id"
+                if r.sweep_values is not None
+                else f"runs[{ids.index(r.id)}].id"
+            )
+            fail(
+                f"{r.id!r} replays an optimised plan: its id must contain "
+                "'replay'",
+                where,
+            )
     crosscheck = parse_crosscheck(data.get("crosscheck"), runs, fail)
     retained = parse_retained(data.get("retained"), runs, fail)
     validation = parse_validation(data.get("validation"), ids, folder, fail)
@@ -268,18 +319,37 @@ def study_from_dict(data: Any, source: str = "<study>",
     if budget is not None:
         budget = as_number(budget)
         if budget is None or not budget > 0 or not math.isfinite(budget):
-            fail(f"must be a positive number of seconds, got "
-                 f"{data.get('max_run_wall_s')!r}", "max_run_wall_s")
-    return Study(name=name.strip(), description=description.strip(),
-                 source=source, defaults=defaults, runs=runs,
-                 comparisons=comparisons, comparisons_inferred=inferred,
-                 paper=paper, replay=replay, crosscheck=crosscheck,
-                 retained=retained, sweep=sweep, validation=validation,
-                 max_run_wall_s=budget)
+            fail(
+                f"must be a positive number of seconds, got "
+                f"{data.get('max_run_wall_s')!r}",
+                "max_run_wall_s",
+            )
+    return Study(
+        name=name.strip(),
+        description=description.strip(),
+        source=source,
+        defaults=defaults,
+        runs=runs,
+        comparisons=comparisons,
+        comparisons_inferred=inferred,
+        paper=paper,
+        replay=replay,
+        crosscheck=crosscheck,
+        retained=retained,
+        sweep=sweep,
+        validation=validation,
+        max_run_wall_s=budget,
+    )
 
 
-def _parse_runs(runs_data: Any, has_sweep: bool, defaults: dict,
-                seen: dict, source: str, fail) -> list[StudyRun]:
+def _parse_runs(
+    runs_data: Any,
+    has_sweep: bool,
+    defaults: dict,
+    seen: dict,
+    source: str,
+    fail,
+) -> list[StudyRun]:
     """The ``runs`` list, each run's scenario validated; ``seen`` collects
     the casefolded ids (a sweep's ids must not clash with them)."""
     if runs_data is None and not has_sweep:
@@ -294,35 +364,50 @@ def _parse_runs(runs_data: Any, has_sweep: bool, defaults: dict,
     runs: list[StudyRun] = []
     for i, item in enumerate(runs_data):
         where = f"runs[{i}]"
-        require_mapping(item, RUN_KEYS, fail, where,
-                        "a mapping with id and scenario")
+        require_mapping(
+            item, RUN_KEYS, fail, where, "a mapping with id and scenario"
+        )
         run_id = item.get("id")
         if run_id is None:
             fail("missing (every run needs an id)", f"{where}.id")
         if not isinstance(run_id, str):
-            fail(f"expected a string, got {type_name(run_id)} {brief(run_id)}",
-                 f"{where}.id")
+            fail(
+                f"expected a string, got {type_name(run_id)} {brief(run_id)}",
+                f"{where}.id",
+            )
         if not RUN_ID_PATTERN.match(run_id):
-            fail(f"{brief(run_id)} is not a safe folder name (letters, digits, "
-                 "'.', '_', '-'; not starting with '.' or '-'; at most 64 "
-                 "characters)", f"{where}.id")
+            fail(
+                f"{brief(run_id)} is not a safe folder name (letters, digits, "
+                "'.', '_', '-'; not starting with '.' or '-'; at most 64 "
+                "characters)",
+                f"{where}.id",
+            )
         folded = run_id.casefold()
         if folded in seen:
             first_where, first_id = seen[folded]
             if first_id == run_id:
-                fail(f"{brief(run_id)} used twice (also {first_where})",
-                     f"{where}.id")
-            fail(f"{brief(run_id)} clashes with {first_id!r} ({first_where}): "
-                 "ids must differ in more than letter case", f"{where}.id")
+                fail(
+                    f"{brief(run_id)} used twice (also {first_where})",
+                    f"{where}.id",
+                )
+            fail(
+                f"{brief(run_id)} clashes with {first_id!r} ({first_where}): "
+                "ids must differ in more than letter case",
+                f"{where}.id",
+            )
         seen[folded] = (f"{where}.id", run_id)
-        run_description = optional_string(item, "description", fail,
-                                          f"{where}.description")
+        run_description = optional_string(
+            item, "description", fail, f"{where}.description"
+        )
         mapping = item.get("scenario")
         if mapping is None:
             mapping = {}
         if not isinstance(mapping, dict):
-            fail(f"expected a mapping of scenario fields, got "
-                 f"{type_name(mapping)}", f"{where}.scenario")
+            fail(
+                f"expected a mapping of scenario fields, got "
+                f"{type_name(mapping)}",
+                f"{where}.scenario",
+            )
         given = copy.deepcopy(mapping)
         merged = deep_merge(defaults, mapping)
         try:
@@ -337,8 +422,7 @@ def _parse_runs(runs_data: Any, has_sweep: bool, defaults: dict,
             else:
                 bad = f"{where}.scenario.{exc.field}"
             raise InputError(exc.detail, source=source, field=bad) from None
-        runs.append(StudyRun(run_id, scenario, merged, given,
-                             run_description))
+        runs.append(StudyRun(run_id, scenario, merged, given, run_description))
     return runs
 
 
@@ -349,8 +433,9 @@ def _check_terrains(runs: list[StudyRun], fail) -> None:
     for i, run in enumerate(runs):
         s = run.scenario
         key = (s.terrain, dataclasses.astuple(s.aggressive_terrain))
-        where = ("sweep" if run.sweep_values is not None
-                 else f"runs[{i}]") + ".scenario.terrain"
+        where = (
+            "sweep" if run.sweep_values is not None else f"runs[{i}]"
+        ) + ".scenario.terrain"
         try:
             if key not in loaded:
                 loaded[key] = scenario_terrain(s)
@@ -359,12 +444,16 @@ def _check_terrains(runs: list[StudyRun], fail) -> None:
             fail(f"{exc.detail} (run {run.id})", where)
 
 
-def _parse_paper(paper_data: Any, runs: list[StudyRun], fail
-                 ) -> dict[str, dict[str, float]]:
+def _parse_paper(
+    paper_data: Any, runs: list[StudyRun], fail
+) -> dict[str, dict[str, float]]:
     """``paper``: published values, run id -> metric name -> number."""
     if not isinstance(paper_data, dict):
-        fail(f"expected a mapping of run id -> metric values, got "
-             f"{type_name(paper_data)}", "paper")
+        fail(
+            f"expected a mapping of run id -> metric values, got "
+            f"{type_name(paper_data)}",
+            "paper",
+        )
     ids = [r.id for r in runs]
     paper: dict[str, dict[str, float]] = {}
     for run_id, values in paper_data.items():
@@ -372,34 +461,48 @@ def _parse_paper(paper_data: Any, runs: list[StudyRun], fail
         if run_id not in ids:
             fail(f"not a run id (runs: {', '.join(ids)})", where)
         if not isinstance(values, dict):
-            fail(f"expected a mapping of metric name -> number, got "
-                 f"{type_name(values)}", where)
+            fail(
+                f"expected a mapping of metric name -> number, got "
+                f"{type_name(values)}",
+                where,
+            )
         paper[run_id] = {}
         for metric, value in values.items():
             if not isinstance(metric, str):
                 fail(f"metric names are strings, got {brief(metric)}", where)
             number = as_number(value)
             if number is None or not math.isfinite(number):
-                fail(f"expected a finite number, got {brief(value)}",
-                     f"{where}.{metric}")
+                fail(
+                    f"expected a finite number, got {brief(value)}",
+                    f"{where}.{metric}",
+                )
             paper[run_id][metric] = number
     return paper
 
 
-def _sweep_runs(data: Any, defaults: dict, runs: list[StudyRun],
-                seen: dict, source: str, fail):
+def _sweep_runs(
+    data: Any,
+    defaults: dict,
+    runs: list[StudyRun],
+    seen: dict,
+    source: str,
+    fail,
+):
     """Parse ``sweep`` (:mod:`.sweep`), validate every point's
     scenario (before anything runs) and append one StudyRun per distinct
     point to ``runs``; return the Sweep."""
     sweep = parse_sweep(data, fail)
     made: set[str] = set()
     for index, (run_id, point) in enumerate(zip(sweep.ids, sweep.points)):
-        if run_id in made:               # a point that coincides: one run
+        if run_id in made:  # a point that coincides: one run
             continue
         folded = run_id.casefold()
         if folded in seen:
-            fail(f"point {index} gets the id {brief(run_id)}, already used by "
-                 f"{seen[folded][0]}", "sweep.id")
+            fail(
+                f"point {index} gets the id {brief(run_id)}, already used by "
+                f"{seen[folded][0]}",
+                "sweep.id",
+            )
         seen[folded] = (f"sweep point {index}", run_id)
         given = point_mapping(sweep.scenario, point)
         merged = deep_merge(defaults, given)
@@ -407,12 +510,21 @@ def _sweep_runs(data: Any, defaults: dict, runs: list[StudyRun],
             scenario = scenario_from_dict(copy.deepcopy(merged), source)
         except InputError as exc:
             shown = ", ".join(f"{p}={v!r}" for p, v in point.items())
-            bad_path = next((p for p in point if exc.field is not None and (
-                exc.field == p or exc.field.startswith(p + "."))), None)
+            bad_path = next(
+                (
+                    p
+                    for p in point
+                    if exc.field is not None
+                    and (exc.field == p or exc.field.startswith(p + "."))
+                ),
+                None,
+            )
             if bad_path is not None:
                 bad = f"sweep.parameters.{bad_path}"
-                message = (f"value {point[bad_path]!r} (point {index}, run "
-                           f"{run_id}): {exc.detail}")
+                message = (
+                    f"value {point[bad_path]!r} (point {index}, run "
+                    f"{run_id}): {exc.detail}"
+                )
             else:
                 if exc.field is None:
                     bad = "sweep.scenario"
@@ -425,6 +537,9 @@ def _sweep_runs(data: Any, defaults: dict, runs: list[StudyRun],
                 message = exc.detail
             raise InputError(message, source=source, field=bad) from None
         made.add(run_id)
-        runs.append(StudyRun(run_id, scenario, merged, given,
-                             sweep.description, dict(point)))
+        runs.append(
+            StudyRun(
+                run_id, scenario, merged, given, sweep.description, dict(point)
+            )
+        )
     return sweep

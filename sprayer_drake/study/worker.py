@@ -41,7 +41,7 @@ def _send(event: tuple) -> None:
     if _EVENTS is not None:
         try:
             _EVENTS.put_nowait(event)
-        except Exception:        # progress is never worth failing a run
+        except Exception:  # progress is never worth failing a run
             pass
 
 
@@ -77,6 +77,7 @@ class _DaskEvents:
 
     def __init__(self):
         from distributed import get_worker
+
         self.worker = get_worker()
 
     def put_nowait(self, event: tuple) -> None:
@@ -120,11 +121,12 @@ def execute(task: Task) -> dict:
         global _EVENTS
         try:
             _EVENTS = _DaskEvents()
-        except Exception:            # progress is never worth failing a run
+        except Exception:  # progress is never worth failing a run
             _EVENTS = None
     try:
-        scenario = scenario_from_dict(copy.deepcopy(task.scenario_input),
-                                      task.source)
+        scenario = scenario_from_dict(
+            copy.deepcopy(task.scenario_input), task.source
+        )
         _send(("start", task.run_id, scenario.duration_s))
         _maybe_kill_self(task.run_id)
         _maybe_hang(task.run_id)
@@ -132,41 +134,61 @@ def execute(task: Task) -> dict:
         if task.replay:
             meshcat = replay_meshcat(scenario)
         frames = {}
-        log = simulate(scenario, lambda t, d: _send(
-            ("progress", task.run_id, t, d)), meshcat=meshcat, frames=frames,
-            max_wall_s=task.max_wall_s)
+        log = simulate(
+            scenario,
+            lambda t, d: _send(("progress", task.run_id, t, d)),
+            meshcat=meshcat,
+            frames=frames,
+            max_wall_s=task.max_wall_s,
+        )
         metrics = compute_metrics(log, scenario.metrics_start_s)
         info = versions()
         info.update(log.attrs)
-        info.update({"run_id": task.run_id, "study": task.study_name,
-                     "attempt": task.attempt, "worker_pid": os.getpid(),
-                     "total_wall_time_s": time.perf_counter() - start})
+        info.update(
+            {
+                "run_id": task.run_id,
+                "study": task.study_name,
+                "attempt": task.attempt,
+                "worker_pid": os.getpid(),
+                "total_wall_time_s": time.perf_counter() - start,
+            }
+        )
         if task.cache_key is not None:
             info["cache"] = {"hit": False, "key": task.cache_key}
-        if meshcat is not None:     # before the outputs that mark it done
-            atomic_write_bytes(Path(task.folder) / REPLAY_FILE,
-                               meshcat.StaticHtml().encode())
+        if meshcat is not None:  # before the outputs that mark it done
+            atomic_write_bytes(
+                Path(task.folder) / REPLAY_FILE, meshcat.StaticHtml().encode()
+            )
         write_run_outputs(Path(task.folder), log, metrics, info, frames)
         return {"status": "done", "wall_time_s": info["wall_time_s"]}
     except Exception as exc:
-        return {"status": "failed",
-                "error": str(exc).strip().splitlines()[0] if str(exc).strip()
-                else type(exc).__name__,
-                "error_type": type(exc).__name__,
-                "time_s": getattr(exc, "time_s", None),
-                "attempt": task.attempt,
-                "traceback": None if isinstance(exc, SimulationFailed)
-                else traceback.format_exc(),
-                "total_wall_time_s": time.perf_counter() - start}
+        return {
+            "status": "failed",
+            "error": str(exc).strip().splitlines()[0]
+            if str(exc).strip()
+            else type(exc).__name__,
+            "error_type": type(exc).__name__,
+            "time_s": getattr(exc, "time_s", None),
+            "attempt": task.attempt,
+            "traceback": None
+            if isinstance(exc, SimulationFailed)
+            else traceback.format_exc(),
+            "total_wall_time_s": time.perf_counter() - start,
+        }
 
 
-def write_failed(study_name: str, run: StudyRun, folder: Path,
-                 result: dict) -> None:
+def write_failed(
+    study_name: str, run: StudyRun, folder: Path, result: dict
+) -> None:
     """Record a failed run in ``folder/failed.json`` (what it left
     removed)."""
     clear_run(folder)
-    record = {"run_id": run.id, "study": study_name, "status": "failed",
-              "scenario": resolved_scenario(run.scenario)}
+    record = {
+        "run_id": run.id,
+        "study": study_name,
+        "status": "failed",
+        "scenario": resolved_scenario(run.scenario),
+    }
     record.update({k: v for k, v in result.items() if k != "status"})
     record.update(versions())
     write_json(folder / FAILED_FILE, record)

@@ -59,14 +59,27 @@ class RideSensors:
         chassis = model.chassis.body_frame()
         self._iq = model.chassis.floating_positions_start()
         self._iv = plant.num_positions() + (
-            model.chassis.floating_velocities_start_in_v())
-        self._p_C_corner = np.array([
-            model.corners[c].corner_frame.CalcPose(context, chassis)
-            .translation() for c in CORNERS])
-        self._p_C_wheel = np.array([
-            plant.EvalBodyPoseInWorld(context, model.corners[c].wheel)
-            .translation() for c in CORNERS]) - plant.EvalBodyPoseInWorld(
-                context, model.chassis).translation()
+            model.chassis.floating_velocities_start_in_v()
+        )
+        self._p_C_corner = np.array(
+            [
+                model.corners[c]
+                .corner_frame.CalcPose(context, chassis)
+                .translation()
+                for c in CORNERS
+            ]
+        )
+        self._p_C_wheel = (
+            np.array(
+                [
+                    plant.EvalBodyPoseInWorld(
+                        context, model.corners[c].wheel
+                    ).translation()
+                    for c in CORNERS
+                ]
+            )
+            - plant.EvalBodyPoseInWorld(context, model.chassis).translation()
+        )
         nq = plant.num_positions()
         self._stroke = [j.position_start() for j in model.strut_joints]
         self._rate = [nq + j.velocity_start() for j in model.strut_joints]
@@ -79,16 +92,16 @@ class RideSensors:
         """World positions (4, 3) [m] and vertical velocities (4,) [m/s] of
         chassis-fixed points ``p_C`` (4, 3) [m]."""
         iq, iv = self._iq, self._iv
-        q = x[iq:iq + 4]
+        q = x[iq : iq + 4]
         R = RotationMatrix(Quaternion(q / np.linalg.norm(q))).matrix()
         r_W = p_C @ R.T
-        w_W, v_W = x[iv:iv + 3], x[iv + 3:iv + 6]
+        w_W, v_W = x[iv : iv + 3], x[iv + 3 : iv + 6]
         zdot = v_W[2] + np.cross(w_W, r_W)[:, 2]
-        return x[iq + 4:iq + 7] + r_W, zdot
+        return x[iq + 4 : iq + 7] + r_W, zdot
 
     def chassis_velocity(self, x: np.ndarray) -> np.ndarray:
         """The chassis frame's world velocity (3) [m/s]."""
-        return x[self._iv + 3:self._iv + 6]
+        return x[self._iv + 3 : self._iv + 6]
 
     def corners(self, x):
         """Corner frames: world positions (4, 3) [m], zdot (4,) [m/s]."""
@@ -110,13 +123,20 @@ class DampingHookController(LeafSystem):
 
     Input ``plant_state`` [SI]; output ``force_command`` (4) [N]."""
 
-    def __init__(self, sensors: RideSensors, n_state: int,
-                 skyhook_N_s_m: float, groundhook_N_s_m: float,
-                 skyhook_share: float):
+    def __init__(
+        self,
+        sensors: RideSensors,
+        n_state: int,
+        skyhook_N_s_m: float,
+        groundhook_N_s_m: float,
+        skyhook_share: float,
+    ):
         super().__init__()
         self.sensors = sensors
-        self.gains = (skyhook_share * skyhook_N_s_m,
-                      (1.0 - skyhook_share) * groundhook_N_s_m)
+        self.gains = (
+            skyhook_share * skyhook_N_s_m,
+            (1.0 - skyhook_share) * groundhook_N_s_m,
+        )
         self._x = self.DeclareVectorInputPort("plant_state", n_state)
         self.DeclareVectorOutputPort("force_command", 4, self._calc)
 
@@ -144,7 +164,8 @@ def lqr_gain(ride, law: AirSpringLaw, c: ActiveControlConfig) -> np.ndarray:
     A, B = ride_model_with_air_springs(ride, law)
     corner = ride.corner_matrix() / c.lqr_corner_height_m
     tire = np.hstack([np.zeros((4, 3)), np.eye(4), np.zeros((4, 7))]) / (
-        c.lqr_tire_deflection_m)
+        c.lqr_tire_deflection_m
+    )
     S = ride.strut_heave_matrix
     acc_x = S @ A[7:10] / c.lqr_acceleration_m_s2
     acc_u = S @ B[7:10] / c.lqr_acceleration_m_s2
@@ -152,7 +173,7 @@ def lqr_gain(ride, law: AirSpringLaw, c: ActiveControlConfig) -> np.ndarray:
     D = np.vstack([np.zeros((8, 4)), acc_u])
     Q = C.T @ C
     N = C.T @ D
-    R = D.T @ D + np.eye(4) / c.lqr_force_N ** 2
+    R = D.T @ D + np.eye(4) / c.lqr_force_N**2
     K, _ = LinearQuadraticRegulator(A, B, Q, R, N)
     return np.asarray(K)
 
@@ -163,13 +184,19 @@ class LqrController(LeafSystem):
 
     Input ``plant_state`` [SI]; output ``force_command`` (4) [N]."""
 
-    def __init__(self, sensors: RideSensors, n_state: int, gain: np.ndarray,
-                 ride, terrain):
+    def __init__(
+        self,
+        sensors: RideSensors,
+        n_state: int,
+        gain: np.ndarray,
+        ride,
+        terrain,
+    ):
         super().__init__()
         self.sensors = sensors
         self.gain = np.asarray(gain)
         self.terrain = terrain
-        self._fit = np.linalg.pinv(ride.corner_heave_matrix)      # (3, 4)
+        self._fit = np.linalg.pinv(ride.corner_heave_matrix)  # (3, 4)
         self._corner_target_m = 1e-3 * CORNER_HEIGHT_TARGET_MM
         self._wheel_height_m = ride.wheel_centre_height_m
         self._x = self.DeclareVectorInputPort("plant_state", n_state)
@@ -186,14 +213,19 @@ class LqrController(LeafSystem):
         ground_rate = dzdx * vx + dzdy * vy
         corner_err = corner_p[:, 2] - ground[:4] - self._corner_target_m
         wheel_err = wheel_p[:, 2] - ground[4:] - self._wheel_height_m
-        return np.concatenate([
-            self._fit @ corner_err, wheel_err,
-            self._fit @ (corner_zdot - ground_rate[:4]),
-            wheel_zdot - ground_rate[4:]])
+        return np.concatenate(
+            [
+                self._fit @ corner_err,
+                wheel_err,
+                self._fit @ (corner_zdot - ground_rate[:4]),
+                wheel_zdot - ground_rate[4:],
+            ]
+        )
 
     def _calc(self, context, output: BasicVector):
-        output.SetFromVector(-self.gain @ self.error_state(
-            self._x.Eval(context)))
+        output.SetFromVector(
+            -self.gain @ self.error_state(self._x.Eval(context))
+        )
 
 
 ROAD_INPUTS = 12
@@ -213,8 +245,14 @@ class PreviewGains:
     horizon is held at its last previewed value, which closes the sum
     with ``(I - Ac')^-1``."""
 
-    def __init__(self, ride, law: AirSpringLaw, c: ActiveControlConfig,
-                 period_s: float, horizon_steps: int):
+    def __init__(
+        self,
+        ride,
+        law: AirSpringLaw,
+        c: ActiveControlConfig,
+        period_s: float,
+        horizon_steps: int,
+    ):
         A, B = ride_model_with_air_springs(ride, law)
         _, _, E = ride.state_space()
         Ew = np.hstack([E[:, :8], np.zeros((14, 4))])
@@ -223,22 +261,30 @@ class PreviewGains:
         # the cost's outputs z = C x + D u + F w
         S = ride.strut_heave_matrix
         rows = [
-            (ride.corner_matrix(), np.zeros((4, 4)),
-             np.hstack([z4, z4, -eye4]), c.lqr_corner_height_m),
-            (np.hstack([np.zeros((4, 3)), eye4, np.zeros((4, 7))]),
-             np.zeros((4, 4)), np.hstack([-eye4, z4, z4]),
-             c.lqr_tire_deflection_m),
-            (S @ A[7:10], S @ B[7:10], S @ Ew[7:10],
-             c.lqr_acceleration_m_s2)]
+            (
+                ride.corner_matrix(),
+                np.zeros((4, 4)),
+                np.hstack([z4, z4, -eye4]),
+                c.lqr_corner_height_m,
+            ),
+            (
+                np.hstack([np.zeros((4, 3)), eye4, np.zeros((4, 7))]),
+                np.zeros((4, 4)),
+                np.hstack([-eye4, z4, z4]),
+                c.lqr_tire_deflection_m,
+            ),
+            (S @ A[7:10], S @ B[7:10], S @ Ew[7:10], c.lqr_acceleration_m_s2),
+        ]
         C = np.vstack([r[0] / r[3] for r in rows])
         D = np.vstack([r[1] / r[3] for r in rows])
         F = np.vstack([r[2] / r[3] for r in rows])
         Ad, Bd, Ed = discretise(A, B, Ew, period_s)
         Q, N = C.T @ C, C.T @ D
-        R = D.T @ D + eye4 / c.lqr_force_N ** 2
+        R = D.T @ D + eye4 / c.lqr_force_N**2
         Rinv_Nt = np.linalg.solve(R, N.T)
         P = DiscreteAlgebraicRiccatiEquation(
-            Ad - Bd @ Rinv_Nt, Bd, Q - N @ Rinv_Nt, R)
+            Ad - Bd @ Rinv_Nt, Bd, Q - N @ Rinv_Nt, R
+        )
         H = R + Bd.T @ P @ Bd
         self.K = np.linalg.solve(H, D.T @ C + Bd.T @ P @ Ad)
         L = np.linalg.solve(H, D.T @ F + Bd.T @ P @ Ed)
@@ -252,11 +298,15 @@ class PreviewGains:
             G.append(Gamma @ power @ M)
             power = power @ Act
         # the last previewed road held from then on
-        G[-1] = G[-1] + Gamma @ power @ tail if horizon_steps else (
-            L + Gamma @ tail)
+        G[-1] = (
+            G[-1] + Gamma @ power @ tail
+            if horizon_steps
+            else (L + Gamma @ tail)
+        )
         self.G = np.array(G)
         self.closed_loop_spectral_radius = float(
-            np.max(np.abs(np.linalg.eigvals(Ad - Bd @ self.K))))
+            np.max(np.abs(np.linalg.eigvals(Ad - Bd @ self.K)))
+        )
 
 
 class LookAheadSensor:
@@ -269,22 +319,34 @@ class LookAheadSensor:
 
     CELL_M = 0.1
 
-    def __init__(self, terrain, range_m: float, latency_s: float,
-                 noise_m: float, seed: int):
+    def __init__(
+        self,
+        terrain,
+        range_m: float,
+        latency_s: float,
+        noise_m: float,
+        seed: int,
+    ):
         self.terrain = terrain
-        self.range_m, self.latency_s, self.noise_m = (range_m, latency_s,
-                                                      noise_m)
+        self.range_m, self.latency_s, self.noise_m = (
+            range_m,
+            latency_s,
+            noise_m,
+        )
         xs = np.asarray(terrain.xs)
         self._x0 = float(xs[0])
         cells = int(np.ceil((xs[-1] - xs[0]) / self.CELL_M)) + 2
         self._noise = noise_m * np.random.default_rng(seed).standard_normal(
-            (2, cells))
+            (2, cells)
+        )
 
-    def heights(self, x: np.ndarray, y: np.ndarray, front_x_m: float,
-                speed_m_s: float) -> np.ndarray:
+    def heights(
+        self, x: np.ndarray, y: np.ndarray, front_x_m: float, speed_m_s: float
+    ) -> np.ndarray:
         """Measured ground heights at world (x, y) [m] (same shapes)."""
-        seen = front_x_m + self.range_m - max(speed_m_s, 0.0) * (
-            self.latency_s)
+        seen = (
+            front_x_m + self.range_m - max(speed_m_s, 0.0) * (self.latency_s)
+        )
         xq = np.minimum(x, max(seen, front_x_m))
         z = self.terrain.height(xq, y)
         if self.noise_m > 0.0:
@@ -292,8 +354,11 @@ class LookAheadSensor:
             i = np.clip(np.floor(u).astype(int), 0, self._noise.shape[1] - 2)
             frac = u - i
             side = (np.asarray(y) < 0).astype(int)
-            z = z + (1 - frac) * self._noise[side, i] + frac * (
-                self._noise[side, i + 1])
+            z = (
+                z
+                + (1 - frac) * self._noise[side, i]
+                + frac * (self._noise[side, i + 1])
+            )
         return z
 
 
@@ -305,9 +370,15 @@ class PreviewLqrController(LeafSystem):
     road ahead is taken at constant speed along world x (the drive's
     heading), one sample per control period."""
 
-    def __init__(self, sensors: RideSensors, n_state: int,
-                 gains: PreviewGains, ride, look_ahead: LookAheadSensor,
-                 period_s: float):
+    def __init__(
+        self,
+        sensors: RideSensors,
+        n_state: int,
+        gains: PreviewGains,
+        ride,
+        look_ahead: LookAheadSensor,
+        period_s: float,
+    ):
         super().__init__()
         self.sensors = sensors
         self.gains = gains
@@ -325,17 +396,25 @@ class PreviewLqrController(LeafSystem):
         (4, 3) [m])."""
         corner_p, corner_zdot = self.sensors.corners(x)
         wheel_p, wheel_zdot = self.sensors.wheels(x)
-        return np.concatenate([
-            self._fit @ (corner_p[:, 2] - self._corner_static_m),
-            wheel_p[:, 2] - self._wheel_static_m,
-            self._fit @ corner_zdot, wheel_zdot]), corner_p, wheel_p
+        return (
+            np.concatenate(
+                [
+                    self._fit @ (corner_p[:, 2] - self._corner_static_m),
+                    wheel_p[:, 2] - self._wheel_static_m,
+                    self._fit @ corner_zdot,
+                    wheel_zdot,
+                ]
+            ),
+            corner_p,
+            wheel_p,
+        )
 
     def road(self, x: np.ndarray, corner_p, wheel_p) -> np.ndarray:
         """w_(k+j), j = 0 .. N (N + 1, 12), from the look-ahead sensor."""
         speed = float(self.sensors.chassis_velocity(x)[0])
         steps = self.gains.G.shape[0]
         ahead = speed * self.period_s * np.arange(-1, steps + 1)
-        xy = np.vstack([wheel_p[:, :2], corner_p[:, :2]])       # (8, 2)
+        xy = np.vstack([wheel_p[:, :2], corner_p[:, :2]])  # (8, 2)
         X = xy[:, 0][None, :] + ahead[:, None]
         Y = np.broadcast_to(xy[:, 1], X.shape)
         z = self.look_ahead.heights(X, Y, float(wheel_p[:2, 0].max()), speed)

@@ -43,16 +43,19 @@ from pydrake.systems.primitives import (
 from sprayer_drake.scenario.config import ActuatorConfig
 from sprayer_drake.suspension.air_spring import ChassisSuspension
 
-BREAKDOWN_NAMES = ("air_spring_force", "hard_stop_force",
-                   "cylinder_active_force")
+BREAKDOWN_NAMES = (
+    "air_spring_force",
+    "hard_stop_force",
+    "cylinder_active_force",
+)
 """RunLog column stems of the active strut's three force_breakdown blocks;
 the last is the cylinder's (``cylinder_force_C_N``)."""
 
 
 def cylinder_areas_m2(config: ActuatorConfig) -> tuple[float, float]:
     """(cap side, rod side annulus) piston areas [m^2]."""
-    cap = np.pi / 4.0 * config.bore_m ** 2
-    return cap, cap - np.pi / 4.0 * config.rod_m ** 2
+    cap = np.pi / 4.0 * config.bore_m**2
+    return cap, cap - np.pi / 4.0 * config.rod_m**2
 
 
 def whole_periods(duration_s: float, period_s: float) -> int:
@@ -60,8 +63,9 @@ def whole_periods(duration_s: float, period_s: float) -> int:
     is not one (within 1e-6 of a period)."""
     n = duration_s / period_s
     if n < -1e-9 or abs(n - round(n)) > 1e-6:
-        raise ValueError(f"{duration_s} s is not a whole number of "
-                         f"{period_s} s periods")
+        raise ValueError(
+            f"{duration_s} s is not a whole number of {period_s} s periods"
+        )
     return int(round(n))
 
 
@@ -90,12 +94,14 @@ class CylinderLimits:
         at stroke [m] and stroke rate [m/s] (each (4,) or (n, 4))."""
         s = np.asarray(stroke_m, dtype=float)
         v = np.asarray(stroke_rate_m_s, dtype=float)
-        f = np.clip(np.asarray(force_N, dtype=float), -self.pull_max_N,
-                    self.push_max_N)
+        f = np.clip(
+            np.asarray(force_N, dtype=float), -self.pull_max_N, self.push_max_N
+        )
         driving = f * v > 0.0
         speed_ratio = np.abs(v) / self.speed_max_m_s(f)
-        orifice = np.where(driving, np.clip(1.0 - speed_ratio ** 2, 0.0, 1.0),
-                           1.0)
+        orifice = np.where(
+            driving, np.clip(1.0 - speed_ratio**2, 0.0, 1.0), 1.0
+        )
         cap = np.where(f >= 0.0, self.push_max_N, self.pull_max_N)
         f = np.sign(f) * np.minimum(np.abs(f), cap * orifice)
         room = np.clip((self.stroke_m - np.abs(s)) / self.cushion_m, 0.0, 1.0)
@@ -140,8 +146,13 @@ def valve_system(bandwidth_Hz: float, period_s: float) -> LinearSystem:
     output the valve's force [N] (4)."""
     a = np.exp(-2.0 * np.pi * bandwidth_Hz * period_s)
     eye = np.eye(4)
-    return LinearSystem(A=a * eye, B=(1.0 - a) * eye, C=eye,
-                        D=np.zeros((4, 4)), time_period=period_s)
+    return LinearSystem(
+        A=a * eye,
+        B=(1.0 - a) * eye,
+        C=eye,
+        D=np.zeros((4, 4)),
+        time_period=period_s,
+    )
 
 
 def command_delay(control_period_s: float, delay_s: float):
@@ -154,9 +165,13 @@ def command_delay(control_period_s: float, delay_s: float):
     return DiscreteTimeDelay(control_period_s, n, 4)
 
 
-def build_active_suspension(config: ActuatorConfig,
-                            passive: ChassisSuspension, controller,
-                            plant_step_s: float, semi_active: bool = False):
+def build_active_suspension(
+    config: ActuatorConfig,
+    passive: ChassisSuspension,
+    controller,
+    plant_step_s: float,
+    semi_active: bool = False,
+):
     """The ``active_suspension`` diagram: the controller's command sampled
     every ``config.control_period_s`` and delayed by ``config.delay_s``, the
     valve at the plant step, the limited cylinders beside the air springs.
@@ -168,26 +183,34 @@ def build_active_suspension(config: ActuatorConfig,
     cylinder."""
     builder = DiagramBuilder()
     control = builder.AddNamedSystem("active_controller", controller)
-    delay = builder.AddNamedSystem("cylinder_command_delay", command_delay(
-        config.control_period_s, config.delay_s))
-    valve = builder.AddNamedSystem("cylinder_valve", valve_system(
-        config.bandwidth_Hz, plant_step_s))
-    strut = builder.AddNamedSystem("active_struts", ActiveStrut(
-        passive, CylinderLimits(config, semi_active)))
-    total = builder.AddNamedSystem("active_strut_force", MatrixGain(
-        np.hstack([np.eye(4)] * 3)))
-    builder.Connect(control.GetOutputPort("force_command"),
-                    delay.get_input_port())
+    delay = builder.AddNamedSystem(
+        "cylinder_command_delay",
+        command_delay(config.control_period_s, config.delay_s),
+    )
+    valve = builder.AddNamedSystem(
+        "cylinder_valve", valve_system(config.bandwidth_Hz, plant_step_s)
+    )
+    strut = builder.AddNamedSystem(
+        "active_struts",
+        ActiveStrut(passive, CylinderLimits(config, semi_active)),
+    )
+    total = builder.AddNamedSystem(
+        "active_strut_force", MatrixGain(np.hstack([np.eye(4)] * 3))
+    )
+    builder.Connect(
+        control.GetOutputPort("force_command"), delay.get_input_port()
+    )
     builder.Connect(delay.get_output_port(), valve.get_input_port())
-    builder.Connect(valve.get_output_port(),
-                    strut.GetInputPort("valve_force"))
-    builder.Connect(strut.GetOutputPort("force_breakdown"),
-                    total.get_input_port())
+    builder.Connect(valve.get_output_port(), strut.GetInputPort("valve_force"))
+    builder.Connect(
+        strut.GetOutputPort("force_breakdown"), total.get_input_port()
+    )
     builder.ExportInput(strut.GetInputPort("strut_state"), "strut_state")
     builder.ExportInput(control.GetInputPort("plant_state"), "plant_state")
     builder.ExportOutput(total.get_output_port(), "strut_force")
-    builder.ExportOutput(strut.GetOutputPort("force_breakdown"),
-                         "force_breakdown")
+    builder.ExportOutput(
+        strut.GetOutputPort("force_breakdown"), "force_breakdown"
+    )
     diagram = builder.Build()
     diagram.set_name("active_suspension")
     return diagram

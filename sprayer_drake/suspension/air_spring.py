@@ -45,7 +45,8 @@ class AirSpringLaw:
         """Absolute gas pressure at nominal stroke per corner [Pa]."""
         c = self.config
         return c.atmospheric_pressure_Pa + (
-            np.asarray(self.static_load_N) / c.effective_area_m2)
+            np.asarray(self.static_load_N) / c.effective_area_m2
+        )
 
     def area_m2(self, stroke_m):
         c = self.config
@@ -53,8 +54,11 @@ class AirSpringLaw:
 
     def volume_m3(self, stroke_m):
         c = self.config
-        return (c.gas_volume_nominal_m3 + c.effective_area_m2 * stroke_m
-                + 0.5 * c.effective_area_gradient_m * stroke_m ** 2)
+        return (
+            c.gas_volume_nominal_m3
+            + c.effective_area_m2 * stroke_m
+            + 0.5 * c.effective_area_gradient_m * stroke_m**2
+        )
 
     def pressure_Pa(self, stroke_m):
         """Absolute gas pressure [Pa]. Raises if the gas volume vanishes."""
@@ -64,15 +68,19 @@ class AirSpringLaw:
             raise ValueError(
                 "air spring compressed to zero gas volume: stroke "
                 f"{1e3 * np.min(stroke_m):.2f} mm is beyond what the spring "
-                "holds")
-        return self.charge_pressure_Pa * (
-            c.gas_volume_nominal_m3 / volume) ** c.polytropic_exponent
+                "holds"
+            )
+        return (
+            self.charge_pressure_Pa
+            * (c.gas_volume_nominal_m3 / volume) ** c.polytropic_exponent
+        )
 
     def spring_force_N(self, stroke_m):
         """Air spring force along the strut [N] at ``stroke_m`` [m]."""
         c = self.config
         return (self.pressure_Pa(stroke_m) - c.atmospheric_pressure_Pa) * (
-            self.area_m2(stroke_m))
+            self.area_m2(stroke_m)
+        )
 
     def spring_rate_N_m(self, stroke_m):
         """Local stiffness -dF/ds [N/m] (positive for a stable spring)."""
@@ -80,16 +88,19 @@ class AirSpringLaw:
         p = self.pressure_Pa(stroke_m)
         area = self.area_m2(stroke_m)
         dp_ds = -c.polytropic_exponent * p * area / self.volume_m3(stroke_m)
-        return -(dp_ds * area
-                 + (p - c.atmospheric_pressure_Pa)
-                 * c.effective_area_gradient_m)
+        return -(
+            dp_ds * area
+            + (p - c.atmospheric_pressure_Pa) * c.effective_area_gradient_m
+        )
 
     def damper_force_N(self, stroke_rate_m_s):
         """Damper force along the strut [N] at ``stroke_rate_m_s`` [m/s]."""
         c = self.config
-        coefficient = np.where(np.asarray(stroke_rate_m_s) > 0.0,
-                               c.damping_rebound_N_s_m,
-                               c.damping_compression_N_s_m)
+        coefficient = np.where(
+            np.asarray(stroke_rate_m_s) > 0.0,
+            c.damping_rebound_N_s_m,
+            c.damping_compression_N_s_m,
+        )
         return -coefficient * stroke_rate_m_s
 
 
@@ -100,8 +111,9 @@ def hard_stop_force_N(config: HardStopConfig, stroke_m, stroke_rate_m_s):
     k, c, travel = config.stiffness_N_m, config.damping_N_s_m, config.travel_m
     extension = np.minimum(0.0, -k * (s - travel) - c * v)
     compression = np.maximum(0.0, k * (-travel - s) - c * v)
-    return (np.where(s > travel, extension, 0.0)
-            + np.where(s < -travel, compression, 0.0))
+    return np.where(s > travel, extension, 0.0) + np.where(
+        s < -travel, compression, 0.0
+    )
 
 
 class ChassisSuspension(LeafSystem):
@@ -120,9 +132,14 @@ class ChassisSuspension(LeafSystem):
     (the paper's optimization configuration disables both).
     """
 
-    def __init__(self, law: AirSpringLaw, hard_stop: HardStopConfig, *,
-                 air_spring_enabled: bool = True,
-                 hard_stops_enabled: bool = True):
+    def __init__(
+        self,
+        law: AirSpringLaw,
+        hard_stop: HardStopConfig,
+        *,
+        air_spring_enabled: bool = True,
+        hard_stops_enabled: bool = True,
+    ):
         super().__init__()
         self.law = law
         self.hard_stop = hard_stop
@@ -130,14 +147,20 @@ class ChassisSuspension(LeafSystem):
         self.hard_stops_enabled = hard_stops_enabled
         c = law.config
         self._constants = (
-            c.effective_area_m2, c.effective_area_gradient_m,
-            c.gas_volume_nominal_m3, c.polytropic_exponent,
-            c.atmospheric_pressure_Pa, law.charge_pressure_Pa,
-            c.damping_rebound_N_s_m, c.damping_compression_N_s_m)
+            c.effective_area_m2,
+            c.effective_area_gradient_m,
+            c.gas_volume_nominal_m3,
+            c.polytropic_exponent,
+            c.atmospheric_pressure_Pa,
+            law.charge_pressure_Pa,
+            c.damping_rebound_N_s_m,
+            c.damping_compression_N_s_m,
+        )
         self._state_port = self.DeclareVectorInputPort("strut_state", 8)
         self.DeclareVectorOutputPort("strut_force", 4, self._calc_force)
-        self.DeclareVectorOutputPort("force_breakdown", 12,
-                                     self._calc_breakdown)
+        self.DeclareVectorOutputPort(
+            "force_breakdown", 12, self._calc_breakdown
+        )
 
     def forces(self, stroke_m: np.ndarray, stroke_rate_m_s: np.ndarray):
         """(air spring, damper, hard stop) forces [N], each shape (4,) (or
@@ -151,19 +174,20 @@ class ChassisSuspension(LeafSystem):
         zero = np.zeros(s.shape)
         if self.air_spring_enabled:
             A0, A1, V0, n, p_atm, p0, c_reb, c_comp = self._constants
-            volume = V0 + A0 * s + 0.5 * A1 * s ** 2
+            volume = V0 + A0 * s + 0.5 * A1 * s**2
             if volume.min() <= 0.0:
-                self.law.pressure_Pa(s)          # raises, naming the stroke
+                self.law.pressure_Pa(s)  # raises, naming the stroke
             pressure = p0 * (V0 / volume) ** n
             spring = (pressure - p_atm) * (A0 + A1 * s)
             damper = -np.where(v > 0.0, c_reb, c_comp) * v
         else:
             spring, damper = zero, zero
         if self.hard_stops_enabled and (
-                np.abs(s).max() > self.hard_stop.travel_m):
+            np.abs(s).max() > self.hard_stop.travel_m
+        ):
             stops = hard_stop_force_N(self.hard_stop, s, v)
         else:
-            stops = zero        # inside the travel the stops are exactly 0
+            stops = zero  # inside the travel the stops are exactly 0
         return spring, damper, stops
 
     def _evaluate(self, context):

@@ -38,8 +38,11 @@ from pydrake.systems.primitives import (
 
 from sprayer_drake.core.naming import CORNERS
 
-BREAKDOWN_NAMES = ("cylinder_feedforward_force", "cylinder_feedback_force",
-                   "hard_stop_force")
+BREAKDOWN_NAMES = (
+    "cylinder_feedforward_force",
+    "cylinder_feedback_force",
+    "hard_stop_force",
+)
 """RunLog column stems of the three force_breakdown blocks."""
 
 
@@ -55,15 +58,18 @@ class PlanSchedule(LeafSystem):
     decreasing); ``start_s`` the end of the stationary start.
     """
 
-    def __init__(self, plan: pd.DataFrame, plan_x_m: np.ndarray,
-                 start_s: float):
+    def __init__(
+        self, plan: pd.DataFrame, plan_x_m: np.ndarray, start_s: float
+    ):
         super().__init__()
         self._t = plan["time_s"].to_numpy()
-        self._forces = np.column_stack([plan[f"cylinder_force_{c}_N"]
-                                        for c in CORNERS])
+        self._forces = np.column_stack(
+            [plan[f"cylinder_force_{c}_N"] for c in CORNERS]
+        )
         self._ref = np.column_stack(
             [1e-3 * plan[f"stroke_{c}_mm"] for c in CORNERS]
-            + [1e-3 * plan[f"stroke_rate_{c}_mm_s"] for c in CORNERS])
+            + [1e-3 * plan[f"stroke_rate_{c}_mm_s"] for c in CORNERS]
+        )
         moving = self._t > start_s
         self._x0 = float(plan_x_m[0])
         self._moving_x = np.asarray(plan_x_m, float)[moving] - self._x0
@@ -79,43 +85,58 @@ class PlanSchedule(LeafSystem):
         if t <= self._start_s:
             return t
         travelled = x - self._x0
-        return max(self._start_s, float(np.interp(
-            travelled, self._moving_x, self._moving_t)))
+        return max(
+            self._start_s,
+            float(np.interp(travelled, self._moving_x, self._moving_t)),
+        )
 
     def _calc(self, context, output: BasicVector):
-        tp = self.plan_time_s(context.get_time(),
-                              float(self._x_port.Eval(context)[0]))
+        tp = self.plan_time_s(
+            context.get_time(), float(self._x_port.Eval(context)[0])
+        )
         t = self._t
-        k = int(np.clip(np.searchsorted(t, tp, side="right") - 1, 0,
-                        len(t) - 1))
+        k = int(
+            np.clip(np.searchsorted(t, tp, side="right") - 1, 0, len(t) - 1)
+        )
         # the references interpolated linearly between knots k and k + 1,
         # all eight at once (np.interp's formula; this runs every step)
         i = min(k, len(t) - 2)
         dt = min(max(tp - t[i], 0.0), t[i + 1] - t[i])
-        ref = self._ref[i] + (self._ref[i + 1] - self._ref[i]) / (
-            t[i + 1] - t[i]) * dt
+        ref = (
+            self._ref[i]
+            + (self._ref[i + 1] - self._ref[i]) / (t[i + 1] - t[i]) * dt
+        )
         output.SetFromVector(np.concatenate([self._forces[k], ref]))
 
 
 def _limited(builder: DiagramBuilder, force, lo: float, hi: float):
     """``force`` (4) [N] through a Saturation at [lo, hi]."""
-    saturation = builder.AddNamedSystem("cylinder_force_limit", Saturation(
-        np.full(4, lo), np.full(4, hi)))
+    saturation = builder.AddNamedSystem(
+        "cylinder_force_limit", Saturation(np.full(4, lo), np.full(4, hi))
+    )
     builder.Connect(force.get_output_port(), saturation.get_input_port())
     return saturation
 
 
-def build_cylinder_replay(plan: pd.DataFrame, plan_x_m: np.ndarray,
-                          start_s: float, chassis_x_index: int, n_state: int,
-                          kp_N_m: float, kd_N_s_m: float, end_stops=None,
-                          force_range_N: tuple[float, float] | None = None):
+def build_cylinder_replay(
+    plan: pd.DataFrame,
+    plan_x_m: np.ndarray,
+    start_s: float,
+    chassis_x_index: int,
+    n_state: int,
+    kp_N_m: float,
+    kd_N_s_m: float,
+    end_stops=None,
+    force_range_N: tuple[float, float] | None = None,
+):
     """The ``active_cylinders`` diagram: inputs ``strut_state`` (8) and
     ``plant_state`` (n_state; x of the chassis at ``chassis_x_index``),
     outputs ``strut_force`` (4) and ``force_breakdown`` (12: feedforward,
     feedback, end stops) [N].
 
-    ``end_stops``, a :class:`~sprayer_drake.suspension.air_spring.ChassisSuspension`
-    with only its hard stops on, adds the cylinders' end stops (a plan made
+    ``end_stops``, a
+    :class:`~sprayer_drake.suspension.air_spring.ChassisSuspension` with
+    only its hard stops on, adds the cylinders' end stops (a plan made
     for a stroke limit is replayed on hardware with that travel).
 
     ``force_range_N`` (lowest, highest) [N], the plan's force limits, holds
@@ -126,35 +147,49 @@ def build_cylinder_replay(plan: pd.DataFrame, plan_x_m: np.ndarray,
     pick = np.zeros((1, n_state))
     pick[0, chassis_x_index] = 1.0
     chassis_x = builder.AddNamedSystem("chassis_x", MatrixGain(pick))
-    schedule = builder.AddNamedSystem("plan_schedule",
-                                      PlanSchedule(plan, plan_x_m, start_s))
+    schedule = builder.AddNamedSystem(
+        "plan_schedule", PlanSchedule(plan, plan_x_m, start_s)
+    )
     builder.Connect(chassis_x.get_output_port(), schedule.get_input_port())
     mux = builder.AddNamedSystem("cylinder_mux", Multiplexer([12, 8]))
     builder.Connect(schedule.get_output_port(), mux.get_input_port(0))
     K = np.hstack([kp_N_m * np.eye(4), kd_N_s_m * np.eye(4)])
     I, Z = np.eye(4), np.zeros((4, 8))
     total = np.hstack([I, K, -K])
-    breakdown = np.vstack([np.hstack([I, Z, Z]),
-                           np.hstack([np.zeros((4, 4)), K, -K]),
-                           np.zeros((4, 20))])
+    breakdown = np.vstack(
+        [
+            np.hstack([I, Z, Z]),
+            np.hstack([np.zeros((4, 4)), K, -K]),
+            np.zeros((4, 20)),
+        ]
+    )
     force = builder.AddNamedSystem("cylinder_force", MatrixGain(total))
     builder.Connect(mux.get_output_port(), force.get_input_port())
     if force_range_N is None:
-        parts = builder.AddNamedSystem("cylinder_force_breakdown",
-                                       MatrixGain(breakdown))
+        parts = builder.AddNamedSystem(
+            "cylinder_force_breakdown", MatrixGain(breakdown)
+        )
         builder.Connect(mux.get_output_port(), parts.get_input_port())
     else:
         lo, hi = force_range_N
         force = _limited(builder, force, lo, hi)
-        limited = builder.AddNamedSystem("cylinder_limited_mux",
-                                         Multiplexer([12, 4]))
-        builder.Connect(schedule.get_output_port(),
-                        limited.get_input_port(0))
+        limited = builder.AddNamedSystem(
+            "cylinder_limited_mux", Multiplexer([12, 4])
+        )
+        builder.Connect(schedule.get_output_port(), limited.get_input_port(0))
         builder.Connect(force.get_output_port(), limited.get_input_port(1))
-        parts = builder.AddNamedSystem("cylinder_force_breakdown", MatrixGain(
-            np.vstack([np.hstack([I, np.zeros((4, 12))]),
-                       np.hstack([-I, np.zeros((4, 8)), I]),
-                       np.zeros((4, 16))])))
+        parts = builder.AddNamedSystem(
+            "cylinder_force_breakdown",
+            MatrixGain(
+                np.vstack(
+                    [
+                        np.hstack([I, np.zeros((4, 12))]),
+                        np.hstack([-I, np.zeros((4, 8)), I]),
+                        np.zeros((4, 16)),
+                    ]
+                )
+            ),
+        )
         builder.Connect(limited.get_output_port(), parts.get_input_port())
     builder.ExportInput(mux.get_input_port(1), "strut_state")
     builder.ExportInput(chassis_x.get_input_port(), "plant_state")
@@ -165,14 +200,17 @@ def build_cylinder_replay(plan: pd.DataFrame, plan_x_m: np.ndarray,
         stops = builder.AddNamedSystem("cylinder_end_stops", end_stops)
         builder.ConnectInput("strut_state", stops.GetInputPort("strut_state"))
         total_sum = builder.AddNamedSystem("cylinder_force_sum", Adder(2, 4))
-        parts_sum = builder.AddNamedSystem("cylinder_breakdown_sum",
-                                           Adder(2, 12))
+        parts_sum = builder.AddNamedSystem(
+            "cylinder_breakdown_sum", Adder(2, 12)
+        )
         builder.Connect(force.get_output_port(), total_sum.get_input_port(0))
-        builder.Connect(stops.GetOutputPort("strut_force"),
-                        total_sum.get_input_port(1))
+        builder.Connect(
+            stops.GetOutputPort("strut_force"), total_sum.get_input_port(1)
+        )
         builder.Connect(parts.get_output_port(), parts_sum.get_input_port(0))
-        builder.Connect(stops.GetOutputPort("force_breakdown"),
-                        parts_sum.get_input_port(1))
+        builder.Connect(
+            stops.GetOutputPort("force_breakdown"), parts_sum.get_input_port(1)
+        )
         builder.ExportOutput(total_sum.get_output_port(), "strut_force")
         builder.ExportOutput(parts_sum.get_output_port(), "force_breakdown")
     diagram = builder.Build()

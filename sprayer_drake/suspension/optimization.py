@@ -58,11 +58,13 @@ class OptimizationCorner:
     tire_geometries: tuple
 
 
-def add_optimization_subsystem(plant: MultibodyPlant, model: SprayerModel,
-                               config: OptimizationConfig,
-                               strut_load_N: np.ndarray,
-                               gravity_m_s2: float
-                               ) -> dict[str, OptimizationCorner]:
+def add_optimization_subsystem(
+    plant: MultibodyPlant,
+    model: SprayerModel,
+    config: OptimizationConfig,
+    strut_load_N: np.ndarray,
+    gravity_m_s2: float,
+) -> dict[str, OptimizationCorner]:
     """Add the four optimization subsystems to ``plant`` (not finalized).
 
     ``strut_load_N`` (4,) are the baseline's static strut loads: the weight
@@ -74,25 +76,44 @@ def add_optimization_subsystem(plant: MultibodyPlant, model: SprayerModel,
         add_sprayer_package(parser.package_map())
         (instance,) = parser.AddModels(url=OPTIMIZATION_TIRE_URL)
         follower = plant.GetFrameByName("follower", instance)
-        joint = plant.AddJoint(PrismaticJoint(
-            f"optimization_{c}", model.corners[c].corner_frame, follower,
-            [0.0, 0.0, -1.0]))
+        joint = plant.AddJoint(
+            PrismaticJoint(
+                f"optimization_{c}",
+                model.corners[c].corner_frame,
+                follower,
+                [0.0, 0.0, -1.0],
+            )
+        )
         joint.set_default_translation(config.initial_m)
-        actuator = plant.AddJointActuator(f"optimization_{c}", joint,
-                                          config.effort_limit_N)
-        actuator.set_controller_gains(PdControllerGains(
-            p=config.stiffness_N_m, d=config.damping_N_s_m))
+        actuator = plant.AddJointActuator(
+            f"optimization_{c}", joint, config.effort_limit_N
+        )
+        actuator.set_controller_gains(
+            PdControllerGains(p=config.stiffness_N_m, d=config.damping_N_s_m)
+        )
         spindle = model.corners[c].spindle
         mass = float(strut_load_N[i]) / gravity_m_s2
         ballast = plant.AddRigidBody(
-            "rim_ballast", spindle.model_instance(),
-            SpatialInertia(mass, [0.0, 0.0, 0.0], UnitInertia.AxiallySymmetric(
-                BALLAST_RADIUS_M ** 2, 0.5 * BALLAST_RADIUS_M ** 2,
-                [0.0, 1.0, 0.0])))
+            "rim_ballast",
+            spindle.model_instance(),
+            SpatialInertia(
+                mass,
+                [0.0, 0.0, 0.0],
+                UnitInertia.AxiallySymmetric(
+                    BALLAST_RADIUS_M**2,
+                    0.5 * BALLAST_RADIUS_M**2,
+                    [0.0, 1.0, 0.0],
+                ),
+            ),
+        )
         plant.WeldFrames(spindle.body_frame(), ballast.body_frame())
         tire = plant.GetBodyByName("wheel", instance)
         corners[c] = OptimizationCorner(
-            joint=joint, actuator=actuator, tire=tire, ballast=ballast,
+            joint=joint,
+            actuator=actuator,
+            tire=tire,
+            ballast=ballast,
             ballast_mass_kg=mass,
-            tire_geometries=tuple(plant.GetCollisionGeometriesForBody(tire)))
+            tire_geometries=tuple(plant.GetCollisionGeometriesForBody(tire)),
+        )
     return corners

@@ -56,8 +56,7 @@ from sprayer_drake.suspension.cylinder_replay import (
 from sprayer_drake.suspension.cylinder_replay import build_cylinder_replay
 from sprayer_drake.suspension.optimization import add_optimization_subsystem
 
-STRUT_BREAKDOWN_NAMES = ("air_spring_force", "damper_force",
-                         "hard_stop_force")
+STRUT_BREAKDOWN_NAMES = ("air_spring_force", "damper_force", "hard_stop_force")
 """RunLog column stems of the air-spring law's three force_breakdown
 blocks."""
 
@@ -105,16 +104,24 @@ class SuspensionVariant:
 
     def static_loads(self, plant, model: SprayerModel) -> StaticLoads:
         """The static loads of the finalized plant's machine."""
-        return compute_static_loads(plant, plant.CreateDefaultContext(),
-                                    model)
+        return compute_static_loads(plant, plant.CreateDefaultContext(), model)
 
-    def add_strut_forces(self, builder: DiagramBuilder, plant,
-                         model: SprayerModel, static_loads: StaticLoads):
+    def add_strut_forces(
+        self,
+        builder: DiagramBuilder,
+        plant,
+        model: SprayerModel,
+        static_loads: StaticLoads,
+    ):
         """Add and return the force system on the struts."""
         s = self.scenario
-        return builder.AddNamedSystem("chassis_suspension", ChassisSuspension(
-            AirSpringLaw(s.air_spring, static_loads.strut_load_N),
-            s.hard_stop))
+        return builder.AddNamedSystem(
+            "chassis_suspension",
+            ChassisSuspension(
+                AirSpringLaw(s.air_spring, static_loads.strut_load_N),
+                s.hard_stop,
+            ),
+        )
 
     def connect(self, builder: DiagramBuilder, plant, force_system) -> None:
         """Any other connection the variant needs (after the strut forces)."""
@@ -135,14 +142,20 @@ class OptimizedSuspension(SuspensionVariant):
         # (and its ballast) changes the plant
         self._static_loads = baseline_static_loads(s.model_url)
         self.optimization = add_optimization_subsystem(
-            plant, model, s.optimization, self._static_loads.strut_load_N,
-            -plant.gravity_field().gravity_vector()[2])
+            plant,
+            model,
+            s.optimization,
+            self._static_loads.strut_load_N,
+            -plant.gravity_field().gravity_vector()[2],
+        )
 
     @property
     def extra_tires(self):
-        return [(self.optimization[c].tire_geometries,
-                 self.optimization[c].tire) for c in CORNERS
-                if c in self.optimization]
+        return [
+            (self.optimization[c].tire_geometries, self.optimization[c].tire)
+            for c in CORNERS
+            if c in self.optimization
+        ]
 
     def static_loads(self, plant, model):
         return self._static_loads
@@ -151,26 +164,41 @@ class OptimizedSuspension(SuspensionVariant):
         # The paper disables the air spring force and the hard stops: the
         # strut becomes a free-floating cylinder.
         s = self.scenario
-        return builder.AddNamedSystem("chassis_suspension", ChassisSuspension(
-            AirSpringLaw(s.air_spring, static_loads.strut_load_N),
-            s.hard_stop, air_spring_enabled=False, hard_stops_enabled=False))
+        return builder.AddNamedSystem(
+            "chassis_suspension",
+            ChassisSuspension(
+                AirSpringLaw(s.air_spring, static_loads.strut_load_N),
+                s.hard_stop,
+                air_spring_enabled=False,
+                hard_stops_enabled=False,
+            ),
+        )
 
     def connect(self, builder, plant, force_system) -> None:
         for c, corner in self.optimization.items():
             equilibrium = builder.AddNamedSystem(
-                f"optimization_equilibrium_{c}", ConstantVectorSource(
-                    [self.scenario.optimization.equilibrium_m, 0.0]))
-            builder.Connect(equilibrium.get_output_port(),
-                            plant.get_desired_state_input_port(
-                                corner.joint.model_instance()))
+                f"optimization_equilibrium_{c}",
+                ConstantVectorSource(
+                    [self.scenario.optimization.equilibrium_m, 0.0]
+                ),
+            )
+            builder.Connect(
+                equilibrium.get_output_port(),
+                plant.get_desired_state_input_port(
+                    corner.joint.model_instance()
+                ),
+            )
 
 
 def replay_force_range_N(limits) -> tuple[float, float] | None:
     """(lowest, highest) cylinder force [N] the plan was made within
     (``TrajoptLimits``; 0 = no limit), or None if it had no force limit."""
     hi = limits.force_max_N if limits.force_max_N > 0 else np.inf
-    lo = 0.0 if limits.pushes_only else (
-        limits.force_min_N if limits.force_min_N < 0 else -np.inf)
+    lo = (
+        0.0
+        if limits.pushes_only
+        else (limits.force_min_N if limits.force_min_N < 0 else -np.inf)
+    )
     if np.isinf(lo) and np.isinf(hi):
         return None
     return lo, hi
@@ -189,7 +217,8 @@ class CylinderReplaySuspension(SuspensionVariant):
             raise ValueError(
                 "suspension 'trajopt_replay' replays a solved plan: pass "
                 "plan=sprayer_drake.trajopt.optimise_cylinder_forces("
-                "scenario) (simulate() does this itself)")
+                "scenario) (simulate() does this itself)"
+            )
         super().__init__(scenario, plan)
 
     def add_strut_forces(self, builder, plant, model, static_loads):
@@ -200,17 +229,29 @@ class CylinderReplaySuspension(SuspensionVariant):
             end_stops = ChassisSuspension(
                 AirSpringLaw(s.air_spring, static_loads.strut_load_N),
                 dataclasses.replace(s.hard_stop, travel_m=travel),
-                air_spring_enabled=False, hard_stops_enabled=True)
+                air_spring_enabled=False,
+                hard_stops_enabled=True,
+            )
         x_chassis = plant.GetDefaultFloatingBaseBodyPose(
-            model.chassis).translation()[0]
-        cylinders = builder.AddSystem(build_cylinder_replay(
-            self.plan.plan, self.plan.knot_x_m + (x_chassis - s.initial_x_m),
-            s.drive.start_s, model.chassis.floating_positions_start() + 4,
-            plant.num_multibody_states(), s.trajopt.replay_stroke_kp_N_m,
-            s.trajopt.replay_stroke_kd_N_s_m, end_stops,
-            replay_force_range_N(s.trajopt.limits)))
-        builder.Connect(plant.get_state_output_port(),
-                        cylinders.GetInputPort("plant_state"))
+            model.chassis
+        ).translation()[0]
+        cylinders = builder.AddSystem(
+            build_cylinder_replay(
+                self.plan.plan,
+                self.plan.knot_x_m + (x_chassis - s.initial_x_m),
+                s.drive.start_s,
+                model.chassis.floating_positions_start() + 4,
+                plant.num_multibody_states(),
+                s.trajopt.replay_stroke_kp_N_m,
+                s.trajopt.replay_stroke_kd_N_s_m,
+                end_stops,
+                replay_force_range_N(s.trajopt.limits),
+            )
+        )
+        builder.Connect(
+            plant.get_state_output_port(),
+            cylinders.GetInputPort("plant_state"),
+        )
         return cylinders
 
 
@@ -226,17 +267,25 @@ class ActiveSuspension(SuspensionVariant):
     def __init__(self, scenario: Scenario, plan=None):
         super().__init__(scenario, plan)
         self.needs_ride_model = scenario.active.control.controller in (
-            "lqr", "preview_lqr")
+            "lqr",
+            "preview_lqr",
+        )
 
     def add_strut_forces(self, builder, plant, model, static_loads):
         s = self.scenario
         law = AirSpringLaw(s.air_spring, static_loads.strut_load_N)
-        active = builder.AddSystem(build_active_suspension(
-            s.active.actuator, ChassisSuspension(law, s.hard_stop),
-            self._controller(plant, model, law), s.plant.time_step,
-            s.active.control.semi_active))
-        builder.Connect(plant.get_state_output_port(),
-                        active.GetInputPort("plant_state"))
+        active = builder.AddSystem(
+            build_active_suspension(
+                s.active.actuator,
+                ChassisSuspension(law, s.hard_stop),
+                self._controller(plant, model, law),
+                s.plant.time_step,
+                s.active.control.semi_active,
+            )
+        )
+        builder.Connect(
+            plant.get_state_output_port(), active.GetInputPort("plant_state")
+        )
         return active
 
     def _controller(self, plant, model, law):
@@ -244,31 +293,59 @@ class ActiveSuspension(SuspensionVariant):
         sensors = RideSensors(plant, model)
         n = plant.num_multibody_states()
         if c.controller == "lqr":
-            return LqrController(sensors, n, lqr_gain(self.ride, law, c),
-                                 self.ride, self.terrain)
+            return LqrController(
+                sensors,
+                n,
+                lqr_gain(self.ride, law, c),
+                self.ride,
+                self.terrain,
+            )
         if c.controller == "preview_lqr":
             period = self.scenario.active.actuator.control_period_s
-            gains = PreviewGains(self.ride, law, c, period, whole_periods(
-                c.preview_horizon_s, period))
-            return PreviewLqrController(sensors, n, gains, self.ride,
-                                        LookAheadSensor(
-                                            self.terrain, c.preview_range_m,
-                                            c.preview_latency_s,
-                                            c.preview_noise_m,
-                                            c.preview_noise_seed), period)
-        share = {"skyhook": 1.0, "groundhook": 0.0,
-                 "hybrid": c.hybrid_skyhook_share}[c.controller]
-        return DampingHookController(sensors, n, c.skyhook_N_s_m,
-                                     c.groundhook_N_s_m, share)
+            gains = PreviewGains(
+                self.ride,
+                law,
+                c,
+                period,
+                whole_periods(c.preview_horizon_s, period),
+            )
+            return PreviewLqrController(
+                sensors,
+                n,
+                gains,
+                self.ride,
+                LookAheadSensor(
+                    self.terrain,
+                    c.preview_range_m,
+                    c.preview_latency_s,
+                    c.preview_noise_m,
+                    c.preview_noise_seed,
+                ),
+                period,
+            )
+        share = {
+            "skyhook": 1.0,
+            "groundhook": 0.0,
+            "hybrid": c.hybrid_skyhook_share,
+        }[c.controller]
+        return DampingHookController(
+            sensors, n, c.skyhook_N_s_m, c.groundhook_N_s_m, share
+        )
 
 
 SUSPENSION_VARIANTS: dict[str, type[SuspensionVariant]] = {
-    variant.name: variant for variant in (
-        BaselineSuspension, OptimizedSuspension, CylinderReplaySuspension,
-        ActiveSuspension)}
+    variant.name: variant
+    for variant in (
+        BaselineSuspension,
+        OptimizedSuspension,
+        CylinderReplaySuspension,
+        ActiveSuspension,
+    )
+}
 """Every suspension configuration by its ``Scenario.suspension`` name."""
 assert tuple(SUSPENSION_VARIANTS) == SUSPENSIONS, (
-    "the scenario's suspension names and the variants differ")
+    "the scenario's suspension names and the variants differ"
+)
 
 
 def suspension_variant(scenario: Scenario, plan=None) -> SuspensionVariant:

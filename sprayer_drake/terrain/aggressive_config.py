@@ -70,16 +70,21 @@ class AggressiveFieldConfig:
     field (a rolling field of three undulations and two skewed terraces,
     crossed near 17.5 s and 27.5 s at 5.36 m/s)."""
 
-    long_wave: Undulation = field(default_factory=lambda: Undulation(
-        0.25, 45.0, 0.0, 0.3))
-    medium_wave: Undulation = field(default_factory=lambda: Undulation(
-        0.10, 17.0, 30.0, 1.1))
-    short_wave: Undulation = field(default_factory=lambda: Undulation(
-        0.06, 9.0, 12.0, 2.0))
-    first_terrace: Terrace = field(default_factory=lambda: Terrace(
-        crossing_s=17.5, skew_deg=25.0))
-    second_terrace: Terrace = field(default_factory=lambda: Terrace(
-        crossing_s=27.5, skew_deg=-20.0))
+    long_wave: Undulation = field(
+        default_factory=lambda: Undulation(0.25, 45.0, 0.0, 0.3)
+    )
+    medium_wave: Undulation = field(
+        default_factory=lambda: Undulation(0.10, 17.0, 30.0, 1.1)
+    )
+    short_wave: Undulation = field(
+        default_factory=lambda: Undulation(0.06, 9.0, 12.0, 2.0)
+    )
+    first_terrace: Terrace = field(
+        default_factory=lambda: Terrace(crossing_s=17.5, skew_deg=25.0)
+    )
+    second_terrace: Terrace = field(
+        default_factory=lambda: Terrace(crossing_s=27.5, skew_deg=-20.0)
+    )
     level_start_m: float = 8.0
     """The field is level up to this x [m] (the machine initialises on
     level ground)."""

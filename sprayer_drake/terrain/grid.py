@@ -75,7 +75,8 @@ def terrain_proximity_properties() -> ProximityProperties:
         dissipation=0.0,
         point_stiffness=TERRAIN_POINT_STIFFNESS_N_M,
         friction=CoulombFriction(TERRAIN_FRICTION, TERRAIN_FRICTION),
-        properties=props)
+        properties=props,
+    )
     props.AddProperty("material", "relaxation_time", 0.0)
     return props
 
@@ -104,16 +105,26 @@ class GridTerrain:
 
     interpolation_error_m = MESH_ROUNDING_M
 
-    def __init__(self, name: str, xs, ys, z, *, description: str = "",
-                 mesh_half_width_m: float = MESH_HALF_WIDTH_M):
+    def __init__(
+        self,
+        name: str,
+        xs,
+        ys,
+        z,
+        *,
+        description: str = "",
+        mesh_half_width_m: float = MESH_HALF_WIDTH_M,
+    ):
         self.name = name
         self.description = description
         self.xs = np.asarray(xs, dtype=float)
         self.ys = np.asarray(ys, dtype=float)
         self.z = np.asarray(z, dtype=float)
         if self.z.shape != (len(self.xs), len(self.ys)):
-            raise ValueError(f"z has shape {self.z.shape}, expected "
-                             f"({len(self.xs)}, {len(self.ys)})")
+            raise ValueError(
+                f"z has shape {self.z.shape}, expected "
+                f"({len(self.xs)}, {len(self.ys)})"
+            )
         if len(self.xs) < 2 or len(self.ys) < 2:
             raise ValueError("a terrain grid needs at least 2 x 2 nodes")
         if np.any(np.diff(self.xs) <= 0) or np.any(np.diff(self.ys) <= 0):
@@ -128,13 +139,15 @@ class GridTerrain:
         """Surface height z [m] at world (x, y) [m]; numpy arrays in/out."""
         return self.height_and_slope(x, y)[0]
 
-    def height_and_slope(self, x, y
-                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def height_and_slope(
+        self, x, y
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Height z [m] at world (x, y) [m] and the slopes dz/dx, dz/dy [-]
         of the triangle beneath (0 along an axis outside the grid, where
         the height is the nearest edge's)."""
-        x, y = np.broadcast_arrays(np.asarray(x, dtype=float),
-                                   np.asarray(y, dtype=float))
+        x, y = np.broadcast_arrays(
+            np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+        )
         xs, ys, z = self.xs, self.ys, self.z
         xc = np.clip(x, xs[0], xs[-1])
         yc = np.clip(y, ys[0], ys[-1])
@@ -146,9 +159,11 @@ class GridTerrain:
         za, zb = z[i, j], z[i + 1, j]
         zc, zd = z[i + 1, j + 1], z[i, j + 1]
         lower = u + v <= 1.0
-        height = np.where(lower,
-                          za + u * (zb - za) + v * (zd - za),
-                          zc + (1.0 - u) * (zd - zc) + (1.0 - v) * (zb - zc))
+        height = np.where(
+            lower,
+            za + u * (zb - za) + v * (zd - za),
+            zc + (1.0 - u) * (zd - zc) + (1.0 - v) * (zb - zc),
+        )
         inside_x = (x >= xs[0]) & (x <= xs[-1])
         inside_y = (y >= ys[0]) & (y <= ys[-1])
         slope_x = np.where(lower, zb - za, zc - zd) / dx * inside_x
@@ -165,8 +180,9 @@ class GridTerrain:
         """Grid columns j of the contact strip (enclosing |y| <= half width)."""
         hw = self.mesh_half_width_m
         lo = max(0, int(np.searchsorted(self.ys, -hw, side="right")) - 1)
-        hi = min(len(self.ys) - 1, int(np.searchsorted(self.ys, hw,
-                                                       side="left")))
+        hi = min(
+            len(self.ys) - 1, int(np.searchsorted(self.ys, hw, side="left"))
+        )
         return slice(lo, hi + 1)
 
     def mesh_key(self) -> str:
@@ -185,13 +201,20 @@ class GridTerrain:
         if cached_file_is_whole(path):
             return path
         try:
-            write_grid_obj(path, self.xs, self.ys[self.mesh_rows()],
-                           self.z[:, self.mesh_rows()])
+            write_grid_obj(
+                path,
+                self.xs,
+                self.ys[self.mesh_rows()],
+                self.z[:, self.mesh_rows()],
+            )
         except OSError as exc:
             raise InputError(
                 f"cannot write the terrain mesh cache {path.parent} "
                 f"({exc.strerror or exc}); point {CACHE_ENV} at a writable "
-                "folder", source="terrain", field=CACHE_ENV) from None
+                "folder",
+                source="terrain",
+                field=CACHE_ENV,
+            ) from None
         return path
 
     def register(self, plant: MultibodyPlant) -> None:
@@ -199,11 +222,19 @@ class GridTerrain:
         mesh = Mesh(str(self.mesh_path()))
         world = plant.world_body()
         plant.RegisterCollisionGeometry(
-            world, RigidTransform(), mesh, "terrain",
-            terrain_proximity_properties())
+            world,
+            RigidTransform(),
+            mesh,
+            "terrain",
+            terrain_proximity_properties(),
+        )
         plant.RegisterVisualGeometry(
-            world, RigidTransform(), mesh, "terrain_visual",
-            [0.55, 0.45, 0.3, 1.0])
+            world,
+            RigidTransform(),
+            mesh,
+            "terrain_visual",
+            [0.55, 0.45, 0.3, 1.0],
+        )
 
 
 def grid_triangles(nx: int, ny: int) -> np.ndarray:
@@ -215,8 +246,9 @@ def grid_triangles(nx: int, ny: int) -> np.ndarray:
     b = a + ny
     c = b + 1
     d = a + 1
-    return np.concatenate([np.stack([a, b, d], axis=1),
-                           np.stack([b, c, d], axis=1)])
+    return np.concatenate(
+        [np.stack([a, b, d], axis=1), np.stack([b, c, d], axis=1)]
+    )
 
 
 def write_grid_obj(path: Path, xs, ys, z) -> None:
@@ -225,14 +257,17 @@ def write_grid_obj(path: Path, xs, ys, z) -> None:
     vertices = np.column_stack([X.ravel(), Y.ravel(), np.asarray(z).ravel()])
     faces = grid_triangles(len(xs), len(ys)) + 1
     text = io.StringIO()
-    text.write(f"# sprayer_drake terrain surface, {len(vertices)} "
-               f"vertices, {len(faces)} triangles\n")
+    text.write(
+        f"# sprayer_drake terrain surface, {len(vertices)} "
+        f"vertices, {len(faces)} triangles\n"
+    )
     np.savetxt(text, vertices, fmt="v %.6f %.6f %.6f")
     np.savetxt(text, faces, fmt="f %d %d %d")
     data = text.getvalue().encode()
     atomic_write_bytes(path, data)
-    atomic_write_bytes(_digest_path(path),
-                       hashlib.sha256(data).hexdigest().encode())
+    atomic_write_bytes(
+        _digest_path(path), hashlib.sha256(data).hexdigest().encode()
+    )
 
 
 def _digest_path(path: Path) -> Path:
@@ -246,8 +281,10 @@ def cached_file_is_whole(path: Path) -> bool:
     if not (path.is_file() and digest.is_file()):
         return False
     try:
-        return hashlib.sha256(path.read_bytes()).hexdigest() == \
-            digest.read_text().strip()
+        return (
+            hashlib.sha256(path.read_bytes()).hexdigest()
+            == digest.read_text().strip()
+        )
     except OSError:
         return False
 
@@ -260,8 +297,9 @@ def read_obj(path: Path) -> tuple[np.ndarray, np.ndarray]:
             if line.startswith("v "):
                 vertices.append([float(t) for t in line.split()[1:4]])
             elif line.startswith("f "):
-                faces.append([int(t.split("/")[0]) - 1
-                              for t in line.split()[1:4]])
+                faces.append(
+                    [int(t.split("/")[0]) - 1 for t in line.split()[1:4]]
+                )
     return np.array(vertices), np.array(faces)
 
 
@@ -273,8 +311,14 @@ def _triangulated(xa, xb, ys, za, zb, x, y) -> np.ndarray:
     return cell.height(X, Y)
 
 
-def adaptive_grid_lines(height, x_candidates, ys, tolerance_m: float,
-                        x_sub: int = 2, y_sub: int = 4) -> np.ndarray:
+def adaptive_grid_lines(
+    height,
+    x_candidates,
+    ys,
+    tolerance_m: float,
+    x_sub: int = 2,
+    y_sub: int = 4,
+) -> np.ndarray:
     """The x grid lines, a subset of ``x_candidates``, on which the
     triangulated grid over ``ys`` reproduces ``height(x, y)`` within
     ``tolerance_m`` [m] (checked at the candidates, ``x_sub`` points per
@@ -284,11 +328,17 @@ def adaptive_grid_lines(height, x_candidates, ys, tolerance_m: float,
     curves (terrace edges) they are short."""
     x_candidates = np.asarray(x_candidates, dtype=float)
     ys = np.asarray(ys, dtype=float)
-    xf = np.concatenate([np.linspace(a, b, x_sub + 1)[:-1] for a, b in
-                         zip(x_candidates[:-1], x_candidates[1:])]
-                        + [x_candidates[-1:]])
-    yf = np.concatenate([np.linspace(a, b, y_sub + 1)[:-1] for a, b in
-                         zip(ys[:-1], ys[1:])] + [ys[-1:]])
+    xf = np.concatenate(
+        [
+            np.linspace(a, b, x_sub + 1)[:-1]
+            for a, b in zip(x_candidates[:-1], x_candidates[1:])
+        ]
+        + [x_candidates[-1:]]
+    )
+    yf = np.concatenate(
+        [np.linspace(a, b, y_sub + 1)[:-1] for a, b in zip(ys[:-1], ys[1:])]
+        + [ys[-1:]]
+    )
     z_fine = height(xf[:, None], yf[None, :])
     z_nodes = height(x_candidates[:, None], ys[None, :])
     keep, i, n = [0], 0, len(x_candidates)
@@ -296,10 +346,16 @@ def adaptive_grid_lines(height, x_candidates, ys, tolerance_m: float,
         j = i + 1
         while j + 1 < n:
             a, b = x_sub * i, x_sub * (j + 1)
-            approx = _triangulated(x_candidates[i], x_candidates[j + 1], ys,
-                                   z_nodes[i], z_nodes[j + 1], xf[a:b + 1],
-                                   yf)
-            if np.abs(approx - z_fine[a:b + 1]).max() > tolerance_m:
+            approx = _triangulated(
+                x_candidates[i],
+                x_candidates[j + 1],
+                ys,
+                z_nodes[i],
+                z_nodes[j + 1],
+                xf[a : b + 1],
+                yf,
+            )
+            if np.abs(approx - z_fine[a : b + 1]).max() > tolerance_m:
                 break
             j += 1
         keep.append(j)
@@ -318,8 +374,9 @@ class HeightCeiling:
         xs, ys, z = terrain.xs, terrain.ys, terrain.z
         self.tile_m = float(tile_m)
         self.x0, self.y0 = xs[0], ys[0]
-        cell = np.maximum.reduce([z[:-1, :-1], z[1:, :-1], z[:-1, 1:],
-                                  z[1:, 1:]])
+        cell = np.maximum.reduce(
+            [z[:-1, :-1], z[1:, :-1], z[:-1, 1:], z[1:, 1:]]
+        )
         self.nx = max(1, int(np.ceil((xs[-1] - xs[0]) / self.tile_m)))
         self.ny = max(1, int(np.ceil((ys[-1] - ys[0]) / self.tile_m)))
 
@@ -327,14 +384,17 @@ class HeightCeiling:
             edges = origin + self.tile_m * np.arange(n + 1)
             lo = np.searchsorted(lines, edges[:-1], side="right") - 1
             hi = np.searchsorted(lines, edges[1:], side="left")
-            return (np.clip(lo, 0, len(lines) - 2),
-                    np.clip(hi, 1, len(lines) - 1))
+            return (
+                np.clip(lo, 0, len(lines) - 2),
+                np.clip(hi, 1, len(lines) - 1),
+            )
 
         xlo, xhi = cell_ranges(xs, self.x0, self.nx)
         ylo, yhi = cell_ranges(ys, self.y0, self.ny)
         along_x = np.array([cell[a:b].max(axis=0) for a, b in zip(xlo, xhi)])
-        self.bound = np.array([along_x[:, a:b].max(axis=1)
-                               for a, b in zip(ylo, yhi)]).T
+        self.bound = np.array(
+            [along_x[:, a:b].max(axis=1) for a, b in zip(ylo, yhi)]
+        ).T
 
     def __call__(self, x, y) -> np.ndarray:
         """The ceiling [m] over world (x, y) [m]."""

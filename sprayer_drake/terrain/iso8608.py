@@ -12,7 +12,7 @@ from sprayer_drake.terrain.grid import (
 ISO8608_N0 = 0.1
 """Reference spatial frequency [cycles/m]."""
 ISO8608_WAVINESS = 2.0
-ISO8608_GD_N0 = {c: 16e-6 * 4 ** i for i, c in enumerate("ABCDEFGH")}
+ISO8608_GD_N0 = {c: 16e-6 * 4**i for i, c in enumerate("ABCDEFGH")}
 """Gd(n0) [m^3]: the geometric mean of each class (A 16e-6 ... H 262144e-6)."""
 ISO8608_BAND = (0.05, 2.83)
 """Radial spatial-frequency band [cycles/m] (off-road lower limit 0.05)."""
@@ -20,8 +20,9 @@ ISO8608_LENGTH_M = 200.0
 ISO8608_X0_M = -20.0
 
 
-def iso8608_expected_track_psd(n, gd_n0: float, band=ISO8608_BAND,
-                               ky_max: float = np.inf):
+def iso8608_expected_track_psd(
+    n, gd_n0: float, band=ISO8608_BAND, ky_max: float = np.inf
+):
     """One-sided along-track PSD [m^3] of the isotropic band-limited field.
 
     The 2-D spectrum S(k) = Gd(n0)*n0^2 / (4 k^3) for k in the band makes
@@ -33,16 +34,19 @@ def iso8608_expected_track_psd(n, gd_n0: float, band=ISO8608_BAND,
     cross-track grid."""
     n = np.asarray(n, dtype=float)
     iso = gd_n0 * (n / ISO8608_N0) ** (-ISO8608_WAVINESS)
-    ky_lim = np.minimum(np.sqrt(np.clip(band[1] ** 2 - n ** 2, 0, None)),
-                        ky_max)
+    ky_lim = np.minimum(np.sqrt(np.clip(band[1] ** 2 - n**2, 0, None)), ky_max)
     return np.where(n < band[1], iso * ky_lim / np.hypot(n, ky_lim), 0.0)
 
 
-def iso8608(road_class: str, seed: int = 0, *,
-            length_m: float = ISO8608_LENGTH_M,
-            width_m: float = FIELD_WIDTH_M,
-            spacing_m: tuple[float, float] = GRID_SPACING_M,
-            x0_m: float = ISO8608_X0_M) -> GridTerrain:
+def iso8608(
+    road_class: str,
+    seed: int = 0,
+    *,
+    length_m: float = ISO8608_LENGTH_M,
+    width_m: float = FIELD_WIDTH_M,
+    spacing_m: tuple[float, float] = GRID_SPACING_M,
+    x0_m: float = ISO8608_X0_M,
+) -> GridTerrain:
     """A 2-D ISO 8608 field by harmonic superposition.
 
     h(x, y) = sum_k A_k cos(2 pi (kx x + ky y) + phi_k) over the half-plane
@@ -54,8 +58,9 @@ def iso8608(road_class: str, seed: int = 0, *,
     the grid is exactly sum A_k^2 / 2.
     """
     if road_class not in ISO8608_GD_N0:
-        raise ValueError(f"ISO 8608 class must be one of A-H, got "
-                         f"'{road_class}'")
+        raise ValueError(
+            f"ISO 8608 class must be one of A-H, got '{road_class}'"
+        )
     gd_n0 = ISO8608_GD_N0[road_class]
     hx, hy = spacing_m
     nx = int(round(length_m / hx))
@@ -67,12 +72,14 @@ def iso8608(road_class: str, seed: int = 0, *,
     half_plane = (KX > 0) | ((KX == 0) & (KY > 0))
     # leave out the Nyquist bins, whose cosines cannot carry a phase
     inside = (np.abs(KX) < 0.5 / hx) & (np.abs(KY) < 0.5 / hy)
-    in_band = ((k >= ISO8608_BAND[0]) & (k <= ISO8608_BAND[1]) & half_plane
-               & inside)
+    in_band = (
+        (k >= ISO8608_BAND[0]) & (k <= ISO8608_BAND[1]) & half_plane & inside
+    )
     dk = (1.0 / (nx * hx)) * (1.0 / (ny * hy))
     amplitude = np.zeros_like(k)
     amplitude[in_band] = 2.0 * np.sqrt(
-        gd_n0 * ISO8608_N0 ** 2 / (4.0 * k[in_band] ** 3) * dk)
+        gd_n0 * ISO8608_N0**2 / (4.0 * k[in_band] ** 3) * dk
+    )
     rng = np.random.default_rng(seed)
     phases = rng.uniform(0.0, 2.0 * np.pi, size=k.shape)
     spectrum = amplitude * np.exp(1j * phases)
@@ -80,11 +87,15 @@ def iso8608(road_class: str, seed: int = 0, *,
     xs = x0_m + hx * np.arange(nx)
     ys = -0.5 * width_m + hy * np.arange(ny)
     terrain = GridTerrain(
-        f"iso8608:{road_class}:seed={seed}", xs, ys, z,
+        f"iso8608:{road_class}:seed={seed}",
+        xs,
+        ys,
+        z,
         description=f"ISO 8608 class {road_class} (Gd(n0) = "
-                    f"{gd_n0 * 1e6:g}e-6 m^3, geometric mean), waviness 2, "
-                    f"band {ISO8608_BAND[0]}-{ISO8608_BAND[1]} cycles/m, "
-                    f"seed {seed}")
+        f"{gd_n0 * 1e6:g}e-6 m^3, geometric mean), waviness 2, "
+        f"band {ISO8608_BAND[0]}-{ISO8608_BAND[1]} cycles/m, "
+        f"seed {seed}",
+    )
     terrain.harmonic_amplitudes_m = amplitude[in_band]
     terrain.cross_track_nyquist = 0.5 / hy
     return terrain
@@ -92,6 +103,7 @@ def iso8608(road_class: str, seed: int = 0, *,
 
 def parse_iso8608_spec(spec: str) -> tuple[str, int]:
     """``iso8608:D:seed=3`` -> ("D", 3); InputError on anything else."""
+
     def fail(message):
         raise InputError(message, source=spec, field="terrain")
 

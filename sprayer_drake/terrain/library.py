@@ -23,10 +23,15 @@ from sprayer_drake.terrain.grid import (
 def flat() -> GridTerrain:
     """Level ground at z = 0 over x in [-100, 1000] m."""
     xs = [-100.0, 1000.0]
-    ys = [-0.5 * FIELD_WIDTH_M, -MESH_HALF_WIDTH_M, MESH_HALF_WIDTH_M,
-          0.5 * FIELD_WIDTH_M]
-    return GridTerrain("flat", xs, ys, np.zeros((2, 4)),
-                       description="level ground at z = 0")
+    ys = [
+        -0.5 * FIELD_WIDTH_M,
+        -MESH_HALF_WIDTH_M,
+        MESH_HALF_WIDTH_M,
+        0.5 * FIELD_WIDTH_M,
+    ]
+    return GridTerrain(
+        "flat", xs, ys, np.zeros((2, 4)), description="level ground at z = 0"
+    )
 
 
 class FlatBoxTerrain(GridTerrain):
@@ -39,22 +44,32 @@ class FlatBoxTerrain(GridTerrain):
     def register(self, plant) -> None:
         e = self.extent
         box = Box(e.x_max - e.x_min, e.y_max - e.y_min, self.THICKNESS_M)
-        X_WB = RigidTransform([0.5 * (e.x_min + e.x_max),
-                               0.5 * (e.y_min + e.y_max),
-                               -0.5 * self.THICKNESS_M])
+        X_WB = RigidTransform(
+            [
+                0.5 * (e.x_min + e.x_max),
+                0.5 * (e.y_min + e.y_max),
+                -0.5 * self.THICKNESS_M,
+            ]
+        )
         world = plant.world_body()
-        plant.RegisterCollisionGeometry(world, X_WB, box, "terrain",
-                                        terrain_proximity_properties())
-        plant.RegisterVisualGeometry(world, X_WB, box, "terrain_visual",
-                                     [0.55, 0.45, 0.3, 1.0])
+        plant.RegisterCollisionGeometry(
+            world, X_WB, box, "terrain", terrain_proximity_properties()
+        )
+        plant.RegisterVisualGeometry(
+            world, X_WB, box, "terrain_visual", [0.55, 0.45, 0.3, 1.0]
+        )
 
 
 def flat_box() -> FlatBoxTerrain:
     """Level ground at z = 0 as a rigid Box (see FlatBoxTerrain)."""
     f = flat()
-    return FlatBoxTerrain("flat_box", f.xs, f.ys, f.z,
-                          description="level ground at z = 0, a rigid box")
-
+    return FlatBoxTerrain(
+        "flat_box",
+        f.xs,
+        f.ys,
+        f.z,
+        description="level ground at z = 0, a rigid box",
+    )
 
 
 # The single ramp (paper figure 1)
@@ -67,8 +82,9 @@ RAMP_PLATEAU_M = RAMP_LENGTH_M - 2 * RAMP_RUN_M
 """Flat top: 3.9424 m."""
 RAMP_SPEED_M_S = 4.47
 RAMP_CONTACT_TIME_S = 11.0
-RAMP_FOOT_X_M = float(FRONT_AXLE_X_M + distance_travelled_m(
-    RAMP_CONTACT_TIME_S, RAMP_SPEED_M_S))
+RAMP_FOOT_X_M = float(
+    FRONT_AXLE_X_M + distance_travelled_m(RAMP_CONTACT_TIME_S, RAMP_SPEED_M_S)
+)
 """Where the up-incline starts: under the FR wheel centre 11 s into the run
 (20.16 m travelled after 5 s still and a 1.5 m/s^2 launch to 4.47 m/s)."""
 RAMP_Y_M = (-2.05, -1.00)
@@ -83,20 +99,43 @@ def single_ramp() -> GridTerrain:
     """The paper's single ramp (figure 1): 355.6 mm high, 10,089.2 mm long,
     6.6 deg inclines, under the right-side wheels only."""
     x0 = RAMP_FOOT_X_M
-    xs = np.array([-100.0, x0, x0 + RAMP_RUN_M, x0 + RAMP_RUN_M +
-                   RAMP_PLATEAU_M, x0 + RAMP_LENGTH_M, 1000.0])
+    xs = np.array(
+        [
+            -100.0,
+            x0,
+            x0 + RAMP_RUN_M,
+            x0 + RAMP_RUN_M + RAMP_PLATEAU_M,
+            x0 + RAMP_LENGTH_M,
+            1000.0,
+        ]
+    )
     profile = np.array([0.0, 0.0, RAMP_HEIGHT_M, RAMP_HEIGHT_M, 0.0, 0.0])
     y_out, y_in = RAMP_Y_M
-    ys = np.array([-0.5 * FIELD_WIDTH_M, -MESH_HALF_WIDTH_M,
-                   y_out - RAMP_SIDE_M, y_out, y_in, y_in + RAMP_SIDE_M,
-                   MESH_HALF_WIDTH_M, 0.5 * FIELD_WIDTH_M])
+    ys = np.array(
+        [
+            -0.5 * FIELD_WIDTH_M,
+            -MESH_HALF_WIDTH_M,
+            y_out - RAMP_SIDE_M,
+            y_out,
+            y_in,
+            y_in + RAMP_SIDE_M,
+            MESH_HALF_WIDTH_M,
+            0.5 * FIELD_WIDTH_M,
+        ]
+    )
     on_ramp = (ys >= y_out) & (ys <= y_in)
     z = np.outer(profile, on_ramp.astype(float))
     return GridTerrain(
-        "single_ramp", xs, ys, z,
-        description=(f"trapezoid ramp {RAMP_HEIGHT_M * 1e3:.1f} mm high, "
-                     f"{RAMP_LENGTH_M * 1e3:.1f} mm long, {RAMP_ANGLE_DEG} deg,"
-                     f" foot at x = {x0:.2f} m, y {y_out}..{y_in} m"))
+        "single_ramp",
+        xs,
+        ys,
+        z,
+        description=(
+            f"trapezoid ramp {RAMP_HEIGHT_M * 1e3:.1f} mm high, "
+            f"{RAMP_LENGTH_M * 1e3:.1f} mm long, {RAMP_ANGLE_DEG} deg,"
+            f" foot at x = {x0:.2f} m, y {y_out}..{y_in} m"
+        ),
+    )
 
 
 # A bank under the right boom tip: the scripted obstacle of a boom strike
@@ -119,22 +158,46 @@ def boom_strike_bank() -> GridTerrain:
     strike and a breakaway, with the main wing and the wheels on flat
     ground."""
     x0 = BANK_FACE_X_M
-    xs = np.array([-100.0, x0, x0 + BANK_FACE_RUN_M,
-                   x0 + BANK_FACE_RUN_M + BANK_TOP_M,
-                   x0 + 2 * BANK_FACE_RUN_M + BANK_TOP_M, 1000.0])
+    xs = np.array(
+        [
+            -100.0,
+            x0,
+            x0 + BANK_FACE_RUN_M,
+            x0 + BANK_FACE_RUN_M + BANK_TOP_M,
+            x0 + 2 * BANK_FACE_RUN_M + BANK_TOP_M,
+            1000.0,
+        ]
+    )
     profile = np.array([0.0, 0.0, BANK_HEIGHT_M, BANK_HEIGHT_M, 0.0, 0.0])
-    ys = np.array([-0.5 * FIELD_WIDTH_M, BANK_INNER_Y_M - 0.05,
-                   BANK_INNER_Y_M, -MESH_HALF_WIDTH_M, MESH_HALF_WIDTH_M,
-                   0.5 * FIELD_WIDTH_M])
+    ys = np.array(
+        [
+            -0.5 * FIELD_WIDTH_M,
+            BANK_INNER_Y_M - 0.05,
+            BANK_INNER_Y_M,
+            -MESH_HALF_WIDTH_M,
+            MESH_HALF_WIDTH_M,
+            0.5 * FIELD_WIDTH_M,
+        ]
+    )
     z = np.outer(profile, (ys <= BANK_INNER_Y_M - 0.05).astype(float))
     return GridTerrain(
-        "boom_strike_bank", xs, ys, z,
-        description=(f"flat, with a {BANK_HEIGHT_M:g} m bank (45 deg faces) "
-                     f"from x = {x0:g} m outboard of y = {BANK_INNER_Y_M:g} m"
-                     ", under the right boom's outer section"))
+        "boom_strike_bank",
+        xs,
+        ys,
+        z,
+        description=(
+            f"flat, with a {BANK_HEIGHT_M:g} m bank (45 deg faces) "
+            f"from x = {x0:g} m outboard of y = {BANK_INNER_Y_M:g} m"
+            ", under the right boom's outer section"
+        ),
+    )
 
 
-NAMED_TERRAINS = {"flat": flat, "flat_box": flat_box,
-                  "single_ramp": single_ramp, "aggressive": aggressive,
-                  "boom_strike_bank": boom_strike_bank}
+NAMED_TERRAINS = {
+    "flat": flat,
+    "flat_box": flat_box,
+    "single_ramp": single_ramp,
+    "aggressive": aggressive,
+    "boom_strike_bank": boom_strike_bank,
+}
 """Terrains a spec names by a word, each a function of no arguments."""

@@ -25,10 +25,14 @@ AGGRESSIVE_GRID_KEYS = ("dx_m", "dy_m")
 """Optional grid of a ``kind: aggressive`` file (both: a uniform grid of
 that spacing [m]; neither: the adaptive grid)."""
 YAML_KEYS = {
-    "flat": {"kind"}, "flat_box": {"kind"}, "single_ramp": {"kind"},
-    "aggressive": {"kind", *AGGRESSIVE_GRID_KEYS,
-                   *(f.name for f in dataclasses.fields(
-                       AggressiveFieldConfig))},
+    "flat": {"kind"},
+    "flat_box": {"kind"},
+    "single_ramp": {"kind"},
+    "aggressive": {
+        "kind",
+        *AGGRESSIVE_GRID_KEYS,
+        *(f.name for f in dataclasses.fields(AggressiveFieldConfig)),
+    },
     "iso8608": {"kind", "class", "seed", "length_m", "width_m"},
     "heightmap": {"kind", "file"},
 }
@@ -52,37 +56,51 @@ def read_heightmap_csv(path: Path) -> GridTerrain:
                 try:
                     header[key.strip()] = float(value)
                 except ValueError:
-                    raise _error(f"line {number}: header {key.strip()} "
-                                 f"is not a number", str(path))
+                    raise _error(
+                        f"line {number}: header {key.strip()} is not a number",
+                        str(path),
+                    )
             continue
         try:
             values = [float(v) for v in text.split(",")]
         except ValueError:
-            raise _error(f"line {number}: not a comma-separated row of "
-                         "numbers", str(path))
+            raise _error(
+                f"line {number}: not a comma-separated row of numbers",
+                str(path),
+            )
         if rows and len(values) != len(rows[0]):
-            raise _error(f"line {number}: ragged row, {len(values)} "
-                         f"values where the first row has {len(rows[0])}",
-                         str(path))
+            raise _error(
+                f"line {number}: ragged row, {len(values)} "
+                f"values where the first row has {len(rows[0])}",
+                str(path),
+            )
         if not all(np.isfinite(values)):
-            raise _error(f"line {number}: NaN or infinite height",
-                         str(path))
+            raise _error(f"line {number}: NaN or infinite height", str(path))
         rows.append(values)
     missing = [k for k in HEIGHTMAP_KEYS if k not in header]
     if missing:
-        raise _error(f"header lacks {', '.join(missing)} (need '# key: value'"
-                     f" lines for {', '.join(HEIGHTMAP_KEYS)})", str(path))
+        raise _error(
+            f"header lacks {', '.join(missing)} (need '# key: value'"
+            f" lines for {', '.join(HEIGHTMAP_KEYS)})",
+            str(path),
+        )
     if header["dx_m"] <= 0 or header["dy_m"] <= 0:
         raise _error("dx_m and dy_m must be > 0", str(path))
     if len(rows) < 2 or len(rows[0]) < 2:
-        raise _error("a heightmap needs at least 2 rows and 2 columns",
-                     str(path))
+        raise _error(
+            "a heightmap needs at least 2 rows and 2 columns", str(path)
+        )
     z_yx = np.array(rows)
     ny, nx = z_yx.shape
     xs = header["x0_m"] + header["dx_m"] * np.arange(nx)
     ys = header["y0_m"] + header["dy_m"] * np.arange(ny)
-    return GridTerrain(f"heightmap:{path.name}", xs, ys, z_yx.T,
-                       description=f"heightmap {path}")
+    return GridTerrain(
+        f"heightmap:{path.name}",
+        xs,
+        ys,
+        z_yx.T,
+        description=f"heightmap {path}",
+    )
 
 
 def read_terrain_data(path: Path) -> dict:
@@ -92,23 +110,33 @@ def read_terrain_data(path: Path) -> dict:
         raise _error("a terrain file is a mapping with a 'kind'", str(path))
     kind = data["kind"]
     if not isinstance(kind, str) or kind not in YAML_KEYS:
-        raise _error(f"unknown kind '{kind}' (known: "
-                     f"{', '.join(YAML_KEYS)})", str(path), "kind")
+        raise _error(
+            f"unknown kind '{kind}' (known: {', '.join(YAML_KEYS)})",
+            str(path),
+            "kind",
+        )
     unknown = sorted(map(str, set(data) - YAML_KEYS[kind]))
     if unknown:
-        raise _error(f"unknown field for kind {kind} (known: "
-                     f"{', '.join(sorted(YAML_KEYS[kind]))})", str(path),
-                     unknown[0])
+        raise _error(
+            f"unknown field for kind {kind} (known: "
+            f"{', '.join(sorted(YAML_KEYS[kind]))})",
+            str(path),
+            unknown[0],
+        )
     return data
 
 
 def aggressive_config_of(data: dict, source: str) -> AggressiveFieldConfig:
     """The field parameters of a ``kind: aggressive`` terrain mapping,
     checked (InputError naming the field)."""
-    fields = {k: v for k, v in data.items() if k not in AGGRESSIVE_GRID_KEYS
-              and k != "kind"}
-    config = load_typed(AggressiveFieldConfig, fields, source,
-                        AggressiveFieldConfig())
+    fields = {
+        k: v
+        for k, v in data.items()
+        if k not in AGGRESSIVE_GRID_KEYS and k != "kind"
+    }
+    config = load_typed(
+        AggressiveFieldConfig, fields, source, AggressiveFieldConfig()
+    )
     fault = check_aggressive_config(config)
     if fault is not None:
         raise _error(fault[1], source, fault[0])
@@ -124,28 +152,34 @@ def _grid_of(data: dict, source: str) -> tuple[float, float] | None:
     for key, default in zip(AGGRESSIVE_GRID_KEYS, GRID_SPACING_M):
         value = as_number(data.get(key, default))
         if value is None or not MIN_SPACING_M <= value <= 5.0:
-            raise _error(f"must lie in [{MIN_SPACING_M:g}, 5] m, got "
-                         f"{brief(data.get(key))}", source, key)
+            raise _error(
+                f"must lie in [{MIN_SPACING_M:g}, 5] m, got "
+                f"{brief(data.get(key))}",
+                source,
+                key,
+            )
         spacing.append(value)
     return tuple(spacing)
 
 
-def read_terrain_yaml(path: Path,
-                      spacing_m: tuple[float, float] | None = None
-                      ) -> GridTerrain:
+def read_terrain_yaml(
+    path: Path, spacing_m: tuple[float, float] | None = None
+) -> GridTerrain:
     """The terrain a terrain YAML file describes; ``spacing_m`` (dx, dy)
     [m] puts a ``kind: aggressive`` field on a uniform grid (as its own
     ``dx_m``/``dy_m`` would)."""
     data = read_terrain_data(path)
     kind = data["kind"]
     if spacing_m is not None and kind != "aggressive":
-        raise _error(f"grid options apply to kind aggressive, not {kind}",
-                     str(path))
+        raise _error(
+            f"grid options apply to kind aggressive, not {kind}", str(path)
+        )
     if kind == "aggressive":
         config = aggressive_config_of(data, str(path))
         spacing = spacing_m or _grid_of(data, str(path))
-        name = path.stem + (f":dx={spacing[0]:g}:dy={spacing[1]:g}"
-                            if spacing else "")
+        name = path.stem + (
+            f":dx={spacing[0]:g}:dy={spacing[1]:g}" if spacing else ""
+        )
         return aggressive(spacing, config=config, name=name)
     if kind in NAMED_TERRAINS:
         return NAMED_TERRAINS[kind]()
@@ -154,8 +188,9 @@ def read_terrain_yaml(path: Path,
             raise _error("heightmap needs 'file'", str(path), "file")
         csv = (path.parent / str(data["file"])).resolve()
         if not csv.is_file():
-            raise _error(f"heightmap file does not exist ({csv})", str(path),
-                         "file")
+            raise _error(
+                f"heightmap file does not exist ({csv})", str(path), "file"
+            )
         return read_heightmap_csv(csv)
     road_class = str(data.get("class", ""))
     spec = f"iso8608:{road_class}:seed={data.get('seed', 0)}"
@@ -164,9 +199,16 @@ def read_terrain_yaml(path: Path,
     for key, largest in (("length_m", 2000.0), ("width_m", 200.0)):
         if key in data:
             value = data[key]
-            if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                    or not 0 < value <= largest:
-                raise _error(f"must be a number of metres in (0, {largest:g}]"
-                             f", got {brief(value)}", str(path), key)
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, (int, float))
+                or not 0 < value <= largest
+            ):
+                raise _error(
+                    f"must be a number of metres in (0, {largest:g}]"
+                    f", got {brief(value)}",
+                    str(path),
+                    key,
+                )
             kwargs[key] = float(value)
     return iso8608(road_class, seed, **kwargs)

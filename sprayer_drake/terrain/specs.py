@@ -86,36 +86,48 @@ def _builder(spec: str, aggressive_config: AggressiveFieldConfig | None):
         road_class, seed = parse_iso8608_spec(spec)
         return lambda: iso8608(road_class, seed)
     shipped = shipped_file("terrain", base)
-    if shipped is not None or spec.endswith((".yaml", ".yml", ".csv")) \
-            or "/" in spec:
+    if (
+        shipped is not None
+        or spec.endswith((".yaml", ".yml", ".csv"))
+        or "/" in spec
+    ):
         path = shipped or Path(spec)
         if shipped is None and not path.is_file():
             raise _error("terrain file does not exist", spec)
         if path.suffix == ".csv":
             return lambda: read_heightmap_csv(path)
-        spacing = parse_aggressive_spec(spec) if shipped and options \
-            else None
-        if config != DESIGNED and \
-                read_terrain_data(path).get("kind") == "aggressive":
-            raise _error("the field's parameters are the file's: set them "
-                         "there or in the scenario's aggressive_terrain, "
-                         "not both (aggressive_terrain goes with terrain: "
-                         "aggressive)", spec)
+        spacing = parse_aggressive_spec(spec) if shipped and options else None
+        if (
+            config != DESIGNED
+            and read_terrain_data(path).get("kind") == "aggressive"
+        ):
+            raise _error(
+                "the field's parameters are the file's: set them "
+                "there or in the scenario's aggressive_terrain, "
+                "not both (aggressive_terrain goes with terrain: "
+                "aggressive)",
+                spec,
+            )
         return lambda: read_terrain_yaml(path, spacing)
-    raise _error(f"unknown terrain '{spec}' (known: "
-                 f"{', '.join([*NAMED_TERRAINS, *shipped_names('terrain')])}"
-                 ", iso8608:<A-H>[:seed=N], or a .yaml/.csv file)", None)
+    raise _error(
+        f"unknown terrain '{spec}' (known: "
+        f"{', '.join([*NAMED_TERRAINS, *shipped_names('terrain')])}"
+        ", iso8608:<A-H>[:seed=N], or a .yaml/.csv file)",
+        None,
+    )
 
 
-def validate_terrain_spec(spec: str, aggressive_config:
-                          AggressiveFieldConfig | None = None) -> None:
+def validate_terrain_spec(
+    spec: str, aggressive_config: AggressiveFieldConfig | None = None
+) -> None:
     """Raise InputError unless ``spec`` can name a terrain (files are read
     when the terrain is loaded)."""
     _builder(spec, aggressive_config)
 
 
-def load_terrain(spec: str, aggressive_config:
-                 AggressiveFieldConfig | None = None) -> GridTerrain:
+def load_terrain(
+    spec: str, aggressive_config: AggressiveFieldConfig | None = None
+) -> GridTerrain:
     """Build the terrain ``spec`` names; ``aggressive_config`` is the field
     that ``aggressive`` (and ``aggressive:dx=..:dy=..``) means (default: the
     designed one). InputError for a bad spec or file."""

@@ -22,6 +22,11 @@ from sprayer_drake.trajopt.ride_model import (
     ride_model_from_scenario,
 )
 
-__all__ = ["CylinderForceProblem", "RideModel", "TrajoptInfeasible",
-           "TrajoptResult", "optimise_cylinder_forces",
-           "ride_model_from_scenario"]
+__all__ = [
+    "CylinderForceProblem",
+    "RideModel",
+    "TrajoptInfeasible",
+    "TrajoptResult",
+    "optimise_cylinder_forces",
+    "ride_model_from_scenario",
+]

@@ -80,14 +80,20 @@ class TrajoptResult:
 
     def summary(self) -> dict:
         """JSON-ready facts of the solve (for run.json and reports)."""
-        return {"knot_period_s": self.knot_period_s, "solver": self.solver,
-                "build_s": self.build_s, "solve_s": self.solve_s,
-                "n_variables": self.n_variables, "cost": dict(self.cost),
-                "limits": dict(self.limits),
-                "corner_height_rms_mm": self.corner_height_rms_mm()}
+        return {
+            "knot_period_s": self.knot_period_s,
+            "solver": self.solver,
+            "build_s": self.build_s,
+            "solve_s": self.solve_s,
+            "n_variables": self.n_variables,
+            "cost": dict(self.cost),
+            "limits": dict(self.limits),
+            "corner_height_rms_mm": self.corner_height_rms_mm(),
+        }
 
-    def corner_height_rms_mm(self, nominal_mm: float = CORNER_HEIGHT_TARGET_MM
-                             ) -> float:
+    def corner_height_rms_mm(
+        self, nominal_mm: float = CORNER_HEIGHT_TARGET_MM
+    ) -> float:
         """RMS of every corner's height error over the plan [mm]."""
         return corner_height_rms_mm(self.plan, target_mm=nominal_mm)
 
@@ -112,9 +118,14 @@ class CylinderForceProblem:
     terrain spec); tests pass synthetic ones.
     """
 
-    def __init__(self, scenario: Scenario, *, ride: RideModel | None = None,
-                 terrain: GridTerrain | None = None,
-                 road: RoadInputs | None = None):
+    def __init__(
+        self,
+        scenario: Scenario,
+        *,
+        ride: RideModel | None = None,
+        terrain: GridTerrain | None = None,
+        road: RoadInputs | None = None,
+    ):
         self.scenario = scenario
         self.config: TrajoptConfig = scenario.trajopt
         self.ride = ride or ride_model_from_scenario(scenario)
@@ -136,11 +147,17 @@ class CylinderForceProblem:
         # at its midpoint value over each interval).
         t = np.arange(2 * self.n + 1) * (0.5 * self.dt)
         return road_inputs(
-            terrain, t, initial_x_m=s.initial_x_m, strut_xy_m=r.strut_xy_m,
-            corner_xy_m=r.corner_xy_m, tire_radius_m=r.tire_radius_m,
-            tire_width_m=r.tire_width_m, speed_m_s=s.speed_m_s,
+            terrain,
+            t,
+            initial_x_m=s.initial_x_m,
+            strut_xy_m=r.strut_xy_m,
+            corner_xy_m=r.corner_xy_m,
+            tire_radius_m=r.tire_radius_m,
+            tire_width_m=r.tire_width_m,
+            speed_m_s=s.speed_m_s,
             start_s=s.drive.start_s,
-            acceleration_m_s2=s.drive.acceleration_m_s2)
+            acceleration_m_s2=s.drive.acceleration_m_s2,
+        )
 
     def _reference_level_m(self) -> float:
         """Ground level of the design pose: the mean ground under the wheels
@@ -155,8 +172,10 @@ class CylinderForceProblem:
         mid = road[1::2]
         rate = (road[2::2] - road[0:-1:2]) / self.dt
         moment = self.ride.drive_pitch_moment_N_m(
-            self.road.acceleration_m_s2[1::2], self.road.speed_m_s[1::2],
-            self.road.grade[1::2])
+            self.road.acceleration_m_s2[1::2],
+            self.road.speed_m_s[1::2],
+            self.road.grade[1::2],
+        )
         return np.column_stack([mid, rate, moment])
 
     def corner_targets(self) -> np.ndarray:
@@ -192,10 +211,11 @@ class CylinderForceProblem:
         Ad_coo, Bd_coo = sp.coo_matrix(Ad), sp.coo_matrix(Bd)
         for k in range(n):
             r0 = k * NX
-            I.extend(r0 + np.arange(NX)); J.extend((k + 1) * NX
-                                                   + np.arange(NX))
+            I.extend(r0 + np.arange(NX))
+            J.extend((k + 1) * NX + np.arange(NX))
             V.extend(np.ones(NX))
-            I.extend(r0 + Ad_coo.row); J.extend(k * NX + Ad_coo.col)
+            I.extend(r0 + Ad_coo.row)
+            J.extend(k * NX + Ad_coo.col)
             V.extend(-Ad_coo.data)
             I.extend(r0 + Bd_coo.row)
             J.extend((n + 1) * NX + k * NU + Bd_coo.col)
@@ -206,28 +226,34 @@ class CylinderForceProblem:
         prog.AddLinearEqualityConstraint(Aeq, beq, all_vars)
 
         # Cost: corner heights, force, force rate, seat acceleration.
-        Cc = self.ride.corner_heave_matrix                  # (4, 3)
+        Cc = self.ride.corner_heave_matrix  # (4, 3)
         target = self.corner_targets()
-        Ch = Cc * MM / c.height_scale_m        # error / scale per state MM
+        Ch = Cc * MM / c.height_scale_m  # error / scale per state MM
         Qh = 2.0 * Ch.T @ Ch
         for k in range(1, n + 1):
             tk = target[k] / c.height_scale_m
-            prog.AddQuadraticCost(Qh, -2.0 * Ch.T @ tk, float(tk @ tk),
-                                  X[k, :3], is_convex=True)
+            prog.AddQuadraticCost(
+                Qh, -2.0 * Ch.T @ tk, float(tk @ tk), X[k, :3], is_convex=True
+            )
         wf = c.force_weight * (KN / c.force_scale_N) ** 2
         wr = c.force_rate_weight * (KN / (dt * c.force_rate_scale_N_s)) ** 2
         D = np.hstack([-np.eye(NU), np.eye(NU)])
         Qr = 2.0 * wr * D.T @ D
         for k in range(n):
-            prog.AddQuadraticCost(2.0 * wf * np.eye(NU), np.zeros(NU),
-                                  U[k], is_convex=True)
+            prog.AddQuadraticCost(
+                2.0 * wf * np.eye(NU), np.zeros(NU), U[k], is_convex=True
+            )
             if k == 0:
-                prog.AddQuadraticCost(2.0 * wr * np.eye(NU), np.zeros(NU),
-                                      U[0], is_convex=True)
+                prog.AddQuadraticCost(
+                    2.0 * wr * np.eye(NU), np.zeros(NU), U[0], is_convex=True
+                )
             else:
-                prog.AddQuadraticCost(Qr, np.zeros(2 * NU),
-                                      np.concatenate([U[k - 1], U[k]]),
-                                      is_convex=True)
+                prog.AddQuadraticCost(
+                    Qr,
+                    np.zeros(2 * NU),
+                    np.concatenate([U[k - 1], U[k]]),
+                    is_convex=True,
+                )
         if c.cab_acceleration_weight > 0:
             # seat acceleration (x, y, z) over an interval from the rates of
             # (z, phi, theta) at its two ends [m/s^2]
@@ -236,9 +262,11 @@ class CylinderForceProblem:
             Qa = 2.0 * c.cab_acceleration_weight * a.T @ a
             for k in range(n):
                 prog.AddQuadraticCost(
-                    Qa, np.zeros(6), np.concatenate([X[k, 7:10],
-                                                     X[k + 1, 7:10]]),
-                    is_convex=True)
+                    Qa,
+                    np.zeros(6),
+                    np.concatenate([X[k, 7:10], X[k + 1, 7:10]]),
+                    is_convex=True,
+                )
         limits = self._add_limits(prog, X, U, w, without)
         return prog, X, U, limits
 
@@ -250,11 +278,27 @@ class CylinderForceProblem:
         T = r.stroke_matrix()
         out = []
         if lim.stroke_m > 0:
-            out.append(("stroke_m", lim.stroke_m, T[:, :7], -lim.stroke_m,
-                        lim.stroke_m, "q"))
+            out.append(
+                (
+                    "stroke_m",
+                    lim.stroke_m,
+                    T[:, :7],
+                    -lim.stroke_m,
+                    lim.stroke_m,
+                    "q",
+                )
+            )
         if lim.stroke_rate_m_s > 0:
-            out.append(("stroke_rate_m_s", lim.stroke_rate_m_s, T[:, :7],
-                        -lim.stroke_rate_m_s, lim.stroke_rate_m_s, "v"))
+            out.append(
+                (
+                    "stroke_rate_m_s",
+                    lim.stroke_rate_m_s,
+                    T[:, :7],
+                    -lim.stroke_rate_m_s,
+                    lim.stroke_rate_m_s,
+                    "v",
+                )
+            )
         F0 = r.strut_static_load_N
         lo = np.full(NU, -np.inf)
         hi = np.full(NU, np.inf)
@@ -265,14 +309,21 @@ class CylinderForceProblem:
         elif lim.force_min_N < 0:
             lo = (lim.force_min_N - F0) / KN
         if np.isfinite(lo).any() or np.isfinite(hi).any():
-            name = "force_max_N" if lim.force_max_N > 0 else (
-                "pushes_only" if lim.pushes_only else "force_min_N")
-            value = lim.force_max_N if lim.force_max_N > 0 else (
-                0.0 if lim.pushes_only else lim.force_min_N)
+            name = (
+                "force_max_N"
+                if lim.force_max_N > 0
+                else ("pushes_only" if lim.pushes_only else "force_min_N")
+            )
+            value = (
+                lim.force_max_N
+                if lim.force_max_N > 0
+                else (0.0 if lim.pushes_only else lim.force_min_N)
+            )
             out.append((name, value, np.eye(NU), lo, hi, "u"))
         if lim.tire_contact:
-            out.append(("tire_contact", lim.tire_load_min_N, None, None, None,
-                        "tire"))
+            out.append(
+                ("tire_contact", lim.tire_load_min_N, None, None, None, "tire")
+            )
         return out
 
     def _add_limits(self, prog, X, U, w, without: set):
@@ -293,18 +344,21 @@ class CylinderForceProblem:
                 Mq[:, 3:7] = -k_t * np.eye(4)
                 Mq[:, 10:14] = -c_t * np.eye(4)
                 rhs = value - (Ft0[None, :] + k_t * road + c_t * rate)
-                rows = [(Mq * MM / KN, rhs[k] / KN, np.inf, X[k + 1])
-                        for k in range(n)]
+                rows = [
+                    (Mq * MM / KN, rhs[k] / KN, np.inf, X[k + 1])
+                    for k in range(n)
+                ]
                 self._add_block(prog, rows)
                 continue
             lo = np.broadcast_to(np.asarray(lo, float), (NU,))
             hi = np.broadcast_to(np.asarray(hi, float), (NU,))
             if on == "u":
                 rows = [(M, lo, hi, U[k]) for k in range(n)]
-            else:       # rows in mm (mm/s) on states in mm: order 1-100
+            else:  # rows in mm (mm/s) on states in mm: order 1-100
                 cols = slice(0, 7) if on == "q" else slice(7, 14)
-                rows = [(M, lo / MM, hi / MM, X[k + 1, cols])
-                        for k in range(n)]
+                rows = [
+                    (M, lo / MM, hi / MM, X[k + 1, cols]) for k in range(n)
+                ]
             self._add_block(prog, rows)
         return applied
 
@@ -312,14 +366,18 @@ class CylinderForceProblem:
     def _add_block(prog, rows):
         """Add ``lo <= M v <= hi`` for each (M, lo, hi, v) of one limit, as
         one sparse constraint."""
-        A = sp.block_diag([sp.csc_matrix(M) for M, _, _, _ in rows],
-                          format="csc")
-        lo = np.concatenate([np.broadcast_to(l, (M.shape[0],))
-                             for M, l, _, _ in rows])
-        hi = np.concatenate([np.broadcast_to(h, (M.shape[0],))
-                             for M, _, h, _ in rows])
-        prog.AddLinearConstraint(A, lo, hi,
-                                 np.concatenate([v for _, _, _, v in rows]))
+        A = sp.block_diag(
+            [sp.csc_matrix(M) for M, _, _, _ in rows], format="csc"
+        )
+        lo = np.concatenate(
+            [np.broadcast_to(l, (M.shape[0],)) for M, l, _, _ in rows]
+        )
+        hi = np.concatenate(
+            [np.broadcast_to(h, (M.shape[0],)) for M, _, h, _ in rows]
+        )
+        prog.AddLinearConstraint(
+            A, lo, hi, np.concatenate([v for _, _, _, v in rows])
+        )
 
     def _static_tire_load_N(self) -> np.ndarray:
         r = self.ride
@@ -329,8 +387,12 @@ class CylinderForceProblem:
     def _solver(self):
         if self.config.solver == "osqp":
             solver, options = OsqpSolver(), SolverOptions()
-            for key, value in (("eps_abs", 1e-7), ("eps_rel", 1e-7),
-                               ("max_iter", 200000), ("polish", 1)):
+            for key, value in (
+                ("eps_abs", 1e-7),
+                ("eps_rel", 1e-7),
+                ("max_iter", 200000),
+                ("polish", 1),
+            ):
                 options.SetOption(solver.solver_id(), key, value)
             return solver, options
         return ClarabelSolver(), SolverOptions()
@@ -350,11 +412,20 @@ class CylinderForceProblem:
             raise RuntimeError(
                 f"trajectory optimisation failed "
                 f"({result.get_solution_result().name}) on "
-                f"{self.terrain_name}")
+                f"{self.terrain_name}"
+            )
         x = MM * result.GetSolution(X)
         u = result.GetSolution(U)
-        return self._result(x, u, limits, result, build_s, solve_s,
-                            prog.num_vars(), solver.solver_id().name())
+        return self._result(
+            x,
+            u,
+            limits,
+            result,
+            build_s,
+            solve_s,
+            prog.num_vars(),
+            solver.solver_id().name(),
+        )
 
     def _diagnose(self, failed):
         """The limits were infeasible. For each limit in turn, solve again
@@ -366,7 +437,7 @@ class CylinderForceProblem:
         needs = []
         for name in names:
             prog, X, U, _ = self.build(without={name})
-            with _quiet_solver():        # failures here are expected
+            with _quiet_solver():  # failures here are expected
                 result = solver.Solve(prog, None, options)
             if result.is_success():
                 x = MM * result.GetSolution(X)
@@ -376,11 +447,14 @@ class CylinderForceProblem:
                 f"infeasible on {self.terrain_name}: the limits "
                 f"{', '.join(names)} together leave no trajectory, and so "
                 f"does each set of all but one ({status})",
-                field="trajopt.limits")
+                field="trajopt.limits",
+            )
         others = " (with the other limits held)" if len(names) > 1 else ""
         raise TrajoptInfeasible(
             f"infeasible on {self.terrain_name}: {'; or '.join(needs)}"
-            f"{others}", field="trajopt.limits")
+            f"{others}",
+            field="trajopt.limits",
+        )
 
     def _limit_names(self) -> list[str]:
         return [row[0] for row in self._limit_rows()]
@@ -391,26 +465,38 @@ class CylinderForceProblem:
         T = self.ride.stroke_matrix()
         if name == "stroke_m":
             use = np.max(np.abs(x[1:] @ T.T))
-            return (f"stroke_m = {lim.stroke_m * 1e3:.1f} mm is too small "
-                    f"(without it the plan strokes up to {use * 1e3:.1f} mm)")
+            return (
+                f"stroke_m = {lim.stroke_m * 1e3:.1f} mm is too small "
+                f"(without it the plan strokes up to {use * 1e3:.1f} mm)"
+            )
         if name == "stroke_rate_m_s":
             use = np.max(np.abs(x[1:, 7:] @ T[:, :7].T))
-            return (f"stroke_rate_m_s = {lim.stroke_rate_m_s:.3f} m/s is too "
-                    f"small (without it the plan moves at up to {use:.3f} "
-                    "m/s)")
+            return (
+                f"stroke_rate_m_s = {lim.stroke_rate_m_s:.3f} m/s is too "
+                f"small (without it the plan moves at up to {use:.3f} "
+                "m/s)"
+            )
         if name == "tire_contact":
-            return (f"tire_contact (every tire >= {lim.tire_load_min_N:.0f} "
-                    "N) cannot hold (without it a tire would carry less, or "
-                    "pull on the ground)")
+            return (
+                f"tire_contact (every tire >= {lim.tire_load_min_N:.0f} "
+                "N) cannot hold (without it a tire would carry less, or "
+                "pull on the ground)"
+            )
         F = self.ride.strut_static_load_N + KN * u
-        value = {"force_max_N": lim.force_max_N, "force_min_N":
-                 lim.force_min_N, "pushes_only": 0.0}[name]
-        return (f"{name} = {value:.0f} N is too tight (without it the "
-                f"forces span {F.min():.0f} to {F.max():.0f} N)")
+        value = {
+            "force_max_N": lim.force_max_N,
+            "force_min_N": lim.force_min_N,
+            "pushes_only": 0.0,
+        }[name]
+        return (
+            f"{name} = {value:.0f} N is too tight (without it the "
+            f"forces span {F.min():.0f} to {F.max():.0f} N)"
+        )
 
     # ----- the result -----------------------------------------------------
-    def _result(self, x, u, limits, result, build_s, solve_s, n_vars,
-                solver_name) -> TrajoptResult:
+    def _result(
+        self, x, u, limits, result, build_s, solve_s, n_vars, solver_name
+    ) -> TrajoptResult:
         r, c = self.ride, self.config
         T = r.stroke_matrix()
         level = self._reference_level_m()
@@ -419,19 +505,24 @@ class CylinderForceProblem:
         F = r.strut_static_load_N + KN * np.vstack([u, u[-1:]])
         stroke = x @ T.T
         stroke_rate = x[:, 7:] @ T[:, :7].T
-        corner = (x[:, :3] @ r.corner_heave_matrix.T
-                  + r.corner_height_m[None, :]
-                  - (self.road.corner_ground_m[0::2] - level))
+        corner = (
+            x[:, :3] @ r.corner_heave_matrix.T
+            + r.corner_height_m[None, :]
+            - (self.road.corner_ground_m[0::2] - level)
+        )
         road = self.road.tire_road_m[0::2] - level
         # the road rate of the interval ending at each knot, as the
         # dynamics and the tire-contact limit use it
-        road_rate = np.vstack([np.zeros((1, NU)),
-                               self.disturbance()[:, 4:8]])
-        tire = (self._static_tire_load_N()[None, :]
-                + r.tire.stiffness_N_m * (road - x[:, 3:7])
-                + r.tire.damping_N_s_m * (road_rate - x[:, 10:14]))
-        seat_a = np.gradient(x[:, 7:10], self.dt, axis=0) @ \
-            r.seat_acceleration_matrix().T
+        road_rate = np.vstack([np.zeros((1, NU)), self.disturbance()[:, 4:8]])
+        tire = (
+            self._static_tire_load_N()[None, :]
+            + r.tire.stiffness_N_m * (road - x[:, 3:7])
+            + r.tire.damping_N_s_m * (road_rate - x[:, 10:14])
+        )
+        seat_a = (
+            np.gradient(x[:, 7:10], self.dt, axis=0)
+            @ r.seat_acceleration_matrix().T
+        )
         cols = {"time_s": self.t}
         for i, name in enumerate(CORNERS):
             cols[f"cylinder_force_{name}_N"] = F[:, i]
@@ -448,18 +539,34 @@ class CylinderForceProblem:
         plan = pd.DataFrame(cols)
         err = corner - self.scenario.optimization.equilibrium_m
         cost = {
-            "height": float(np.sum(err[1:] ** 2) / c.height_scale_m ** 2),
-            "force": float(c.force_weight * np.sum(
-                (KN * u / c.force_scale_N) ** 2)),
-            "force_rate": float(c.force_rate_weight * np.sum(
-                (KN * np.diff(np.vstack([np.zeros((1, NU)), u]), axis=0)
-                 / (self.dt * c.force_rate_scale_N_s)) ** 2)),
+            "height": float(np.sum(err[1:] ** 2) / c.height_scale_m**2),
+            "force": float(
+                c.force_weight * np.sum((KN * u / c.force_scale_N) ** 2)
+            ),
+            "force_rate": float(
+                c.force_rate_weight
+                * np.sum(
+                    (
+                        KN
+                        * np.diff(np.vstack([np.zeros((1, NU)), u]), axis=0)
+                        / (self.dt * c.force_rate_scale_N_s)
+                    )
+                    ** 2
+                )
+            ),
             "total": float(result.get_optimal_cost()),
         }
-        return TrajoptResult(plan=plan, knot_period_s=self.dt,
-                             solver=solver_name, build_s=build_s,
-                             solve_s=solve_s, n_variables=n_vars, cost=cost,
-                             limits=limits, knot_x_m=self.road.x_m[0::2])
+        return TrajoptResult(
+            plan=plan,
+            knot_period_s=self.dt,
+            solver=solver_name,
+            build_s=build_s,
+            solve_s=solve_s,
+            n_variables=n_vars,
+            cost=cost,
+            limits=limits,
+            knot_x_m=self.road.x_m[0::2],
+        )
 
 
 def optimise_cylinder_forces(scenario: Scenario, **kwargs) -> TrajoptResult:

@@ -37,7 +37,6 @@ from sprayer_drake.terrain.library import flat
 N_CORNERS = len(CORNERS)
 
 
-
 @dataclass(frozen=True)
 class TireModel:
     """Linearised vertical tire at the static load."""
@@ -135,12 +134,14 @@ class RideModel:
         of :meth:`drive_pitch_moment_N_m` (gravity along the slope against
         the traction at the ground), so it is not counted twice here."""
         K = np.zeros((3, 3))
-        K[1, 1] = -(self.sprung_mass_kg * self.gravity_m_s2
-                    * self.sprung_cg_m[2])
+        K[1, 1] = -(
+            self.sprung_mass_kg * self.gravity_m_s2 * self.sprung_cg_m[2]
+        )
         return K
 
-    def drive_pitch_moment_N_m(self, acceleration_m_s2, speed_m_s, grade
-                               ) -> np.ndarray:
+    def drive_pitch_moment_N_m(
+        self, acceleration_m_s2, speed_m_s, grade
+    ) -> np.ndarray:
         """Pitch moment on the sprung mass from driving [N m].
 
         On a grade (rise per run, + uphill) gravity pulls back like an
@@ -154,8 +155,9 @@ class RideModel:
             M = -(m_s a_eff (h_s - r) + r (m a_eff + c_rr v m g))
         """
         g = self.gravity_m_s2
-        a = (np.asarray(acceleration_m_s2, dtype=float)
-             + g * np.asarray(grade, dtype=float))
+        a = np.asarray(acceleration_m_s2, dtype=float) + g * np.asarray(
+            grade, dtype=float
+        )
         v = np.asarray(speed_m_s, dtype=float)
         r = self.wheel_centre_height_m
         h_s = self.sprung_cg_m[2]
@@ -173,7 +175,7 @@ class RideModel:
         pitch moment (1) [N m].
         """
         k, c = self.tire.stiffness_N_m, self.tire.damping_N_s_m
-        S = self.strut_heave_matrix                      # (4, 3)
+        S = self.strut_heave_matrix  # (4, 3)
         M = np.zeros((7, 7))
         M[:3, :3] = self.rigid_mass_matrix
         M[3:, 3:] = np.diag(self.unsprung_mass_kg)
@@ -183,15 +185,14 @@ class RideModel:
         K[3:, 3:] = k * np.eye(4)
         C[3:, 3:] = c * np.eye(4)
         Bq = np.zeros((7, 4))
-        Bq[:3, :] = S.T                                  # up on the sprung
-        Bq[3:, :] = -np.eye(4)                           # down on unsprung
+        Bq[:3, :] = S.T  # up on the sprung
+        Bq[3:, :] = -np.eye(4)  # down on unsprung
         Eq = np.zeros((7, 9))
         Eq[3:, :4] = k * np.eye(4)
         Eq[3:, 4:8] = c * np.eye(4)
         Eq[2, 8] = 1.0
         Minv = np.linalg.inv(M)
-        A = np.block([[np.zeros((7, 7)), np.eye(7)],
-                      [-Minv @ K, -Minv @ C]])
+        A = np.block([[np.zeros((7, 7)), np.eye(7)], [-Minv @ K, -Minv @ C]])
         B = np.vstack([np.zeros((7, 4)), Minv @ Bq])
         E = np.vstack([np.zeros((7, 9)), Minv @ Eq])
         return A, B, E
@@ -224,17 +225,26 @@ class RideModel:
 
 def sprung_and_unsprung_bodies(plant: MultibodyPlant, model):
     """(sprung body indexes, unsprung body indexes per corner)."""
-    unsprung = {c: [model.corners[c].spindle.index(),
-                    model.corners[c].wheel.index()] for c in CORNERS}
+    unsprung = {
+        c: [model.corners[c].spindle.index(), model.corners[c].wheel.index()]
+        for c in CORNERS
+    }
     flat_unsprung = {int(i) for ids in unsprung.values() for i in ids}
-    sprung = [BodyIndex(i) for i in range(1, plant.num_bodies())
-              if i not in flat_unsprung]
+    sprung = [
+        BodyIndex(i)
+        for i in range(1, plant.num_bodies())
+        if i not in flat_unsprung
+    ]
     return sprung, unsprung
 
 
 @lru_cache(maxsize=8)
-def calibrate_tire(load_N: float, relaxation_time_s: float,
-                   speed_m_s: float, tire_hint_m: float = 0.0) -> TireModel:
+def calibrate_tire(
+    load_N: float,
+    relaxation_time_s: float,
+    speed_m_s: float,
+    tire_hint_m: float = 0.0,
+) -> TireModel:
     """The compliant-hydroelastic tire (corner.sdf, or its mesh at
     ``tire_hint_m`` > 0 [m]) measured on the single-tire rig on flat ground.
 
@@ -251,22 +261,41 @@ def calibrate_tire(load_N: float, relaxation_time_s: float,
     factors = (0.8, 0.9, 1.0, 1.1, 1.2)
     deflection = {}
     for factor in factors:
-        run = run_tire_rig(flat(), x_start_m=0.0, y_m=0.0, speed_m_s=0.0,
-                           duration_s=1.0, load_N=factor * load_N,
-                           tire_hint_m=tire_hint_m)
+        run = run_tire_rig(
+            flat(),
+            x_start_m=0.0,
+            y_m=0.0,
+            speed_m_s=0.0,
+            duration_s=1.0,
+            load_N=factor * load_N,
+            tire_hint_m=tire_hint_m,
+        )
         tail = run.log[run.log.time_s >= 0.8]
         deflection[factor] = TIRE_RADIUS_M - float(
-            (tail.wheel_z_m - tail.ground_z_m).mean())
-    k = float(np.polyfit([deflection[f] for f in factors],
-                         [f * load_N for f in factors], 1)[0])
-    run = run_tire_rig(flat(), x_start_m=0.0, y_m=0.0, speed_m_s=speed_m_s,
-                       duration_s=3.0, load_N=load_N,
-                       tire_hint_m=tire_hint_m)
+            (tail.wheel_z_m - tail.ground_z_m).mean()
+        )
+    k = float(
+        np.polyfit(
+            [deflection[f] for f in factors], [f * load_N for f in factors], 1
+        )[0]
+    )
+    run = run_tire_rig(
+        flat(),
+        x_start_m=0.0,
+        y_m=0.0,
+        speed_m_s=speed_m_s,
+        duration_s=3.0,
+        load_N=load_N,
+        tire_hint_m=tire_hint_m,
+    )
     drag = float(run.log[run.log.time_s >= 1.5].drag_N.mean())
-    return TireModel(stiffness_N_m=k, damping_N_s_m=relaxation_time_s * k,
-                     static_deflection_m=deflection[1.0],
-                     calibration_load_N=load_N,
-                     rolling_resistance_s_m=drag / (load_N * speed_m_s))
+    return TireModel(
+        stiffness_N_m=k,
+        damping_N_s_m=relaxation_time_s * k,
+        static_deflection_m=deflection[1.0],
+        calibration_load_N=load_N,
+        rolling_resistance_s_m=drag / (load_N * speed_m_s),
+    )
 
 
 @dataclass(frozen=True)
@@ -287,9 +316,12 @@ def tire_geometry(scene_graph, model) -> TireGeometry:
     shape = inspector.GetShape(gid)
     props = inspector.GetProximityProperties(gid)
     return TireGeometry(
-        radius_m=float(shape.radius()), width_m=float(shape.length()),
-        relaxation_time_s=float(props.GetProperty("material",
-                                                  "relaxation_time")))
+        radius_m=float(shape.radius()),
+        width_m=float(shape.length()),
+        relaxation_time_s=float(
+            props.GetProperty("material", "relaxation_time")
+        ),
+    )
 
 
 def ride_model_from_scenario(scenario: Scenario) -> RideModel:
@@ -298,16 +330,22 @@ def ride_model_from_scenario(scenario: Scenario) -> RideModel:
     plant, scene_graph = AddMultibodyPlant(scenario.plant, builder)
     model = add_sprayer(plant, scenario.model_url)
     plant.Finalize()
-    return ride_model_from_plant(plant, model,
-                                 tire_geometry(scene_graph, model),
-                                 scenario.speed_m_s,
-                                 scenario.resolution.tire_hint_m)
+    return ride_model_from_plant(
+        plant,
+        model,
+        tire_geometry(scene_graph, model),
+        scenario.speed_m_s,
+        scenario.resolution.tire_hint_m,
+    )
 
 
-def ride_model_from_plant(plant: MultibodyPlant, model,
-                          tire_shape: TireGeometry,
-                          speed_m_s: float,
-                          tire_hint_m: float = 0.0) -> RideModel:
+def ride_model_from_plant(
+    plant: MultibodyPlant,
+    model,
+    tire_shape: TireGeometry,
+    speed_m_s: float,
+    tire_hint_m: float = 0.0,
+) -> RideModel:
     """Reduce a finalized plant holding the sprayer alone (design pose);
     the tire's rolling resistance is measured at ``speed_m_s``, on the
     tire mesh at ``tire_hint_m`` [m] (0: the SDF's)."""
@@ -318,26 +356,54 @@ def ride_model_from_plant(plant: MultibodyPlant, model,
     mass = M_s.get_mass()
     cg = M_s.get_com()
     inertia = M_s.Shift(cg).CalcRotationalInertia().CopyToFullMatrix3()
-    m_u = np.array([sum(plant.get_body(b).default_mass() for b in unsprung[c])
-                    for c in CORNERS])
+    m_u = np.array(
+        [
+            sum(plant.get_body(b).default_mass() for b in unsprung[c])
+            for c in CORNERS
+        ]
+    )
     strut_xy = model.strut_positions_xy(plant, context)
-    corner_xyz = np.array([model.corners[c].corner_frame.CalcPoseInWorld(
-        context).translation() for c in CORNERS])
-    wheel_z = float(np.mean([plant.EvalBodyPoseInWorld(
-        context, model.corners[c].wheel).translation()[2] for c in CORNERS]))
+    corner_xyz = np.array(
+        [
+            model.corners[c]
+            .corner_frame.CalcPoseInWorld(context)
+            .translation()
+            for c in CORNERS
+        ]
+    )
+    wheel_z = float(
+        np.mean(
+            [
+                plant.EvalBodyPoseInWorld(
+                    context, model.corners[c].wheel
+                ).translation()[2]
+                for c in CORNERS
+            ]
+        )
+    )
     loads = compute_static_loads(plant, context, model)
-    tire = calibrate_tire(round(float(np.mean(loads.tire_load_N)), 0),
-                          tire_shape.relaxation_time_s, float(speed_m_s),
-                          float(tire_hint_m))
+    tire = calibrate_tire(
+        round(float(np.mean(loads.tire_load_N)), 0),
+        tire_shape.relaxation_time_s,
+        float(speed_m_s),
+        float(tire_hint_m),
+    )
     # The design pose stands the tires at their static deflection, so the
     # wheel-centre height is the loaded radius.
     return RideModel(
-        sprung_mass_kg=mass, sprung_cg_m=cg, sprung_inertia_kg_m2=inertia,
-        unsprung_mass_kg=m_u, strut_xy_m=strut_xy,
-        corner_xy_m=corner_xyz[:, :2], corner_height_m=corner_xyz[:, 2],
+        sprung_mass_kg=mass,
+        sprung_cg_m=cg,
+        sprung_inertia_kg_m2=inertia,
+        unsprung_mass_kg=m_u,
+        strut_xy_m=strut_xy,
+        corner_xy_m=corner_xyz[:, :2],
+        corner_height_m=corner_xyz[:, 2],
         strut_static_load_N=loads.strut_load_N,
         seat_m=model.seat.CalcPoseInWorld(context).translation(),
-        wheel_centre_height_m=wheel_z, tire_radius_m=tire_shape.radius_m,
-        tire_width_m=tire_shape.width_m, tire=tire,
+        wheel_centre_height_m=wheel_z,
+        tire_radius_m=tire_shape.radius_m,
+        tire_width_m=tire_shape.width_m,
+        tire=tire,
         total_mass_kg=loads.total_mass_kg,
-        gravity_m_s2=float(-plant.gravity_field().gravity_vector()[2]))
+        gravity_m_s2=float(-plant.gravity_field().gravity_vector()[2]),
+    )

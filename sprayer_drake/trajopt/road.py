@@ -24,38 +24,50 @@ ENVELOPE_STEP_M = 0.02
 """Sampling of the ground under the ring when forming the envelope [m]."""
 
 
-def path_distance_m(t_s: np.ndarray, speed_m_s: float, start_s: float,
-                    acceleration_m_s2: float) -> np.ndarray:
+def path_distance_m(
+    t_s: np.ndarray, speed_m_s: float, start_s: float, acceleration_m_s2: float
+) -> np.ndarray:
     """Distance along x covered at times ``t_s`` [m]."""
     return distance_travelled_m(t_s, speed_m_s, start_s, acceleration_m_s2)
 
 
-def path_speed_m_s(t_s: np.ndarray, speed_m_s: float, start_s: float,
-                   acceleration_m_s2: float) -> np.ndarray:
+def path_speed_m_s(
+    t_s: np.ndarray, speed_m_s: float, start_s: float, acceleration_m_s2: float
+) -> np.ndarray:
     """Forward speed of the nominal profile at ``t_s`` [m/s]."""
     t = np.maximum(np.asarray(t_s, dtype=float) - start_s, 0.0)
     return np.minimum(acceleration_m_s2 * t, speed_m_s)
 
 
-def path_acceleration_m_s2(t_s: np.ndarray, speed_m_s: float, start_s: float,
-                           acceleration_m_s2: float) -> np.ndarray:
+def path_acceleration_m_s2(
+    t_s: np.ndarray, speed_m_s: float, start_s: float, acceleration_m_s2: float
+) -> np.ndarray:
     """Forward acceleration of the nominal profile at ``t_s`` [m/s^2]."""
     t = np.asarray(t_s, dtype=float) - start_s
     ramp = speed_m_s / acceleration_m_s2
     return np.where((t > 0.0) & (t <= ramp), acceleration_m_s2, 0.0)
 
 
-def ring_envelope(terrain: GridTerrain, x_m: np.ndarray, y_m: float,
-                  radius_m: float, width_m: float) -> np.ndarray:
+def ring_envelope(
+    terrain: GridTerrain,
+    x_m: np.ndarray,
+    y_m: float,
+    radius_m: float,
+    width_m: float,
+) -> np.ndarray:
     """Road height [m] a rigid ring of ``radius_m`` sees at centre x ``x_m``:
     max over the ground under it of h(xi) + sqrt(R^2 - (xi - x)^2) - R, the
     ground averaged over y_m and y_m +/- width/3."""
     offsets = np.arange(-radius_m, radius_m + 1e-9, ENVELOPE_STEP_M)
-    lift = np.sqrt(np.maximum(radius_m ** 2 - offsets ** 2, 0.0)) - radius_m
+    lift = np.sqrt(np.maximum(radius_m**2 - offsets**2, 0.0)) - radius_m
     xi = np.asarray(x_m, dtype=float)[:, None] + offsets[None, :]
-    ground = np.mean([terrain.height(xi, np.full_like(xi, y))
-                      for y in (y_m - width_m / 3, y_m, y_m + width_m / 3)],
-                     axis=0)
+    ground = np.mean(
+        [
+            terrain.height(xi, np.full_like(xi, y))
+            for y in (y_m - width_m / 3, y_m, y_m + width_m / 3)
+        ],
+        axis=0,
+    )
     return np.max(ground + lift[None, :], axis=1)
 
 
@@ -79,28 +91,44 @@ class RoadInputs:
     """(N+1,) distance travelled [m]."""
 
 
-def road_inputs(terrain: GridTerrain, t_s: np.ndarray, *, initial_x_m: float,
-                strut_xy_m: np.ndarray, corner_xy_m: np.ndarray,
-                tire_radius_m: float, tire_width_m: float, speed_m_s: float,
-                start_s: float, acceleration_m_s2: float) -> RoadInputs:
+def road_inputs(
+    terrain: GridTerrain,
+    t_s: np.ndarray,
+    *,
+    initial_x_m: float,
+    strut_xy_m: np.ndarray,
+    corner_xy_m: np.ndarray,
+    tire_radius_m: float,
+    tire_width_m: float,
+    speed_m_s: float,
+    start_s: float,
+    acceleration_m_s2: float,
+) -> RoadInputs:
     """Sample the terrain along the nominal path at the knots ``t_s``."""
     s = path_distance_m(t_s, speed_m_s, start_s, acceleration_m_s2)
     x0 = initial_x_m + s
-    road = np.column_stack([
-        ring_envelope(terrain, x0 + x, y, tire_radius_m, tire_width_m)
-        for x, y in strut_xy_m])
-    corner = np.column_stack([terrain.height(x0 + x, np.full_like(x0, y))
-                              for x, y in corner_xy_m])
+    road = np.column_stack(
+        [
+            ring_envelope(terrain, x0 + x, y, tire_radius_m, tire_width_m)
+            for x, y in strut_xy_m
+        ]
+    )
+    corner = np.column_stack(
+        [terrain.height(x0 + x, np.full_like(x0, y)) for x, y in corner_xy_m]
+    )
     front = strut_xy_m[:, 0] > np.mean(strut_xy_m[:, 0])
-    wheelbase = (np.mean(strut_xy_m[front, 0])
-                 - np.mean(strut_xy_m[~front, 0]))
-    grade = (road[:, front].mean(axis=1)
-             - road[:, ~front].mean(axis=1)) / wheelbase
-    return RoadInputs(t_s=np.asarray(t_s, float), tire_road_m=road,
-                      corner_ground_m=corner,
-                      acceleration_m_s2=path_acceleration_m_s2(
-                          t_s, speed_m_s, start_s, acceleration_m_s2),
-                      speed_m_s=path_speed_m_s(t_s, speed_m_s, start_s,
-                                               acceleration_m_s2),
-                      grade=grade,
-                      x_m=x0)
+    wheelbase = np.mean(strut_xy_m[front, 0]) - np.mean(strut_xy_m[~front, 0])
+    grade = (
+        road[:, front].mean(axis=1) - road[:, ~front].mean(axis=1)
+    ) / wheelbase
+    return RoadInputs(
+        t_s=np.asarray(t_s, float),
+        tire_road_m=road,
+        corner_ground_m=corner,
+        acceleration_m_s2=path_acceleration_m_s2(
+            t_s, speed_m_s, start_s, acceleration_m_s2
+        ),
+        speed_m_s=path_speed_m_s(t_s, speed_m_s, start_s, acceleration_m_s2),
+        grade=grade,
+        x_m=x0,
+    )

@@ -58,12 +58,15 @@ def write_report(out_dir: str | Path) -> dict[str, Path]:
     write_boom_contact(ctx)
     write_coverage(ctx)
     write_comfort(ctx)
-    section_figures = crosscheck.write_section(ctx.doc, study, ctx.by_id,
-                                               ctx.discussion)
-    section_figures += sweep.write_section(ctx.doc, study, ctx.by_id,
-                                           ctx.discussion)
-    section_figures += validation.write_section(ctx.doc, study, ctx.by_id,
-                                                ctx.discussion)
+    section_figures = crosscheck.write_section(
+        ctx.doc, study, ctx.by_id, ctx.discussion
+    )
+    section_figures += sweep.write_section(
+        ctx.doc, study, ctx.by_id, ctx.discussion
+    )
+    section_figures += validation.write_section(
+        ctx.doc, study, ctx.by_id, ctx.discussion
+    )
     section_figures += write_active(ctx)
     fig_dir = _write_figures(ctx, section_figures)
     write_runs(ctx)
@@ -76,8 +79,9 @@ def write_report(out_dir: str | Path) -> dict[str, Path]:
     return {"markdown": md_path, "html": html_path, "figures": fig_dir}
 
 
-def _write_figures(ctx: ReportContext,
-                   section_figures: list[FigureEntry]) -> Path:
+def _write_figures(
+    ctx: ReportContext, section_figures: list[FigureEntry]
+) -> Path:
     """The Figures section; every figure (the sections' too) written to
     ``OUT/figures``, and figures of an earlier report removed."""
     doc = ctx.doc
@@ -96,8 +100,10 @@ def _write_figures(ctx: ReportContext,
         if old.name not in names:
             old.unlink()
     if not entries and ctx.study.get("sweep"):
-        doc.p("No time-series figure: sweep runs are summarised in the "
-              "sweep section above.")
+        doc.p(
+            "No time-series figure: sweep runs are summarised in the "
+            "sweep section above."
+        )
     elif not entries:
         doc.p("No figure: no run has a saved log.")
     return fig_dir
@@ -110,12 +116,16 @@ def _write_discussion(ctx: ReportContext) -> None:
     doc.h(2, "Discussion")
     summary = []
     if tally.total_sign:
-        summary.append(f"{tally.agree_sign} of {tally.total_sign} published "
-                       "baseline → variant changes have our sign")
+        summary.append(
+            f"{tally.agree_sign} of {tally.total_sign} published "
+            "baseline → variant changes have our sign"
+        )
     if tally.total_values:
-        summary.append(f"{tally.close_values} of {tally.total_values} "
-                       f"published values are within {CLOSE_PCT:g} % of "
-                       "ours")
+        summary.append(
+            f"{tally.close_values} of {tally.total_values} "
+            f"published values are within {CLOSE_PCT:g} % of "
+            "ours"
+        )
     if summary:
         doc.p("In numbers: " + "; ".join(summary) + ".")
     else:
@@ -126,12 +136,14 @@ def _write_discussion(ctx: ReportContext) -> None:
             "The aggressive terrain here is designed after the paper's "
             "figure 7 (its geometry is not published; docs/terrain.md), so "
             "absolute values on it are not expected to match the paper's; "
-            "the signs of the changes are the sturdier comparison.")
+            "the signs of the changes are the sturdier comparison."
+        )
     if "aggressive_identified" in terrains and ctx.paper_values:
         ctx.discussion.append(
             "aggressive_identified is the aggressive family identified from "
             "the paper's baseline values (studies/calibrate_aggressive_"
             "paper.yaml, docs/terrain.md): the baseline's agreement there "
             "is the calibration's, not an independent check; the optimized "
-            "run on it is a prediction (its values were not targets).")
+            "run on it is a prediction (its values were not targets)."
+        )
     doc.items(ctx.discussion)

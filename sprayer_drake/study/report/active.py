@@ -19,9 +19,14 @@ from sprayer_drake.core.figure import new_figure, png_bytes
 from sprayer_drake.study.report.context import ReportContext
 from sprayer_drake.study.report.numbers import label
 
-RETAINED_METRICS = ("corner_height_rms_mm", "rms_accel_comfort_m_s2",
-                    "iso2631_av_m_s2", "boom_height_std_mm",
-                    "max_tire_load_N", "roll_peak_deg")
+RETAINED_METRICS = (
+    "corner_height_rms_mm",
+    "rms_accel_comfort_m_s2",
+    "iso2631_av_m_s2",
+    "boom_height_std_mm",
+    "max_tire_load_N",
+    "roll_peak_deg",
+)
 """The metrics the retained share is reported for (docs/schema.md)."""
 MAP_METRIC = "corner_height_rms_mm"
 SWEPT = ("active.actuator.bandwidth_Hz", "active.actuator.delay_s")
@@ -32,8 +37,9 @@ MAP_RANGE_PCT = (-100.0, 120.0)
 """The map's colour range [%]; the numbers in the cells are not clipped."""
 
 
-def retained_share(baseline: float | None, ideal: float | None,
-                   run: float | None) -> float | None:
+def retained_share(
+    baseline: float | None, ideal: float | None, run: float | None
+) -> float | None:
     """(baseline - run) / (baseline - ideal) for a metric where lower is
     better, or None when undefined: a value missing, or the ideal not
     better than the baseline by :data:`MIN_IMPROVEMENT` of it (the ideal
@@ -50,8 +56,9 @@ def _share(value: float | None) -> str:
     return "—" if value is None else f"{100 * value:.0f} %"
 
 
-def _cell(run, metric: str, baseline: float | None,
-          ideal: float | None) -> str:
+def _cell(
+    run, metric: str, baseline: float | None, ideal: float | None
+) -> str:
     """A run's value of ``metric`` and the share it keeps."""
     value = run.metric(metric)
     if value is None:
@@ -74,14 +81,16 @@ def write_active(ctx: ReportContext) -> list[FigureEntry]:
         return []
     doc, by_id = ctx.doc, ctx.by_id
     doc.h(2, "Active suspension: the share of the ideal's improvement kept")
-    doc.p("Per metric, (baseline − run) / (baseline − ideal): 100 % is "
-          "the ideal's improvement, 0 % the passive baseline's value, "
-          "negative worse than the baseline. The ideal is the cylinder "
-          "forces of the trajectory optimisation replayed in the full "
-          "model (docs/active.md). Where the ideal is not at least "
-          f"{100 * MIN_IMPROVEMENT:g} % better than the baseline (it "
-          "holds the corners, not the seat) no share is given: the values "
-          "stand alone. A failed run has no value.")
+    doc.p(
+        "Per metric, (baseline − run) / (baseline − ideal): 100 % is "
+        "the ideal's improvement, 0 % the passive baseline's value, "
+        "negative worse than the baseline. The ideal is the cylinder "
+        "forces of the trajectory optimisation replayed in the full "
+        "model (docs/active.md). Where the ideal is not at least "
+        f"{100 * MIN_IMPROVEMENT:g} % better than the baseline (it "
+        "holds the corners, not the seat) no share is given: the values "
+        "stand alone. A failed run has no value."
+    )
     figures = []
     for entry in entries:
         base, ideal = by_id.get(entry["baseline"]), by_id.get(entry["ideal"])
@@ -90,24 +99,34 @@ def write_active(ctx: ReportContext) -> list[FigureEntry]:
             continue
         doc.h(3, f"{base.terrain}: against {ideal.id}")
         headers = ["metric", base.id, ideal.id] + [
-            f"{r.id} ({_controller(r)})" for r in members]
+            f"{r.id} ({_controller(r)})" for r in members
+        ]
         rows = []
         for m in RETAINED_METRICS:
             b, i = base.metric(m), ideal.metric(m)
-            rows.append([label(m), fmt(b), fmt(i)]
-                        + [_cell(r, m, b, i) for r in members])
+            rows.append(
+                [label(m), fmt(b), fmt(i)]
+                + [_cell(r, m, b, i) for r in members]
+            )
         plan = _plan_corner_rms(ideal)
         if plan is not None:
             b = base.metric(MAP_METRIC)
-            rows.append([f"{label(MAP_METRIC)}, against the plan itself",
-                         fmt(b), fmt(plan)]
-                        + [_cell(r, MAP_METRIC, b, plan) for r in members])
+            rows.append(
+                [
+                    f"{label(MAP_METRIC)}, against the plan itself",
+                    fmt(b),
+                    fmt(plan),
+                ]
+                + [_cell(r, MAP_METRIC, b, plan) for r in members]
+            )
         doc.table(headers, rows)
         if plan is not None:
-            doc.p(f"The last row measures against the optimiser's own plan "
-                  f"({fmt(plan)} mm on its reduced ride model): the bound, "
-                  f"where the replay ({fmt(ideal.metric(MAP_METRIC))} mm) "
-                  "is what the full model makes of it.")
+            doc.p(
+                f"The last row measures against the optimiser's own plan "
+                f"({fmt(plan)} mm on its reduced ride model): the bound, "
+                f"where the replay ({fmt(ideal.metric(MAP_METRIC))} mm) "
+                "is what the full model makes of it."
+            )
         _write_sizing(ctx, [ideal] + members)
         figure = _sweep_map(ctx, base, ideal)
         if figure is not None:
@@ -136,20 +155,37 @@ def _write_sizing(ctx: ReportContext, runs) -> None:
             continue
         s = suggest_cylinder(log, start_s=run.start_s)
         sz = s.sizing
-        rows.append([
-            run.id, fmt(sz.p99("force_N")), fmt(sz.p99("stroke_rate_mm_s")),
-            f"{s.bore_mm:g}/{s.rod_mm:.0f}" + ("" if s.covers_p99_force
-                                                 else " (too small)"),
-            fmt(s.pressure_p99_bar), fmt(s.pump_flow_p99_L_min),
-            fmt(s.hydraulic_power_p99_kW),
-            fmt(sz.delivered_energy_kJ_100m)])
+        rows.append(
+            [
+                run.id,
+                fmt(sz.p99("force_N")),
+                fmt(sz.p99("stroke_rate_mm_s")),
+                f"{s.bore_mm:g}/{s.rod_mm:.0f}"
+                + ("" if s.covers_p99_force else " (too small)"),
+                fmt(s.pressure_p99_bar),
+                fmt(s.pump_flow_p99_L_min),
+                fmt(s.hydraulic_power_p99_kW),
+                fmt(sz.delivered_energy_kJ_100m),
+            ]
+        )
     if rows:
-        ctx.doc.p("Cylinder sizing, p99 demand over the metrics window "
-                  "(docs/schema.md, \"Cylinder sizing\"):")
-        ctx.doc.table(["run", "force p99 [N]", "stroke rate p99 [mm/s]",
-                       "bore/rod [mm]", "pressure p99 [bar]",
-                       "pump flow p99 [L/min]", "hydraulic power p99 [kW]",
-                       "work delivered [kJ/100 m]"], rows)
+        ctx.doc.p(
+            "Cylinder sizing, p99 demand over the metrics window "
+            '(docs/schema.md, "Cylinder sizing"):'
+        )
+        ctx.doc.table(
+            [
+                "run",
+                "force p99 [N]",
+                "stroke rate p99 [mm/s]",
+                "bore/rod [mm]",
+                "pressure p99 [bar]",
+                "pump flow p99 [L/min]",
+                "hydraulic power p99 [kW]",
+                "work delivered [kJ/100 m]",
+            ],
+            rows,
+        )
 
 
 def _sweep_map(ctx: ReportContext, base, ideal) -> FigureEntry | None:
@@ -159,10 +195,14 @@ def _sweep_map(ctx: ReportContext, base, ideal) -> FigureEntry | None:
     if tuple(sweep.get("parameters") or ()) != SWEPT:
         return None
     by_id = ctx.by_id
-    points = [(p["values"], by_id.get(p["id"]))
-              for p in sweep.get("points") or []]
-    points = [(v, r) for v, r in points
-              if r is not None and r.terrain == base.terrain]
+    points = [
+        (p["values"], by_id.get(p["id"])) for p in sweep.get("points") or []
+    ]
+    points = [
+        (v, r)
+        for v, r in points
+        if r is not None and r.terrain == base.terrain
+    ]
     if not points:
         return None
     bandwidths = sorted({v[SWEPT[0]] for v, _ in points})
@@ -181,17 +221,32 @@ def _sweep_map(ctx: ReportContext, base, ideal) -> FigureEntry | None:
             share[row, col] = 100 * value
     fig = new_figure(6.4, 4.2)
     ax = fig.subplots()
-    image = ax.imshow(share, origin="lower", cmap="viridis", aspect="auto",
-                      vmin=MAP_RANGE_PCT[0], vmax=MAP_RANGE_PCT[1])
-    fig.colorbar(image, ax=ax, label="ideal's corner-height improvement "
-                                     "kept [%] (colours clipped)")
-    for (col, row) in failed:
+    image = ax.imshow(
+        share,
+        origin="lower",
+        cmap="viridis",
+        aspect="auto",
+        vmin=MAP_RANGE_PCT[0],
+        vmax=MAP_RANGE_PCT[1],
+    )
+    fig.colorbar(
+        image,
+        ax=ax,
+        label="ideal's corner-height improvement kept [%] (colours clipped)",
+    )
+    for col, row in failed:
         ax.plot(col, row, "rx", markersize=14, mew=3)
     for row in range(len(delays)):
         for col in range(len(bandwidths)):
             if math.isfinite(share[row, col]):
-                ax.text(col, row, f"{share[row, col]:.0f}", ha="center",
-                        va="center", color="w")
+                ax.text(
+                    col,
+                    row,
+                    f"{share[row, col]:.0f}",
+                    ha="center",
+                    va="center",
+                    color="w",
+                )
     ax.set_xticks(range(len(bandwidths)), [f"{x:g}" for x in bandwidths])
     ax.set_yticks(range(len(delays)), [f"{1e3 * d:g}" for d in delays])
     ax.set_xlabel("actuator bandwidth [Hz]")
@@ -200,7 +255,12 @@ def _sweep_map(ctx: ReportContext, base, ideal) -> FigureEntry | None:
     name = f"active_map_{base.terrain.partition(':')[0]}.png"
     ctx.discussion.append(
         f"Bandwidth x delay sweep on {base.terrain}: {len(failed)} of "
-        f"{len(points)} points diverged (marked unstable, no values).")
-    return FigureEntry(name, "Share of the ideal's corner-height-RMS "
-                             "improvement kept over the actuator's "
-                             "bandwidth and delay", png_bytes(fig))
+        f"{len(points)} points diverged (marked unstable, no values)."
+    )
+    return FigureEntry(
+        name,
+        "Share of the ideal's corner-height-RMS "
+        "improvement kept over the actuator's "
+        "bandwidth and delay",
+        png_bytes(fig),
+    )

@@ -12,14 +12,22 @@ CONTACT_FIELD = "boom_ground_contact"
 CONTACT_ONLY = ("boom_contact",)
 """Scenario fields that act only with contact on: a contact-off run's
 values of them do not matter to the pairing."""
-DIFFERENCE_METRICS = ("boom_min_clearance_mm",
-                      "boom_breakaway_angle_max_R_deg")
+DIFFERENCE_METRICS = (
+    "boom_min_clearance_mm",
+    "boom_breakaway_angle_max_R_deg",
+)
 """Metrics whose change is shown as a difference (a relative change of a
 value near zero says nothing)."""
-BOOM_METRICS = ("boom_height_rmsd_mm", "boom_f10_pct", "boom_f25_pct",
-                "boom_min_clearance_mm", "boom_strike_count",
-                "boom_strike_time_s", "boom_contact_force_max_N",
-                "boom_breakaway_angle_max_R_deg")
+BOOM_METRICS = (
+    "boom_height_rmsd_mm",
+    "boom_f10_pct",
+    "boom_f25_pct",
+    "boom_min_clearance_mm",
+    "boom_strike_count",
+    "boom_strike_time_s",
+    "boom_contact_force_max_N",
+    "boom_breakaway_angle_max_R_deg",
+)
 """The right outer sensor's boom metrics (docs/schema.md), and the right
 outer section's breakaway."""
 
@@ -28,17 +36,22 @@ def contact_pairs(ctx: ReportContext) -> list[tuple]:
     """(off, on) runs whose resolved scenarios differ only in
     ``boom_ground_contact`` (and the contact law's parameters, which act
     only with it on), in the study's order."""
+
     def rest(run):
-        return {k: v for k, v in run.scenario.items()
-                if k != CONTACT_FIELD and k not in CONTACT_ONLY}
+        return {
+            k: v
+            for k, v in run.scenario.items()
+            if k != CONTACT_FIELD and k not in CONTACT_ONLY
+        }
 
     pairs = []
     for off in ctx.runs:
         if off.scenario.get(CONTACT_FIELD) is not False:
             continue
         for on in ctx.runs:
-            if on.scenario.get(CONTACT_FIELD) is True and \
-                    rest(on) == rest(off):
+            if on.scenario.get(CONTACT_FIELD) is True and rest(on) == rest(
+                off
+            ):
                 pairs.append((off, on))
     return pairs
 
@@ -50,12 +63,14 @@ def write_boom_contact(ctx: ReportContext) -> None:
         return
     doc = ctx.doc
     doc.h(2, "Boom ground contact: off (the paper's model) and on")
-    doc.p("Each pair of runs differs only in boom_ground_contact (and the "
-          "contact law's parameters, which act only with it on). Off, the "
-          "booms pass through the ground, as they most likely did in the "
-          "paper's model (docs/parameters.md, \"Boom ground contact\"); on, "
-          "a force law at 13 points along the booms holds them on it and "
-          "the outer sections can break away.")
+    doc.p(
+        "Each pair of runs differs only in boom_ground_contact (and the "
+        "contact law's parameters, which act only with it on). Off, the "
+        "booms pass through the ground, as they most likely did in the "
+        'paper\'s model (docs/parameters.md, "Boom ground contact"); on, '
+        "a force law at 13 points along the booms holds them on it and "
+        "the outer sections can break away."
+    )
     for off, on in pairs:
         rows = []
         for m in (*TABLE3_METRICS, *BOOM_METRICS):
@@ -67,8 +82,10 @@ def write_boom_contact(ctx: ReportContext) -> None:
                 change = pct(rel_change(a, b))
             rows.append([label(m), fmt(a), fmt(b), change, fmt(paper)])
         doc.h(3, f"{off.id} → {on.id} ({off.terrain})")
-        doc.table(["metric", f"off: {off.id}", f"on: {on.id}", "change",
-                   "paper"], rows)
+        doc.table(
+            ["metric", f"off: {off.id}", f"on: {on.id}", "change", "paper"],
+            rows,
+        )
         a, b = (r.metric("boom_height_std_mm") for r in (off, on))
         paper = ctx.paper(off.id, "boom_height_std_mm")
         if a is not None and b is not None and paper is not None:
@@ -77,4 +94,5 @@ def write_boom_contact(ctx: ReportContext) -> None:
                 f"Boom height std, {off.id}: {fmt(a)} mm with the booms "
                 f"passing through the ground, {fmt(b)} mm with ground "
                 f"contact ({pct(rel_change(a, b))}); the paper's "
-                f"{fmt(paper)} mm is closer to contact {closer}.")
+                f"{fmt(paper)} mm is closer to contact {closer}."
+            )

@@ -45,9 +45,11 @@ class ReportContext:
     def comparisons(self) -> list[Comparison]:
         """The study's comparisons whose two runs are saved."""
         by_id = self.by_id
-        return [Comparison(c["baseline"], c["variant"])
-                for c in self.study.get("comparisons") or []
-                if c["baseline"] in by_id and c["variant"] in by_id]
+        return [
+            Comparison(c["baseline"], c["variant"])
+            for c in self.study.get("comparisons") or []
+            if c["baseline"] in by_id and c["variant"] in by_id
+        ]
 
     def paper(self, run_id: str, metric: str) -> float | None:
         """The paper's value of ``metric`` for ``run_id``, if published."""

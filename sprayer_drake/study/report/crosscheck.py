@@ -40,8 +40,10 @@ wheel-hop modes' content that a cylinder must supply (<= 2 Hz sprung,
 7.3 Hz wheel hop), below the prismatic joint's rattle."""
 HIGH_BAND_HZ = 2.0
 """Variance above this share is 'high-frequency' in the evidence [Hz]."""
-SERIES = (("cylinder_force", "_N", "cylinder force", "N"),
-          ("stroke", "_mm", "stroke", "mm"))
+SERIES = (
+    ("cylinder_force", "_N", "cylinder force", "N"),
+    ("stroke", "_mm", "stroke", "mm"),
+)
 
 
 def read_plan(folder: Path) -> pd.DataFrame | None:
@@ -54,25 +56,30 @@ def on_grid(t: np.ndarray, frame: pd.DataFrame, column: str) -> np.ndarray:
     return np.interp(t, frame["time_s"].to_numpy(), frame[column].to_numpy())
 
 
-def low_pass(x: np.ndarray, fs_hz: float, cutoff_hz: float = LOW_PASS_HZ
-             ) -> np.ndarray:
+def low_pass(
+    x: np.ndarray, fs_hz: float, cutoff_hz: float = LOW_PASS_HZ
+) -> np.ndarray:
     """Zero-phase second-order Butterworth low-pass."""
     b, a = butter(2, cutoff_hz / (0.5 * fs_hz))
     return filtfilt(b, a, x)
 
 
-def high_band_share(x: np.ndarray, fs_hz: float,
-                    above_hz: float = HIGH_BAND_HZ) -> tuple[float, float]:
+def high_band_share(
+    x: np.ndarray, fs_hz: float, above_hz: float = HIGH_BAND_HZ
+) -> tuple[float, float]:
     """(share of the variance above ``above_hz``, frequency of the largest
     spectral peak above it [Hz]) of ``x`` (Welch)."""
-    f, p = welch(x - np.mean(x), fs=fs_hz,
-                 nperseg=min(len(x), max(256, int(8 * fs_hz))))
+    f, p = welch(
+        x - np.mean(x), fs=fs_hz, nperseg=min(len(x), max(256, int(8 * fs_hz)))
+    )
     total = np.trapezoid(p, f)
     high = f > above_hz
     if total <= 0 or not high.any():
         return 0.0, float("nan")
-    return (float(np.trapezoid(p[high], f[high]) / total),
-            float(f[high][np.argmax(p[high])]))
+    return (
+        float(np.trapezoid(p[high], f[high]) / total),
+        float(f[high][np.argmax(p[high])]),
+    )
 
 
 def correlation(x: np.ndarray, y: np.ndarray) -> float:
@@ -93,8 +100,9 @@ class Pair:
 
 def compare(x: np.ndarray, y: np.ndarray, fs_hz: float) -> Pair:
     xl, yl = low_pass(x, fs_hz), low_pass(y, fs_hz)
-    return Pair(correlation(x, y), rms(x - y), correlation(xl, yl),
-                rms(xl - yl))
+    return Pair(
+        correlation(x, y), rms(x - y), correlation(xl, yl), rms(xl - yl)
+    )
 
 
 def window(frame: pd.DataFrame, start_s: float) -> pd.DataFrame:
@@ -107,8 +115,9 @@ def corner_rms_mm(frame: pd.DataFrame | None, start_s: float) -> float | None:
     return None if frame is None else corner_height_rms_mm(frame, start_s)
 
 
-def series_table(a: pd.DataFrame, b: pd.DataFrame, c: pd.DataFrame,
-                 start_s: float) -> dict:
+def series_table(
+    a: pd.DataFrame, b: pd.DataFrame, c: pd.DataFrame, start_s: float
+) -> dict:
     """{(quantity, corner): {"ab": Pair, "ac": Pair, "bc": Pair,
     "high_a": (share, f), "high_b": ...}} on (a)'s samples from start_s."""
     wa = window(a, start_s)
@@ -122,11 +131,13 @@ def series_table(a: pd.DataFrame, b: pd.DataFrame, c: pd.DataFrame,
             xb = on_grid(t, b, column)
             xc = on_grid(t, c, column)
             out[(stem, corner)] = {
-                "ab": compare(xa, xb, fs), "ac": compare(xa, xc, fs),
+                "ab": compare(xa, xb, fs),
+                "ac": compare(xa, xc, fs),
                 "bc": compare(xb, xc, fs),
                 "high_a": high_band_share(xa, fs),
                 "high_b": high_band_share(xb, fs),
-                "high_c": high_band_share(xc, fs)}
+                "high_c": high_band_share(xc, fs),
+            }
     return out
 
 
@@ -135,8 +146,11 @@ def _trajopt_info(run) -> dict:
 
 
 def _limits_text(info: dict) -> str:
-    limits = {k: v for k, v in (info.get("limits") or {}).items()
-              if k != "tire_contact"}
+    limits = {
+        k: v
+        for k, v in (info.get("limits") or {}).items()
+        if k != "tire_contact"
+    }
     if not limits:
         return "none (tires keep contact)"
     parts = []
@@ -154,8 +168,9 @@ def _limits_text(info: dict) -> str:
     return ", ".join(parts)
 
 
-def write_section(doc, study: dict, by_id: dict, discussion: list[str]
-                  ) -> list:
+def write_section(
+    doc, study: dict, by_id: dict, discussion: list[str]
+) -> list:
     """Add the cross-check section(s) to ``doc``; return the figures."""
 
     entries = []
@@ -163,22 +178,26 @@ def write_section(doc, study: dict, by_id: dict, discussion: list[str]
     if not checks:
         return entries
     doc.h(2, "Trajectory-optimisation cross-check")
-    doc.p("(a) the paper's prismatic method (optimization subsystem, its "
-          "cylinder force is the force the 1e8 N/m optimization joint "
-          "carries); (b) the ideal cylinder forces from the trajectory "
-          "optimisation of the reduced ride model (Drake MathematicalProgram,"
-          " docs/trajopt.md); (c) those forces replayed as active cylinders "
-          "in the full hydroelastic model, with a light stroke feedback. "
-          f"Correlations r and RMS differences over the metrics window; the "
-          f"'< {LOW_PASS_HZ:g} Hz' columns compare both signals after the "
-          f"same zero-phase {LOW_PASS_HZ:g} Hz low-pass; 'var > "
-          f"{HIGH_BAND_HZ:g} Hz' is the share of each signal's variance "
-          f"above {HIGH_BAND_HZ:g} Hz.")
+    doc.p(
+        "(a) the paper's prismatic method (optimization subsystem, its "
+        "cylinder force is the force the 1e8 N/m optimization joint "
+        "carries); (b) the ideal cylinder forces from the trajectory "
+        "optimisation of the reduced ride model (Drake MathematicalProgram,"
+        " docs/trajopt.md); (c) those forces replayed as active cylinders "
+        "in the full hydroelastic model, with a light stroke feedback. "
+        f"Correlations r and RMS differences over the metrics window; the "
+        f"'< {LOW_PASS_HZ:g} Hz' columns compare both signals after the "
+        f"same zero-phase {LOW_PASS_HZ:g} Hz low-pass; 'var > "
+        f"{HIGH_BAND_HZ:g} Hz' is the share of each signal's variance "
+        f"above {HIGH_BAND_HZ:g} Hz."
+    )
     for check in checks:
         a, c = by_id.get(check["prismatic"]), by_id.get(check["replay"])
         if a is None or c is None or a.log() is None or c.log() is None:
-            doc.p(f"{check['prismatic']} / {check['replay']}: not both "
-                  "finished; no comparison.")
+            doc.p(
+                f"{check['prismatic']} / {check['replay']}: not both "
+                "finished; no comparison."
+            )
             continue
         b = read_plan(c.folder)
         if b is None:
@@ -186,103 +205,178 @@ def write_section(doc, study: dict, by_id: dict, discussion: list[str]
             continue
         start = max(a.start_s, c.start_s)
         terrain = a.terrain
-        doc.h(3, f"{terrain}: {a.id} (a), the plan of {c.id} (b), {c.id} "
-                 "(c)")
+        doc.h(3, f"{terrain}: {a.id} (a), the plan of {c.id} (b), {c.id} (c)")
         table = series_table(a.log(), b, c.log(), start)
         for stem, unit, label, u in SERIES:
             rows = []
             for corner in CORNERS:
                 row = table[(stem, corner)]
                 ab, ac, bc = row["ab"], row["ac"], row["bc"]
-                rows.append([corner, fmt(ab.r), fmt(ab.r_low_pass),
-                             fmt(ab.rms_difference), fmt(ac.r),
-                             fmt(bc.r), fmt(bc.rms_difference),
-                             f"{100 * row['high_a'][0]:.0f} %",
-                             f"{100 * row['high_b'][0]:.0f} %"])
+                rows.append(
+                    [
+                        corner,
+                        fmt(ab.r),
+                        fmt(ab.r_low_pass),
+                        fmt(ab.rms_difference),
+                        fmt(ac.r),
+                        fmt(bc.r),
+                        fmt(bc.rms_difference),
+                        f"{100 * row['high_a'][0]:.0f} %",
+                        f"{100 * row['high_b'][0]:.0f} %",
+                    ]
+                )
             doc.p(f"{label.capitalize()} per corner:")
-            doc.table(["corner", "r(a,b)", f"r(a,b) < {LOW_PASS_HZ:g} Hz",
-                       f"RMS(a−b) [{u}]", "r(a,c)", "r(b,c)",
-                       f"RMS(b−c) [{u}]", f"(a) var > {HIGH_BAND_HZ:g} Hz",
-                       f"(b) var > {HIGH_BAND_HZ:g} Hz"], rows)
+            doc.table(
+                [
+                    "corner",
+                    "r(a,b)",
+                    f"r(a,b) < {LOW_PASS_HZ:g} Hz",
+                    f"RMS(a−b) [{u}]",
+                    "r(a,c)",
+                    "r(b,c)",
+                    f"RMS(b−c) [{u}]",
+                    f"(a) var > {HIGH_BAND_HZ:g} Hz",
+                    f"(b) var > {HIGH_BAND_HZ:g} Hz",
+                ],
+                rows,
+            )
         discussion.extend(_explain_forces(table, a, b, c, start, terrain))
 
         info = _trajopt_info(c)
-        rms_a, rms_b, rms_c = (corner_rms_mm(a.log(), start),
-                               corner_rms_mm(b, start),
-                               corner_rms_mm(c.log(), start))
-        doc.p(f"Corner height error RMS (all corners, against 1614 mm): "
-              f"(a) {fmt(rms_a)} mm, (b) plan {fmt(rms_b)} mm, (c) replay "
-              f"{fmt(rms_c)} mm. Plan: {fmt(info.get('n_variables'))} "
-              f"variables at a {1e3 * info.get('knot_period_s', 0):g} ms "
-              f"knot spacing, built in {fmt(info.get('build_s'))} s, solved "
-              f"by {info.get('solver', '?')} in {fmt(info.get('solve_s'))} s."
-              + _feedback_text(c.log(), start))
+        rms_a, rms_b, rms_c = (
+            corner_rms_mm(a.log(), start),
+            corner_rms_mm(b, start),
+            corner_rms_mm(c.log(), start),
+        )
+        doc.p(
+            f"Corner height error RMS (all corners, against 1614 mm): "
+            f"(a) {fmt(rms_a)} mm, (b) plan {fmt(rms_b)} mm, (c) replay "
+            f"{fmt(rms_c)} mm. Plan: {fmt(info.get('n_variables'))} "
+            f"variables at a {1e3 * info.get('knot_period_s', 0):g} ms "
+            f"knot spacing, built in {fmt(info.get('build_s'))} s, solved "
+            f"by {info.get('solver', '?')} in {fmt(info.get('solve_s'))} s."
+            + _feedback_text(c.log(), start)
+        )
         discussion.append(
             f"{terrain}: the replay holds the corners at {fmt(rms_c)} mm RMS "
             f"from 1614 mm (plan {fmt(rms_b)} mm, prismatic method "
-            f"{fmt(rms_a)} mm)" + (
+            f"{fmt(rms_a)} mm)"
+            + (
                 "; the plan's own error is the terrain's twist, which a "
                 "rigid chassis on four corners cannot follow"
-                if rms_b is not None and rms_b > 1.0 else "") + ".")
+                if rms_b is not None and rms_b > 1.0
+                else ""
+            )
+            + "."
+        )
 
-        limited = [by_id[i] for i in check.get("limited") or []
-                   if i in by_id and by_id[i].status == "ok"]
+        limited = [
+            by_id[i]
+            for i in check.get("limited") or []
+            if i in by_id and by_id[i].status == "ok"
+        ]
         if limited:
             rows = []
             for run in [c] + limited:
                 plan = read_plan(run.folder)
                 p_rms = corner_rms_mm(plan, start)
                 r_rms = corner_rms_mm(run.log(), start)
-                rows.append([run.id, _limits_text(_trajopt_info(run)),
-                             fmt(p_rms), fmt(None if p_rms is None or
-                                             rms_b is None else
-                                             p_rms - rms_b), fmt(r_rms),
-                             fmt(run.metric("rms_accel_comfort_m_s2")),
-                             fmt(run.metric("boom_height_std_mm")),
-                             fmt(_max_abs(run.log(), "stroke", "_mm",
-                                          start)),
-                             fmt(_max_abs(run.log(), "cylinder_force", "_N",
-                                          start))])
-            doc.p("What each limit costs (constrained plans, each "
-                  "replayed):")
-            doc.table(["run", "limits", "plan corner RMS [mm]",
-                       "cost: + RMS vs (b) [mm]", "replay corner RMS [mm]",
-                       "comfort eq. 1 [m/s²]", "boom SD R_outer [mm]",
-                       "max |stroke| [mm]", "max |force| [N]"], rows)
+                rows.append(
+                    [
+                        run.id,
+                        _limits_text(_trajopt_info(run)),
+                        fmt(p_rms),
+                        fmt(
+                            None
+                            if p_rms is None or rms_b is None
+                            else p_rms - rms_b
+                        ),
+                        fmt(r_rms),
+                        fmt(run.metric("rms_accel_comfort_m_s2")),
+                        fmt(run.metric("boom_height_std_mm")),
+                        fmt(_max_abs(run.log(), "stroke", "_mm", start)),
+                        fmt(
+                            _max_abs(run.log(), "cylinder_force", "_N", start)
+                        ),
+                    ]
+                )
+            doc.p("What each limit costs (constrained plans, each replayed):")
+            doc.table(
+                [
+                    "run",
+                    "limits",
+                    "plan corner RMS [mm]",
+                    "cost: + RMS vs (b) [mm]",
+                    "replay corner RMS [mm]",
+                    "comfort eq. 1 [m/s²]",
+                    "boom SD R_outer [mm]",
+                    "max |stroke| [mm]",
+                    "max |force| [N]",
+                ],
+                rows,
+            )
 
-        runs = [by_id[i] for i in [check.get("baseline"), a.id, c.id]
-                + list(check.get("limited") or []) if i in by_id]
+        runs = [
+            by_id[i]
+            for i in [check.get("baseline"), a.id, c.id]
+            + list(check.get("limited") or [])
+            if i in by_id
+        ]
         doc.p("Comfort against boom stability (with the metrics window):")
-        doc.table(["run", "suspension", "comfort eq. 1 [m/s²]",
-                   "ISO 2631 a_v [m/s²]", "boom SD R_outer [mm]",
-                   "roll RMS [°]", "max tire load [N]"],
-                  [[r.id, r.suspension,
+        doc.table(
+            [
+                "run",
+                "suspension",
+                "comfort eq. 1 [m/s²]",
+                "ISO 2631 a_v [m/s²]",
+                "boom SD R_outer [mm]",
+                "roll RMS [°]",
+                "max tire load [N]",
+            ],
+            [
+                [
+                    r.id,
+                    r.suspension,
                     fmt(r.metric("rms_accel_comfort_m_s2")),
                     fmt(r.metric("iso2631_av_m_s2")),
                     fmt(r.metric("boom_height_std_mm")),
                     fmt(r.metric("roll_rms_deg")),
-                    fmt(r.metric("max_tire_load_N"))] for r in runs])
+                    fmt(r.metric("max_tire_load_N")),
+                ]
+                for r in runs
+            ],
+        )
 
-        logs = {f"(a) {a.id}": a.log(), "(b) plan": b, f"(c) {c.id}":
-                c.log()}
+        logs = {f"(a) {a.id}": a.log(), "(b) plan": b, f"(c) {c.id}": c.log()}
         key = f"crosscheck_{terrain}"
         for kind, fig, caption in (
-                ("force", F.cylinder_force_figure(
-                    logs, title=f"Cylinder force on {terrain}: (a), (b), "
-                                "(c)"),
-                 f"Cylinder force per corner on {terrain}: prismatic "
-                 "method, trajectory optimisation, replay."),
-                ("stroke", F.stroke_corner_figure(
-                    logs, title=f"Stroke on {terrain}: (a), (b), (c)"),
-                 f"Stroke per corner on {terrain}."),
-                ("corner_height", F.corner_height_error_figure(
-                    logs, title=f"Corner height error on {terrain}"),
-                 f"Chassis corner height above the ground beneath it, "
-                 f"minus 1614 mm, on {terrain}.")):
+            (
+                "force",
+                F.cylinder_force_figure(
+                    logs, title=f"Cylinder force on {terrain}: (a), (b), (c)"
+                ),
+                f"Cylinder force per corner on {terrain}: prismatic "
+                "method, trajectory optimisation, replay.",
+            ),
+            (
+                "stroke",
+                F.stroke_corner_figure(
+                    logs, title=f"Stroke on {terrain}: (a), (b), (c)"
+                ),
+                f"Stroke per corner on {terrain}.",
+            ),
+            (
+                "corner_height",
+                F.corner_height_error_figure(
+                    logs, title=f"Corner height error on {terrain}"
+                ),
+                f"Chassis corner height above the ground beneath it, "
+                f"minus 1614 mm, on {terrain}.",
+            ),
+        ):
             if fig is None:
                 continue
-            entry = FigureEntry(f"{kind}__{key}.png", caption,
-                                png_bytes(fig))
+            entry = FigureEntry(f"{kind}__{key}.png", caption, png_bytes(fig))
             entries.append(entry)
             doc.figure(entry)
     return entries
@@ -299,14 +393,19 @@ def _feedback_text(log: pd.DataFrame, start_s: float) -> str:
     w = window(log, start_s)
     if "cylinder_feedback_force_FL_N" not in w:
         return ""
-    fb = np.concatenate([w[f"cylinder_feedback_force_{c}_N"]
-                         for c in CORNERS])
-    ff = np.concatenate([w[f"cylinder_feedforward_force_{c}_N"]
-                         - w[f"cylinder_feedforward_force_{c}_N"].mean()
-                         for c in CORNERS])
-    return (f" In the replay the stroke feedback supplies "
-            f"{rms(fb):.0f} N RMS against the plan's "
-            f"{rms(ff):.0f} N RMS force variation.")
+    fb = np.concatenate([w[f"cylinder_feedback_force_{c}_N"] for c in CORNERS])
+    ff = np.concatenate(
+        [
+            w[f"cylinder_feedforward_force_{c}_N"]
+            - w[f"cylinder_feedforward_force_{c}_N"].mean()
+            for c in CORNERS
+        ]
+    )
+    return (
+        f" In the replay the stroke feedback supplies "
+        f"{rms(fb):.0f} N RMS against the plan's "
+        f"{rms(ff):.0f} N RMS force variation."
+    )
 
 
 def _explain_forces(table, a, b, c, start_s, terrain) -> list[str]:
@@ -315,41 +414,54 @@ def _explain_forces(table, a, b, c, start_s, terrain) -> list[str]:
     rs = [table[("cylinder_force", k)]["ab"] for k in CORNERS]
     low = [p.r for p in rs]
     if all(r >= 0.9 for r in low):
-        out.append(f"{terrain}: (a) and (b) cylinder forces correlate with "
-                   f"r = {min(low):.2f}-{max(low):.2f} per corner.")
+        out.append(
+            f"{terrain}: (a) and (b) cylinder forces correlate with "
+            f"r = {min(low):.2f}-{max(low):.2f} per corner."
+        )
         return out
     filt = [p.r_low_pass for p in rs]
     high_a = [table[("cylinder_force", k)]["high_a"] for k in CORNERS]
     share = ", ".join(f"{100 * h[0]:.0f} %" for h in high_a)
     peaks = ", ".join(f"{h[1]:.1f}" for h in high_a)
-    text = (f"{terrain}: (a) and (b) cylinder forces correlate with r = "
-            f"{min(low):.2f}-{max(low):.2f} only. Of (a)'s force variance, "
-            f"{share} (FL, FR, RL, RR) lies above {HIGH_BAND_HZ:g} Hz "
-            f"(largest peaks at {peaks} Hz), against "
-            + ", ".join(f"{100 * table[('cylinder_force', k)]['high_b'][0]:.0f} %"
-                        for k in CORNERS)
-            + " of (b)'s")
+    text = (
+        f"{terrain}: (a) and (b) cylinder forces correlate with r = "
+        f"{min(low):.2f}-{max(low):.2f} only. Of (a)'s force variance, "
+        f"{share} (FL, FR, RL, RR) lies above {HIGH_BAND_HZ:g} Hz "
+        f"(largest peaks at {peaks} Hz), against "
+        + ", ".join(
+            f"{100 * table[('cylinder_force', k)]['high_b'][0]:.0f} %"
+            for k in CORNERS
+        )
+        + " of (b)'s"
+    )
     if all(r >= 0.9 for r in filt):
-        text += (f"; below {LOW_PASS_HZ:g} Hz they agree (r = "
-                 f"{min(filt):.2f}-{max(filt):.2f}). So (a) is the one that "
-                 "is wrong above a few hertz: the 1e8 N/m optimization joint "
-                 "on the stiff optimization tire rattles on the terrain mesh,"
-                 " a force no cylinder supplies and no ride mode needs; the "
-                 "ideal force is the smooth part both methods share.")
+        text += (
+            f"; below {LOW_PASS_HZ:g} Hz they agree (r = "
+            f"{min(filt):.2f}-{max(filt):.2f}). So (a) is the one that "
+            "is wrong above a few hertz: the 1e8 N/m optimization joint "
+            "on the stiff optimization tire rattles on the terrain mesh,"
+            " a force no cylinder supplies and no ride mode needs; the "
+            "ideal force is the smooth part both methods share."
+        )
     else:
         lift = a.metric("opt_tire_liftoff_s")
         rms_b = corner_rms_mm(b, start_s)
-        text += (f"; after a {LOW_PASS_HZ:g} Hz low-pass r = "
-                 f"{min(filt):.2f}-{max(filt):.2f}, so they differ in "
-                 "substance, not only in rattle. The terrain twists under the"
-                 " four corners: the plan, which keeps a rigid chassis and "
-                 "every tire on the ground, cannot hold them (its own "
-                 f"corner error is {rms_b:.1f} mm RMS), while (a) holds them"
-                 " by loading some optimization joints far beyond the "
-                 "machine's weight and lifting others off"
-                 + (f" (optimization tires off the ground for {lift:.1f} s)"
-                    if lift is not None else "")
-                 + ". (a)'s forces there are the method's artefact, not a "
-                 "cylinder force a real machine could use.")
+        text += (
+            f"; after a {LOW_PASS_HZ:g} Hz low-pass r = "
+            f"{min(filt):.2f}-{max(filt):.2f}, so they differ in "
+            "substance, not only in rattle. The terrain twists under the"
+            " four corners: the plan, which keeps a rigid chassis and "
+            "every tire on the ground, cannot hold them (its own "
+            f"corner error is {rms_b:.1f} mm RMS), while (a) holds them"
+            " by loading some optimization joints far beyond the "
+            "machine's weight and lifting others off"
+            + (
+                f" (optimization tires off the ground for {lift:.1f} s)"
+                if lift is not None
+                else ""
+            )
+            + ". (a)'s forces there are the method's artefact, not a "
+            "cylinder force a real machine could use."
+        )
     out.append(text)
     return out

@@ -6,9 +6,15 @@ import yaml
 
 from sprayer_drake.study.report.context import ReportContext
 
-SCENARIO_SUMMARY_FIELDS = ("suspension", "terrain", "speed_m_s",
-                           "duration_s", "boom_control",
-                           "boom_target_height_m", "metrics_start_s")
+SCENARIO_SUMMARY_FIELDS = (
+    "suspension",
+    "terrain",
+    "speed_m_s",
+    "duration_s",
+    "boom_control",
+    "boom_target_height_m",
+    "metrics_start_s",
+)
 
 
 def write_header(ctx: ReportContext) -> None:
@@ -22,31 +28,51 @@ def write_header(ctx: ReportContext) -> None:
     n_ok = sum(r.status == "ok" for r in runs)
     n_failed = sum(r.status == "failed" for r in runs)
     n_missing = sum(r.status == "missing" for r in runs)
-    doc.p(f"{len(runs)} runs: {n_ok} finished, {n_failed} failed, "
-          f"{n_missing} not run. Built from the saved runs in "
-          f"{out.name}/runs by sprayer_drake.study.report; paper values are from "
-          "Adams, Darr & Shah, J. ASABE 66(1) 2023 (Table 3 and the text).")
+    doc.p(
+        f"{len(runs)} runs: {n_ok} finished, {n_failed} failed, "
+        f"{n_missing} not run. Built from the saved runs in "
+        f"{out.name}/runs by sprayer_drake.study.report; paper values are from "
+        "Adams, Darr & Shah, J. ASABE 66(1) 2023 (Table 3 and the text)."
+    )
     reused = [r.id for r in runs if r.reused]
     if reused:
-        doc.p(f"{len(reused)} of them reused from the run cache, not "
-              "recomputed (a finished run of the same resolved scenario and "
-              "code version; `cache` in their run.json): "
-              + ", ".join(reused) + ".")
+        doc.p(
+            f"{len(reused)} of them reused from the run cache, not "
+            "recomputed (a finished run of the same resolved scenario and "
+            "code version; `cache` in their run.json): "
+            + ", ".join(reused)
+            + "."
+        )
 
     doc.h(2, "Study definition")
     if study.get("source"):
-        doc.p(f"Source: {study['source']}. The fully resolved scenarios are "
-              "in study.json and each run's run.json.")
+        doc.p(
+            f"Source: {study['source']}. The fully resolved scenarios are "
+            "in study.json and each run's run.json."
+        )
     doc.code(_definition_yaml(study), "yaml")
     headers = ["run", "status"] + [f for f in SCENARIO_SUMMARY_FIELDS]
-    doc.table(headers, [[r.id, r.status] + [
-        str(r.scenario.get(f, "—")) for f in SCENARIO_SUMMARY_FIELDS]
-        for r in runs])
+    doc.table(
+        headers,
+        [
+            [r.id, r.status]
+            + [str(r.scenario.get(f, "—")) for f in SCENARIO_SUMMARY_FIELDS]
+            for r in runs
+        ],
+    )
     if comparisons:
-        how = "inferred (same scenario apart from suspension)" if study.get(
-            "comparisons_inferred") else "as given in the study"
-        doc.p("Comparisons (" + how + "): " + "; ".join(
-            f"{c.baseline} → {c.variant}" for c in comparisons) + ".")
+        how = (
+            "inferred (same scenario apart from suspension)"
+            if study.get("comparisons_inferred")
+            else "as given in the study"
+        )
+        doc.p(
+            "Comparisons ("
+            + how
+            + "): "
+            + "; ".join(f"{c.baseline} → {c.variant}" for c in comparisons)
+            + "."
+        )
 
 
 def _definition_yaml(study: dict) -> str:
@@ -68,6 +94,4 @@ def _definition_yaml(study: dict) -> str:
         data["comparisons"] = study["comparisons"]
     if study.get("paper"):
         data["paper"] = study["paper"]
-    return yaml.safe_dump(data, sort_keys=False, allow_unicode=True,
-                          width=78)
-
+    return yaml.safe_dump(data, sort_keys=False, allow_unicode=True, width=78)

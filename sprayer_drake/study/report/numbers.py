@@ -16,7 +16,7 @@ METRIC_LABELS = {
     "stroke_in_range_pct_152_4": "Stroke within ±152.4 mm [%]",
     "iso2631_av_m_s2": "ISO 2631-1 vibration total value a_v [m/s²]",
     "boom_height_rmsd_mm": "Boom height RMS deviation from target, right "
-                           "outer [mm]",
+    "outer [mm]",
     "boom_f10_pct": "Boom height within ±10 cm of target, right outer [%]",
     "boom_f25_pct": "Boom height within ±25 cm of target, right outer [%]",
     "boom_min_clearance_mm": "Minimum boom height, right outer [mm]",
@@ -59,15 +59,22 @@ def agreement(ours: float, paper: float) -> str:
     if dev is None:
         return f"ours {fmt(ours)} vs the paper's {fmt(paper)}"
     if abs(dev) <= CLOSE_PCT:
-        return (f"ours {fmt(ours)} vs the paper's {fmt(paper)}: agrees "
-                f"within {CLOSE_PCT:g} % ({dev:+.1f} %)")
+        return (
+            f"ours {fmt(ours)} vs the paper's {fmt(paper)}: agrees "
+            f"within {CLOSE_PCT:g} % ({dev:+.1f} %)"
+        )
     if ours > 0 and paper > 0 and (ours / paper >= 2 or paper / ours >= 2):
         ratio = ours / paper
-        word = f"ours is {ratio:.1f} times the paper's" if ratio >= 1 else \
-            f"the paper's is {1 / ratio:.1f} times ours"
+        word = (
+            f"ours is {ratio:.1f} times the paper's"
+            if ratio >= 1
+            else f"the paper's is {1 / ratio:.1f} times ours"
+        )
         return f"ours {fmt(ours)} vs the paper's {fmt(paper)}: {word}"
-    return (f"ours {fmt(ours)} vs the paper's {fmt(paper)}: differs by "
-            f"{dev:+.1f} %")
+    return (
+        f"ours {fmt(ours)} vs the paper's {fmt(paper)}: differs by "
+        f"{dev:+.1f} %"
+    )
 
 
 def label(metric: str) -> str:

@@ -21,26 +21,38 @@ def load_saved(out_dir: str | Path) -> tuple[dict, list[SavedRun]]:
     study = read_json(out / "study.json")
     runs_dir = out / "runs"
     if study is not None:
-        entries = [(r["id"], r.get("scenario") or {}) for r in
-                   study.get("runs", [])]
+        entries = [
+            (r["id"], r.get("scenario") or {}) for r in study.get("runs", [])
+        ]
     else:
-        entries = [(d.name, {}) for d in sorted(runs_dir.iterdir())
-                   if d.is_dir()] if runs_dir.is_dir() else []
+        entries = (
+            [(d.name, {}) for d in sorted(runs_dir.iterdir()) if d.is_dir()]
+            if runs_dir.is_dir()
+            else []
+        )
     runs = []
     for run_id, scenario in entries:
         runs.append(SavedRun.read(run_id, runs_dir / run_id, scenario))
     if not any(r.status in ("ok", "failed") for r in runs):
-        raise InputError(f"no runs found (expected {runs_dir}/<id>/"
-                         "metrics.json or failed.json; run a study first)",
-                         source=str(out))
+        raise InputError(
+            f"no runs found (expected {runs_dir}/<id>/"
+            "metrics.json or failed.json; run a study first)",
+            source=str(out),
+        )
     if study is None:
-        study = {"name": out.name, "description": "", "source": None,
-                 "defaults": {}, "paper": {},
-                 "runs": [{"id": r.id, "scenario_given": {}}
-                          for r in runs]}
+        study = {
+            "name": out.name,
+            "description": "",
+            "source": None,
+            "defaults": {},
+            "paper": {},
+            "runs": [{"id": r.id, "scenario_given": {}} for r in runs],
+        }
         study["comparisons"] = [
             {"baseline": c.baseline, "variant": c.variant}
-            for c in infer_comparisons([(r.id, r.scenario) for r in runs
-                                        if r.scenario])]
+            for c in infer_comparisons(
+                [(r.id, r.scenario) for r in runs if r.scenario]
+            )
+        ]
         study["comparisons_inferred"] = True
     return study, runs

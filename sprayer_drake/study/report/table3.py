@@ -16,8 +16,11 @@ from sprayer_drake.study.report.numbers import (
     sign,
 )
 
-TABLE3_METRICS = ("max_tire_load_N", "rms_accel_comfort_m_s2",
-                  "boom_height_std_mm")
+TABLE3_METRICS = (
+    "max_tire_load_N",
+    "rms_accel_comfort_m_s2",
+    "boom_height_std_mm",
+)
 
 
 def write_table3(ctx: ReportContext) -> None:
@@ -27,19 +30,34 @@ def write_table3(ctx: ReportContext) -> None:
     comparisons = ctx.comparisons
     doc.h(2, "Table 3: tire load, comfort, boom height")
     if not comparisons:
-        doc.p("The study has no baseline → variant comparison, so no "
-              "relative change can be formed; the Table 3 metrics per run:")
+        doc.p(
+            "The study has no baseline → variant comparison, so no "
+            "relative change can be formed; the Table 3 metrics per run:"
+        )
     for c in comparisons:
         b, v = by_id[c.baseline], by_id[c.variant]
-        extra = [m for m in {**paper.get(b.id, {}), **paper.get(v.id, {})}
-                 if m not in TABLE3_METRICS and m not in COVERAGE_METRICS]
+        extra = [
+            m
+            for m in {**paper.get(b.id, {}), **paper.get(v.id, {})}
+            if m not in TABLE3_METRICS and m not in COVERAGE_METRICS
+        ]
         rows = []
         for m in (*TABLE3_METRICS, *extra):
             ob, ov = b.metric(m), v.metric(m)
             pb, pv = ctx.paper(b.id, m), ctx.paper(v.id, m)
             oc, pc = rel_change(ob, ov), rel_change(pb, pv)
-            rows.append([label(m), fmt(ob), fmt(pb), fmt(ov), fmt(pv),
-                         pct(oc), pct(pc), same_sign(oc, pc)])
+            rows.append(
+                [
+                    label(m),
+                    fmt(ob),
+                    fmt(pb),
+                    fmt(ov),
+                    fmt(pv),
+                    pct(oc),
+                    pct(pc),
+                    same_sign(oc, pc),
+                ]
+            )
             # Discussion, per metric with published values.
             if pb is None and pv is None:
                 continue
@@ -47,12 +65,17 @@ def write_table3(ctx: ReportContext) -> None:
             if pc is not None:
                 tally.total_sign += 1
                 if oc is None:
-                    missing = [why_missing(r, m) for r, o in
-                               ((b, ob), (v, ov)) if o is None]
-                    parts.append(f"the paper goes {fmt(pb)} → {fmt(pv)} "
-                                 f"({pct(pc)}); ours cannot be formed ("
-                                 + "; ".join(missing or ["zero baseline"])
-                                 + ")")
+                    missing = [
+                        why_missing(r, m)
+                        for r, o in ((b, ob), (v, ov))
+                        if o is None
+                    ]
+                    parts.append(
+                        f"the paper goes {fmt(pb)} → {fmt(pv)} "
+                        f"({pct(pc)}); ours cannot be formed ("
+                        + "; ".join(missing or ["zero baseline"])
+                        + ")"
+                    )
                 else:
                     agrees = sign(oc) == sign(pc)
                     tally.agree_sign += agrees
@@ -64,47 +87,79 @@ def write_table3(ctx: ReportContext) -> None:
                         direction = "the paper's does not change, ours does"
                     else:
                         direction = "the opposite direction"
-                    text = (f"the paper goes {fmt(pb)} → {fmt(pv)} "
-                            f"({pct(pc)}), we go {fmt(ob)} → {fmt(ov)} "
-                            f"({pct(oc)}): {direction}")
+                    text = (
+                        f"the paper goes {fmt(pb)} → {fmt(pv)} "
+                        f"({pct(pc)}), we go {fmt(ob)} → {fmt(ov)} "
+                        f"({pct(oc)}): {direction}"
+                    )
                     if agrees and pc != 0:
-                        text += (f", our change is {abs(oc / pc):.2f} times "
-                                 "the paper's")
+                        text += (
+                            f", our change is {abs(oc / pc):.2f} times "
+                            "the paper's"
+                        )
                     if 0 < abs(oc) < 1.0:
-                        text += " (our change is below 1 %, i.e. "\
-                                "practically none)"
+                        text += (
+                            " (our change is below 1 %, i.e. practically none)"
+                        )
                     parts.append(text)
             for run, o, p_ in ((b, ob, pb), (v, ov, pv)):
                 if p_ is None:
                     continue
                 tally.total_values += 1
                 if o is None:
-                    parts.append(f"{run.id}: no value of ours "
-                                 f"({why_missing(run, m)})")
+                    parts.append(
+                        f"{run.id}: no value of ours ({why_missing(run, m)})"
+                    )
                     continue
                 dev = rel_change(p_, o)
                 tally.close_values += dev is not None and abs(dev) <= CLOSE_PCT
                 parts.append(f"{run.id}: {agreement(o, p_)}")
-            discussion.append(f"{label(m)}, {b.id} → {v.id}: "
-                              + "; ".join(parts) + ".")
+            discussion.append(
+                f"{label(m)}, {b.id} → {v.id}: " + "; ".join(parts) + "."
+            )
         doc.h(3, f"{b.id} → {v.id} ({b.terrain})")
-        doc.table(["metric", f"ours {b.id}", f"paper {b.id}",
-                   f"ours {v.id}", f"paper {v.id}", "our change",
-                   "paper change", "same sign"], rows)
+        doc.table(
+            [
+                "metric",
+                f"ours {b.id}",
+                f"paper {b.id}",
+                f"ours {v.id}",
+                f"paper {v.id}",
+                "our change",
+                "paper change",
+                "same sign",
+            ],
+            rows,
+        )
     doc.p("All Table 3 metrics per run (ours, paper in parentheses):")
-    doc.table(["run"] + [label(m) for m in TABLE3_METRICS], [
-        [r.id] + [fmt(r.metric(m)) + (
-            f" ({fmt(ctx.paper(r.id, m))})"
-            if ctx.paper(r.id, m) is not None else "")
-            for m in TABLE3_METRICS] for r in runs])
-    flagged: dict[str, list[str]] = {}     # caveat -> the runs it is on
+    doc.table(
+        ["run"] + [label(m) for m in TABLE3_METRICS],
+        [
+            [r.id]
+            + [
+                fmt(r.metric(m))
+                + (
+                    f" ({fmt(ctx.paper(r.id, m))})"
+                    if ctx.paper(r.id, m) is not None
+                    else ""
+                )
+                for m in TABLE3_METRICS
+            ]
+            for r in runs
+        ],
+    )
+    flagged: dict[str, list[str]] = {}  # caveat -> the runs it is on
     for r in runs:
         for c in (r.info or {}).get("numerics_caveats", []):
             flagged.setdefault(c, []).append(r.id)
     if flagged:
-        doc.p("Numerics: the measured convergence studies do not cover "
-              "every run's settings:")
+        doc.p(
+            "Numerics: the measured convergence studies do not cover "
+            "every run's settings:"
+        )
         doc.items([f"{', '.join(ids)}: {c}" for c, ids in flagged.items()])
-    doc.p("Windows: metrics use t >= metrics_start_s (5 s: the end of the "
-          "stationary initialisation); the paper does not state its window. "
-          "Changes are (variant - baseline) / |baseline|.")
+    doc.p(
+        "Windows: metrics use t >= metrics_start_s (5 s: the end of the "
+        "stationary initialisation); the paper does not state its window. "
+        "Changes are (variant - baseline) / |baseline|."
+    )

@@ -19,8 +19,9 @@ from sprayer_drake.study.validation import (
 )
 
 
-def write_section(doc: Document, study: dict, by_id: dict,
-                  discussion: list[str]) -> list[FigureEntry]:
+def write_section(
+    doc: Document, study: dict, by_id: dict, discussion: list[str]
+) -> list[FigureEntry]:
     """The section (nothing without entries); returns its figures."""
     entries = study.get("validation") or []
     if not entries:
@@ -38,8 +39,13 @@ def write_section(doc: Document, study: dict, by_id: dict,
             continue
         channels = [tuple(c.split("=", 1)) for c in entry["channels"]]
         try:
-            data = aligned_channels(log, read_reference(reference), channels,
-                                    entry["run"], str(reference))
+            data = aligned_channels(
+                log,
+                read_reference(reference),
+                channels,
+                entry["run"],
+                str(reference),
+            )
             results = validate(data, float(entry["max_lag_s"]))
         except InputError as exc:
             doc.p(f"Not compared: {exc}.")
@@ -49,12 +55,16 @@ def write_section(doc: Document, study: dict, by_id: dict,
         discussion.append(
             f"Validation, {entry['run']} against {reference.name}: "
             f"{len(passed)} of {len(results)} channels pass Adams & Darr"
-            + (f" ({', '.join(passed)})" if passed else "") + ".")
+            + (f" ({', '.join(passed)})" if passed else "")
+            + "."
+        )
         for d, result in zip(data, results):
             entry_figure = FigureEntry(
                 f"validation__{entry['run']}__{d.channel}.png",
                 f"{entry['run']}: {d.channel} against {d.reference_column} "
-                f"of {reference.name}", png_bytes(overlay_figure(d, result)))
+                f"of {reference.name}",
+                png_bytes(overlay_figure(d, result)),
+            )
             figures.append(entry_figure)
             doc.figure(entry_figure)
     return figures
