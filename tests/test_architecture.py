@@ -14,10 +14,10 @@ PACKAGE_DIR = Path(sprayer_drake.__file__).resolve().parent
 LAYERS = (
     "core",
     "terrain",
-    "scenario",
     "machine",
     "suspension",
     "boom",
+    "scenario",
     "analysis",
     "results",
     "trajopt",
@@ -240,3 +240,51 @@ def test_importing_every_module_leaves_matplotlib_alone():
         check=True,
     )
     assert result.stdout.strip() == "svg"
+
+
+def documented_tree() -> dict[str, set[str]]:
+    """Folder (relative to the package, '' its root) -> the ``.py`` files
+    docs/architecture.md's "Folder tree" lists in it."""
+    doc = (PACKAGE_DIR.parent / "docs" / "architecture.md").read_text()
+    block = doc.split("## Folder tree")[1].split("```text\n")[1]
+    block = block.split("```")[0]
+    tree: dict[str, set[str]] = {}
+    stack: list[str] = []
+    folder = None
+    for line in block.splitlines():
+        indent = len(line) - len(line.lstrip(" "))
+        words = line.split()
+        if not words:
+            continue
+        if words[0].endswith("/"):
+            if indent == 0:
+                folder = "" if words[0] == "sprayer_drake/" else None
+                stack = []
+            else:
+                depth = indent // 2
+                stack = stack[: depth - 1] + [words[0].rstrip("/")]
+                folder = "/".join(stack)
+            words = words[1:]
+        if folder is None:
+            continue
+        tree.setdefault(folder, set()).update(
+            w for w in words if w.endswith(".py")
+        )
+    return tree
+
+
+def test_the_documented_folder_tree_is_the_package():
+    """Every module is in docs/architecture.md's folder tree and every
+    module there exists (``__init__.py`` may go unlisted)."""
+    on_disk: dict[str, set[str]] = {}
+    for path in PACKAGE_DIR.rglob("*.py"):
+        folder = path.parent.relative_to(PACKAGE_DIR).as_posix()
+        on_disk.setdefault("" if folder == "." else folder, set()).add(
+            path.name
+        )
+    shown = documented_tree()
+    for files in (*on_disk.values(), *shown.values()):
+        files.discard("__init__.py")
+    on_disk = {k: v for k, v in on_disk.items() if v or k in shown}
+    shown = {k: v for k, v in shown.items() if v or k in on_disk}
+    assert shown == on_disk

@@ -258,12 +258,11 @@ def metrics_start_s(log: pd.DataFrame) -> float:
 
 def has_cylinders(log: pd.DataFrame) -> bool:
     """Whether a log's struts are cylinders, so that its
-    ``cylinder_force_C_N`` is a cylinder's: every ``suspension`` but
-    ``baseline`` (whose struts are air springs), read from
-    ``log.attrs["scenario"]``; a log that does not say is a baseline, the
-    scenario's default."""
-    scenario = log.attrs.get("scenario") or {}
-    return scenario.get("suspension", "baseline") != "baseline"
+    ``cylinder_force_C_N`` is a cylinder's: what its suspension variant
+    declared (``log.attrs["struts_are_cylinders"]``, as
+    :func:`~sprayer_drake.sim.simulate.simulate` records it); a log that
+    does not say has passive struts."""
+    return bool(log.attrs.get("struts_are_cylinders", False))
 
 
 def cylinder_demand_p99(w: pd.DataFrame) -> dict[str, float]:

@@ -18,20 +18,25 @@ from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from sprayer_drake.boom.control import BoomHeightController, CylinderGeometry
+from sprayer_drake.boom.control import (
+    BoomControllerConfig,
+    BoomHeightController,
+    CylinderGeometry,
+)
 from sprayer_drake.boom.ground_contact import (
+    BoomContactConfig,
     BoomGroundContact,
     contact_points,
     show_contact_points,
 )
 from sprayer_drake.boom.sensors import (
     BoomHeightGeometry,
+    SensorConfig,
     SensorMount,
     UltrasonicSensors,
     sensor_mounts,
 )
 from sprayer_drake.machine.model import SprayerModel
-from sprayer_drake.scenario.config import BoomContactConfig, Scenario
 from sprayer_drake.terrain.grid import GridTerrain
 
 PD_JOINT_LOOPS = {
@@ -121,14 +126,18 @@ def add_boom_control(
     builder: DiagramBuilder,
     plant: MultibodyPlant,
     model: SprayerModel,
-    scenario: Scenario,
     terrain: GridTerrain,
+    sensor_config: SensorConfig,
+    controller: BoomControllerConfig | None,
+    target_height_m: float,
 ) -> BoomSystems:
     """Add the boom-height sensing and control to ``builder`` and connect
     them to the (finalized) plant: body poses -> ``boom_height_geometry`` ->
-    ``ultrasonic_sensors`` -> ``boom_height_controller`` -> the boom
-    cylinders' desired state (``boom_cylinder_hold`` with control off)."""
-    mounts = sensor_mounts(plant, model, scenario.sensors.positions_y_m)
+    ``ultrasonic_sensors`` -> ``boom_height_controller`` (``controller``,
+    holding the booms ``target_height_m`` [m] above the terrain) -> the boom
+    cylinders' desired state (``boom_cylinder_hold`` with ``controller``
+    None: control off, the cylinders locked)."""
+    mounts = sensor_mounts(plant, model, sensor_config.positions_y_m)
     geometry = builder.AddNamedSystem(
         "boom_height_geometry", BoomHeightGeometry(mounts, terrain)
     )
@@ -136,7 +145,7 @@ def add_boom_control(
         plant.get_body_poses_output_port(), geometry.GetInputPort("body_poses")
     )
     sensors = builder.AddNamedSystem(
-        "ultrasonic_sensors", UltrasonicSensors(len(mounts), scenario.sensors)
+        "ultrasonic_sensors", UltrasonicSensors(len(mounts), sensor_config)
     )
     builder.Connect(
         geometry.GetOutputPort("boom_height"),
@@ -145,7 +154,7 @@ def add_boom_control(
 
     order = tuple(pd_joint_order(plant, model))
     desired = plant.get_desired_state_input_port(model.instance)
-    if not scenario.boom_control:
+    if controller is None:
         cylinders = builder.AddNamedSystem(
             "boom_cylinder_hold",
             ConstantVectorSource(np.zeros(desired.size())),
@@ -155,10 +164,10 @@ def add_boom_control(
         cylinders = builder.AddNamedSystem(
             "boom_height_controller",
             BoomHeightController(
-                scenario.boom_controller,
+                controller,
                 [m.name for m in mounts],
                 _cylinder_geometry(plant, model, mounts),
-                scenario.boom_target_height_m,
+                target_height_m,
                 order,
             ),
         )

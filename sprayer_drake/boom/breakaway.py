@@ -17,11 +17,32 @@ mass properties are the same either way (the SDF's split adds up to the
 whole wing).
 """
 
+from dataclasses import dataclass
+
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import RevoluteJoint, RevoluteSpring
 
 from sprayer_drake.machine.model import SprayerModel
-from sprayer_drake.scenario.config import BreakawayConfig
+
+
+@dataclass
+class BreakawayConfig:
+    """The outer boom sections' breakaway hinges: each outer section rests
+    against a stop, held by a preloaded spring; above the break-out torque
+    about the (vertical) hinge it swings rearward and the spring, damped,
+    returns it (docs/parameters.md, "Breakaway")."""
+
+    enabled: bool = True
+    """Hinges free (true) or the outer sections locked on their stops
+    (false)."""
+    breakout_torque_N_m: float = 4000.0
+    """Spring preload at the stop: the torque the section needs to leave
+    it [N*m]."""
+    stiffness_N_m_rad: float = 2000.0
+    """Spring rate beyond the stop [N*m/rad]."""
+    damping_N_m_s_rad: float = 3000.0
+    """Hinge damping [N*m/(rad/s)]."""
+
 
 SIDES = {"left": "L", "right": "R"}
 """Wing side -> the sensor-name prefix of that side."""

@@ -53,12 +53,64 @@ While the sensors are not yet valid (initialisation) the loops hold:
 u = 0, I = D = 0, and the cylinders stay where they are.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from sprayer_drake.scenario.config import BoomControllerConfig, PidGains
+
+@dataclass
+class PidGains:
+    """A PID loop on boom height error [m] giving a cylinder velocity."""
+
+    kp_1_s: float
+    """Proportional gain [1/s]: (m/s) of height rate per m of error."""
+    ki_1_s2: float
+    """Integral gain [1/s^2]."""
+    kd: float
+    """Derivative gain [-]: (m/s) per (m/s) of error rate."""
+    derivative_filter_s: float = 0.05
+    """Time constant of the derivative's low-pass filter [s]."""
+    antiwindup_1_s: float = 5.0
+    """Back-calculation gain of the anti-windup [1/s]."""
+
+
+@dataclass
+class BoomControllerConfig:
+    """Boom-height control: centre lift and left/right tilt loops driving
+    the hydraulic cylinders through proportional valves."""
+
+    lift: PidGains = field(
+        default_factory=lambda: PidGains(kp_1_s=2.0, ki_1_s2=0.5, kd=0.3)
+    )
+    tilt: PidGains = field(
+        default_factory=lambda: PidGains(kp_1_s=1.5, ki_1_s2=0.4, kd=0.1)
+    )
+    """The symmetric wing loop (both tips together, relative to centre)."""
+    roll: PidGains = field(
+        default_factory=lambda: PidGains(kp_1_s=0.0, ki_1_s2=0.0, kd=0.0)
+    )
+    """The anti-symmetric loop levelling the boom against the pendulum; off
+    by default: on the single ramp kp = 0.3 /s, ki = 0.05 /s^2 raised the
+    right outer sensor's height SD from 973 to 1374 mm (docs/control.md)."""
+    lift_speed_limit_m_s: float = 0.35
+    """Lift cylinder speed at full valve opening [m/s] (pump flow limit)."""
+    tilt_rate_limit_rad_s: float = 0.20
+    """Tilt rate at full valve opening [rad/s] (3.4 m/s at the tip)."""
+    valve_time_constant_s: float = 0.04
+    """Proportional valve first-order lag [s] (4 Hz bandwidth)."""
+    update_period_s: float = 0.01
+    """Controller period [s] (100 Hz)."""
+    setpoint_hold: str = "first_order"
+    """How the cylinder position set-point moves between controller updates:
+    ``first_order`` ramps it at the delivered valve rate (the oil column
+    sees a continuous target, as a valve-driven cylinder does);
+    ``zero_order`` holds it, stepping every update (a 100 Hz sawtooth of
+    force on the 1e7 N/m oil column; docs/control.md)."""
+
+
+SETPOINT_HOLDS = ("first_order", "zero_order")
+
 
 LOOPS = ("lift", "wing", "roll")
 CYLINDERS = ("lift", "tilt_left", "tilt_right")

@@ -47,8 +47,27 @@ from pydrake.systems.framework import LeafSystem
 from sprayer_drake.boom.kinematics import point_kinematics
 from sprayer_drake.boom.sensors import SensorMount
 from sprayer_drake.machine.model import SprayerModel
-from sprayer_drake.scenario.config import BoomContactConfig
 from sprayer_drake.terrain.grid import GridTerrain
+
+
+@dataclass
+class BoomContactConfig:
+    """The booms' contact with the ground (docs/parameters.md, "Boom
+    ground contact"): a compliant, damped normal force and regularised
+    Coulomb friction at each boom contact point, against the terrain's own
+    height across the full width."""
+
+    stiffness_N_m: float = 5.0e6
+    """Normal stiffness per contact point [N/m]: soil and boom structure
+    in series."""
+    damping_N_s_m: float = 3.0e4
+    """Normal damping per contact point [N/(m/s)] (acts only while in
+    contact, never pulls)."""
+    friction: float = 0.5
+    """Soil-steel Coulomb friction coefficient [-]."""
+    slip_regularisation_m_s: float = 0.5
+    """Slip speed below which friction ramps linearly to zero [m/s]."""
+
 
 CEILING_TILE_M = 1.0
 """Tile of the terrain's height ceiling [m]: a point above its tile's

@@ -13,7 +13,7 @@ initialisation time has passed (the paper's sensors initialise during the
 first 5 s).
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.common.value import Value
@@ -22,8 +22,30 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from sprayer_drake.boom.kinematics import point_kinematics
 from sprayer_drake.core.errors import InputError
-from sprayer_drake.scenario.config import SensorConfig
+from sprayer_drake.core.protocol import INITIALISATION_S
 from sprayer_drake.terrain.grid import GridTerrain
+
+
+@dataclass
+class SensorConfig:
+    """Ultrasonic boom-height sensors."""
+
+    sample_period_s: float = 0.02
+    """Measurement period [s] (50 Hz)."""
+    latency_s: float = 0.02
+    """Measurement latency [s], a whole number of sample periods (>= the
+    7.4 ms acoustic round trip at 1.27 m, plus processing)."""
+    noise_std_m: float = 0.0
+    """Gaussian measurement noise [m] (0: off, reproducible runs)."""
+    noise_seed: int = 0
+    """Seed of the noise generator."""
+    initialisation_s: float = INITIALISATION_S
+    """Readings are valid (the controller acts) from this time on [s]
+    (paper: the sensors initialise during the first 5 s)."""
+    positions_y_m: dict[str, float] = field(default_factory=dict)
+    """Optional lateral positions [m] (world y at the design pose) of the
+    named sensors, replacing the SDF's: L_* on the left wing, R_* on the
+    right wing, center on the suspended centerframe."""
 
 
 @dataclass(frozen=True)

@@ -8,6 +8,7 @@ line on stderr, nothing written).
 
 import argparse
 import os
+import platform
 import sys
 
 from sprayer_drake.cli.calibrate import add_calibrate_command
@@ -17,6 +18,7 @@ from sprayer_drake.cli.study import add_study_commands, positive_int
 from sprayer_drake.cli.terrain import run_terrain_show
 from sprayer_drake.cli.validate import add_validate_command
 from sprayer_drake.core.errors import InputError, did_you_mean
+from sprayer_drake.results.provenance import package_version
 
 
 class _Parser(argparse.ArgumentParser):
@@ -55,11 +57,25 @@ def _options(parser: argparse.ArgumentParser) -> list[str]:
     return out
 
 
+def _version() -> str:
+    """``sprayer-drake X (Drake Y, Python Z)``."""
+    return (
+        f"sprayer-drake {package_version('sprayer_drake')} (Drake "
+        f"{package_version('drake')}, Python {platform.python_version()})"
+    )
+
+
 def make_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="sprayer-drake",
         description="Self-propelled sprayer suspension and boom studies on "
         "Drake (after Adams, Darr & Shah, J. ASABE 2023).",
+    )
+    parser.add_argument(
+        "--version",
+        action="version",
+        version=_version(),
+        help="print the version of sprayer-drake and of Drake, then exit",
     )
     sub = parser.add_subparsers(
         dest="command", required=True, parser_class=_Parser

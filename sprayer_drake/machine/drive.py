@@ -26,10 +26,47 @@ it).
 Before ``start_s`` the reference is 0: the drive holds the machine still.
 """
 
+from dataclasses import dataclass
+
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from sprayer_drake.scenario.config import DriveConfig
+from sprayer_drake.core.protocol import (
+    ASSUMED_ACCELERATION_M_S2,
+    INITIALISATION_S,
+)
+
+
+@dataclass
+class DriveConfig:
+    """Hydrostatic four-wheel drive: speed profile, speed and yaw control.
+
+    Speed profile: stationary (held) until ``start_s``, then a ramp at
+    ``acceleration_m_s2`` to the scenario's ``speed_m_s``. Straight-line
+    keeping by differential torque (right vs left wheels), the only yaw
+    input a machine without steered corners has.
+    """
+
+    start_s: float = INITIALISATION_S
+    """End of the stationary initialisation [s] (paper: 5 s)."""
+    acceleration_m_s2: float = ASSUMED_ACCELERATION_M_S2
+    """Launch acceleration [m/s^2] (the terrains are placed with it)."""
+    speed_kp_N_s_m: float = 1.5e5
+    """Proportional gain, traction force per speed error [N/(m/s)]."""
+    speed_ki_N_m: float = 1.0e5
+    """Integral gain, traction force per integrated speed error [N/m]."""
+    heading_kp_N_m_rad: float = 1.5e5
+    """Yaw moment per heading error [N*m/rad]."""
+    yaw_rate_kd_N_m_s_rad: float = 2.4e5
+    """Yaw moment per yaw rate [N*m/(rad/s)]."""
+    lateral_gain_rad_m: float = 0.1
+    """Heading correction per lateral offset from the path y = 0 [rad/m]."""
+    wheel_torque_limit_N_m: float = 2.0e4
+    """Per-wheel motor torque limit [N*m]."""
+    power_limit_W: float = 2.0e5
+    """Traction power limit at the wheels [W] (258 kW engine, ~80 %)."""
+    update_period_s: float = 0.01
+    """Drive controller period [s] (100 Hz)."""
 
 
 def speed_reference(t, config: DriveConfig, speed_m_s: float):

@@ -12,7 +12,7 @@ import numpy as np
 from pydrake.geometry import GeometryId
 from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
-from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.plant import MultibodyPlant, MultibodyPlantConfig
 from pydrake.multibody.tree import (
     Frame,
     JointActuator,
@@ -25,6 +25,16 @@ from pydrake.systems.framework import Context
 from sprayer_drake.core.errors import InputError
 from sprayer_drake.core.naming import BOOM_SENSORS, CORNERS
 from sprayer_drake.core.paths import add_sprayer_package, resolve_model_url
+
+
+def default_plant_config() -> MultibodyPlantConfig:
+    """The plant settings justified in docs/simulation.md."""
+    return MultibodyPlantConfig(
+        time_step=0.002,
+        contact_model="hydroelastic",
+        discrete_contact_approximation="sap",
+        use_sampled_output_ports=True,
+    )
 
 
 @dataclass

@@ -35,7 +35,7 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from sprayer_drake.core.paths import add_sprayer_package
 from sprayer_drake.machine.contact import TireLoads, set_resolution_hint
-from sprayer_drake.scenario.config import default_plant_config
+from sprayer_drake.machine.model import default_plant_config
 from sprayer_drake.terrain.grid import GridTerrain
 
 TIRE_RADIUS_M = 0.931

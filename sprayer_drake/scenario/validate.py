@@ -11,7 +11,6 @@ from sprayer_drake.scenario.config import (
     CONTACT_APPROXIMATIONS,
     CONTACT_MODELS,
     SETPOINT_HOLDS,
-    SUSPENSIONS,
     TRAJOPT_SOLVERS,
     ActiveSuspensionConfig,
     BoomControllerConfig,
@@ -20,6 +19,7 @@ from sprayer_drake.scenario.config import (
     SensorConfig,
     TrajoptConfig,
 )
+from sprayer_drake.suspension.variants import variant_class
 from sprayer_drake.terrain.aggressive import check_aggressive_config
 from sprayer_drake.terrain.specs import validate_terrain_spec
 
@@ -39,12 +39,10 @@ def _non_negative(value: float) -> bool:
 
 def validate_scenario(s: Scenario, source: str = "<scenario>") -> None:
     """Physical and structural checks; raises InputError on the first fault."""
-    _require(
-        s.suspension in SUSPENSIONS,
-        f"must be one of {', '.join(SUSPENSIONS)}, got '{s.suspension}'",
-        source,
-        "suspension",
-    )
+    try:
+        variant = variant_class(s.suspension)
+    except InputError as exc:
+        raise InputError(exc.detail, source=source, field=exc.field) from None
     try:
         fault = check_aggressive_config(s.aggressive_terrain)
         if fault is not None:
@@ -187,11 +185,8 @@ def validate_scenario(s: Scenario, source: str = "<scenario>") -> None:
     _validate_boom_controller(s.boom_controller, source)
     _validate_boom_ground(s, source)
     _validate_trajopt(s.trajopt, source)
-    _validate_active(
-        s.active,
-        s.plant.time_step if s.suspension == "active" else None,
-        source,
-    )
+    _validate_active(s.active, source)
+    variant.validate(s, source)
 
     h = s.hard_stop
     _require(
@@ -278,12 +273,10 @@ def _whole_multiple(value: float, of: float) -> bool:
     return abs(ratio - round(ratio)) < 1e-6
 
 
-def _validate_active(
-    a: ActiveSuspensionConfig, time_step: float | None, source: str
-) -> None:
-    """The active suspension's fields; ``time_step`` [s] is the plant's
-    when the scenario uses them (``suspension: active``), else None: the
-    control period need only fit a plant step that runs it."""
+def _validate_active(a: ActiveSuspensionConfig, source: str) -> None:
+    """The active suspension's fields, each on its own (how the control
+    period fits the plant's step is the active variant's check, made only
+    when it runs the scenario)."""
     act, c = a.actuator, a.control
     _all_positive(
         act,
@@ -299,17 +292,6 @@ def _validate_active(
         ),
         source,
         "active.actuator",
-    )
-    _require(
-        time_step is None
-        or (
-            act.control_period_s >= time_step * (1 - 1e-9)
-            and _whole_multiple(act.control_period_s, time_step)
-        ),
-        f"must be a whole multiple of plant.time_step ({time_step} s), "
-        f"got {act.control_period_s}",
-        source,
-        "active.actuator.control_period_s",
     )
     _require(
         _non_negative(act.delay_s)

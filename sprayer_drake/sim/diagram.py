@@ -66,7 +66,6 @@ from sprayer_drake.suspension.variants import (
 )
 from sprayer_drake.terrain.grid import GridTerrain
 from sprayer_drake.trajopt.problem import TrajoptResult
-from sprayer_drake.trajopt.ride_model import ride_model_from_scenario
 
 REPLAY_PERIOD_S = 1.0 / 30.0
 """Meshcat frame period, live and in replays [s]."""
@@ -296,11 +295,10 @@ def build_diagram(
     plant.Finalize()
     _stand_on_terrain(plant, model, terrain)
     static_loads = variant.static_loads(plant, model)
-    variant.terrain = terrain
-    if variant.needs_ride_model:
-        variant.ride = ride_model_from_scenario(scenario)
 
-    suspension = variant.add_strut_forces(builder, plant, model, static_loads)
+    suspension = variant.add_strut_forces(
+        builder, plant, model, static_loads, terrain
+    )
     variant.connect(builder, plant, suspension)
     selector = builder.AddNamedSystem(
         "strut_state_selector", MatrixGain(_strut_state_selector(plant, model))
@@ -351,7 +349,15 @@ def build_diagram(
         tire_loads.GetInputPort("contact_results"),
     )
 
-    boom = add_boom_control(builder, plant, model, scenario, terrain)
+    boom = add_boom_control(
+        builder,
+        plant,
+        model,
+        terrain,
+        scenario.sensors,
+        scenario.boom_controller if scenario.boom_control else None,
+        scenario.boom_target_height_m,
+    )
     ground = None
     if scenario.boom_ground_contact:
         ground = add_boom_ground_contact(

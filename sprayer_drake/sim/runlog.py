@@ -139,21 +139,11 @@ def make_runlog(sd, ctx) -> pd.DataFrame:
         cols[f"cylinder_force_{c}_N"] = sum(
             blocks[k][:, i] for k in sd.variant.cylinder_blocks
         )
-        for stem, block in zip(sd.force_breakdown_names, blocks):
-            if stem is not None:
-                cols[f"{stem}_{c}_N"] = block[:, i]
 
     actuation = sd.loggers["actuation_logger"].FindLog(ctx).data().T
-    for c, opt in sd.optimization.items():
-        # the force the optimization joint carries: what a real cylinder
-        # would have to supply (positive holds the corner up)
-        cols[f"cylinder_force_{c}_N"] = actuation[
-            :, opt.actuator.input_start()
-        ]
-        cols[f"opt_tire_fz_{c}_N"] = tire_fz[:, 4 + CORNERS.index(c)]
-        cols[f"opt_joint_position_{c}_mm"] = (
-            1e3 * q[:, opt.joint.position_start()]
-        )
+    # the suspension variant's own columns (its force breakdown, and what
+    # else it adds: sprayer_drake.suspension.variants)
+    cols.update(sd.variant.log_columns(plant, q, tire_fz, actuation, blocks))
     for name, column in (
         ("boom_lift", "boom_lift_force_N"),
         ("boom_tilt_left", "boom_tilt_left_torque_N_m"),

@@ -22,7 +22,7 @@ from sprayer_drake.sim.diagram import SprayerDiagram, build_diagram
 from sprayer_drake.sim.numerics import numerics_caveats
 from sprayer_drake.sim.plausibility import PlausibilityMonitor
 from sprayer_drake.sim.runlog import make_runlog
-from sprayer_drake.suspension.variants import SUSPENSION_VARIANTS
+from sprayer_drake.suspension.variants import variant_class
 from sprayer_drake.trajopt.problem import optimise_cylinder_forces
 
 CHECK_INTERVAL_S = 0.5
@@ -92,6 +92,7 @@ def run_diagram(
             "static_tire_load_N": sd.static_loads.tire_load_N.tolist(),
             "static_strut_load_N": sd.static_loads.strut_load_N.tolist(),
             "numerics_caveats": numerics_caveats(sd.scenario),
+            "struts_are_cylinders": sd.variant.struts_are_cylinders,
         }
     )
     if sd.trajopt is not None:
@@ -134,7 +135,7 @@ def simulate(
     terrain = scenario_terrain(scenario)
     check_terrain_covers(scenario, terrain)
     plan = None
-    if SUSPENSION_VARIANTS[scenario.suspension].needs_plan:
+    if variant_class(scenario.suspension).needs_plan:
         plan = optimise_cylinder_forces(scenario, terrain=terrain)
     sd = build_diagram(scenario, meshcat, plan=plan, terrain=terrain)
     log = run_diagram(sd, progress, max_wall_s=max_wall_s)

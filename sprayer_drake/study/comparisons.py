@@ -8,7 +8,12 @@ from dataclasses import dataclass
 from typing import Any
 
 from sprayer_drake.core.errors import brief, require_mapping, type_name
+from sprayer_drake.scenario.config import Scenario
 from sprayer_drake.scenario.load import resolved_scenario
+from sprayer_drake.suspension.variants import variant_class, variants_where
+
+DEFAULT_SUSPENSION = Scenario.suspension
+"""The suspension a resolved scenario that names none has."""
 
 COMPARISON_KEYS = ("baseline", "variant")
 CROSSCHECK_KEYS = ("prismatic", "replay", "baseline", "limited")
@@ -20,7 +25,30 @@ RETAINED_KEYS = ("baseline", "ideal", "runs")
 """An active-suspension evaluation: the passive baseline, the ideal (e.g.
 a ``trajopt_replay`` run) and the runs measured by the share of the
 ideal's improvement they retain, all on one terrain."""
-BASELINE = "baseline"
+PASSIVE = "is_passive_reference"
+PRISMATIC = "holds_corner_height"
+REPLAY = "needs_plan"
+"""The suspension variants' traits a study's roles ask for
+(:mod:`sprayer_drake.suspension.variants.base`): the passive machine the
+others are compared with, the paper's prismatic ideal, a plan's replay."""
+
+
+def _names(trait: str) -> str:
+    """The variants with ``trait``, for a message."""
+    return " or ".join(variants_where(trait))
+
+
+def _is(run, trait: str) -> bool:
+    """Whether a study run's suspension variant has ``trait``."""
+    return bool(getattr(variant_class(run.scenario.suspension), trait))
+
+
+def is_passive(scenario: dict) -> bool:
+    """Whether a resolved scenario (``run.json``'s) is of the passive
+    machine (a baseline the other runs are compared with)."""
+    return variant_class(
+        scenario.get("suspension", DEFAULT_SUSPENSION)
+    ).is_passive_reference
 
 
 @dataclass(frozen=True)
@@ -75,9 +103,10 @@ def parse_retained(data: Any, runs: list, fail) -> list[Retained]:
                 fail("missing", f"{where}.{key}")
             if value not in by_id:
                 fail(f"{brief(value)} is not a run id", f"{where}.{key}")
-        if by_id[item["baseline"]].scenario.suspension != BASELINE:
+        if not _is(by_id[item["baseline"]], PASSIVE):
             fail(
-                f"{item['baseline']!r} must be a suspension: baseline run",
+                f"{item['baseline']!r} must be a run of the passive machine "
+                f"(suspension: {_names(PASSIVE)})",
                 f"{where}.baseline",
             )
         # one terrain (its mesh options, e.g. a finer grid, aside)
@@ -166,10 +195,10 @@ def parse_crosscheck(data: Any, runs: list, fail) -> list[CrossCheck]:
     """Validate the ``crosscheck`` list (see :data:`CROSSCHECK_KEYS`)."""
     by_id = {r.id: r for r in runs}
     need = {
-        "prismatic": "optimized",
-        "replay": "trajopt_replay",
-        "baseline": "baseline",
-        "limited": "trajopt_replay",
+        "prismatic": PRISMATIC,
+        "replay": REPLAY,
+        "baseline": PASSIVE,
+        "limited": REPLAY,
     }
     out = []
     for where, item in _mapping_items(
@@ -197,11 +226,11 @@ def parse_crosscheck(data: Any, runs: list, fail) -> list[CrossCheck]:
                 continue
             if value not in by_id:
                 fail(f"{brief(value)} is not a run id", f"{where}.{key}")
-            kind = need[key.split("[")[0]]
-            if by_id[value].scenario.suspension != kind:
+            trait = need[key.split("[")[0]]
+            if not _is(by_id[value], trait):
                 fail(
-                    f"{brief(value)} must be a suspension: {kind} run, it is "
-                    f"{by_id[value].scenario.suspension}",
+                    f"{brief(value)} must be a suspension: {_names(trait)} "
+                    f"run, it is {by_id[value].scenario.suspension}",
                     f"{where}.{key}",
                 )
         _one_terrain(
@@ -231,10 +260,10 @@ def infer_comparisons(runs: Sequence[tuple[str, dict]]) -> list[Comparison]:
     def strip(s: dict) -> dict:
         return {k: v for k, v in s.items() if k != "suspension"}
 
-    baselines = [(i, s) for i, s in runs if s.get("suspension") == BASELINE]
+    baselines = [(i, s) for i, s in runs if is_passive(s)]
     out = []
     for run_id, s in runs:
-        if s.get("suspension") == BASELINE:
+        if is_passive(s):
             continue
         same = [b for b, bs in baselines if strip(bs) == strip(s)]
         if len(same) != 1:

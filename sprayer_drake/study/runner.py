@@ -46,6 +46,7 @@ from sprayer_drake.study.progress import Progress
 from sprayer_drake.study.report import write_report
 from sprayer_drake.study.spec import Study, StudyRun
 from sprayer_drake.study.worker import Task, write_failed
+from sprayer_drake.suspension.variants import variant_class
 
 
 @dataclass
@@ -293,11 +294,10 @@ def _listed(ids: list[str], most: int = 3) -> str:
 
 
 def run_cost(scenario: Scenario) -> float:
-    """Relative cost of a run: simulated seconds, twice for the optimized
-    configuration (it costs about twice the baseline per second)."""
-    return scenario.duration_s * (
-        2.0 if scenario.suspension == "optimized" else 1.0
-    )
+    """Relative cost of a run: simulated seconds times its suspension
+    variant's ``cost_factor`` (the optimized configuration costs about
+    twice the baseline per second)."""
+    return scenario.duration_s * variant_class(scenario.suspension).cost_factor
 
 
 MAX_ATTEMPTS = 2

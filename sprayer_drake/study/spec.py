@@ -15,9 +15,10 @@ A study file (``studies/*.yaml``)::
     paper:                               # optional: published values by run id
       baseline_aggressive: {max_tire_load_N: 81029}
 
-Each run's scenario is ``defaults`` deep-merged with the run's ``scenario``
-mapping and validated by :func:`sprayer_drake.scenario.load.scenario_from_dict`,
-so every Scenario field works here. The whole study is validated by
+Each run's scenario is ``defaults`` deep-merged with the run's
+``scenario`` mapping and validated by
+:func:`sprayer_drake.scenario.load.scenario_from_dict`, so every Scenario
+field works here. The whole study is validated by
 :func:`load_study` before anything runs or is written; a fault is an
 :class:`InputError` naming the file and the field
 (``studies/x.yaml: runs[2].id: 'a' used twice (also runs[0].id)``).
@@ -72,6 +73,7 @@ from sprayer_drake.study.comparisons import (
 )
 from sprayer_drake.study.sweep import parse_sweep, point_mapping
 from sprayer_drake.study.validation import ValidationEntry, parse_validation
+from sprayer_drake.suspension.variants import variant_class
 
 STUDY_KEYS = (
     "name",
@@ -301,7 +303,8 @@ def study_from_dict(
         fail(f"expected true or false, got {brief(replay)}", "replay")
     ids = [r.id for r in runs]
     for r in runs:
-        if r.scenario.suspension == "trajopt_replay" and "replay" not in r.id:
+        replays = variant_class(r.scenario.suspension).needs_plan
+        if replays and "replay" not in r.id:
             where = (
                 "sweep.id"
                 if r.sweep_values is not None

@@ -34,6 +34,8 @@ Frames: world z up; the chassis IMU's rates are the floating base's
 (world) angular and linear velocity; small-angle kinematics at the struts.
 """
 
+from dataclasses import dataclass
+
 import numpy as np
 from pydrake.common.eigen_geometry import Quaternion
 from pydrake.math import DiscreteAlgebraicRiccatiEquation, RotationMatrix
@@ -43,8 +45,50 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from sprayer_drake.core.linear_systems import discretise
 from sprayer_drake.core.naming import CORNERS
 from sprayer_drake.core.protocol import CORNER_HEIGHT_TARGET_MM
-from sprayer_drake.scenario.config import ActiveControlConfig
 from sprayer_drake.suspension.air_spring import AirSpringLaw
+
+ACTIVE_CONTROLLERS = ("skyhook", "groundhook", "hybrid", "lqr", "preview_lqr")
+
+
+@dataclass
+class ActiveControlConfig:
+    """The active suspension's controller (docs/active.md), one of
+    ACTIVE_CONTROLLERS, with the gains of each."""
+
+    controller: str = "lqr"
+    """skyhook, groundhook, hybrid, lqr or preview_lqr."""
+    semi_active: bool = False
+    """Clip the force to what a variable damper can give (F * stroke rate
+    <= 0)."""
+    skyhook_N_s_m: float = 3.2e4
+    """Skyhook: force per absolute vertical velocity of the strut's top
+    [N/(m/s)]."""
+    groundhook_N_s_m: float = 1.5e4
+    """Groundhook: force per absolute vertical velocity of the wheel
+    [N/(m/s)]."""
+    hybrid_skyhook_share: float = 0.7
+    """Hybrid: the skyhook's share alpha (1 - alpha groundhook) [-]."""
+    lqr_corner_height_m: float = 0.005
+    """LQR: a corner-height error of this costs 1 [m]."""
+    lqr_tire_deflection_m: float = 0.01
+    """LQR: a tire-deflection change of this costs 1 [m]."""
+    lqr_acceleration_m_s2: float = 10.0
+    """LQR: a seat acceleration (heave, roll and pitch at the struts) of
+    this costs 1 [m/s^2]."""
+    lqr_force_N: float = 2.0e4
+    """LQR: a cylinder force of this costs 1 [N]."""
+    preview_horizon_s: float = 0.5
+    """Preview LQR: how far ahead the road enters the control [s]; a whole
+    number of control periods."""
+    preview_range_m: float = 3.0
+    """Look-ahead terrain sensor: how far ahead of the front axle it sees
+    the ground [m] (0: only under the front wheels)."""
+    preview_latency_s: float = 0.02
+    """Look-ahead sensor latency [s]: it sees ``speed x latency`` less far."""
+    preview_noise_m: float = 0.005
+    """Look-ahead sensor height noise, standard deviation [m] (a fixed
+    field along the ground: the rear wheels meet what the sensor saw)."""
+    preview_noise_seed: int = 0
 
 
 class RideSensors:

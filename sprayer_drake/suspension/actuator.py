@@ -31,6 +31,8 @@ included), at every plant step from the state at the step's start:
 5. **semi-active** (optional): ``F v <= 0`` always (a variable damper).
 """
 
+from dataclasses import dataclass
+
 import numpy as np
 from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import (
@@ -40,8 +42,48 @@ from pydrake.systems.primitives import (
     ZeroOrderHold,
 )
 
-from sprayer_drake.scenario.config import ActuatorConfig
 from sprayer_drake.suspension.air_spring import ChassisSuspension
+
+
+@dataclass
+class ActuatorConfig:
+    """The double-acting hydraulic cylinder of each strut of the active
+    suspension, in parallel with the air spring (docs/active.md): the air
+    spring carries the static load, the cylinder the dynamic force.
+
+    Force path: command -> transport delay (whole control periods) ->
+    valve and pressure loop (first order, ``bandwidth_Hz``) -> the limits
+    (force, stroke end, flow, pump power) on the total cylinder force.
+    Defaults and their sources: docs/parameters.md."""
+
+    bandwidth_Hz: float = 5.0
+    """-3 dB bandwidth of the valve and pressure loop [Hz]."""
+    delay_s: float = 0.02
+    """Transport delay (sensing, bus, valve) [s]; a whole number of
+    ``control_period_s``."""
+    control_period_s: float = 0.01
+    """Controller period [s] (100 Hz); a whole multiple of the plant's
+    time step."""
+    bore_m: float = 0.063
+    """Piston diameter [m] (ISO 3320 series)."""
+    rod_m: float = 0.036
+    """Rod diameter [m]: the pull side works on the annulus."""
+    supply_pressure_Pa: float = 2.1e7
+    """Largest working pressure [Pa] (210 bar): force limit = this x the
+    side's area."""
+    flow_max_m3_s: float = 1.0e-3
+    """Valve flow limit per cylinder [m^3/s] (60 L/min): the cylinder
+    delivers no work faster than flow / area."""
+    pump_power_max_W: float = 3.0e4
+    """Hydraulic power the pump can deliver to the four cylinders
+    together [W]."""
+    stroke_m: float = 0.1016
+    """Cylinder stroke either side of nominal [m]: it never pushes further
+    into an end (the hard stops carry the rest)."""
+    cushion_m: float = 0.01
+    """End cushion [m]: over this last part of the stroke the force that
+    pushes into the end fades to 0."""
+
 
 BREAKDOWN_NAMES = (
     "air_spring_force",

@@ -29,7 +29,46 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from sprayer_drake.scenario.config import AirSpringConfig, HardStopConfig
+
+@dataclass
+class AirSpringConfig:
+    """Nonlinear air spring and damper acting along each strut.
+
+    Gas law (see :mod:`sprayer_drake.suspension.air_spring`): polytropic
+    gas in a volume ``V(s) = V0 + A0*s + A1*s**2/2`` over an effective area
+    ``A(s) = A0 + A1*s`` (s = stroke, positive = extension). The absolute
+    charge pressure at nominal stroke is derived from the static corner load,
+    so the spring carries the machine at nominal stroke by construction.
+    """
+
+    effective_area_m2: float = 0.05
+    """A0, effective area at nominal stroke [m^2]."""
+    effective_area_gradient_m: float = -0.05
+    """A1 = dA/ds [m^2/m]: a rolling-lobe piston's area grows in
+    compression."""
+    gas_volume_nominal_m3: float = 0.020
+    """V0, gas volume (bellows + reservoir) at nominal stroke [m^3]."""
+    polytropic_exponent: float = 1.3
+    """n in p*V^n = const [-]; 1 = isothermal, 1.4 = adiabatic air."""
+    atmospheric_pressure_Pa: float = 101325.0
+    """Ambient absolute pressure [Pa]."""
+    damping_compression_N_s_m: float = 8000.0
+    """Damper coefficient while the strut compresses [N/(m/s)]."""
+    damping_rebound_N_s_m: float = 16000.0
+    """Damper coefficient while the strut extends [N/(m/s)]."""
+
+
+@dataclass
+class HardStopConfig:
+    """Compression (air-spring bump stop) and extension (spindle) hard
+    stops."""
+
+    travel_m: float = 0.1016
+    """Stops engage at stroke = +/- travel [m] (paper: +/-101.6 mm)."""
+    stiffness_N_m: float = 1.0e7
+    """Contact stiffness once engaged [N/m]."""
+    damping_N_s_m: float = 3.0e4
+    """Contact damping once engaged [N/(m/s)]; a stop only pushes."""
 
 
 @dataclass(frozen=True)

@@ -26,6 +26,8 @@ share of the force is logged (``cylinder_feedback_force_C_N``) and
 reported.
 """
 
+from dataclasses import dataclass, field
+
 import numpy as np
 import pandas as pd
 from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
@@ -37,6 +39,75 @@ from pydrake.systems.primitives import (
 )
 
 from sprayer_drake.core.naming import CORNERS
+
+TRAJOPT_SOLVERS = ("clarabel", "osqp")
+
+
+@dataclass
+class TrajoptLimits:
+    """What a real active suspension can do (the constrained variant), and
+    the tires' contact.
+
+    A limit of 0 is no limit. Every limit is hard: if the terrain needs more
+    than a limit allows, the optimisation reports that limit as infeasible.
+    """
+
+    stroke_m: float = 0.0
+    """Cylinder stroke limit, |stroke| <= this [m] (e.g. 0.1016, 0.1524)."""
+    force_max_N: float = 0.0
+    """Largest cylinder push force [N]."""
+    force_min_N: float = 0.0
+    """Smallest cylinder force [N] when ``pushes_only`` is false and this is
+    negative a pull limit; with ``pushes_only`` the floor is 0."""
+    pushes_only: bool = False
+    """A single-acting cylinder: force >= 0 [-]."""
+    stroke_rate_m_s: float = 0.0
+    """Cylinder velocity limit, |d stroke/dt| <= this [m/s] (valve flow)."""
+    tire_contact: bool = True
+    """Keep every tire load >= ``tire_load_min_N`` [-]. Not an actuator
+    limit but physics: the linear tire model would otherwise pull the wheel
+    down onto the ground. Off only to study the unconstrained ride-model
+    optimum."""
+    tire_load_min_N: float = 4000.0
+    """Smallest tire load a plan may use [N]: ~10 % of the static load, so
+    no plan balances the machine on lifting wheels (a replay could not
+    follow it, nor could a real machine steer or brake)."""
+
+
+@dataclass
+class TrajoptConfig:
+    """The trajectory optimisation of ideal cylinder forces
+    (:mod:`sprayer_drake.trajopt`) and its replay in the full model.
+
+    Cost per knot: (corner height error / height_scale_m)^2 summed over the
+    corners, + force_weight * (force deviation / force_scale_N)^2
+    + force_rate_weight * (force change per second / force_rate_scale_N_s)^2
+    + cab_acceleration_weight * (seat acceleration / 1 m/s^2)^2 (x, y, z).
+    """
+
+    knot_period_s: float = 0.01
+    """Knot spacing [s] (<= 10 ms; see docs/trajopt.md)."""
+    height_scale_m: float = 0.001
+    """Corner height error that costs 1 [m]."""
+    force_weight: float = 1.0e-3
+    """Weight of the force deviation from static [-]."""
+    force_scale_N: float = 1.0e4
+    """Force deviation that costs ``force_weight`` [N]."""
+    force_rate_weight: float = 1.0e-2
+    """Weight of the force rate [-]."""
+    force_rate_scale_N_s: float = 1.0e5
+    """Force rate that costs ``force_rate_weight`` [N/s]."""
+    cab_acceleration_weight: float = 0.0
+    """Weight of the seat's acceleration, all three axes (1 m/s^2 costs
+    this) [-]; 0 = the paper's objective (terrain following only)."""
+    solver: str = "clarabel"
+    """QP solver: clarabel (interior point) or osqp (first order)."""
+    limits: TrajoptLimits = field(default_factory=TrajoptLimits)
+    replay_stroke_kp_N_m: float = 1.0e5
+    """Replay feedback: force per stroke error from the plan [N/m]."""
+    replay_stroke_kd_N_s_m: float = 2.6e4
+    """Replay feedback: force per stroke-rate error [N/(m/s)]."""
+
 
 BREAKDOWN_NAMES = (
     "cylinder_feedforward_force",

@@ -39,7 +39,29 @@ from pydrake.multibody.tree import (
 from sprayer_drake.core.naming import CORNERS
 from sprayer_drake.core.paths import add_sprayer_package
 from sprayer_drake.machine.model import SprayerModel
-from sprayer_drake.scenario.config import OptimizationConfig
+
+
+@dataclass
+class OptimizationConfig:
+    """The paper's optimization subsystem (its Table 1), used when
+    ``suspension: optimized``: a prismatic joint from each chassis corner
+    frame down to a simplified optimization tire, holding them
+    ``equilibrium_m`` apart with a stiff, damped spring (a PD-controlled
+    joint actuator, implicit in SAP)."""
+
+    stiffness_N_m: float = 1.0e8
+    """Spring stiffness of the prismatic joint [N/m] (paper, Table 1)."""
+    damping_N_s_m: float = 1.0e6
+    """Damping coefficient [N/(m/s)] (paper, Table 1)."""
+    equilibrium_m: float = 1.614
+    """Equilibrium position: corner frame to the optimization tire's bottom
+    [m] (paper, Table 1: 1614 mm)."""
+    initial_m: float = 1.614
+    """Initial position of the joint at t = 0 [m] (paper, Table 1)."""
+    effort_limit_N: float = 1.0e7
+    """Largest force the joint may carry [N] (no limit in the paper: set far
+    above any load)."""
+
 
 OPTIMIZATION_TIRE_URL = "package://sprayer/optimization_tire.sdf"
 BALLAST_RADIUS_M = 0.6

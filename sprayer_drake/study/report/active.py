@@ -18,6 +18,7 @@ from sprayer_drake.core.document import FigureEntry, fmt
 from sprayer_drake.core.figure import new_figure, png_bytes
 from sprayer_drake.study.report.context import ReportContext
 from sprayer_drake.study.report.numbers import label
+from sprayer_drake.suspension.variants import variant_class
 
 RETAINED_METRICS = (
     "corner_height_rms_mm",
@@ -67,10 +68,7 @@ def _cell(
 
 
 def _controller(run) -> str:
-    if run.suspension != "active":
-        return run.suspension
-    active = run.scenario.get("active") or {}
-    return (active.get("control") or {}).get("controller", "?")
+    return variant_class(run.suspension).label(run.scenario)
 
 
 def write_active(ctx: ReportContext) -> list[FigureEntry]:
@@ -151,7 +149,11 @@ def _write_sizing(ctx: ReportContext, runs) -> None:
     rows = []
     for run in runs:
         log = run.log()
-        if run.status != "ok" or log is None or run.suspension == "baseline":
+        if (
+            run.status != "ok"
+            or log is None
+            or not variant_class(run.suspension).struts_are_cylinders
+        ):
             continue
         s = suggest_cylinder(log, start_s=run.start_s)
         sz = s.sizing

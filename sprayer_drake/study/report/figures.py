@@ -9,7 +9,7 @@ from sprayer_drake.analysis import figures as F
 from sprayer_drake.core.document import FigureEntry
 from sprayer_drake.core.figure import png_bytes
 from sprayer_drake.results.store import SavedRun
-from sprayer_drake.study.comparisons import BASELINE
+from sprayer_drake.suspension.variants import variant_class
 
 PAPER_FIGURES = {
     "single_ramp": {"stroke": "8", "roll": "10", "pitch": "11"},
@@ -89,7 +89,7 @@ def build_figures(study: dict, runs: list[SavedRun]) -> list[FigureEntry]:
         refs = PAPER_FIGURES.get(terrain, {})
         start = min(m.start_s for m in members)
 
-        def ref(kind):
+        def ref(kind, refs=refs):
             return f" (cf. paper fig. {refs[kind]})" if kind in refs else ""
 
         targets = {
@@ -145,7 +145,8 @@ def build_figures(study: dict, runs: list[SavedRun]) -> list[FigureEntry]:
                     logs,
                     "R_outer",
                     target_mm=target_mm,
-                    title=f"Boom height at the right outer sensor on {terrain}",
+                    title="Boom height at the right outer sensor "
+                    f"on {terrain}",
                 ),
                 f"Boom height at the right outer sensor on {terrain}"
                 + (f", target {target_mm:g} mm" if target_mm else "")
@@ -167,7 +168,7 @@ def build_figures(study: dict, runs: list[SavedRun]) -> list[FigureEntry]:
                     {
                         m.id: m.log()
                         for m in members
-                        if m.suspension != BASELINE
+                        if variant_class(m.suspension).has_optimization_tires
                     },
                     title=f"Optimization tire load per corner on {terrain}",
                 ),
@@ -182,8 +183,8 @@ def build_figures(study: dict, runs: list[SavedRun]) -> list[FigureEntry]:
                     paper={m.id: paper_coverage(study, m.id) for m in members},
                     title=f"Stroke coverage on {terrain}",
                 ),
-                f"Share of time with |stroke| <= L on {terrain} over the metrics"
-                " window, all corners "
+                f"Share of time with |stroke| <= L on {terrain} over the "
+                "metrics window, all corners "
                 "pooled (solid) and FR alone (dotted); dots: the paper's "
                 "values.",
             ),
