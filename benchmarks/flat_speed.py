@@ -4,9 +4,10 @@ Prints the real-time factor (simulated seconds per wall second) of the
 baseline machine standing on flat ground with compliant-hydroelastic tires on
 the rigid-hydroelastic terrain (terrain ``flat``, a two-triangle mesh), and
 of the same model with point contact (the tire cylinders on a rigid Box,
-terrain ``flat_box``), both measured in this one process, and their ratio. Each run is built, initialised and warmed up for
-``--warmup`` simulated seconds before ``--seconds`` are timed, so the figure
-is the steady per-step cost, not parsing or mesh generation.
+terrain ``flat_box``), both measured in this one process, and their ratio.
+Each run is built, initialised and warmed up for ``--warmup`` simulated
+seconds before ``--seconds`` are timed, so the figure is the steady
+per-step cost, not parsing or mesh generation.
 
     python benchmarks/flat_speed.py [--seconds 4] [--warmup 0.5] [--repeat 2]
 """

@@ -9,8 +9,8 @@ workers (one thread per worker process, as ``sprayer-drake study
 the runs per minute and the ratio of the throughputs. The wall time
 includes starting the cluster (a few seconds) and writing every run's
 outputs, not the report; the start and stop of an idle cluster of the same
-size is timed too and a second ratio printed without it. The metrics of the two passes are compared
-byte for byte, as a check.
+size is timed too and a second ratio printed without it. The metrics of
+the two passes are compared byte for byte, as a check.
 
 Run it on an otherwise idle machine (with N cores, up to N workers):
 

@@ -1,8 +1,9 @@
 """Cost of terrain length: a 100 m and a 300 m ISO 8608 field.
 
 Builds each field (2-D synthesis, then the contact-strip OBJ, written fresh
-into a temporary cache; then Drake loads it into the rig), then rolls the single-tire rig over the same 20 m
-stretch of each at 4.47 m/s and reports the wall time per simulated second.
+into a temporary cache; then Drake loads it into the rig), then rolls the
+single-tire rig over the same 20 m stretch of each at 4.47 m/s and reports
+the wall time per simulated second.
 The contact cost must not grow with the terrain's length.
 
     python benchmarks/terrain_scaling.py [--seconds 4] [--repeat 3]
@@ -53,7 +54,8 @@ def main():
             )
         )
     print(
-        f"ISO 8608 class D, 40 m wide, 0.1 x 0.2 m grid; tire rig at 4.47 m/s, "
+        "ISO 8608 class D, 40 m wide, 0.1 x 0.2 m grid; "
+        "tire rig at 4.47 m/s, "
         f"{args.seconds:g} s, best of {args.repeat}"
     )
     for length, synth, mesh, load, mb, per_s in rows:

@@ -47,9 +47,10 @@ def test_shipped_crosscheck_study_loads():
     "text, words",
     [
         (
-            "name: t\nruns: [{id: plan, scenario: {suspension: trajopt_replay}}]\n",
-            "runs[0].id: 'plan' replays an optimised plan: its id must contain "
-            "'replay'",
+            "name: t\n"
+            "runs: [{id: plan, scenario: {suspension: trajopt_replay}}]\n",
+            "runs[0].id: 'plan' replays an optimised plan: "
+            "its id must contain 'replay'",
         ),
         (
             "name: t\nruns: [{id: a, scenario: {suspension: optimized}}]\n"
@@ -58,22 +59,26 @@ def test_shipped_crosscheck_study_loads():
         ),
         (
             "name: t\nruns: [{id: a}, {id: replay, scenario: {suspension: "
-            "trajopt_replay}}]\ncrosscheck: [{prismatic: a, replay: replay}]\n",
-            "crosscheck[0].prismatic: 'a' must be a suspension: optimized run, it "
-            "is baseline",
+            "trajopt_replay}}]\n"
+            "crosscheck: [{prismatic: a, replay: replay}]\n",
+            "crosscheck[0].prismatic: 'a' must be a suspension: optimized "
+            "run, it is baseline",
         ),
         (
             "name: t\nruns: [{id: a, scenario: {suspension: optimized}}, {id: "
-            "replay, scenario: {suspension: trajopt_replay, terrain: single_ramp}}]"
+            "replay, scenario: {suspension: trajopt_replay, "
+            "terrain: single_ramp}}]"
             "\ncrosscheck: [{prismatic: a, replay: replay}]\n",
             "crosscheck[0]: the runs are on different terrains",
         ),
         (
-            "name: t\nruns: [{id: a, scenario: {trajopt: {knot_period_s: 0.05}}}]\n",
+            "name: t\n"
+            "runs: [{id: a, scenario: {trajopt: {knot_period_s: 0.05}}}]\n",
             "runs[0].scenario.trajopt.knot_period_s: must lie in (0, 0.01] s",
         ),
         (
-            "name: t\nruns: [{id: a, scenario: {trajopt: {limits: {stroke_m: -1}}}}]"
+            "name: t\n"
+            "runs: [{id: a, scenario: {trajopt: {limits: {stroke_m: -1}}}}]"
             "\n",
             "runs[0].scenario.trajopt.limits.stroke_m: must be >= 0",
         ),

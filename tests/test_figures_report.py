@@ -217,7 +217,8 @@ def synthetic_study(tmp_path_factory, logs):
             {
                 "run_id": "optimized_single_ramp",
                 "error_type": "SimulationFailed",
-                "error": "simulation failed at t = 0.010 s: state became non-finite",
+                "error": "simulation failed at t = 0.010 s: "
+                "state became non-finite",
                 "time_s": 0.01,
             }
         )

@@ -42,7 +42,10 @@ def finished_run(folder, run_id):
     (run / "run.json").write_text('{"scenario": {}}')
 
 
-STUDY = "name: s\nruns:\n  - id: a\n    scenario: {terrain: flat, duration_s: 0.4}\n"
+STUDY = (
+    "name: s\nruns:\n  - id: a\n"
+    "    scenario: {terrain: flat, duration_s: 0.4}\n"
+)
 
 # (id, build(tmp) -> argv, words expected in the message)
 CASES = [
@@ -357,7 +360,8 @@ CASES = [
                 "suspension: active\nactive: {actuator: {delay_s: 0.015}}\n",
             ),
         ],
-        "active.actuator.delay_s: must be >= 0 and a whole number of control periods",
+        "active.actuator.delay_s: must be >= 0 and a whole number of control "
+        "periods",
     ),
     (
         "scenario-active-period",
@@ -367,10 +371,12 @@ CASES = [
             write(
                 d,
                 "s.yaml",
-                "suspension: active\nplant: {time_step: 0.004}\nlog_period_s: 0.004\n",
+                "suspension: active\nplant: {time_step: 0.004}\n"
+                "log_period_s: 0.004\n",
             ),
         ],
-        "active.actuator.control_period_s: must be a whole multiple of plant.time_step",
+        "active.actuator.control_period_s: must be a whole multiple of "
+        "plant.time_step",
     ),
     (
         "scenario-active-flow",
@@ -393,7 +399,8 @@ CASES = [
             write(
                 d,
                 "s.yaml",
-                "suspension: active\nactive: {actuator: {pump_power_max_W: -1}}\n",
+                "suspension: active\n"
+                "active: {actuator: {pump_power_max_W: -1}}\n",
             ),
         ],
         "active.actuator.pump_power_max_W: must be > 0",
@@ -688,7 +695,9 @@ CASES = [
             write(
                 d,
                 "st.yaml",
-                "name: s\nruns:\n  - id: b\n  - id: a\n    scenario: {suspension: active}\nretained:\n  - {baseline: b, ideal: x, runs: [a]}\n",
+                "name: s\nruns:\n  - id: b\n  - id: a\n"
+                "    scenario: {suspension: active}\nretained:\n"
+                "  - {baseline: b, ideal: x, runs: [a]}\n",
             ),
             "--out",
             str(d / "out"),
@@ -702,7 +711,10 @@ CASES = [
             write(
                 d,
                 "st.yaml",
-                "name: s\nruns:\n  - id: b\n    scenario: {suspension: active}\n  - id: a\n    scenario: {suspension: active}\nretained:\n  - {baseline: b, ideal: a, runs: [a]}\n",
+                "name: s\nruns:\n  - id: b\n"
+                "    scenario: {suspension: active}\n  - id: a\n"
+                "    scenario: {suspension: active}\nretained:\n"
+                "  - {baseline: b, ideal: a, runs: [a]}\n",
             ),
             "--out",
             str(d / "out"),
@@ -812,7 +824,8 @@ CASES = [
             write(
                 d,
                 "st.yaml",
-                "name: s\nsweep: {design: random, parameters: {speed_m_s: [1]}}\n",
+                "name: s\n"
+                "sweep: {design: random, parameters: {speed_m_s: [1]}}\n",
             ),
             "--out",
             str(d / "out"),
@@ -840,7 +853,8 @@ CASES = [
             write(
                 d,
                 "st.yaml",
-                "name: s\nsweep: {design: sobol, samples: 8, parameters: {speed_m_s: {min: 3, max: 3}}}\n",
+                "name: s\nsweep: {design: sobol, samples: 8, "
+                "parameters: {speed_m_s: {min: 3, max: 3}}}\n",
             ),
             "--out",
             str(d / "out"),
@@ -869,7 +883,10 @@ CASES = [
                 d,
                 "st.yaml",
                 STUDY
-                + "validation:\n  - {run: a, reference: no.csv, channels: [x]}\n",
+                + (
+                    "validation:\n"
+                    "  - {run: a, reference: no.csv, channels: [x]}\n"
+                ),
             ),
             "--out",
             str(d / "out"),
@@ -903,7 +920,8 @@ CASES = [
             write(
                 d,
                 "st.yaml",
-                "name: s\nruns:\n  - id: r\n    scenario: {suspension: trajopt_replay}\n",
+                "name: s\nruns:\n  - id: r\n"
+                "    scenario: {suspension: trajopt_replay}\n",
             ),
             "--out",
             str(d / "out"),
@@ -917,7 +935,8 @@ CASES = [
             write(
                 d,
                 "st.yaml",
-                "name: s\nruns:\n  - id: a\n    scenario: {terrain: aggressive, duration_s: 300}\n",
+                "name: s\nruns:\n  - id: a\n"
+                "    scenario: {terrain: aggressive, duration_s: 300}\n",
             ),
             "--out",
             str(d / "out"),
@@ -1026,7 +1045,9 @@ CASES = [
             write(
                 d,
                 "c.yaml",
-                "name: c\nparameters: {speed: {min: 1, max: 2}}\ntargets: {metrics: {max_tire_load_N: {value: 1, tolerance: 1}}}\n",
+                "name: c\nparameters: {speed: {min: 1, max: 2}}\n"
+                "targets: "
+                "{metrics: {max_tire_load_N: {value: 1, tolerance: 1}}}\n",
             ),
             "--out",
             str(d / "out"),
@@ -1040,7 +1061,9 @@ CASES = [
             write(
                 d,
                 "c.yaml",
-                "name: c\nparameters: {speed_m_s: {min: 2, max: 1}}\ntargets: {metrics: {max_tire_load_N: {value: 1, tolerance: 1}}}\n",
+                "name: c\nparameters: {speed_m_s: {min: 2, max: 1}}\n"
+                "targets: "
+                "{metrics: {max_tire_load_N: {value: 1, tolerance: 1}}}\n",
             ),
             "--out",
             str(d / "out"),
@@ -1054,7 +1077,8 @@ CASES = [
             write(
                 d,
                 "c.yaml",
-                "name: c\nparameters: {speed_m_s: {min: 1, max: 2}}\ntargets: {metrics: {comfort: {value: 1, tolerance: 1}}}\n",
+                "name: c\nparameters: {speed_m_s: {min: 1, max: 2}}\n"
+                "targets: {metrics: {comfort: {value: 1, tolerance: 1}}}\n",
             ),
             "--out",
             str(d / "out"),

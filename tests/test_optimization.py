@@ -150,7 +150,10 @@ def plant_inventory(built):
 def test_diagram_differs_exactly_as_the_paper_says():
     base = build_diagram(Scenario(suspension="baseline"))
     opt = build_diagram(Scenario(suspension="optimized"))
-    systems = lambda b: {s.get_name() for s in b.diagram.GetSystems()}
+
+    def systems(b):
+        return {s.get_name() for s in b.diagram.GetSystems()}
+
     assert systems(opt) - systems(base) == {
         f"optimization_equilibrium_{c}" for c in CORNERS
     }
@@ -196,7 +199,7 @@ def test_diagram_differs_exactly_as_the_paper_says():
         }
     )
     assert o_act - b_act == {(f"optimization_{c}", True) for c in CORNERS}
-    for c, corner in opt.optimization.items():
+    for _, corner in opt.optimization.items():
         gains = corner.actuator.get_controller_gains()
         assert (gains.p, gains.d) == (1e8, 1e6)  # Table 1
         assert corner.joint.get_default_translation() == 1.614

@@ -211,7 +211,8 @@ def test_paper_study_names_the_matrix():
             "s.yaml: paper.a.max_tire_load_N: expected a finite number",
         ),
         (
-            "name: t\nruns: [{id: a}]\ncomparisons: [{baseline: a, variant: q}]\n",
+            "name: t\nruns: [{id: a}]\n"
+            "comparisons: [{baseline: a, variant: q}]\n",
             "s.yaml: comparisons[0].variant: 'q' is not a run id",
         ),
         (

@@ -77,7 +77,7 @@ def test_ramp_is_met_about_11_s_into_the_run():
     assert float(distance_travelled_m(5.0, 4.47)) == 0.0
 
 
-# --- aggressive terrain -------------------------------------------------------
+# --- aggressive terrain -----------------------------------------------------
 @pytest.fixture(scope="module")
 def aggressive():
     return load_terrain("aggressive")
@@ -192,7 +192,7 @@ def test_iso8608_tracks_are_related_as_an_isotropic_field():
         )
 
 
-# --- mesh and height() --------------------------------------------------------
+# --- mesh and height() ------------------------------------------------------
 @pytest.mark.parametrize(
     "spec", ["flat", "single_ramp", "aggressive", "iso8608:D:seed=1"]
 )
@@ -266,7 +266,7 @@ def test_mesh_is_cached_and_reused(tmp_path, monkeypatch):
     assert second == first and second.stat().st_mtime_ns == stamp
 
 
-# --- a tire rolling on every terrain -------------------------------------------
+# --- a tire rolling on every terrain ----------------------------------------
 ROLL_CASES = {
     # spec: (x start, track y, min correlation of wheel height with terrain)
     "flat": (0.0, RIGHT_TRACK_Y, None),
@@ -300,7 +300,7 @@ def test_tire_rolls_over_terrain(spec):
         )
 
 
-# --- bad input ----------------------------------------------------------------
+# --- bad input --------------------------------------------------------------
 @pytest.mark.parametrize(
     "spec, words",
     [

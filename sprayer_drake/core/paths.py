@@ -125,7 +125,9 @@ def resolve_model_url(model_url: str) -> Path:
     try:
         path = resolve_url(model_url)
     except FileNotFoundError as exc:
-        raise InputError(str(exc), source=model_url, field="model_url")
+        raise InputError(
+            str(exc), source=model_url, field="model_url"
+        ) from None
     if not path.is_file():
         raise InputError(
             "SDF model file does not exist",

@@ -177,7 +177,8 @@ class GridTerrain:
 
     # ----- contact --------------------------------------------------------
     def mesh_rows(self) -> slice:
-        """Grid columns j of the contact strip (enclosing |y| <= half width)."""
+        """Grid columns j of the contact strip (enclosing
+        |y| <= half width)."""
         hw = self.mesh_half_width_m
         lo = max(0, int(np.searchsorted(self.ys, -hw, side="right")) - 1)
         hi = min(

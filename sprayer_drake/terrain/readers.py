@@ -59,7 +59,7 @@ def read_heightmap_csv(path: Path) -> GridTerrain:
                     raise _error(
                         f"line {number}: header {key.strip()} is not a number",
                         str(path),
-                    )
+                    ) from None
             continue
         try:
             values = [float(v) for v in text.split(",")]
@@ -67,7 +67,7 @@ def read_heightmap_csv(path: Path) -> GridTerrain:
             raise _error(
                 f"line {number}: not a comma-separated row of numbers",
                 str(path),
-            )
+            ) from None
         if rows and len(values) != len(rows[0]):
             raise _error(
                 f"line {number}: ragged row, {len(values)} "

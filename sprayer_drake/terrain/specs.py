@@ -14,12 +14,12 @@ A spec is one of:
 - ``iso8608:<class A-H>[:seed=N]``, e.g. ``iso8608:D:seed=3``;
 - a path to a terrain YAML file::
 
-      kind: iso8608        # flat | single_ramp | aggressive | iso8608 | heightmap
-      class: D             # iso8608 only
-      seed: 3              # iso8608 only (default 0)
-      length_m: 300        # iso8608 only (default 200)
-      width_m: 40          # iso8608 only (default 40)
-      file: field.csv      # heightmap only, relative to the YAML file
+      kind: iso8608     # flat | single_ramp | aggressive | iso8608 | heightmap
+      class: D          # iso8608 only
+      seed: 3           # iso8608 only (default 0)
+      length_m: 300     # iso8608 only (default 200)
+      width_m: 40       # iso8608 only (default 40)
+      file: field.csv   # heightmap only, relative to the YAML file
 
   A ``kind: aggressive`` file holds the fields of
   :class:`~sprayer_drake.terrain.aggressive_config.AggressiveFieldConfig`

@@ -1,8 +1,8 @@
 """The trajectory-optimisation cross-check in a study report.
 
 For each ``crosscheck`` entry of a study (see
-:class:`sprayer_drake.study.comparisons.CrossCheck`) it compares, per corner, the
-cylinder force and the stroke of
+:class:`sprayer_drake.study.comparisons.CrossCheck`) it compares, per
+corner, the cylinder force and the stroke of
 
 - (a) the paper's prismatic method (an ``optimized`` run; its cylinder force
   is the force the optimization joint carries),
@@ -207,7 +207,7 @@ def write_section(
         terrain = a.terrain
         doc.h(3, f"{terrain}: {a.id} (a), the plan of {c.id} (b), {c.id} (c)")
         table = series_table(a.log(), b, c.log(), start)
-        for stem, unit, label, u in SERIES:
+        for stem, _, label, u in SERIES:
             rows = []
             for corner in CORNERS:
                 row = table[(stem, corner)]

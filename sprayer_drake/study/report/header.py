@@ -31,7 +31,8 @@ def write_header(ctx: ReportContext) -> None:
     doc.p(
         f"{len(runs)} runs: {n_ok} finished, {n_failed} failed, "
         f"{n_missing} not run. Built from the saved runs in "
-        f"{out.name}/runs by sprayer_drake.study.report; paper values are from "
+        f"{out.name}/runs by sprayer_drake.study.report; "
+        "paper values are from "
         "Adams, Darr & Shah, J. ASABE 66(1) 2023 (Table 3 and the text)."
     )
     reused = [r.id for r in runs if r.reused]

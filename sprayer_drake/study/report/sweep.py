@@ -97,7 +97,7 @@ def pareto_front(points: list[tuple[str, float, float]]) -> list[str]:
     """Ids of the points (id, x, y) that no other point beats in both x
     and y (both minimised), in increasing x."""
     front, best_y = [], math.inf
-    for run_id, x, y in sorted(points, key=lambda p: (p[1], p[2])):
+    for run_id, _, y in sorted(points, key=lambda p: (p[1], p[2])):
         if y < best_y:
             front.append(run_id)
             best_y = y
