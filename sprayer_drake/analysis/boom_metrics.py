@@ -147,7 +147,7 @@ def strike_metrics(w: pd.DataFrame, sensor: str, points: list[str]) -> dict:
 def breakaway_metrics(w: pd.DataFrame) -> dict:
     """Per side with a ``breakaway_angle_<L|R>_deg`` column: episodes
     beyond :data:`BREAKAWAY_ANGLE_DEG` and the peak angle [deg]."""
-    out = {}
+    out: dict[str, float] = {}
     for side in ("L", "R"):
         column = f"breakaway_angle_{side}_deg"
         if column in w.columns and len(w):

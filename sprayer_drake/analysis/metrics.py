@@ -161,7 +161,7 @@ def stop_metrics(w: pd.DataFrame, travel_mm: float) -> dict:
     stop: two episodes, near 17 and 28 s)."""
     t = w["time_s"].to_numpy()
     dt = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
-    out = {}
+    out: dict[str, float] = {}
     for c in CORNERS:
         stroke = w[f"stroke_{c}_mm"].to_numpy()
         for side, at_stop in (

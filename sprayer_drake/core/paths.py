@@ -97,7 +97,7 @@ def shipped_calibrations() -> list[str]:
 def add_sprayer_package(package_map: PackageMap) -> None:
     """Register ``package://sprayer`` (the SDF models) in ``package_map``."""
     if not package_map.Contains(SDF_PACKAGE_NAME):
-        package_map.AddPackageXml(str(data_dir("sdf") / "package.xml"))
+        package_map.AddPackageXml(data_dir("sdf") / "package.xml")
 
 
 def resolve_url(url: str) -> Path:

@@ -105,6 +105,13 @@ class GridTerrain:
 
     interpolation_error_m = MESH_ROUNDING_M
 
+    # Set on the fields :func:`~sprayer_drake.terrain.iso8608.iso8608`
+    # synthesises (absent on other terrains): the amplitudes [m] of the
+    # harmonics in the band, and the grid's cross-track Nyquist
+    # wavenumber [cycles/m].
+    harmonic_amplitudes_m: np.ndarray
+    cross_track_nyquist: float
+
     def __init__(
         self,
         name: str,
@@ -220,7 +227,7 @@ class GridTerrain:
 
     def register(self, plant: MultibodyPlant) -> None:
         """Add the contact mesh (rigid hydroelastic) and its visual."""
-        mesh = Mesh(str(self.mesh_path()))
+        mesh = Mesh(self.mesh_path())
         world = plant.world_body()
         plant.RegisterCollisionGeometry(
             world,
@@ -229,7 +236,9 @@ class GridTerrain:
             "terrain",
             terrain_proximity_properties(),
         )
-        plant.RegisterVisualGeometry(
+        # pydrake's stubs type the colour (an Eigen vector) as
+        # ndarray[float64[4, 1]], which no list or array matches.
+        plant.RegisterVisualGeometry(  # type: ignore[call-overload]
             world,
             RigidTransform(),
             mesh,

@@ -44,7 +44,9 @@ class FlatBoxTerrain(GridTerrain):
     def register(self, plant) -> None:
         e = self.extent
         box = Box(e.x_max - e.x_min, e.y_max - e.y_min, self.THICKNESS_M)
-        X_WB = RigidTransform(
+        # pydrake's stubs type p (an Eigen vector) as ndarray[float64[3, 1]],
+        # which no list or array matches.
+        X_WB = RigidTransform(  # type: ignore[call-overload]
             [
                 0.5 * (e.x_min + e.x_max),
                 0.5 * (e.y_min + e.y_max),

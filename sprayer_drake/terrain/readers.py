@@ -4,6 +4,7 @@ in :mod:`sprayer_drake.terrain.specs`), including the parametric
 
 import dataclasses
 from pathlib import Path
+from typing import Literal, TypedDict
 
 import numpy as np
 
@@ -38,13 +39,27 @@ YAML_KEYS = {
 }
 
 
+class _FieldSize(TypedDict, total=False):
+    """The size a ``kind: iso8608`` file may give its field [m]."""
+
+    length_m: float
+    width_m: float
+
+
+_FIELD_SIZE_LIMITS: tuple[
+    tuple[Literal["length_m", "width_m"], float], ...
+] = (("length_m", 2000.0), ("width_m", 200.0))
+"""The largest ``length_m`` and ``width_m`` of such a file [m]."""
+
+
 def _error(message, source, field="terrain"):
     return InputError(message, source=source, field=field)
 
 
 def read_heightmap_csv(path: Path) -> GridTerrain:
     """A heightmap CSV (see the module docstring) as a GridTerrain."""
-    header, rows = {}, []
+    header: dict[str, float] = {}
+    rows: list[list[float]] = []
     content = read_text_file(Path(path), str(path), "heightmap")
     for number, line in enumerate(content.splitlines(), start=1):
         text = line.strip()
@@ -159,7 +174,8 @@ def _grid_of(data: dict, source: str) -> tuple[float, float] | None:
                 key,
             )
         spacing.append(value)
-    return tuple(spacing)
+    dx, dy = spacing
+    return dx, dy
 
 
 def read_terrain_yaml(
@@ -195,8 +211,8 @@ def read_terrain_yaml(
     road_class = str(data.get("class", ""))
     spec = f"iso8608:{road_class}:seed={data.get('seed', 0)}"
     road_class, seed = parse_iso8608_spec(spec)
-    kwargs = {}
-    for key, largest in (("length_m", 2000.0), ("width_m", 200.0)):
+    kwargs: _FieldSize = {}
+    for key, largest in _FIELD_SIZE_LIMITS:
         if key in data:
             value = data[key]
             if (
