@@ -5,7 +5,8 @@ Each controller runs the aggressive terrain with the default actuator in
 this one process (and the passive baseline beside them, for the whole
 run's ratio). The time inside the controller's output (its one Python call
 per control period) and inside the active struts' limits (one per plant
-step) is accumulated by wrapping those two methods with a timer; the
+step) is accumulated by a profile hook on those methods' code
+(``callback_timer.py``; nothing is wrapped or replaced); the
 shares are of the ``simulate`` call's wall time (build, run, RunLog).
 
     python benchmarks/active_controller_cost.py [--duration 12] [--repeat 1]
@@ -13,6 +14,8 @@ shares are of the ``simulate`` call's wall time (build, run, RunLog).
 
 import argparse
 import time
+
+from callback_timer import CallbackTimer
 
 from sprayer_drake.scenario import Scenario
 from sprayer_drake.scenario.config import ACTIVE_CONTROLLERS
@@ -27,24 +30,7 @@ TIMED = {
     ],
     "struts": [(actuator.ActiveStrut, "_calc")],
 }
-spent = {name: 0.0 for name in TIMED}
-
-
-def _timed(name, method):
-    def wrapper(*args, **kwargs):
-        t0 = time.perf_counter()
-        try:
-            return method(*args, **kwargs)
-        finally:
-            spent[name] += time.perf_counter() - t0
-
-    return wrapper
-
-
-def install_timers():
-    for name, targets in TIMED.items():
-        for cls, attribute in targets:
-            setattr(cls, attribute, _timed(name, getattr(cls, attribute)))
+TIMER = CallbackTimer(TIMED)
 
 
 def timed_run(suspension: str, controller: str, duration_s: float):
@@ -55,11 +41,12 @@ def timed_run(suspension: str, controller: str, duration_s: float):
         duration_s=duration_s,
     )
     scenario.active.control.controller = controller
-    for name in spent:
-        spent[name] = 0.0
+    TIMER.reset()
     t0 = time.perf_counter()
-    simulate(scenario)
-    return time.perf_counter() - t0, dict(spent)
+    with TIMER:
+        simulate(scenario)
+    wall = time.perf_counter() - t0
+    return wall, {name: TIMER.total.get(name, 0.0) for name in TIMED}
 
 
 def main():
@@ -67,7 +54,6 @@ def main():
     ap.add_argument("--duration", type=float, default=12.0)
     ap.add_argument("--repeat", type=int, default=1)
     args = ap.parse_args()
-    install_timers()
     rows = {}
     for _ in range(args.repeat):
         for suspension, controller in [("baseline", "-")] + [

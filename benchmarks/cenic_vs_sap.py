@@ -17,7 +17,7 @@ Two cases:
     python benchmarks/cenic_vs_sap.py push --integrator cenic --hc 0.175
     python benchmarks/cenic_vs_sap.py push --integrator cenic --tire ellipsoid
     python benchmarks/cenic_vs_sap.py aggressive --integrator cenic \
-        --flip-vd --log-period 0.0078125 --set suspension=optimized \
+        --log-period 0.0078125 --set suspension=optimized \
         --set terrain=single_ramp --set speed_m_s=4.47 --set duration_s=25
 
 ``--set`` turns the aggressive case into any of the paper study's runs
@@ -38,9 +38,14 @@ checks, and CENIC's constraints, which carry a 1/dt term, blow up on
 them (Drake issue 24403; the machine is thrown through the ground within
 a step).
 
-``--flip-vd`` sends the boom cylinders' desired velocities negated under
-CENIC, which undoes pydrake 1.51's sign of v_d in CENIC's linearization of
-PD-controlled actuators (:func:`negate_desired_velocities`).
+Under CENIC the diagram builder sends the boom cylinders' desired
+velocities negated, which undoes the sign of v_d in CENIC's linearization
+of PD-controlled actuators (``sim/diagram.py``, ``desired_velocity_sign``;
+the RunLog logs the rates the controller meant).
+
+Every change is a scenario field (``tire.*``, ``optimization.tire.*``,
+``simulator.*``, ``plant.time_step``), so any of them also works through
+``sprayer-drake simulate --set`` or a study.
 
 ``--tire ellipsoid`` replaces the regular tires' compliant cylinder by a
 compliant ellipsoid of the same radius and width (semi-axes 0.931, 0.931,
@@ -58,18 +63,13 @@ faces, so it separates that difference from the rest (docs/performance.md,
 import argparse
 import time
 
-import numpy as np
 import yaml
-from pydrake.geometry import Ellipsoid, ProximityProperties, RoleAssign
-from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
 
-import sprayer_drake.sim.diagram as diagram_module
-import sprayer_drake.sim.simulate as simulate_module
 from sprayer_drake.analysis.metrics import compute_metrics
-from sprayer_drake.boom.control import BoomHeightController
 from sprayer_drake.scenario import DriveConfig, load_scenario
 from sprayer_drake.sim.actions import push_at_frame
+from sprayer_drake.sim.diagram import build_diagram
+from sprayer_drake.sim.simulate import run_diagram
 
 PUSH_START_S, PUSH_END_S = 6.0, 6.3
 HUNT_CROSSLEY_APPROXIMATIONS = ("tamsi", "lagged", "similar")
@@ -77,85 +77,9 @@ HUNT_CROSSLEY_APPROXIMATIONS = ("tamsi", "lagged", "similar")
 does (SAP uses the relaxation time)."""
 
 
-ELLIPSOID_SEMI_AXES_M = (0.931, 0.931, 0.19)
-"""The ellipsoid tire: the cylinder's radius and half-width [m], in the
-cylinder's geometry frame (its axis along z)."""
-
-
-HYDROELASTIC_MODULUS = ("hydroelastic", "hydroelastic_modulus")
-HUNT_CROSSLEY = ("material", "hunt_crossley_dissipation")
-
-
-def update_proximity(plant, scene_graph, geometry, values: dict) -> None:
-    """Reassign ``geometry``'s proximity properties with ``values``
-    ({(group, name): value}; a None value leaves that property as it is)."""
-    props = ProximityProperties(
-        scene_graph.model_inspector().GetProximityProperties(geometry)
-    )
-    for (group, name), value in values.items():
-        if value is not None:
-            props.UpdateProperty(group, name, value)
-    scene_graph.AssignRole(
-        plant.get_source_id(), geometry, props, RoleAssign.kReplace
-    )
-
-
-def regular_tires(
-    hc_s_m: float | None = None,
-    ellipsoid_modulus_Pa: float | None = None,
-    camber_rad: float = 0.0,
-    optimization_hc_s_m: float | None = None,
-):
-    """A ``set_resolution_hint`` that also changes the regular tires (its
-    first call's geometries): their Hunt-Crossley dissipation set to
-    ``hc_s_m`` [s/m], and/or their shape made the ellipsoid with hydroelastic
-    modulus ``ellipsoid_modulus_Pa`` [Pa] (None leaves either as it is),
-    and/or their geometry tilted by ``camber_rad`` [rad] about the wheel's
-    longitudinal axis, the same way on every wheel; and the optimization
-    tires' (its second call's) Hunt-Crossley set to ``optimization_hc_s_m``
-    [s/m] (None: the SDF's)."""
-    original = diagram_module.set_resolution_hint
-    calls = [0]
-
-    def patched(plant, scene_graph, geometries, hint_m):
-        calls[0] += 1
-        if calls[0] == 1:
-            inspector = scene_graph.model_inspector()
-            for g in geometries:
-                shape = (
-                    inspector.GetShape(g)
-                    if ellipsoid_modulus_Pa is None
-                    else Ellipsoid(*ELLIPSOID_SEMI_AXES_M)
-                )
-                if ellipsoid_modulus_Pa is not None or camber_rad:
-                    X_BG = RigidTransform(
-                        RotationMatrix.MakeXRotation(camber_rad)
-                    ) @ inspector.GetPoseInFrame(g)
-                    scene_graph.ChangeShape(
-                        plant.get_source_id(), g, shape, X_BG
-                    )
-                update_proximity(
-                    plant,
-                    scene_graph,
-                    g,
-                    {
-                        HYDROELASTIC_MODULUS: ellipsoid_modulus_Pa,
-                        HUNT_CROSSLEY: hc_s_m,
-                    },
-                )
-        elif calls[0] == 2 and optimization_hc_s_m is not None:
-            for g in geometries:
-                update_proximity(
-                    plant, scene_graph, g, {HUNT_CROSSLEY: optimization_hc_s_m}
-                )
-        original(plant, scene_graph, geometries, hint_m)
-
-    return patched
-
-
 def add_tire_arguments(ap: argparse.ArgumentParser) -> None:
     """``--tire cylinder|ellipsoid`` and ``--tire-modulus`` [Pa]; read them
-    back with :func:`ellipsoid_modulus`."""
+    back with :func:`tire_overrides`."""
     ap.add_argument(
         "--tire", choices=("cylinder", "ellipsoid"), default="cylinder"
     )
@@ -167,44 +91,15 @@ def add_tire_arguments(ap: argparse.ArgumentParser) -> None:
     )
 
 
-def ellipsoid_modulus(args) -> float | None:
-    """The ellipsoid tire's modulus [Pa], or None for the SDF's cylinder."""
-    return args.tire_modulus if args.tire == "ellipsoid" else None
-
-
-def cenic_simulator(accuracy: float, max_step_s: float):
-    """A Simulator class that integrates with CENIC, error-controlled at
-    ``accuracy``, steps up to ``max_step_s`` [s] (what ``run_diagram``
-    builds once it replaces ``simulate.Simulator``)."""
-
-    class CenicSimulator(Simulator):
-        def __init__(self, diagram):
-            super().__init__(diagram)
-            ResetIntegratorFromFlags(self, "cenic", max_step_s)
-            integrator = self.get_mutable_integrator()
-            integrator.set_target_accuracy(accuracy)
-            integrator.set_fixed_step_mode(False)
-
-    return CenicSimulator
-
-
-def negate_desired_velocities():
-    """Make the boom controller send -v_d in its desired state (the
-    positions unchanged): under CENIC this undoes the sign of v_d in
-    pydrake 1.51's ICF linearization of PD-controlled actuators, which
-    applies -Kp (q0 - qd) - Kd (v + v_d) instead of -Kd (v - v_d)
-    (drake multibody/contact_solvers/icf/icf_external_systems_linearizer.cc,
-    v1.51.1 line 223; the same at v1.56). The RunLog's commanded rates
-    then carry the flipped sign too."""
-    original = BoomHeightController._output_desired
-
-    def flipped(self, context, output):
-        original(self, context, output)
-        x = output.get_value()
-        n = x.size // 2
-        output.SetFromVector(np.concatenate([x[:n], -x[n:]]))
-
-    BoomHeightController._output_desired = flipped
+def tire_overrides(args) -> dict:
+    """The scenario overrides of ``--tire``: the regular tires made the
+    ellipsoid of ``--tire-modulus`` [Pa], or none for the SDF's cylinder."""
+    if args.tire != "ellipsoid":
+        return {}
+    return {
+        "tire.shape": "ellipsoid",
+        "tire.hydroelastic_modulus_Pa": args.tire_modulus,
+    }
 
 
 def push_right_tip(force_N: float):
@@ -247,13 +142,6 @@ def main():
     )
     add_tire_arguments(ap)
     ap.add_argument(
-        "--flip-vd",
-        action="store_true",
-        help="CENIC: send the boom cylinders' desired "
-        "velocities negated, undoing pydrake 1.51's sign "
-        "(see negate_desired_velocities)",
-    )
-    ap.add_argument(
         "--force",
         type=float,
         default=1000.0,
@@ -291,30 +179,13 @@ def main():
         }
         actions = []
     overrides["log_period_s"] = args.log_period
-    # Validated against the step it runs with (CENIC: the log period, then
-    # a continuous plant).
-    overrides["plant.time_step"] = (
-        args.step if args.integrator == "sap" else args.log_period
-    )
+    overrides["plant.time_step"] = args.step
     for item in args.set:
         field, _, value = item.partition("=")
         overrides[field] = yaml.safe_load(value)
-    scenario = load_scenario(None, overrides)
-    if args.case == "push":
-        scenario.drive = DriveConfig(start_s=1e3)  # standing still
-    if (
-        args.integrator == "cenic"
-        and not (args.log_period * 2**30).is_integer()
-    ):
-        ap.error(
-            f"--log-period {args.log_period:g} s: under CENIC it must "
-            "be an exact binary fraction of a second, e.g. 1/512 "
-            "(0.001953125); see the module docstring"
-        )
-    ellipsoid = ellipsoid_modulus(args)
     hunt_crossley = (
         args.integrator == "cenic"
-        or scenario.plant.discrete_contact_approximation
+        or overrides.get("plant.discrete_contact_approximation")
         in HUNT_CROSSLEY_APPROXIMATIONS
     )
     if args.opt_hc is not None and not hunt_crossley:
@@ -325,24 +196,29 @@ def main():
         )
     hc = args.hc if hunt_crossley else None
     opt_hc = args.opt_hc
-    if ellipsoid is not None or hc is not None:
-        diagram_module.set_resolution_hint = regular_tires(
-            hc, ellipsoid, optimization_hc_s_m=opt_hc
-        )
+    overrides.update(tire_overrides(args))
+    if hc is not None:
+        overrides["tire.hunt_crossley_dissipation_s_m"] = hc
+    if opt_hc is not None:
+        overrides["optimization.tire.hunt_crossley_dissipation_s_m"] = opt_hc
     if args.integrator == "cenic":
-        simulate_module.Simulator = cenic_simulator(
-            args.accuracy, args.max_step
+        # the continuous plant, integrated by CENIC; the diagram builder
+        # undoes CENIC's sign of v_d (sim/diagram.py, desired_velocity_sign)
+        overrides.update(
+            {
+                "plant.time_step": 0.0,
+                "simulator.integration_scheme": "cenic",
+                "simulator.accuracy": args.accuracy,
+                "simulator.max_step_size": args.max_step,
+                "simulator.use_error_control": True,
+            }
         )
-        scenario.plant.time_step = 0.0
-        if args.flip_vd:
-            negate_desired_velocities()
-    elif args.flip_vd:
-        ap.error(
-            "--flip-vd is for CENIC only: SAP applies v_d with the right sign"
-        )
-    sd = diagram_module.build_diagram(scenario)
+    scenario = load_scenario(None, overrides)
+    if args.case == "push":
+        scenario.drive = DriveConfig(start_s=1e3)  # standing still
+    sd = build_diagram(scenario)
     started = time.perf_counter()
-    log = simulate_module.run_diagram(sd, actions=actions)
+    log = run_diagram(sd, actions=actions)
     wall = time.perf_counter() - started
     label = (
         f"cenic, accuracy {args.accuracy:g}"
@@ -353,8 +229,6 @@ def main():
         label += f", hc {hc:g} s/m"
     if opt_hc is not None:
         label += f", optimization tires hc {opt_hc:g} s/m"
-    if args.flip_vd:
-        label += ", v_d flipped"
     if args.tire == "ellipsoid":
         label += f", ellipsoid tire {args.tire_modulus:g} Pa"
     label += "".join(f", {item}" for item in args.set)

@@ -52,8 +52,8 @@ RUNS = {
 REFERENCE = {
     "plant.time_step": 0.0005,
     "log_period_s": 0.002,
-    "resolution.tire_hint_m": 0.05,
-    "resolution.optimization_tire_hint_m": 0.01,
+    "tire.resolution_hint_m": 0.05,
+    "optimization.tire.resolution_hint_m": 0.01,
     "terrain_grid": "dx=0.1:dy=0.2",
 }
 """The reference: tire mesh hint 0.05 m (a quarter of the default), 0.5 ms

@@ -13,7 +13,8 @@ defaults otherwise) this prints
     plant's own representation) timed on the live context at every 0.5 s
     of the window (repeated, best of the repeats), times the number of steps;
   - each Python LeafSystem: wall time inside its callbacks (exclusive of
-    nested callbacks), from timers wrapped around the methods;
+    nested callbacks), from a profile hook on the methods' code
+    (``callback_timer.py``: nothing is wrapped or replaced);
   - logging: the window with the loggers at the scenario's log period
     minus the same window with the loggers at a 10 s period (a second run);
   - contact solver and the rest of Drake's step: what is left;
@@ -37,12 +38,11 @@ host.
 """
 
 import argparse
-import functools
 import time
-from collections import defaultdict
 from types import SimpleNamespace
 
 import numpy as np
+from callback_timer import CallbackTimer
 from pydrake.systems.analysis import Simulator
 
 from sprayer_drake.boom import control as boom_control
@@ -55,10 +55,12 @@ from sprayer_drake.core.protocol import (
 from sprayer_drake.machine import contact as tire_loads
 from sprayer_drake.machine import drive
 from sprayer_drake.machine.tire_rig import run_tire_rig
+from sprayer_drake.machine.tires import tire_template
 from sprayer_drake.scenario import load_scenario
 from sprayer_drake.sim.diagram import build_diagram
 from sprayer_drake.sim.runlog import make_runlog
 from sprayer_drake.suspension import air_spring
+from sprayer_drake.suspension.variants import variant_class
 from sprayer_drake.terrain import load_terrain
 
 PYTHON_SYSTEMS = {
@@ -86,49 +88,14 @@ SAMPLE_PERIOD_S = 0.5
 GEOMETRY_REPEATS = 20
 
 
-class Timers:
-    """Exclusive wall time per Python system (a callback's nested callbacks,
-    e.g. the sensors pulling the boom geometry, count for the nested one)."""
-
-    def __init__(self):
-        self.total = defaultdict(float)
-        self.calls = defaultdict(int)
-        self.stack = []
-        self.enabled = False
-
-    def reset(self):
-        self.total.clear()
-        self.calls.clear()
-
-
-TIMERS = Timers()
-
-
-def _wrap(name, method):
-    @functools.wraps(method)
-    def timed(self, *args):
-        if not TIMERS.enabled:
-            return method(self, *args)
-        t0 = time.perf_counter()
-        TIMERS.stack.append(0.0)
-        try:
-            return method(self, *args)
-        finally:
-            nested = TIMERS.stack.pop()
-            dt = time.perf_counter() - t0
-            TIMERS.total[name] += dt - nested
-            TIMERS.calls[name] += 1
-            if TIMERS.stack:
-                TIMERS.stack[-1] += dt
-
-    return timed
-
-
-def instrument():
-    for name, (cls, methods) in PYTHON_SYSTEMS.items():
-        for m in methods:
-            if hasattr(cls, m):
-                setattr(cls, m, _wrap(name, getattr(cls, m)))
+TIMERS = CallbackTimer(
+    {
+        name: [(cls, m) for m in methods]
+        for name, (cls, methods) in PYTHON_SYSTEMS.items()
+    }
+)
+"""Exclusive wall time per Python system (a callback's nested callbacks,
+e.g. the sensors pulling the boom geometry, count for the nested one)."""
 
 
 def contact_surfaces(sd, root_context):
@@ -206,7 +173,7 @@ def run_floor(terrain, x0, seconds, scenario):
         speed_m_s=5.36,
         duration_s=seconds,
         plant_config=scenario.plant,
-        tire_hint_m=scenario.resolution.tire_hint_m,
+        tire_hint_m=tire_template(scenario.tire).rig_resolution_hint_m(),
         advance=advance,
     )
     return run.wall_s, float(np.mean(geometry)), float(np.mean(faces))
@@ -229,7 +196,8 @@ def run_full(overrides, start, end, logged=True):
     build_s = time.perf_counter() - t_process
     simulator.AdvanceTo(start)
     TIMERS.reset()
-    TIMERS.enabled = logged
+    if logged:
+        TIMERS.enable()
     geometry_per_call = []
     faces = []
     sampling = [0.0]
@@ -237,15 +205,15 @@ def run_full(overrides, start, end, logged=True):
     def sample(context):
         if not logged:
             return
-        TIMERS.enabled = False
+        TIMERS.disable()
         t0 = time.perf_counter()
         geometry_per_call.append(contact_geometry_s(sd, context))
         faces.append(count_contact(sd, context)[1:])
         sampling[0] += time.perf_counter() - t0
-        TIMERS.enabled = True
+        TIMERS.enable()
 
     window = advance_sampled(simulator, end, sample)
-    TIMERS.enabled = False
+    TIMERS.disable()
     t0 = time.perf_counter()
     if logged:
         make_runlog(sd, context)
@@ -253,7 +221,7 @@ def run_full(overrides, start, end, logged=True):
     # the geometry sampling is not part of the run
     process = time.perf_counter() - t_process - sampling[0]
     steps = round((end - start) / scenario.plant.time_step)
-    n_tires = 4 + 4 * (scenario.suspension == "optimized")
+    n_tires = 4 + 4 * variant_class(scenario.suspension).has_optimization_tires
     return dict(
         scenario=scenario,
         build_s=build_s,
@@ -305,7 +273,6 @@ def main():
         except ValueError:
             pass
         overrides[key] = value
-    instrument()
     seconds = args.end - args.start
     print(
         f"aggressive terrain, 5.36 m/s; timed window t = {args.start:g} .. "

@@ -37,17 +37,13 @@ Its component along the normal is the tire's tilt to the ground times
 import argparse
 
 import numpy as np
-from cenic_vs_sap import (
-    add_tire_arguments,
-    ellipsoid_modulus,
-    regular_tires,
-)
+from cenic_vs_sap import add_tire_arguments, tire_overrides
 from pydrake.geometry import HydroelasticContactRepresentation
 from pydrake.math import RollPitchYaw
 from pydrake.systems.analysis import Simulator
 
-import sprayer_drake.sim.diagram as diagram_module
 from sprayer_drake.scenario import DriveConfig, load_scenario
+from sprayer_drake.sim.diagram import build_diagram
 
 GRADIENT_EPSILON_PA_M = 1.0e-14
 """Below this normal pressure gradient SAP skips a face (Drake 1.51,
@@ -75,26 +71,24 @@ def normal_gradient(surface, face: int) -> float:
     return 1.0 / (1.0 / g_m + 1.0 / g_n)
 
 
-def standing_machine(
-    hint_m: float, ellipsoid_modulus_Pa: float | None, camber_rad: float = 0.0
-):
-    """The standing machine's plant and simulator, settled for SETTLE_S
-    (tires changed as :func:`cenic_vs_sap.regular_tires` does)."""
+def standing_machine(hint_m: float, tire: dict, camber_rad: float = 0.0):
+    """The standing machine's plant and simulator, settled for SETTLE_S,
+    its regular tires at mesh hint ``hint_m`` [m] (0: the SDF's), with
+    ``tire``'s overrides (:func:`cenic_vs_sap.tire_overrides`) and tilted
+    by ``camber_rad`` [rad]."""
     scenario = load_scenario(
         None,
         {
             "terrain": "flat",
             "duration_s": 10.0,
             "boom_ground_contact": False,
-            "resolution.tire_hint_m": hint_m,
+            "tire.resolution_hint_m": hint_m,
+            "tire.camber_rad": camber_rad,
+            **tire,
         },
     )
     scenario.drive = DriveConfig(start_s=1e3)
-    if ellipsoid_modulus_Pa is not None or camber_rad:
-        diagram_module.set_resolution_hint = regular_tires(
-            ellipsoid_modulus_Pa=ellipsoid_modulus_Pa, camber_rad=camber_rad
-        )
-    sd = diagram_module.build_diagram(scenario)
+    sd = build_diagram(scenario)
     simulator = Simulator(sd.diagram)
     simulator.AdvanceTo(SETTLE_S)
     return sd.plant, simulator
@@ -189,11 +183,11 @@ def main():
         "its wheel's longitudinal axis",
     )
     args = ap.parse_args()
-    modulus = ellipsoid_modulus(args)
+    tire = tire_overrides(args)
     for hint in args.hint or [0.0]:
         label = f"hint {hint:g} m" if hint else "SDF's hint"
         print(f"{args.tire}, {label}, at t = {SETTLE_S} s:")
-        plant, simulator = standing_machine(hint, modulus, args.camber)
+        plant, simulator = standing_machine(hint, tire, args.camber)
         context = plant.GetMyContextFromRoot(simulator.get_context())
         for faces, n_skipped, side, total, skipped, sap, offset in patch_faces(
             plant, context

@@ -207,8 +207,9 @@ def test_sizing_table_is_tidy():
 
 
 def test_metrics_carry_corner_height_rms_and_cylinders_p99():
-    """Baseline: corner-height RMS only. Any other suspension: the p99
-    force and stroke rate too, as the sizing computes them."""
+    """Passive struts: corner-height RMS only. Cylinders (what the run's
+    suspension variant declares in ``log.attrs``): the p99 force and
+    stroke rate too, as the sizing computes them."""
     log = synthetic_log()
     for i, c in enumerate(CORNERS):  # +-3 mm, +-4 mm
         log[f"corner_height_{c}_mm"] = 1614.0 + (3.0, -3.0, 4.0, -4.0)[i]
@@ -217,7 +218,7 @@ def test_metrics_carry_corner_height_rms_and_cylinders_p99():
         math.sqrt((9 + 9 + 16 + 16) / 4)
     )
     assert "cylinder_force_p99_N" not in m
-    log.attrs["scenario"] = {"suspension": "active"}
+    log.attrs["struts_are_cylinders"] = True
     m = compute_metrics(log, start_s=5.0)
     # pooled |force| 30, 60, 90, 120 kN; |rate| 10, 20, 30, 40 mm/s
     assert m["cylinder_force_p99_N"] == pytest.approx(120e3)

@@ -130,13 +130,16 @@ def add_boom_control(
     sensor_config: SensorConfig,
     controller: BoomControllerConfig | None,
     target_height_m: float,
+    desired_velocity_sign: float = 1.0,
 ) -> BoomSystems:
     """Add the boom-height sensing and control to ``builder`` and connect
     them to the (finalized) plant: body poses -> ``boom_height_geometry`` ->
     ``ultrasonic_sensors`` -> ``boom_height_controller`` (``controller``,
     holding the booms ``target_height_m`` [m] above the terrain) -> the boom
     cylinders' desired state (``boom_cylinder_hold`` with ``controller``
-    None: control off, the cylinders locked)."""
+    None: control off, the cylinders locked). ``desired_velocity_sign``
+    -1 works around CENIC's sign of the desired velocity
+    (:class:`BoomHeightController`)."""
     mounts = sensor_mounts(plant, model, sensor_config.positions_y_m)
     geometry = builder.AddNamedSystem(
         "boom_height_geometry", BoomHeightGeometry(mounts, terrain)
@@ -169,6 +172,7 @@ def add_boom_control(
                 _cylinder_geometry(plant, model, mounts),
                 target_height_m,
                 order,
+                desired_velocity_sign,
             ),
         )
         builder.Connect(
@@ -193,9 +197,9 @@ def add_boom_ground_contact(
     terrain: GridTerrain,
     config: BoomContactConfig,
 ) -> BoomGroundContact:
-    """Add ``boom_ground_contact`` (body poses and velocities -> the
-    plant's applied spatial forces) and a red marker at each contact
-    point."""
+    """Add ``boom_ground_contact`` (body poses and velocities -> its
+    ``spatial_forces``, which the caller applies to the plant) and a red
+    marker at each contact point."""
     points = contact_points(model, mounts)
     show_contact_points(plant, scene_graph, points)
     contact = builder.AddNamedSystem(
@@ -207,9 +211,5 @@ def add_boom_ground_contact(
     builder.Connect(
         plant.get_body_spatial_velocities_output_port(),
         contact.GetInputPort("body_spatial_velocities"),
-    )
-    builder.Connect(
-        contact.GetOutputPort("spatial_forces"),
-        plant.get_applied_spatial_force_input_port(),
     )
     return contact

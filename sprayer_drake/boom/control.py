@@ -172,9 +172,14 @@ class BoomHeightController(LeafSystem):
         geometry: dict[str, CylinderGeometry],
         target_height_m: float,
         joint_order=CYLINDERS,
+        desired_velocity_sign: float = 1.0,
     ):
         super().__init__()
         self.config = config
+        self.desired_velocity_sign = desired_velocity_sign
+        """+1; -1 sends the desired rates negated, which undoes CENIC's
+        sign of v_d in PD-controlled actuators (docs/performance.md,
+        "CENIC"): the RunLog multiplies the logged rates back."""
         self.geometry = geometry
         self.joint_order = tuple(joint_order)
         self._sensor_index = {n: i for i, n in enumerate(sensor_names)}
@@ -312,7 +317,9 @@ class BoomHeightController(LeafSystem):
             q, v = self._ramp(cylinders, context.get_time() - t_last)
         else:
             q, v = cylinders[:, 2], cylinders[:, 1]
-        output.SetFromVector(np.concatenate([q[order], v[order]]))
+        output.SetFromVector(
+            np.concatenate([q[order], self.desired_velocity_sign * v[order]])
+        )
 
     def _output_command(self, context, output: BasicVector):
         _, cylinders, _ = self._split(context)

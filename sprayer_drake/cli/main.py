@@ -10,6 +10,7 @@ import argparse
 import os
 import platform
 import sys
+import warnings
 
 from sprayer_drake.cli.calibrate import add_calibrate_command
 from sprayer_drake.cli.exit_codes import EXIT_INPUT, EXIT_INTERRUPTED
@@ -19,6 +20,7 @@ from sprayer_drake.cli.terrain import run_terrain_show
 from sprayer_drake.cli.validate import add_validate_command
 from sprayer_drake.core.errors import InputError, did_you_mean
 from sprayer_drake.results.provenance import package_version
+from sprayer_drake.scenario.migrate import ScenarioMigration
 
 
 class _Parser(argparse.ArgumentParser):
@@ -219,6 +221,22 @@ def main(argv=None) -> int:
         return EXIT_INPUT
 
 
+def _show_migrations_as_notes() -> None:
+    """A key of an earlier release's scenario, moved on load
+    (:class:`~sprayer_drake.scenario.migrate.ScenarioMigration`), is one
+    ``note:`` line on stderr, once per key and file."""
+    shown = warnings.showwarning
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        if issubclass(category, ScenarioMigration):
+            print(f"note: {message}", file=sys.stderr)
+        else:
+            shown(message, category, filename, lineno, file, line)
+
+    warnings.showwarning = show
+    warnings.simplefilter("default", ScenarioMigration)
+
+
 def entry() -> None:
     """The process entry point (the ``sprayer-drake`` script and ``python
     -m sprayer_drake.cli``): :func:`main`'s exit code. An interrupted
@@ -226,6 +244,7 @@ def entry() -> None:
     its worker pool has been shut down and its workers terminated, and
     Python's exit hook would otherwise join the pool's management thread,
     which can wait forever for a worker that was terminated mid-message."""
+    _show_migrations_as_notes()
     code = main()
     if code == EXIT_INTERRUPTED:
         sys.stdout.flush()

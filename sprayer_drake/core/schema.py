@@ -3,6 +3,7 @@ type is a one-line :class:`InputError` naming the file and the dotted
 field, before Drake's :func:`~pydrake.common.yaml.yaml_load_typed` builds
 the dataclass (or pydrake struct)."""
 
+import copy
 import dataclasses
 import typing
 from typing import Any
@@ -102,11 +103,93 @@ def check_fields(data: Any, schema: Any, where: str, source: str) -> None:
                 )
 
 
+def is_model_choice(tp: Any) -> bool:
+    """Whether ``tp`` is the base of a config family chosen by its
+    ``model`` key: a dataclass with a ``models`` registry (model name ->
+    the config dataclass of that model), e.g. a tire template's config."""
+    return dataclasses.is_dataclass(tp) and isinstance(
+        getattr(tp, "models", None), dict
+    )
+
+
+def load_model_choice(
+    base: Any, value: Any, source: str, default: Any, where: str
+) -> Any:
+    """One member of the family ``base`` (:func:`is_model_choice`) from
+    ``value``: a model name, or a mapping with an optional ``model`` (else
+    ``default``'s) and that model's fields, on top of ``default`` when it
+    is of the same model."""
+    if isinstance(value, str):
+        value = {"model": value}
+    if not isinstance(value, dict):
+        raise InputError(
+            f"expected a model name or a mapping with 'model', got "
+            f"{brief(value)}",
+            source=source,
+            field=where or None,
+        )
+    value = dict(value)
+    name = value.pop("model", getattr(default, "model", None))
+    config_type = base.models.get(name) if isinstance(name, str) else None
+    if config_type is None:
+        raise InputError(
+            f"unknown model {brief(name)}"
+            f"{did_you_mean(str(name), base.models)} (known: "
+            f"{', '.join(base.models)})",
+            source=source,
+            field=f"{where}.model" if where else "model",
+        )
+    start = default if type(default) is config_type else config_type()
+    return load_typed(config_type, value, source, start, where)
+
+
+def _split_model_choices(
+    schema: Any, data: dict, defaults: Any, source: str, where: str
+) -> list[tuple[tuple[str, ...], Any]]:
+    """Take every model-chosen field (nested ones too) out of ``data``,
+    loaded on its own; return (attribute path, config) pairs."""
+    found: list[tuple[tuple[str, ...], Any]] = []
+    known = _schema_fields(schema)
+    for key in list(data):
+        tp = known.get(key)
+        if tp is None:
+            continue  # check_fields names it
+        dotted = f"{where}.{key}" if where else str(key)
+        default = getattr(defaults, key, None)
+        if is_model_choice(tp):
+            found.append(
+                (
+                    (key,),
+                    load_model_choice(
+                        tp, data.pop(key), source, default, dotted
+                    ),
+                )
+            )
+        elif _is_schema(tp) and isinstance(data[key], dict):
+            for path, config in _split_model_choices(
+                tp, data[key], default, source, dotted
+            ):
+                found.append(((key, *path), config))
+    return found
+
+
 def load_typed(
     schema: Any, data: dict, source: str, defaults: Any, where: str = ""
 ) -> Any:
     """``data`` (a partial mapping, checked by :func:`check_fields`) on top
-    of ``defaults``, as an instance of ``schema``."""
+    of ``defaults``, as an instance of ``schema``. A field whose type is a
+    model-chosen family (:func:`is_model_choice`) is loaded as the member
+    its ``model`` names."""
+    choices = []
+    if isinstance(data, dict):
+        data = copy.deepcopy(data)
+        choices = _split_model_choices(schema, data, defaults, source, where)
     check_fields(data, schema, where, source)
     text = yaml.safe_dump(data) if data else "{}\n"
-    return yaml_load_typed(schema=schema, data=text, defaults=defaults)
+    loaded = yaml_load_typed(schema=schema, data=text, defaults=defaults)
+    for path, config in choices:
+        owner = loaded
+        for name in path[:-1]:
+            owner = getattr(owner, name)
+        setattr(owner, path[-1], config)
+    return loaded

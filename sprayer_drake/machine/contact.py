@@ -1,8 +1,6 @@
 """Tire contact: the per-tire vertical load from Drake's contact results,
 and the tires' hydroelastic mesh resolution."""
 
-from dataclasses import dataclass
-
 import numpy as np
 from pydrake.common.value import Value
 from pydrake.geometry import (
@@ -13,19 +11,6 @@ from pydrake.geometry import (
 )
 from pydrake.multibody.plant import ContactResults, MultibodyPlant
 from pydrake.systems.framework import BasicVector, LeafSystem
-
-
-@dataclass
-class ResolutionConfig:
-    """Contact-mesh resolution of the tires, for convergence studies
-    (see docs/performance.md). 0 keeps the SDF's value."""
-
-    tire_hint_m: float = 0.0
-    """``mesh_resolution_hint`` of the four regular tires [m]
-    (0: sdf/corner.sdf's)."""
-    optimization_tire_hint_m: float = 0.0
-    """``mesh_resolution_hint`` of the optimization tires [m]
-    (0: sdf/optimization_tire.sdf's)."""
 
 
 class TireLoads(LeafSystem):

@@ -16,6 +16,7 @@ Example (``scenarios/flat_settle.yaml``)::
 from dataclasses import dataclass, field
 
 from pydrake.multibody.plant import MultibodyPlantConfig
+from pydrake.systems.analysis import SimulatorConfig
 
 from sprayer_drake.boom.breakaway import (  # noqa: F401 (re-exported)
     BreakawayConfig,
@@ -31,14 +32,15 @@ from sprayer_drake.boom.ground_contact import (  # noqa: F401 (re-exported)
 from sprayer_drake.boom.sensors import (  # noqa: F401 (re-exported)
     SensorConfig,
 )
-from sprayer_drake.machine.contact import (  # noqa: F401 (re-exported)
-    ResolutionConfig,
-)
 from sprayer_drake.machine.drive import (  # noqa: F401 (re-exported)
     DriveConfig,
 )
 from sprayer_drake.machine.model import (  # noqa: F401 (re-exported)
     default_plant_config,
+)
+from sprayer_drake.machine.tires import (  # noqa: F401 (re-exported)
+    HydroelasticTireConfig,
+    TireConfig,
 )
 from sprayer_drake.suspension.active_control import (  # noqa: F401 (re-exported)
     ACTIVE_CONTROLLERS,
@@ -113,6 +115,13 @@ class Scenario:
     """x of the chassis frame at t = 0 [m]."""
     plant: MultibodyPlantConfig = field(default_factory=default_plant_config)
     """Drake MultibodyPlant settings (time step, contact model, ...)."""
+    simulator: SimulatorConfig = field(default_factory=SimulatorConfig)
+    """Drake Simulator settings (``integration_scheme``, ``accuracy``,
+    ``max_step_size``, ``use_error_control``, ``target_realtime_rate``),
+    applied with ``ApplySimulatorConfig``. The discrete plant (the
+    default, ``plant.time_step`` > 0) advances by its own steps, whatever
+    the integrator; ``integration_scheme: cenic`` with ``plant.time_step:
+    0`` integrates the continuous plant with CENIC (docs/simulation.md)."""
     air_spring: AirSpringConfig = field(default_factory=AirSpringConfig)
     hard_stop: HardStopConfig = field(default_factory=HardStopConfig)
     optimization: OptimizationConfig = field(
@@ -123,7 +132,10 @@ class Scenario:
     boom_controller: BoomControllerConfig = field(
         default_factory=BoomControllerConfig
     )
-    resolution: ResolutionConfig = field(default_factory=ResolutionConfig)
+    tire: TireConfig = field(default_factory=HydroelasticTireConfig)
+    """The regular tires' template (``machine/tires``: ``{model:
+    hydroelastic, ...}``; default the SDF's compliant-hydroelastic tire).
+    The optimization tires' is ``optimization.tire``."""
     trajopt: TrajoptConfig = field(default_factory=TrajoptConfig)
     """Trajectory optimisation (used by ``suspension: trajopt_replay``)."""
     active: ActiveSuspensionConfig = field(

@@ -17,11 +17,14 @@ from sprayer_drake.core.errors import InputError, type_name
 from sprayer_drake.core.schema import load_typed
 from sprayer_drake.core.yaml_io import read_yaml_file
 from sprayer_drake.scenario.config import Scenario
+from sprayer_drake.scenario.migrate import migrate_scenario
 from sprayer_drake.scenario.validate import validate_scenario
 
 
 def scenario_from_dict(data: dict, source: str = "<scenario>") -> Scenario:
-    """Build and validate a Scenario from a (partial) mapping."""
+    """Build and validate a Scenario from a (partial) mapping (keys of an
+    earlier release moved to their places first, :mod:`.migrate`)."""
+    data = migrate_scenario(data, source)
     scenario = load_typed(Scenario, data, source, Scenario())
     validate_scenario(scenario, source)
     return scenario
@@ -98,7 +101,7 @@ def scenario_as_dict(scenario: Scenario) -> dict:
     out = {}
     for f in dataclasses.fields(scenario):
         value = getattr(scenario, f.name)
-        if dataclasses.is_dataclass(value):
+        if dataclasses.is_dataclass(value) and not isinstance(value, type):
             value = dataclasses.asdict(value)
         elif hasattr(value, "__fields__"):
             value = {g.name: getattr(value, g.name) for g in value.__fields__}

@@ -3,9 +3,12 @@ is an :class:`InputError` naming the field."""
 
 import math
 
+from pydrake.systems.analysis import GetIntegrationSchemes
+
 from sprayer_drake.core.errors import InputError
 from sprayer_drake.core.naming import BOOM_SENSORS
 from sprayer_drake.core.paths import resolve_model_url
+from sprayer_drake.machine.tires import TIRE_TEMPLATES
 from sprayer_drake.scenario.config import (
     ACTIVE_CONTROLLERS,
     CONTACT_APPROXIMATIONS,
@@ -71,12 +74,15 @@ def validate_scenario(s: Scenario, source: str = "<scenario>") -> None:
     )
 
     p = s.plant
+    continuous = is_continuous(s)
     _require(
-        _positive(p.time_step),
-        f"must be > 0 s (a discrete plant), got {p.time_step}",
+        _positive(p.time_step) or continuous,
+        f"must be > 0 s (a discrete plant; 0, a continuous plant, only "
+        f"with simulator.integration_scheme: {CENIC}), got {p.time_step}",
         source,
         "plant.time_step",
     )
+    _validate_simulator(s.simulator, source)
     _require(
         p.contact_model in CONTACT_MODELS,
         f"must be one of {', '.join(CONTACT_MODELS)}, got "
@@ -100,16 +106,30 @@ def validate_scenario(s: Scenario, source: str = "<scenario>") -> None:
         "plant.use_sampled_output_ports",
     )
 
-    ratio = s.log_period_s / p.time_step if _positive(s.log_period_s) else 0
-    _require(
-        _positive(s.log_period_s)
-        and ratio >= 1 - 1e-9
-        and abs(ratio - round(ratio)) < 1e-6,
-        f"must be a whole multiple of plant.time_step ({p.time_step} s),"
-        f" got {s.log_period_s}",
-        source,
-        "log_period_s",
-    )
+    if continuous:
+        # CENIC's constraints carry a 1/dt term and blow up on the sub-ulp
+        # steps a decimal publish period leaves (Drake issue 24403)
+        _require(
+            _positive(s.log_period_s)
+            and (s.log_period_s * 2**30).is_integer(),
+            f"must be an exact binary fraction of a second under "
+            f"{CENIC} (e.g. 1/512 = 0.001953125), got {s.log_period_s}",
+            source,
+            "log_period_s",
+        )
+    else:
+        ratio = (
+            s.log_period_s / p.time_step if _positive(s.log_period_s) else 0
+        )
+        _require(
+            _positive(s.log_period_s)
+            and ratio >= 1 - 1e-9
+            and abs(ratio - round(ratio)) < 1e-6,
+            f"must be a whole multiple of plant.time_step ({p.time_step} "
+            f"s), got {s.log_period_s}",
+            source,
+            "log_period_s",
+        )
 
     a = s.air_spring
     for name in (
@@ -172,14 +192,8 @@ def validate_scenario(s: Scenario, source: str = "<scenario>") -> None:
         source,
         "optimization.damping_N_s_m",
     )
-    for name in ("tire_hint_m", "optimization_tire_hint_m"):
-        value = getattr(s.resolution, name)
-        _require(
-            _non_negative(value) and value <= 1.0,
-            f"must lie in [0, 1] m (0: the SDF's), got {value}",
-            source,
-            f"resolution.{name}",
-        )
+    for where, tire in (("tire", s.tire), ("optimization.tire", o.tire)):
+        TIRE_TEMPLATES[tire.model].validate(tire, source, where)
     _validate_drive(s.drive, source)
     _validate_sensors(s.sensors, s.plant.time_step, source)
     _validate_boom_controller(s.boom_controller, source)
@@ -265,6 +279,56 @@ def _validate_trajopt(t: TrajoptConfig, source: str) -> None:
         f"must be <= 0 N (a pull limit; 0 = no limit), got {lim.force_min_N}",
         source,
         "trajopt.limits.force_min_N",
+    )
+
+
+CENIC = "cenic"
+"""Drake's error-controlled integrator for a continuous plant with
+contact (the one integrator measured here on the continuous plant,
+docs/performance.md, "CENIC")."""
+
+
+def is_continuous(s: Scenario) -> bool:
+    """Whether the scenario integrates the continuous plant (``plant.
+    time_step`` 0 under CENIC) instead of stepping the discrete one."""
+    return s.plant.time_step == 0.0 and (
+        s.simulator.integration_scheme == CENIC
+    )
+
+
+def _validate_simulator(c, source: str) -> None:
+    schemes = GetIntegrationSchemes()
+    _require(
+        c.integration_scheme in schemes,
+        f"must be one of {', '.join(schemes)}, got '{c.integration_scheme}'",
+        source,
+        "simulator.integration_scheme",
+    )
+    for name in ("max_step_size", "accuracy"):
+        _require(
+            _positive(getattr(c, name)),
+            f"must be > 0, got {getattr(c, name)}",
+            source,
+            f"simulator.{name}",
+        )
+    _require(
+        _non_negative(c.target_realtime_rate),
+        f"must be >= 0 (0: as fast as possible), got {c.target_realtime_rate}",
+        source,
+        "simulator.target_realtime_rate",
+    )
+    _require(
+        c.start_time == 0.0,
+        f"must be 0 s (a run starts at rest at t = 0), got {c.start_time}",
+        source,
+        "simulator.start_time",
+    )
+    _require(
+        not getattr(c, "publish_every_time_step", False),
+        "must stay false (the loggers sample at log_period_s; Drake 1.54 "
+        "removed it)",
+        source,
+        "simulator.publish_every_time_step",
     )
 
 

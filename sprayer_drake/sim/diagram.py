@@ -36,9 +36,18 @@ from pydrake.geometry import (
     SceneGraph,
 )
 from pydrake.math import RigidTransform
-from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
+from pydrake.multibody.plant import (
+    AddMultibodyPlant,
+    ExternallyAppliedSpatialForceMultiplexer,
+    MultibodyPlant,
+)
 from pydrake.multibody.tree import ModelInstanceIndex
-from pydrake.systems.framework import Diagram, DiagramBuilder, InputPort
+from pydrake.systems.framework import (
+    Diagram,
+    DiagramBuilder,
+    InputPort,
+    OutputPort,
+)
 from pydrake.systems.primitives import (
     Adder,
     ConstantVectorSource,
@@ -55,11 +64,12 @@ from sprayer_drake.boom.assembly import (
 from sprayer_drake.boom.breakaway import add_breakaway
 from sprayer_drake.boom.sensors import BoomHeightGeometry
 from sprayer_drake.core.naming import CORNERS
-from sprayer_drake.machine.contact import TireLoads, set_resolution_hint
 from sprayer_drake.machine.drive import ChassisMotion, DriveController
 from sprayer_drake.machine.model import SprayerModel, StaticLoads, add_sprayer
+from sprayer_drake.machine.tires import TireSite, TireTemplate, tire_template
 from sprayer_drake.scenario.config import Scenario
 from sprayer_drake.scenario.terrain import scenario_terrain
+from sprayer_drake.scenario.validate import is_continuous
 from sprayer_drake.suspension.variants import (
     SuspensionVariant,
     suspension_variant,
@@ -112,6 +122,9 @@ class SprayerDiagram:
     its force law on the logged state)."""
     breakaway_joints: dict = field(default_factory=dict)
     """The breakaway hinges by side prefix ('L', 'R')."""
+    tire_load: OutputPort | None = None
+    """The vertical load on every tire [N], regular tires (FL, FR, RL, RR)
+    first, then the variant's own (the tire templates' outputs)."""
 
 
 def _strut_state_selector(
@@ -207,12 +220,13 @@ def free_input_names(diagram: Diagram) -> list[str]:
 
 
 def _plant_ports_left_free(
-    plant: MultibodyPlant, model: SprayerModel, boom_contact: bool
+    plant: MultibodyPlant, model: SprayerModel, spatial_forces: bool
 ) -> list[str]:
     """Plant inputs that stay free by design.
 
-    - applied generalized forces, and spatial forces unless the booms'
-      ground contact drives them: no other external loads on the machine;
+    - applied generalized forces, and spatial forces unless a system
+      applies some (the booms' ground contact, a tire template): no other
+      external loads on the machine;
     - per-instance actuation ports: the full actuation port is used instead;
     - desired-state ports of instances without PD-controlled actuators
       (world, default, the corners): they have nothing to control.
@@ -221,7 +235,7 @@ def _plant_ports_left_free(
     optimization tires' desired states) are all driven.
     """
     names = ["applied_generalized_force"]
-    if not boom_contact:
+    if not spatial_forces:
         names.append("applied_spatial_force")
     for i in range(plant.num_model_instances()):
         instance = ModelInstanceIndex(i)
@@ -236,42 +250,41 @@ def _plant_ports_left_free(
     return sorted(f"plant/{n}" for n in names)
 
 
-def build_diagram(
-    scenario: Scenario,
-    meshcat=None,
-    *,
-    plan: TrajoptResult | None = None,
-    terrain: GridTerrain | None = None,
-) -> SprayerDiagram:
-    """Build the sprayer diagram for ``scenario``; return it with the
-    handles a caller needs (:class:`SprayerDiagram`).
+@dataclass
+class _Tires:
+    """The tire groups of one diagram: each a template and its sites."""
 
-    The plant holds the terrain and the SDF model (placed at
-    ``initial_x_m`` [m] on the terrain); the scenario's suspension variant
-    (:mod:`sprayer_drake.suspension.variants`) adds its parts; the air
-    springs carry the static strut loads computed from the plant's own mass
-    properties.
+    groups: list[tuple[TireTemplate, list[TireSite], str]]
+    """(template, sites, system name): the regular tires first."""
 
-    - ``meshcat``: a ``pydrake.geometry.Meshcat``; a
-      ``meshcat_visualizer`` then shows the machine, the terrain and
-      (optimized) the optimization tires, live in a notebook or recorded
-      for a replay (:func:`sprayer_drake.sim.simulate.simulate`).
-    - ``plan``: the solved cylinder-force plan a ``trajopt_replay``
-      scenario replays (:func:`sprayer_drake.trajopt.optimise_cylinder_forces`;
-      :func:`~sprayer_drake.sim.simulate.simulate` solves it itself).
-    - ``terrain``: the scenario's terrain, if already loaded.
 
-    Raises :class:`~sprayer_drake.core.errors.InputError` for a bad model
-    or terrain file, and ``ValueError`` for a ``trajopt_replay`` scenario
-    without a plan.
-    """
-    variant = suspension_variant(scenario, plan)
-    builder = DiagramBuilder()
+def _tire_groups(
+    scenario: Scenario, model: SprayerModel, variant: SuspensionVariant
+) -> _Tires:
+    regular = [
+        TireSite(model.corners[c].tire_geometries, model.corners[c].wheel)
+        for c in CORNERS
+    ]
+    groups = [(tire_template(scenario.tire), regular, "tire_loads")]
+    extra = [TireSite(g, b) for g, b in variant.extra_tires]
+    if extra:
+        groups.append(
+            (
+                tire_template(scenario.optimization.tire),
+                extra,
+                "optimization_tire_loads",
+            )
+        )
+    return _Tires(groups)
+
+
+def _add_plant(builder, scenario, terrain, variant):
+    """The plant with the terrain, the machine, the variant's parts and
+    the breakaway hinges, its tires configured, finalized and standing on
+    the terrain."""
     plant, scene_graph = AddMultibodyPlant(scenario.plant, builder)
     plant.set_name("plant")
     scene_graph.set_name("scene_graph")
-
-    terrain = terrain or scenario_terrain(scenario)
     terrain.register(plant)
     model = add_sprayer(
         plant,
@@ -280,22 +293,17 @@ def build_diagram(
     )
     variant.add_to_plant(plant, model)
     breakaway = add_breakaway(plant, model, scenario.breakaway)
-    set_resolution_hint(
-        plant,
-        scene_graph,
-        [g for c in CORNERS for g in model.corners[c].tire_geometries],
-        scenario.resolution.tire_hint_m,
-    )
-    set_resolution_hint(
-        plant,
-        scene_graph,
-        [g for geometries, _ in variant.extra_tires for g in geometries],
-        scenario.resolution.optimization_tire_hint_m,
-    )
+    tires = _tire_groups(scenario, model, variant)
+    for template, sites, _ in tires.groups:
+        template.configure(plant, scene_graph, sites)
     plant.Finalize()
     _stand_on_terrain(plant, model, terrain)
-    static_loads = variant.static_loads(plant, model)
+    return plant, scene_graph, model, breakaway, tires
 
+
+def _add_strut_forces(builder, plant, model, variant, static_loads, terrain):
+    """The variant's force system on the struts, fed the strut state;
+    returns it and the map of its forces into the plant's actuation."""
     suspension = variant.add_strut_forces(
         builder, plant, model, static_loads, terrain
     )
@@ -313,20 +321,22 @@ def build_diagram(
     builder.Connect(
         suspension.GetOutputPort("strut_force"), strut_map.get_input_port()
     )
+    return suspension, strut_map
 
+
+def _add_actuation(builder, plant, model, strut_map, drive) -> None:
+    """Strut forces + wheel torques + the boom cylinders' preload ->
+    the plant's actuation."""
     preload = builder.AddNamedSystem(
         "boom_cylinder_preload",
         ConstantVectorSource(boom_cylinder_preload(plant, model)),
     )
-
-    drive = _add_drive(builder, plant, model, scenario, static_loads)
     wheel_map = builder.AddNamedSystem(
         "wheel_torque_map", MatrixGain(_wheel_actuation_map(plant, model))
     )
     builder.Connect(
         drive.GetOutputPort("wheel_torque"), wheel_map.get_input_port()
     )
-
     actuation = builder.AddNamedSystem(
         "actuation_sum", Adder(3, plant.num_actuated_dofs())
     )
@@ -337,18 +347,50 @@ def build_diagram(
         actuation.get_output_port(), plant.get_actuation_input_port()
     )
 
-    tires = [
-        (model.corners[c].tire_geometries, model.corners[c].wheel)
-        for c in CORNERS
-    ] + variant.extra_tires
-    tire_loads = builder.AddNamedSystem(
-        "tire_loads", TireLoads([g for g, _ in tires], [b for _, b in tires])
+
+def _add_tires(builder, plant, tires: _Tires, terrain):
+    """Each tire group's systems; returns the port of every tire's
+    vertical load [N] (regular tires first) and the spatial-force ports
+    the templates apply."""
+    outputs = [
+        template.add_to_diagram(builder, plant, sites, terrain, name)
+        for template, sites, name in tires.groups
+    ]
+    load = outputs[0].vertical_load
+    if len(outputs) > 1:
+        mux = builder.AddNamedSystem(
+            "tire_load_mux",
+            Multiplexer([o.vertical_load.size() for o in outputs]),
+        )
+        for i, o in enumerate(outputs):
+            builder.Connect(o.vertical_load, mux.get_input_port(i))
+        load = mux.get_output_port()
+    forces = [o.spatial_forces for o in outputs if o.spatial_forces]
+    return load, forces
+
+
+def _apply_spatial_forces(builder, plant, ports) -> None:
+    """Every system's spatial forces (tires, boom contact) -> the plant's
+    applied spatial forces; the port stays free when there are none."""
+    if not ports:
+        return
+    if len(ports) == 1:
+        builder.Connect(ports[0], plant.get_applied_spatial_force_input_port())
+        return
+    mux = builder.AddNamedSystem(
+        "spatial_force_mux",
+        ExternallyAppliedSpatialForceMultiplexer(len(ports)),
     )
+    for i, port in enumerate(ports):
+        builder.Connect(port, mux.get_input_port(i))
     builder.Connect(
-        plant.get_contact_results_output_port(),
-        tire_loads.GetInputPort("contact_results"),
+        mux.get_output_port(), plant.get_applied_spatial_force_input_port()
     )
 
+
+def _add_boom(builder, plant, scene_graph, model, scenario, terrain):
+    """Boom sensing and control, and (``boom_ground_contact``) the booms'
+    ground contact."""
     boom = add_boom_control(
         builder,
         plant,
@@ -357,6 +399,7 @@ def build_diagram(
         scenario.sensors,
         scenario.boom_controller if scenario.boom_control else None,
         scenario.boom_target_height_m,
+        desired_velocity_sign(scenario),
     )
     ground = None
     if scenario.boom_ground_contact:
@@ -369,6 +412,21 @@ def build_diagram(
             terrain,
             scenario.boom_contact,
         )
+    return boom, ground
+
+
+def desired_velocity_sign(scenario: Scenario) -> float:
+    """-1 under CENIC, else +1: the sign the boom controller gives the
+    desired velocities it sends its PD-controlled cylinders. CENIC's
+    linearization of a PD actuator applies -Kp (q - q_d) - Kd (v + v_d),
+    v_d with the wrong sign (Drake 1.51 to 1.58 at least:
+    ``icf_external_systems_linearizer.cc``; docs/performance.md,
+    "CENIC"); sending -v_d undoes it, and the RunLog logs +v_d."""
+    return -1.0 if is_continuous(scenario) else 1.0
+
+
+def _add_control_mux(builder, drive, boom):
+    """Drive and boom control outputs in one vector, for one logger."""
     controls = builder.AddNamedSystem(
         "control_mux", Multiplexer([4, 1, len(boom.mounts), 1, 6])
     )
@@ -382,24 +440,92 @@ def build_diagram(
         )
     ):
         builder.Connect(port, controls.get_input_port(i))
+    return controls
 
-    visualizer = None
-    if meshcat is not None:
-        visualizer = MeshcatVisualizer.AddToBuilder(
-            builder,
-            scene_graph,
-            meshcat,
-            MeshcatVisualizerParams(
-                role=Role.kIllustration, publish_period=REPLAY_PERIOD_S
-            ),
-        )
-        visualizer.set_name("meshcat_visualizer")
 
-    period = scenario.log_period_s
+def _add_visualizer(builder, scene_graph, meshcat):
+    if meshcat is None:
+        return None
+    visualizer = MeshcatVisualizer.AddToBuilder(
+        builder,
+        scene_graph,
+        meshcat,
+        MeshcatVisualizerParams(
+            role=Role.kIllustration, publish_period=REPLAY_PERIOD_S
+        ),
+    )
+    visualizer.set_name("meshcat_visualizer")
+    return visualizer
+
+
+def _add_loggers(builder, period_s: float, logged) -> dict:
+    """A VectorLogSink sampling every ``period_s`` [s] on each (name,
+    port) of ``logged``."""
     loggers = {}
+    for name, port in logged:
+        logger = builder.AddNamedSystem(
+            name, VectorLogSink(port.size(), period_s)
+        )
+        builder.Connect(port, logger.get_input_port())
+        loggers[name] = logger
+    return loggers
+
+
+def build_diagram(
+    scenario: Scenario,
+    meshcat=None,
+    *,
+    plan: TrajoptResult | None = None,
+    terrain: GridTerrain | None = None,
+) -> SprayerDiagram:
+    """Build the sprayer diagram for ``scenario``; return it with the
+    handles a caller needs (:class:`SprayerDiagram`).
+
+    The plant holds the terrain and the SDF model (placed at
+    ``initial_x_m`` [m] on the terrain); the scenario's suspension variant
+    (:mod:`sprayer_drake.suspension.variants`) adds its parts, and its tire
+    templates (:mod:`sprayer_drake.machine.tires`) theirs; the air springs
+    carry the static strut loads computed from the plant's own mass
+    properties.
+
+    - ``meshcat``: a ``pydrake.geometry.Meshcat``; a
+      ``meshcat_visualizer`` then shows the machine, the terrain and
+      (optimized) the optimization tires, live in a notebook or recorded
+      for a replay (:func:`sprayer_drake.sim.simulate.simulate`).
+    - ``plan``: the solved cylinder-force plan a ``trajopt_replay``
+      scenario replays (:func:`sprayer_drake.trajopt.optimise_cylinder_forces`;
+      :func:`~sprayer_drake.sim.simulate.simulate` solves it itself).
+    - ``terrain``: the scenario's terrain, if already loaded.
+
+    Raises :class:`~sprayer_drake.core.errors.InputError` for a bad model
+    or terrain file, and ``ValueError`` for a ``trajopt_replay`` scenario
+    without a plan.
+    """
+    variant = suspension_variant(scenario, plan)
+    builder = DiagramBuilder()
+    terrain = terrain or scenario_terrain(scenario)
+    plant, scene_graph, model, breakaway, tires = _add_plant(
+        builder, scenario, terrain, variant
+    )
+    static_loads = variant.static_loads(plant, model)
+    suspension, strut_map = _add_strut_forces(
+        builder, plant, model, variant, static_loads, terrain
+    )
+    drive = _add_drive(builder, plant, model, scenario, static_loads)
+    _add_actuation(builder, plant, model, strut_map, drive)
+    tire_load, tire_forces = _add_tires(builder, plant, tires, terrain)
+    boom, ground = _add_boom(
+        builder, plant, scene_graph, model, scenario, terrain
+    )
+    spatial = tire_forces + (
+        [ground.GetOutputPort("spatial_forces")] if ground else []
+    )
+    _apply_spatial_forces(builder, plant, spatial)
+    controls = _add_control_mux(builder, drive, boom)
+    visualizer = _add_visualizer(builder, scene_graph, meshcat)
     logged = [
         ("state_logger", plant.get_state_output_port()),
-        ("tire_load_logger", tire_loads.GetOutputPort("tire_fz")),
+        ("tire_load_logger", tire_load),
         ("control_logger", controls.get_output_port()),
         ("actuation_logger", plant.get_net_actuation_output_port()),
     ]
@@ -410,13 +536,7 @@ def build_diagram(
         logged.append(
             ("strut_force_logger", suspension.GetOutputPort("force_breakdown"))
         )
-    for name, port in logged:
-        logger = builder.AddNamedSystem(
-            name, VectorLogSink(port.size(), period)
-        )
-        builder.Connect(port, logger.get_input_port())
-        loggers[name] = logger
-
+    loggers = _add_loggers(builder, scenario.log_period_s, logged)
     diagram = builder.Build()
     diagram.set_name("sprayer")
     return SprayerDiagram(
@@ -437,10 +557,11 @@ def build_diagram(
         sensor_names=tuple(m.name for m in boom.mounts),
         cylinder_order=boom.cylinder_order,
         deliberately_free_inputs=_plant_ports_left_free(
-            plant, model, ground is not None
+            plant, model, bool(spatial)
         ),
         boom_contact=ground,
         breakaway_joints=breakaway,
         force_breakdown_names=variant.breakdown_names,
         trajopt=plan,
+        tire_load=tire_load,
     )

@@ -37,7 +37,7 @@ class PlausibilityMonitor:
         self.max_wall_s = max_wall_s
         self.started = time.perf_counter()
         self.off_ground = 0
-        self._tire_loads = sd.diagram.GetSubsystemByName("tire_loads")
+        self._tire_load = sd.tire_load
 
     def check(self, root_context, t: float) -> None:
         """Raise SimulationFailed if the state at ``t`` [s] is not a
@@ -72,8 +72,8 @@ class PlausibilityMonitor:
                     " m)",
                     time_s=t,
                 )
-        loads = self._tire_loads.GetOutputPort("tire_fz").Eval(
-            self._tire_loads.GetMyContextFromRoot(root_context)
+        loads = self._tire_load.Eval(
+            self._tire_load.get_system().GetMyContextFromRoot(root_context)
         )[:4]
         self.off_ground = (
             self.off_ground + 1 if np.all(loads < CONTACT_LOAD_N) else 0

@@ -7,7 +7,7 @@ import time
 from collections.abc import Callable
 
 import pandas as pd
-from pydrake.systems.analysis import Simulator
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
 from sprayer_drake.core.errors import SimulationFailed
 from sprayer_drake.results.provenance import package_version
@@ -52,6 +52,7 @@ def run_diagram(
     """
     duration = sd.scenario.duration_s
     simulator = Simulator(sd.diagram)
+    ApplySimulatorConfig(sd.scenario.simulator, simulator)
     context = simulator.get_mutable_context()
     wall_start = time.perf_counter()
     monitor = PlausibilityMonitor(sd, max_wall_s)

@@ -54,7 +54,9 @@ from sprayer_drake.core.errors import (
     require_mapping,
     type_name,
 )
+from sprayer_drake.core.schema import is_model_choice
 from sprayer_drake.scenario.config import Scenario
+from sprayer_drake.scenario.migrate import moved_path
 
 SWEEP_KEYS = (
     "id",
@@ -138,10 +140,16 @@ def _is_schema(tp: Any) -> bool:
 
 def field_type(path: str) -> Any:
     """The type of the scenario field at dotted ``path``; InputError (field
-    = ``path``) naming the known fields if there is none."""
+    = ``path``) naming the known fields if there is none. A path of an
+    earlier release is checked at its new place (:mod:`sprayer_drake.
+    scenario.migrate`; the run's scenario moves it when it loads); a
+    model-chosen block (``tire``) has the fields of its default model."""
     schema: Any = Scenario
-    parts = path.split(".")
+    default: Any = Scenario()
+    parts = moved_path(path).split(".")
     for i, part in enumerate(parts):
+        if is_model_choice(schema) and default is not None:
+            schema = type(default)
         known = _fields(schema)
         if part not in known:
             where = ".".join(parts[:i]) or "the scenario"
@@ -151,6 +159,8 @@ def field_type(path: str) -> Any:
                 field=path,
             )
         tp = known[part]
+        if is_model_choice(tp):
+            tp = type(getattr(default, part))
         last = i == len(parts) - 1
         if typing.get_origin(tp) is dict:  # e.g. sensors.positions_y_m.X
             if i == len(parts) - 2:
@@ -176,6 +186,7 @@ def field_type(path: str) -> Any:
                 field=path,
             )
         schema = tp
+        default = getattr(default, part, None)
     raise InputError("not a scenario field", field=path)
 
 

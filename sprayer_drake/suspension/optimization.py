@@ -22,7 +22,7 @@ variant that puts them together is
 :class:`sprayer_drake.suspension.variants.OptimizedSuspension`.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.multibody.parsing import Parser
@@ -39,6 +39,7 @@ from pydrake.multibody.tree import (
 from sprayer_drake.core.naming import CORNERS
 from sprayer_drake.core.paths import add_sprayer_package
 from sprayer_drake.machine.model import SprayerModel
+from sprayer_drake.machine.tires import HydroelasticTireConfig, TireConfig
 
 
 @dataclass
@@ -61,6 +62,9 @@ class OptimizationConfig:
     effort_limit_N: float = 1.0e7
     """Largest force the joint may carry [N] (no limit in the paper: set far
     above any load)."""
+    tire: TireConfig = field(default_factory=HydroelasticTireConfig)
+    """The optimization tires' template (``machine/tires``; default the
+    SDF's compliant-hydroelastic tire, ``sdf/optimization_tire.sdf``)."""
 
 
 OPTIMIZATION_TIRE_URL = "package://sprayer/optimization_tire.sdf"

@@ -14,6 +14,7 @@ from sprayer_drake.machine.ride_model import (  # noqa: F401 (re-exported)
     sprung_and_unsprung_bodies,
     tire_geometry,
 )
+from sprayer_drake.machine.tires import tire_template
 from sprayer_drake.scenario.config import Scenario
 
 
@@ -24,5 +25,5 @@ def ride_model_from_scenario(scenario: Scenario) -> RideModel:
         scenario.plant,
         scenario.model_url,
         scenario.speed_m_s,
-        scenario.resolution.tire_hint_m,
+        tire_template(scenario.tire).rig_resolution_hint_m(),
     )

@@ -11,6 +11,7 @@ Its parameters: ``Scenario.active``
 
 from sprayer_drake.core.errors import InputError
 from sprayer_drake.machine.ride_model import build_ride_model
+from sprayer_drake.machine.tires import tire_template
 from sprayer_drake.suspension.active_control import (
     DampingHookController,
     LookAheadSensor,
@@ -56,6 +57,13 @@ class ActiveSuspension(SuspensionVariant):
     def validate(cls, scenario, source: str) -> None:
         step = scenario.plant.time_step
         period = scenario.active.actuator.control_period_s
+        if step == 0.0:
+            raise InputError(
+                "must be > 0 s with suspension active (its cylinders' "
+                "valves are sampled on whole plant steps)",
+                source=source,
+                field="plant.time_step",
+            )
         if not (period >= step * (1 - 1e-9) and _whole_multiple(period, step)):
             raise InputError(
                 f"must be a whole multiple of plant.time_step ({step} s), "
@@ -89,7 +97,10 @@ class ActiveSuspension(SuspensionVariant):
     def _ride_model(self):
         s = self.scenario
         return build_ride_model(
-            s.plant, s.model_url, s.speed_m_s, s.resolution.tire_hint_m
+            s.plant,
+            s.model_url,
+            s.speed_m_s,
+            tire_template(s.tire).rig_resolution_hint_m(),
         )
 
     def _controller(self, plant, model, law, terrain):

@@ -145,13 +145,8 @@ class SuspensionVariant:
     @classmethod
     def column_names(cls) -> list[str]:
         """The RunLog columns this variant adds (:meth:`log_columns`)
-        besides the ones every run has."""
-        return [
-            f"{stem}_{c}_N"
-            for stem in cls.breakdown_names
-            if stem is not None
-            for c in CORNERS
-        ]
+        besides the ones every run has, ``C`` standing for each corner."""
+        return [f"{stem}_C_N" for stem in cls.breakdown_names if stem]
 
     # --- building ---------------------------------------------------------
 

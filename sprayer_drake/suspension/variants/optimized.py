@@ -97,9 +97,8 @@ class OptimizedSuspension(SuspensionVariant):
     @classmethod
     def column_names(cls) -> list[str]:
         return super().column_names() + [
-            f"{stem}_{c}_mm" if stem.endswith("position") else f"{stem}_{c}_N"
-            for stem in ("opt_tire_fz", "opt_joint_position")
-            for c in CORNERS
+            "opt_tire_fz_C_N",
+            "opt_joint_position_C_mm",
         ]
 
     def add_to_plant(self, plant, model) -> None:
