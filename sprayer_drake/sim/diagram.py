@@ -458,6 +458,24 @@ def _add_visualizer(builder, scene_graph, meshcat):
     return visualizer
 
 
+def _logged_ports(plant, tire_load, controls, variant, suspension):
+    """(logger name, port): what the RunLog is made of."""
+    logged = [
+        ("state_logger", plant.get_state_output_port()),
+        ("tire_load_logger", tire_load),
+        ("control_logger", controls.get_output_port()),
+        ("actuation_logger", plant.get_net_actuation_output_port()),
+    ]
+    if variant.logs_force_breakdown:
+        # forces that are not a function of the logged state alone (a plan
+        # followed in time): log them (the air-spring law is recomputed by
+        # the RunLog)
+        logged.append(
+            ("strut_force_logger", suspension.GetOutputPort("force_breakdown"))
+        )
+    return logged
+
+
 def _add_loggers(builder, period_s: float, logged) -> dict:
     """A VectorLogSink sampling every ``period_s`` [s] on each (name,
     port) of ``logged``."""
@@ -488,19 +506,13 @@ def build_diagram(
     carry the static strut loads computed from the plant's own mass
     properties.
 
-    - ``meshcat``: a ``pydrake.geometry.Meshcat``; a
-      ``meshcat_visualizer`` then shows the machine, the terrain and
-      (optimized) the optimization tires, live in a notebook or recorded
-      for a replay (:func:`sprayer_drake.sim.simulate.simulate`).
-    - ``plan``: the solved cylinder-force plan a ``trajopt_replay``
-      scenario replays (:func:`sprayer_drake.trajopt.optimise_cylinder_forces`;
-      :func:`~sprayer_drake.sim.simulate.simulate` solves it itself).
-    - ``terrain``: the scenario's terrain, if already loaded.
+    ``meshcat`` (a ``pydrake.geometry.Meshcat``) shows the run live or
+    records it for a replay; ``plan`` is the solved cylinder-force plan a
+    variant that ``needs_plan`` replays (``simulate`` solves it itself);
+    ``terrain`` the scenario's terrain, if already loaded.
 
-    Raises :class:`~sprayer_drake.core.errors.InputError` for a bad model
-    or terrain file, and ``ValueError`` for a ``trajopt_replay`` scenario
-    without a plan.
-    """
+    Raises ``InputError`` for a bad model or terrain file, ``ValueError``
+    for a variant that needs a plan and has none."""
     variant = suspension_variant(scenario, plan)
     builder = DiagramBuilder()
     terrain = terrain or scenario_terrain(scenario)
@@ -523,20 +535,11 @@ def build_diagram(
     _apply_spatial_forces(builder, plant, spatial)
     controls = _add_control_mux(builder, drive, boom)
     visualizer = _add_visualizer(builder, scene_graph, meshcat)
-    logged = [
-        ("state_logger", plant.get_state_output_port()),
-        ("tire_load_logger", tire_load),
-        ("control_logger", controls.get_output_port()),
-        ("actuation_logger", plant.get_net_actuation_output_port()),
-    ]
-    if variant.logs_force_breakdown:
-        # forces that are not a function of the logged state alone (a plan
-        # followed in time): log them (the air-spring law is recomputed by
-        # the RunLog)
-        logged.append(
-            ("strut_force_logger", suspension.GetOutputPort("force_breakdown"))
-        )
-    loggers = _add_loggers(builder, scenario.log_period_s, logged)
+    loggers = _add_loggers(
+        builder,
+        scenario.log_period_s,
+        _logged_ports(plant, tire_load, controls, variant, suspension),
+    )
     diagram = builder.Build()
     diagram.set_name("sprayer")
     return SprayerDiagram(

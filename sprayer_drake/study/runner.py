@@ -121,6 +121,62 @@ def run_study(
     run finished here is stored in it; a failed run never is."""
     started = time.perf_counter()
     out = Path(out_dir)
+    budget = _check_options(
+        study, out, workers, executor, scheduler, max_run_wall_s
+    )
+    cache = open_cache(cache)
+    if not resume and not overwrite:
+        _refuse_finished_runs(study, out)
+    outcomes, todo, keys, cached = _plan_runs(study, out, resume, cache)
+    # the backend first: a scheduler that cannot be reached is bad input,
+    # and nothing is written yet
+    backend = _backend(executor, workers, scheduler, len(todo) - len(cached))
+    try:
+        (out / "runs").mkdir(parents=True, exist_ok=True)
+        write_json(out / "study.json", study.to_dict())
+        tasks = _prepare_folders(
+            study, out, todo, cached, keys, cache, budget, outcomes
+        )
+        if tasks and backend is None:
+            backend = _backend(executor, workers, scheduler, len(tasks))
+    except BaseException:
+        if backend is not None:
+            backend.abort()
+        raise
+    _say_reused(study, outcomes, progress)
+    if tasks:
+        keep = _cache_keeper(study, cache, outcomes)
+        costs = _longest_first(study, tasks)
+        _run_tasks(study, tasks, backend, outcomes, progress, costs, keep)
+    write_metrics_csv(study.run_ids, out)
+    if report:
+        write_report(out)
+    return StudyResult(
+        out,
+        {r.id: outcomes[r.id] for r in study.runs},
+        time.perf_counter() - started,
+    )
+
+
+def _longest_first(study: Study, tasks: list[Task]) -> dict[str, float]:
+    """Sort ``tasks`` longest first (the optimized configuration costs
+    about twice the baseline per simulated second), so the pool ends
+    together (the results do not depend on the order); their costs."""
+    cost = {r.id: run_cost(r.scenario) for r in study.runs}
+    tasks.sort(key=lambda task: -cost[task.run_id])
+    return {t.run_id: cost[t.run_id] for t in tasks}
+
+
+def _check_options(
+    study: Study,
+    out: Path,
+    workers: int | None,
+    executor: str,
+    scheduler: str | None,
+    max_run_wall_s: float | None,
+) -> float | None:
+    """InputError for a bad option or an unwritable folder; the run's
+    wall-time budget [s] (None: none)."""
     if executor not in EXECUTORS:
         raise InputError(
             f"must be one of {', '.join(EXECUTORS)}, got {executor!r}",
@@ -132,7 +188,6 @@ def run_study(
         )
     writable_folder(out, source=str(out), field="out")
     writable_folder(cache_root(), source=CACHE_ENV, field="terrain mesh cache")
-    cache = open_cache(cache)
     if workers is not None and workers < 1:
         raise InputError(f"must be >= 1, got {workers}", field="workers")
     budget = (
@@ -142,17 +197,28 @@ def run_study(
         raise InputError(
             f"must be > 0 s, got {budget}", field="max_run_wall_s"
         )
-    if not resume and not overwrite:
-        finished = [
-            r.id for r in study.runs if run_is_finished(run_dir(out, r.id))
-        ]
-        if finished:
-            raise InputError(
-                f"holds {len(finished)} finished run(s) of this study ("
-                f"{_listed(finished)}): continue with --resume, or "
-                "--overwrite to run them again",
-                source=str(out),
-            )
+    return budget
+
+
+def _refuse_finished_runs(study: Study, out: Path) -> None:
+    """InputError if OUT holds finished runs of this study (without
+    --resume or --overwrite they would be thrown away)."""
+    finished = [
+        r.id for r in study.runs if run_is_finished(run_dir(out, r.id))
+    ]
+    if finished:
+        raise InputError(
+            f"holds {len(finished)} finished run(s) of this study ("
+            f"{_listed(finished)}): continue with --resume, or "
+            "--overwrite to run them again",
+            source=str(out),
+        )
+
+
+def _plan_runs(study: Study, out: Path, resume: bool, cache):
+    """Which runs are kept from OUT (``--resume``), which the cache holds,
+    which must run: (outcomes so far, [(run, note)] to do, cache keys,
+    ids the cache holds)."""
     outcomes: dict[str, RunOutcome] = {}
     todo: list[tuple[StudyRun, str]] = []
     keys: dict[str, str] = {}
@@ -176,53 +242,49 @@ def run_study(
             if cache.lookup(keys[run.id], scenario, study.replay):
                 cached.add(run.id)
         todo.append((run, note))
+    return outcomes, todo, keys, cached
 
-    # the backend first: a scheduler that cannot be reached is bad input,
-    # and nothing is written yet
-    backend = _backend(executor, workers, scheduler, len(todo) - len(cached))
-    try:
-        (out / "runs").mkdir(parents=True, exist_ok=True)
-        write_json(out / "study.json", study.to_dict())
-        tasks: list[Task] = []
-        for run, note in todo:
-            folder = run_dir(out, run.id)
-            folder.mkdir(parents=True, exist_ok=True)
-            clear_run(folder)
-            if run.id in cached:
-                info = cache.restore(
-                    keys[run.id],
-                    resolved_scenario(run.scenario),
-                    folder,
-                    run.id,
-                    study.name,
-                    study.replay,
-                )
-                if info is not None:
-                    outcomes[run.id] = RunOutcome(
-                        run.id, "cached", info.get("wall_time_s"), note=note
-                    )
-                    continue
-                clear_run(folder)  # damaged since the lookup: run it
-            outcomes[run.id] = RunOutcome(run.id, "pending", note=note)
-            tasks.append(
-                Task(
-                    run.id,
-                    run.scenario_input,
-                    study.source,
-                    str(folder),
-                    study.name,
-                    study.replay,
-                    max_wall_s=budget,
-                    cache_key=keys.get(run.id),
-                )
+
+def _prepare_folders(study, out, todo, cached, keys, cache, budget, outcomes):
+    """Clear each run's folder, copy in what the cache holds; the tasks
+    left to simulate."""
+    tasks: list[Task] = []
+    for run, note in todo:
+        folder = run_dir(out, run.id)
+        folder.mkdir(parents=True, exist_ok=True)
+        clear_run(folder)
+        if run.id in cached:
+            info = cache.restore(
+                keys[run.id],
+                resolved_scenario(run.scenario),
+                folder,
+                run.id,
+                study.name,
+                study.replay,
             )
-        if tasks and backend is None:
-            backend = _backend(executor, workers, scheduler, len(tasks))
-    except BaseException:
-        if backend is not None:
-            backend.abort()
-        raise
+            if info is not None:
+                outcomes[run.id] = RunOutcome(
+                    run.id, "cached", info.get("wall_time_s"), note=note
+                )
+                continue
+            clear_run(folder)  # damaged since the lookup: run it
+        outcomes[run.id] = RunOutcome(run.id, "pending", note=note)
+        tasks.append(
+            Task(
+                run.id,
+                run.scenario_input,
+                study.source,
+                str(folder),
+                study.name,
+                study.replay,
+                max_wall_s=budget,
+                cache_key=keys.get(run.id),
+            )
+        )
+    return tasks
 
+
+def _say_reused(study: Study, outcomes, progress) -> None:
     reused = [i for i, o in outcomes.items() if o.status == "cached"]
     if reused and progress:
         print(
@@ -231,51 +293,31 @@ def run_study(
             file=sys.stderr,
             flush=True,
         )
-    if tasks:
-        # longest first (the optimized configuration costs about twice the
-        # baseline per simulated second), so the pool ends together; the
-        # results do not depend on the order
-        cost = {r.id: run_cost(r.scenario) for r in study.runs}
-        tasks.sort(key=lambda task: -cost[task.run_id])
 
-        def keep(task: Task) -> None:
-            # a cache that cannot take the run costs a rerun later, never
-            # this study
-            if cache is not None and task.cache_key is not None:
-                try:
-                    cache.store(
-                        task.cache_key,
-                        resolved_scenario(study.run(task.run_id).scenario),
-                        Path(task.folder),
-                        {
-                            "study": study.name,
-                            "run_id": task.run_id,
-                            "folder": str(Path(task.folder).resolve()),
-                        },
-                    )
-                except OSError as exc:
-                    outcomes[
-                        task.run_id
-                    ].note = f"not stored in the run cache ({exc})"
 
-        _run_tasks(
-            study,
-            tasks,
-            backend,
-            outcomes,
-            progress,
-            {t.run_id: cost[t.run_id] for t in tasks},
-            keep,
-        )
+def _cache_keeper(study: Study, cache, outcomes):
+    """What stores a finished run in the cache (a cache that cannot take
+    it costs a rerun later, never this study)."""
 
-    write_metrics_csv(study.run_ids, out)
-    if report:
-        write_report(out)
-    return StudyResult(
-        out,
-        {r.id: outcomes[r.id] for r in study.runs},
-        time.perf_counter() - started,
-    )
+    def keep(task: Task) -> None:
+        if cache is not None and task.cache_key is not None:
+            try:
+                cache.store(
+                    task.cache_key,
+                    resolved_scenario(study.run(task.run_id).scenario),
+                    Path(task.folder),
+                    {
+                        "study": study.name,
+                        "run_id": task.run_id,
+                        "folder": str(Path(task.folder).resolve()),
+                    },
+                )
+            except OSError as exc:
+                outcomes[
+                    task.run_id
+                ].note = f"not stored in the run cache ({exc})"
+
+    return keep
 
 
 def _backend(
