@@ -15,6 +15,8 @@ from sprayer_drake.sim.diagram import build_diagram, free_input_names
 from sprayer_drake.suspension.actuator import cylinder_areas_m2
 from sprayer_drake.terrain.library import FRONT_AXLE_X_M, RAMP_FOOT_X_M
 
+pytestmark = pytest.mark.slow  # simulations, studies or subprocesses
+
 
 def active(controller: str, **fields) -> Scenario:
     s = Scenario(suspension="active", terrain="flat", duration_s=0.1, **fields)

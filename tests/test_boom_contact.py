@@ -19,6 +19,8 @@ from sprayer_drake.sim.simulate import run_diagram, simulate
 from sprayer_drake.terrain.grid import GridTerrain
 from sprayer_drake.terrain.library import BANK_FACE_X_M
 
+pytestmark = pytest.mark.slow  # simulations, studies or subprocesses
+
 CONFIG = BoomContactConfig()
 RETURN_S = 1.0
 """docs/parameters.md: a broken-away section is back on its stop within

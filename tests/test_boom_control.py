@@ -10,6 +10,8 @@ from sprayer_drake.boom.control import pid_step
 from sprayer_drake.boom.sensors import UltrasonicSensors
 from sprayer_drake.scenario import PidGains, SensorConfig
 
+pytestmark = pytest.mark.slow  # simulations, studies or subprocesses
+
 H = 0.01
 
 

@@ -219,6 +219,7 @@ def test_a_log_without_contact_or_breakaway_reports_neither():
     ]
 
 
+@pytest.mark.slow
 def test_a_short_run_before_the_sensors_initialise(settled_flat):
     """A 3.25 s simulated run: the sensors are never valid, so no
     measured-height metric; the true-height ones are there and finite."""

@@ -35,6 +35,8 @@ from sprayer_drake.study import runner
 from sprayer_drake.study.runner import run_study
 from sprayer_drake.study.spec import load_study, study_from_dict
 
+pytestmark = pytest.mark.slow  # simulations, studies or subprocesses
+
 SMOKE = data_dir("studies") / "smoke.yaml"
 
 

@@ -21,6 +21,8 @@ from sprayer_drake import compute_metrics, load_scenario, simulate
 from sprayer_drake.calibration.spec import load_calibration
 from sprayer_drake.core.errors import InputError
 
+pytestmark = pytest.mark.slow  # simulations, studies or subprocesses
+
 BASE = {
     "terrain": "flat",
     "duration_s": 1.6,

@@ -8,6 +8,8 @@ from cli_helpers import run_cli, write
 
 from sprayer_drake import compute_metrics, load_scenario, simulate
 
+pytestmark = pytest.mark.slow  # simulations, studies or subprocesses
+
 
 def test_simulate_writes_log_and_metrics(tmp_path):
     out = tmp_path / "run"

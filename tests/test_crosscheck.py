@@ -15,6 +15,8 @@ from sprayer_drake.study.report.crosscheck import compare, high_band_share
 from sprayer_drake.study.runner import run_study
 from sprayer_drake.study.spec import load_study
 
+pytestmark = pytest.mark.slow  # simulations, studies or subprocesses
+
 CROSSCHECK = data_dir("studies") / "trajopt_crosscheck.yaml"
 
 SMALL = """\

@@ -6,6 +6,8 @@ import pytest
 from sprayer_drake.machine.drive import DriveController, speed_reference
 from sprayer_drake.scenario import DriveConfig
 
+pytestmark = pytest.mark.slow  # simulations, studies or subprocesses
+
 CONFIG = DriveConfig()
 LOADED_RADIUS_M = 0.872
 """The lever of the motor torque in these tests [m]."""

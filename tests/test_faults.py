@@ -21,6 +21,8 @@ from sprayer_drake.study.spec import load_study, study_from_dict
 from sprayer_drake.study.worker import HANG_ENV
 from sprayer_drake.terrain import load_terrain
 
+pytestmark = pytest.mark.slow  # simulations, studies or subprocesses
+
 SMOKE = data_dir("studies") / "smoke.yaml"
 
 

@@ -17,6 +17,8 @@ from sprayer_drake.study.backends import LocalBackend
 from sprayer_drake.study.spec import load_study
 from sprayer_drake.study.worker import HANG_ENV, Task
 
+pytestmark = pytest.mark.slow  # simulations, studies or subprocesses
+
 SMOKE = data_dir("studies") / "smoke.yaml"
 
 

@@ -163,6 +163,7 @@ def test_stop_episodes_are_counted_merged_and_timed():
     assert m["extension_stop_episodes_RR"] == 1
 
 
+@pytest.mark.slow
 def test_every_metric_a_run_produces_is_a_known_name(
     settled_flat, settled_flat_optimized
 ):

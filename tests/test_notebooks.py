@@ -13,6 +13,8 @@ from nbclient import NotebookClient
 
 from sprayer_drake.core.settings import FAST_ENV
 
+pytestmark = pytest.mark.slow  # simulations, studies or subprocesses
+
 NOTEBOOKS = sorted(
     (Path(__file__).resolve().parents[1] / "notebooks").glob("*.ipynb")
 )

@@ -6,6 +6,8 @@ from sprayer_drake.scenario import load_scenario
 from sprayer_drake.sim.numerics import numerics_caveats
 from sprayer_drake.study.spec import load_study
 
+pytestmark = pytest.mark.slow  # simulations, studies or subprocesses
+
 
 def caveats(**overrides):
     return numerics_caveats(load_scenario(None, overrides))

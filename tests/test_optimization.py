@@ -13,6 +13,8 @@ from sprayer_drake.sim.simulate import simulate
 from sprayer_drake.terrain import load_terrain
 from sprayer_drake.terrain.library import RAMP_HEIGHT_M
 
+pytestmark = pytest.mark.slow  # simulations, studies or subprocesses
+
 TRAVEL_MM = 101.6
 
 

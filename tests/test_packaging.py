@@ -20,6 +20,8 @@ import pytest
 
 import sprayer_drake
 
+pytestmark = pytest.mark.slow  # simulations, studies or subprocesses
+
 REPO = Path(__file__).resolve().parents[1]
 PACKAGE_DIR = Path(sprayer_drake.__file__).resolve().parent
 SOURCES = (

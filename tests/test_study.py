@@ -22,6 +22,8 @@ from sprayer_drake.study.comparisons import infer_comparisons
 from sprayer_drake.study.runner import run_study
 from sprayer_drake.study.spec import deep_merge, load_study
 
+pytestmark = pytest.mark.slow  # simulations, studies or subprocesses
+
 SMOKE = data_dir("studies") / "smoke.yaml"
 PAPER = data_dir("studies") / "paper_2023.yaml"
 

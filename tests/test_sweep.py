@@ -21,6 +21,8 @@ from sprayer_drake.study.spec import load_study, study_from_dict
 from sprayer_drake.study.sweep import point_id
 from sprayer_drake.study.worker import KILL_ONCE_ENV, Task
 
+pytestmark = pytest.mark.slow  # simulations, studies or subprocesses
+
 COMFORT_VS_BOOM = data_dir("studies") / "comfort_vs_boom.yaml"
 
 GRID = """\

@@ -277,6 +277,7 @@ ROLL_CASES = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("spec", ROLL_CASES)
 def test_tire_rolls_over_terrain(spec):
     """A loaded tire at 4.47 m/s: never swallowed by the terrain, in contact,

@@ -191,6 +191,7 @@ def ramp_plans():
     return free, limited
 
 
+@pytest.mark.slow
 def test_ramp_plan_holds_the_corners(ramp_plans, ride):
     free, _ = ramp_plans
     plan = free.plan
@@ -225,6 +226,7 @@ def test_stroke_limit_holds_and_costs_terrain_following(ramp_plans):
     assert free.limits == {"tire_contact": 4000.0}
 
 
+@pytest.mark.slow
 def test_infeasible_stroke_limit_names_the_limit():
     """A 50 mm stroke cannot take the 355.6 mm ramp under the right wheels
     while every tire keeps contact (the chassis would have to warp)."""
@@ -257,6 +259,7 @@ def test_replay_diagram_replaces_the_air_springs():
     assert sd.trajopt is plan and len(sd.trajopt.plan) == 201
 
 
+@pytest.mark.slow
 def test_cab_weight_trades_terrain_following_for_seat_acceleration():
     """Weighting the seat acceleration lowers the planned seat acceleration
     (all three axes) and costs corner-height error."""

@@ -15,6 +15,8 @@ from sprayer_drake.analysis.validation import (
     validate_channel,
 )
 
+pytestmark = pytest.mark.slow  # simulations, studies or subprocesses
+
 FS = 200.0
 T = np.arange(0.0, 20.0, 1.0 / FS)  # 40 periods of 2 Hz, 4000 samples
 SINE = np.sin(2 * np.pi * 2.0 * T)

@@ -105,8 +105,8 @@ def parse_retained(data: Any, runs: list, fail) -> list[Retained]:
                 fail(f"{brief(value)} is not a run id", f"{where}.{key}")
         if not _is(by_id[item["baseline"]], PASSIVE):
             fail(
-                f"{item['baseline']!r} must be a run of the passive machine "
-                f"(suspension: {_names(PASSIVE)})",
+                f"{item['baseline']!r} must be a suspension: "
+                f"{_names(PASSIVE)} run (the passive machine)",
                 f"{where}.baseline",
             )
         # one terrain (its mesh options, e.g. a finer grid, aside)
