@@ -304,13 +304,7 @@ def _validate_simulator(c, source: str) -> None:
         source,
         "simulator.integration_scheme",
     )
-    for name in ("max_step_size", "accuracy"):
-        _require(
-            _positive(getattr(c, name)),
-            f"must be > 0, got {getattr(c, name)}",
-            source,
-            f"simulator.{name}",
-        )
+    _all_positive(c, ("max_step_size", "accuracy"), source, "simulator")
     _require(
         _non_negative(c.target_realtime_rate),
         f"must be >= 0 (0: as fast as possible), got {c.target_realtime_rate}",
