@@ -156,9 +156,12 @@ def test_diagram_differs_exactly_as_the_paper_says():
     def systems(b):
         return {s.get_name() for s in b.diagram.GetSystems()}
 
+    # the joints' equilibrium sources, and the optimization tires' own
+    # tire group (their template's load reading, joined to the regular
+    # tires' by a mux): the subsystem and its tires, nothing else
     assert systems(opt) - systems(base) == {
         f"optimization_equilibrium_{c}" for c in CORNERS
-    }
+    } | {"optimization_tire_loads", "tire_load_mux"}
     assert systems(base) - systems(opt) == set()
     # the air spring force and the hard stops are disabled
     assert (
