@@ -1,8 +1,15 @@
-# sprayer_drake: two commands on a fresh machine with Python 3.11 and make.
+# sprayer_drake: two commands on a fresh machine with Python 3.12 or newer
+# (found on PATH or under ~/.pyenv/versions, or given as PYTHON=...) and make.
 #   make demo   - run the paper's Table 2 study, print where the report went
 #   make test   - run the test suite (lint, types, every test)
 #   make test-fast - lint, types and the tests not marked slow (< 3 min)
-PYTHON ?= python3
+# the first Python >= 3.12 (Drake 1.58's wheels need it)
+PYTHON ?= $(shell for p in python3.12 python3.13 \
+	$$HOME/.pyenv/versions/3.12*/bin/python3 \
+	$$HOME/.pyenv/versions/3.13*/bin/python3 python3; do \
+	command -v $$p >/dev/null 2>&1 && \
+	$$p -c 'import sys; sys.exit(sys.version_info < (3, 12))' 2>/dev/null \
+	&& { command -v $$p; break; }; done)
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
@@ -10,6 +17,13 @@ STAMP  := $(VENV)/.installed-stamp
 .PHONY: demo test test-fast lint bench clean
 
 $(STAMP): pyproject.toml
+	@test -n "$(PYTHON)" || { echo "sprayer_drake needs Python 3.12 or" \
+	  "newer (Drake 1.58), and none is on PATH or under ~/.pyenv/versions:" \
+	  "install one (e.g. pyenv install 3.12) or give it: make" \
+	  "PYTHON=/path/to/python3.12" >&2; exit 2; }
+	@test ! -x $(BIN)/python || $(BIN)/python -c 'import sys; \
+	  sys.exit(sys.version_info < (3, 12))' || { echo "$(VENV) is an" \
+	  "older Python's: making it anew with $(PYTHON)"; rm -rf $(VENV); }
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e ".[dev]"
 	@touch $(STAMP)

@@ -28,7 +28,7 @@ Hunt-Crossley dissipation set to ``--hc`` [s/m] (SAP uses their
 relaxation time instead); error control at ``--accuracy``, steps up to
 ``--max-step`` [s]. ``--hc`` applies as well to SAP's discrete stepping
 with a Hunt-Crossley approximation (``--set
-plant.discrete_contact_approximation=similar``, or lagged, tamsi), which
+plant.discrete_contact_approximation=similar``, or lagged), which
 separates the dissipation law from the integrator; ``--opt-hc`` sets the
 optimization tires' (default: the SDF's 0.5 s/m). The log's publish
 events also bound CENIC's steps, so under CENIC the log period must be
@@ -72,7 +72,7 @@ from sprayer_drake.sim.diagram import build_diagram
 from sprayer_drake.sim.simulate import run_diagram
 
 PUSH_START_S, PUSH_END_S = 6.0, 6.3
-HUNT_CROSSLEY_APPROXIMATIONS = ("tamsi", "lagged", "similar")
+HUNT_CROSSLEY_APPROXIMATIONS = ("lagged", "similar")
 """Discrete contact approximations that damp with Hunt-Crossley, as CENIC
 does (SAP uses the relaxation time)."""
 

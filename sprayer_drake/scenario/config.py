@@ -64,7 +64,9 @@ from sprayer_drake.suspension.optimization import (  # noqa: F401 (re-exported)
 from sprayer_drake.terrain.aggressive_config import AggressiveFieldConfig
 
 CONTACT_MODELS = ("hydroelastic", "point")
-CONTACT_APPROXIMATIONS = ("sap", "lagged", "similar", "tamsi")
+CONTACT_APPROXIMATIONS = ("sap", "lagged", "similar")
+"""The discrete contact approximations Drake 1.58 has (1.57 removed
+TAMSI)."""
 
 
 @dataclass

@@ -224,7 +224,8 @@ def _plant_ports_left_free(
 ) -> list[str]:
     """Plant inputs that stay free by design.
 
-    - applied generalized forces, and spatial forces unless a system
+    - applied generalized forces, surface speeds (no surface here moves),
+      and spatial forces unless a system
       applies some (the booms' ground contact, a tire template): no other
       external loads on the machine;
     - per-instance actuation ports: the full actuation port is used instead;
@@ -235,6 +236,9 @@ def _plant_ports_left_free(
     optimization tires' desired states) are all driven.
     """
     names = ["applied_generalized_force"]
+    if plant.HasInputPort("surface_speeds"):
+        # Drake 1.56+: conveyor-like surface speeds; nothing here moves
+        names.append("surface_speeds")
     if not spatial_forces:
         names.append("applied_spatial_force")
     for i in range(plant.num_model_instances()):
