@@ -85,9 +85,12 @@ class HydroelasticTire(TireTemplate):
     """The SDF's compliant-hydroelastic tire; SAP computes its contact."""
 
     config_type = HydroelasticTireConfig
+    config: HydroelasticTireConfig
 
     @classmethod
-    def validate(cls, config, source: str, where: str) -> None:
+    def validate(cls, config: TireConfig, source: str, where: str) -> None:
+        assert isinstance(config, HydroelasticTireConfig)
+
         def fail(message: str, name: str) -> None:
             raise InputError(message, source=source, field=f"{where}.{name}")
 

@@ -25,6 +25,7 @@ What the measured convergence studies say of its numbers
   too. No note.
 """
 
+import numpy as np
 from pydrake.systems.primitives import ConstantVectorSource
 
 from sprayer_drake.core.naming import CORNERS
@@ -144,7 +145,7 @@ class OptimizedSuspension(SuspensionVariant):
             equilibrium = builder.AddNamedSystem(
                 f"optimization_equilibrium_{c}",
                 ConstantVectorSource(
-                    [self.scenario.optimization.equilibrium_m, 0.0]
+                    np.array([self.scenario.optimization.equilibrium_m, 0.0])
                 ),
             )
             builder.Connect(
