@@ -176,3 +176,32 @@ def test_every_metric_a_run_produces_is_a_known_name(
         names = compute_metrics(log)
         assert [n for n in names if not known(n)] == []
     assert not known("max_tire_load") and not known("stroke_mean_XX_mm")
+
+
+def test_dynamic_tire_load_is_the_load_above_each_tires_static_load():
+    log = synthetic_log()  # 40e3 + i N in the window
+    assert "max_tire_dynamic_load_N" not in compute_metrics(log, start_s=5.0)
+    log.attrs["static_tire_load_N"] = [38e3, 39e3, 40e3, 37e3]
+    m = compute_metrics(log, start_s=5.0)
+    # FL 2000, FR 1001, RL 2, RR 3003 above static
+    assert m["max_tire_dynamic_load_N"] == pytest.approx(3003.0)
+    assert m["max_tire_load_N"] == pytest.approx(40003.0)
+
+
+def test_optimization_tire_liftoff_fraction_longest_episode_and_count():
+    log = synthetic_log()  # 100 Hz, window 5..10 s: 501 samples
+    t = log["time_s"].to_numpy()
+    off = ((t >= 6.0) & (t < 6.5)) | ((t >= 8.0) & (t < 8.2))  # 0.5 + 0.2 s
+    for c in CORNERS:
+        log[f"opt_tire_fz_{c}_N"] = 30e3
+    log["opt_tire_fz_RR_N"] = np.where(off, 0.0, 31e3)
+    m = compute_metrics(log, start_s=5.0)
+    assert m["opt_tire_load_max_N"] == pytest.approx(31e3)
+    assert m["opt_tire_liftoff_episodes"] == 2
+    assert m["opt_tire_liftoff_longest_s"] == pytest.approx(0.5, abs=0.011)
+    assert m["opt_tire_liftoff_fraction"] == pytest.approx(70 / 501, abs=2e-3)
+    assert m["opt_tire_liftoff_s"] == pytest.approx(0.7, abs=0.011)
+    from sprayer_drake.analysis.metrics import metric_names
+
+    known = metric_names()
+    assert [n for n in m if not known(n)] == []

@@ -221,6 +221,9 @@ METRIC_PATTERNS = (
     rf"stroke_mean_{_CORNER}_mm",
     rf"(opt_)?tire_fz_mean_{_CORNER}_N",
     r"opt_tire_liftoff_s",
+    r"max_tire_dynamic_load_N",
+    r"opt_tire_load_max_N",
+    r"opt_tire_liftoff_(fraction|longest_s|episodes)",
 )
 """Every name :func:`compute_metrics` can produce (docs/schema.md)."""
 
@@ -246,6 +249,47 @@ def opt_tire_liftoff_s(w: pd.DataFrame) -> float:
     off = np.any(loads < LIFTOFF_LOAD_N, axis=1)
     dt = float(np.median(np.diff(w["time_s"].to_numpy())))
     return float(off.sum() * dt)
+
+
+def max_tire_dynamic_load_N(log: pd.DataFrame, w: pd.DataFrame) -> dict:
+    """The largest dynamic load on a regular tire, ``F - F_static`` [N]
+    (Table 3's header says "dynamic"), the static loads from
+    ``log.attrs["static_tire_load_N"]`` (as :func:`~sprayer_drake.sim.
+    simulate.simulate` records them); {} for a log that does not say."""
+    static = log.attrs.get("static_tire_load_N")
+    if static is None or len(static) != len(CORNERS):
+        return {}
+    return {
+        "max_tire_dynamic_load_N": float(
+            max(
+                (w[f"tire_fz_{c}_N"] - float(static[i])).max()
+                for i, c in enumerate(CORNERS)
+            )
+        )
+    }
+
+
+def opt_tire_metrics(w: pd.DataFrame) -> dict[str, float]:
+    """The optimization tires' peak load [N] and lift-off (any of them
+    below LIFTOFF_LOAD_N): its share of the window [-], its longest
+    episode [s] and the number of episodes (runs of consecutive
+    samples)."""
+    loads = np.column_stack([w[f"opt_tire_fz_{c}_N"] for c in CORNERS])
+    off = np.any(loads < LIFTOFF_LOAD_N, axis=1)
+    out = {
+        "opt_tire_load_max_N": float(loads.max()) if len(loads) else 0.0,
+        "opt_tire_liftoff_fraction": float(off.mean()) if len(off) else 0.0,
+        "opt_tire_liftoff_longest_s": 0.0,
+        "opt_tire_liftoff_episodes": 0.0,
+    }
+    if len(w) < 2 or not off.any():
+        return out
+    dt = float(np.median(np.diff(w["time_s"].to_numpy())))
+    edges = np.diff(np.concatenate([[0], off.astype(int), [0]]))
+    starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
+    out["opt_tire_liftoff_longest_s"] = float((ends - starts).max() * dt)
+    out["opt_tire_liftoff_episodes"] = float(len(starts))
+    return out
 
 
 def metrics_start_s(log: pd.DataFrame) -> float:
@@ -333,6 +377,8 @@ def compute_metrics(
     out.update(boom_metrics(log, w))
     if all(f"opt_tire_fz_{c}_N" in log.columns for c in CORNERS):
         out["opt_tire_liftoff_s"] = opt_tire_liftoff_s(w)
+        out.update(opt_tire_metrics(w))
+    out.update(max_tire_dynamic_load_N(log, w))
     for c in CORNERS:
         out[f"corner_height_mean_{c}_mm"] = float(
             w[f"corner_height_{c}_mm"].mean()
