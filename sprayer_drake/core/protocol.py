@@ -44,3 +44,10 @@ def distance_travelled_m(
         0.5 * acceleration_m_s2 * t**2,
         0.5 * speed_m_s * t_ramp + speed_m_s * (t - t_ramp),
     )
+
+
+def is_whole_multiple(value: float, of: float) -> bool:
+    """Whether ``value`` is a whole number of ``of`` (within 1e-6 of one):
+    a period against the step or period that runs it."""
+    ratio = value / of
+    return abs(ratio - round(ratio)) < 1e-6

@@ -8,6 +8,7 @@ from pydrake.systems.analysis import GetIntegrationSchemes
 from sprayer_drake.core.errors import InputError
 from sprayer_drake.core.naming import BOOM_SENSORS
 from sprayer_drake.core.paths import resolve_model_url
+from sprayer_drake.core.protocol import is_whole_multiple
 from sprayer_drake.machine.tires import TIRE_TEMPLATES
 from sprayer_drake.scenario.config import (
     ACTIVE_CONTROLLERS,
@@ -326,11 +327,6 @@ def _validate_simulator(c, source: str) -> None:
     )
 
 
-def _whole_multiple(value: float, of: float) -> bool:
-    ratio = value / of
-    return abs(ratio - round(ratio)) < 1e-6
-
-
 def _validate_active(a: ActiveSuspensionConfig, source: str) -> None:
     """The active suspension's fields, each on its own (how the control
     period fits the plant's step is the active variant's check, made only
@@ -353,7 +349,7 @@ def _validate_active(a: ActiveSuspensionConfig, source: str) -> None:
     )
     _require(
         _non_negative(act.delay_s)
-        and _whole_multiple(act.delay_s, act.control_period_s),
+        and is_whole_multiple(act.delay_s, act.control_period_s),
         f"must be >= 0 and a whole number of control periods "
         f"({act.control_period_s} s), got {act.delay_s}",
         source,
@@ -412,7 +408,7 @@ def _validate_active(a: ActiveSuspensionConfig, source: str) -> None:
     _require(
         _non_negative(c.preview_horizon_s)
         and _positive(act.control_period_s)
-        and _whole_multiple(c.preview_horizon_s, act.control_period_s),
+        and is_whole_multiple(c.preview_horizon_s, act.control_period_s),
         f"must be >= 0 and a whole number of control periods "
         f"({act.control_period_s} s), got {c.preview_horizon_s}",
         source,

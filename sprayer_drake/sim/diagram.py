@@ -254,17 +254,14 @@ def _plant_ports_left_free(
     return sorted(f"plant/{n}" for n in names)
 
 
-@dataclass
-class _Tires:
-    """The tire groups of one diagram: each a template and its sites."""
-
-    groups: list[tuple[TireTemplate, list[TireSite], str]]
-    """(template, sites, system name): the regular tires first."""
+TireGroup = tuple[TireTemplate, list[TireSite], str]
+"""One group of tires: its template, its sites and its system's name."""
 
 
 def _tire_groups(
     scenario: Scenario, model: SprayerModel, variant: SuspensionVariant
-) -> _Tires:
+) -> list[TireGroup]:
+    """The diagram's tire groups, the regular tires first."""
     regular = [
         TireSite(model.corners[c].tire_geometries, model.corners[c].wheel)
         for c in CORNERS
@@ -279,7 +276,7 @@ def _tire_groups(
                 "optimization_tire_loads",
             )
         )
-    return _Tires(groups)
+    return groups
 
 
 def _add_plant(builder, scenario, terrain, variant):
@@ -298,7 +295,7 @@ def _add_plant(builder, scenario, terrain, variant):
     variant.add_to_plant(plant, model)
     breakaway = add_breakaway(plant, model, scenario.breakaway)
     tires = _tire_groups(scenario, model, variant)
-    for template, sites, _ in tires.groups:
+    for template, sites, _ in tires:
         template.configure(plant, scene_graph, sites)
     plant.Finalize()
     _stand_on_terrain(plant, model, terrain)
@@ -352,13 +349,13 @@ def _add_actuation(builder, plant, model, strut_map, drive) -> None:
     )
 
 
-def _add_tires(builder, plant, tires: _Tires, terrain):
+def _add_tires(builder, plant, tires: list[TireGroup], terrain):
     """Each tire group's systems; returns the port of every tire's
     vertical load [N] (regular tires first) and the spatial-force ports
     the templates apply."""
     outputs = [
         template.add_to_diagram(builder, plant, sites, terrain, name)
-        for template, sites, name in tires.groups
+        for template, sites, name in tires
     ]
     load = outputs[0].vertical_load
     if len(outputs) > 1:

@@ -96,6 +96,8 @@ class Samples:
     p_WC: np.ndarray
     w_W: np.ndarray
     v_WC: np.ndarray
+    plant_context: Any
+    """A default context of the plant, for frames fixed in the chassis."""
 
 
 ColumnGroup = Callable[[Any, Samples], dict]
@@ -156,6 +158,7 @@ def _samples(sd, ctx) -> Samples:
         p_WC=q[:, iq + 4 : iq + 7],
         w_W=v[:, iv : iv + 3],
         v_WC=v[:, iv + 3 : iv + 6],
+        plant_context=plant.CreateDefaultContext(),
     )
 
 
@@ -195,8 +198,7 @@ def _chassis(sd, s: Samples) -> dict:
     "cylinder_force_C_N",
 )
 def _corners(sd, s: Samples) -> dict:
-    plant, model = sd.plant, sd.model
-    plant_context = plant.CreateDefaultContext()
+    model, plant_context = sd.model, s.plant_context
     cols = {}
     for i, c in enumerate(CORNERS):
         corner = model.corners[c]
@@ -324,7 +326,7 @@ def _cab(sd, s: Samples) -> dict:
     what a seat accelerometer reads: the specific force a - g, in the cab
     frame (at rest, level: +g along z; tilted, g's share along x and y)."""
     plant, model = sd.plant, sd.model
-    plant_context = plant.CreateDefaultContext()
+    plant_context = s.plant_context
     chassis_frame = model.chassis.body_frame()
     p_C_seat = model.seat.CalcPose(plant_context, chassis_frame).translation()
     R_C_cab = (

@@ -148,8 +148,6 @@ def field_type(path: str) -> Any:
     default: Any = Scenario()
     parts = moved_path(path).split(".")
     for i, part in enumerate(parts):
-        if is_model_choice(schema) and default is not None:
-            schema = type(default)
         known = _fields(schema)
         if part not in known:
             where = ".".join(parts[:i]) or "the scenario"

@@ -10,6 +10,7 @@ Its parameters: ``Scenario.active``
 """
 
 from sprayer_drake.core.errors import InputError
+from sprayer_drake.core.protocol import is_whole_multiple
 from sprayer_drake.machine.ride_model import build_ride_model
 from sprayer_drake.machine.tires import tire_template
 from sprayer_drake.suspension.active_control import (
@@ -36,11 +37,6 @@ HOOK_SHARE = {"skyhook": 1.0, "groundhook": 0.0}
 ``hybrid_skyhook_share``)."""
 
 
-def _whole_multiple(value: float, of: float) -> bool:
-    ratio = value / of
-    return abs(ratio - round(ratio)) < 1e-6
-
-
 @register
 class ActiveSuspension(SuspensionVariant):
     """Hydraulic cylinders beside the air springs (no passive damper: the
@@ -64,7 +60,9 @@ class ActiveSuspension(SuspensionVariant):
                 source=source,
                 field="plant.time_step",
             )
-        if not (period >= step * (1 - 1e-9) and _whole_multiple(period, step)):
+        if not (
+            period >= step * (1 - 1e-9) and is_whole_multiple(period, step)
+        ):
             raise InputError(
                 f"must be a whole multiple of plant.time_step ({step} s), "
                 f"got {period}",
