@@ -132,8 +132,24 @@ def test_suspension_system_ports_and_switches(law):
         parts[8:12], hard_stop_force_N(cfg, x[:4], x[4:])
     )
 
-    free = ChassisSuspension(
+    # the optimized configuration's free-floating cylinder: the damper's
+    # force alone, or (damper off too) nothing at all
+    damped = ChassisSuspension(
         law, cfg, air_spring_enabled=False, hard_stops_enabled=False
+    )
+    context = damped.CreateDefaultContext()
+    damped.GetInputPort("strut_state").FixValue(context, x)
+    np.testing.assert_allclose(
+        damped.GetOutputPort("strut_force").Eval(context),
+        law.damper_force_N(x[4:]),
+    )
+    assert law.damper_force_N(x[4:])[0] < 0  # extending: resisted
+    free = ChassisSuspension(
+        law,
+        cfg,
+        air_spring_enabled=False,
+        hard_stops_enabled=False,
+        damper_enabled=False,
     )
     context = free.CreateDefaultContext()
     free.GetInputPort("strut_state").FixValue(context, x)

@@ -35,16 +35,18 @@ def test_static_tire_loads_match_baseline(
 def test_static_corner_heights(settled_flat_optimized):
     s = settled(settled_flat_optimized)
     for c in CORNERS:
-        # the optimization joint carries the sprung load at ~1614 mm
+        # the optimization joint carries the sprung load at ~1614 mm, to
+        # the bottom of the statically deflected optimization tire (a tire
+        # deflecting as the regular tire does, tests/test_optimization_tire
+        # .py): so the corner stands at 1614 mm as the baseline's does
         joint = s[f"opt_joint_position_{c}_mm"]
-        assert joint == pytest.approx(1614.0, abs=2.0), c
-        # on a tire that deflects as a tire does (the paper's "copy of the
-        # regular tires"), not a rigid wheel, and holds the corner within
-        # the 10 mm the paper's method allows it
-        deflection = joint - s[f"corner_height_{c}_mm"]
-        assert 1.0 < deflection < 5.0, c
-        assert s[f"corner_height_{c}_mm"] == pytest.approx(1614.0, abs=10.0), c
+        assert joint == pytest.approx(1614.0, abs=1.0), c
+        assert s[f"corner_height_{c}_mm"] == pytest.approx(1614.0, abs=2.0), c
         assert s[f"cylinder_force_{c}_N"] > 30e3
+        # the leg carries the strut's load, the regular tire the rest
+        assert s[f"opt_tire_fz_{c}_N"] == pytest.approx(
+            s[f"cylinder_force_{c}_N"], rel=0.02
+        ), c
 
 
 def fr_on_ramp(log):

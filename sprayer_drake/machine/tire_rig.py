@@ -6,6 +6,10 @@ World -> ``rig_x`` (prismatic, x; PD-driven at the set speed) -> carriage ->
 The spindle carries a ballast so the tire load equals a machine corner's.
 Used to check tire-terrain contact on every terrain, and by the benchmarks
 as the cost floor of one hydroelastic tire.
+
+:func:`load_deflection` is the static rig: any tire model file on a free
+vertical joint, settled on flat ground under a series of loads (the
+optimization tire against the regular tire, docs/optimization.md).
 """
 
 import time
@@ -14,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
+from pydrake.geometry import Cylinder
 from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
@@ -37,6 +42,7 @@ from sprayer_drake.core.paths import add_sprayer_package
 from sprayer_drake.machine.contact import TireLoads, set_resolution_hint
 from sprayer_drake.machine.model import default_plant_config
 from sprayer_drake.terrain.grid import GridTerrain
+from sprayer_drake.terrain.library import flat
 
 TIRE_RADIUS_M = 0.931
 """Free radius of the 380/90R46 tire in corner.sdf [m]."""
@@ -196,3 +202,147 @@ def run_tire_rig(
         }
     )
     return TireRigRun(log=log, load_N=load_N, wall_s=wall)
+
+
+RIG_DAMPING_N_S_M = 1.5e5
+"""Damping of the static rig's vertical joint [N/(m/s)]: about critical
+for a regular tire (1.3 MN/m) under a 4 t corner."""
+
+
+@dataclass
+class LoadDeflection:
+    """A tire's static vertical load-deflection points (flat rigid ground)."""
+
+    load_N: np.ndarray
+    """Vertical loads the rig put on the tire [N]."""
+    deflection_m: np.ndarray
+    """Free radius minus the settled wheel-centre height [m], per load."""
+    measured_load_N: np.ndarray
+    """The contact's vertical force at the end of the settle [N] (equals
+    ``load_N`` once settled: the check that it is)."""
+
+    def deflection_at(self, load_N: float) -> float:
+        """Deflection at ``load_N`` [m], interpolated in log-log (the
+        curve is close to a power law), inside the measured range only."""
+        if not self.load_N.min() <= load_N <= self.load_N.max():
+            raise ValueError(
+                f"load {load_N:g} N outside the measured "
+                f"{self.load_N.min():g}-{self.load_N.max():g} N"
+            )
+        return float(
+            np.exp(
+                np.interp(
+                    np.log(load_N),
+                    np.log(self.load_N),
+                    np.log(self.deflection_m),
+                )
+            )
+        )
+
+    def secant_stiffness_N_m(self, load_N: float) -> float:
+        """Load over deflection at ``load_N`` [N/m]."""
+        return load_N / self.deflection_at(load_N)
+
+
+def load_deflection(
+    url: str,
+    loads_N,
+    *,
+    carrier: str,
+    wheel: str = "wheel",
+    configure: Callable | None = None,
+    settle_s: float = 2.0,
+) -> LoadDeflection:
+    """Settle the tire of the model at ``url`` on flat ground under each of
+    ``loads_N`` [N] and measure its static deflection.
+
+    The model's ``carrier`` body (the corner's spindle, the optimization
+    tire's fork) rides on a free vertical prismatic joint from the world
+    with a ballast welded to it, so that the whole model weighs the load;
+    ``wheel`` is the body whose cylinder collision geometry is the tire.
+    ``configure(plant, scene_graph, geometries)``, if given, changes the
+    tire geometries before the plant is finalized (a tire template's
+    :meth:`~sprayer_drake.machine.tires.TireTemplate.configure`)."""
+    g = 9.81
+    loads = np.asarray(loads_N, dtype=float)
+    deflections, measured = [], []
+    for load in loads:
+        builder = DiagramBuilder()
+        plant, scene_graph = AddMultibodyPlant(default_plant_config(), builder)
+        flat().register(plant)
+        parser = Parser(plant)
+        add_sprayer_package(parser.package_map())
+        (instance,) = parser.AddModels(url=url)
+        carrier_body = plant.GetBodyByName(carrier, instance)
+        wheel_body = plant.GetBodyByName(wheel, instance)
+        geometries = plant.GetCollisionGeometriesForBody(wheel_body)
+        if configure is not None:
+            configure(plant, scene_graph, geometries)
+        inspector = scene_graph.model_inspector()
+        (radius,) = {
+            inspector.GetShape(gid).radius()
+            for gid in geometries
+            if isinstance(inspector.GetShape(gid), Cylinder)
+        }
+        model_mass = sum(
+            plant.get_body(b).default_mass()
+            for b in plant.GetBodyIndices(instance)
+        )
+        if load / g <= model_mass:
+            raise ValueError(
+                f"load {load:g} N is less than the model's own weight "
+                f"({model_mass * g:.0f} N)"
+            )
+        ballast = plant.AddRigidBody(
+            "ballast",
+            plant.AddModelInstance("rig"),
+            SpatialInertia(
+                load / g - model_mass, [0, 0, 0], UnitInertia.SolidSphere(0.3)
+            ),
+        )
+        plant.WeldFrames(carrier_body.body_frame(), ballast.body_frame())
+        # a damper on the rig's joint settles the tire's lightly damped
+        # bounce (about critical for a regular corner); it carries no
+        # force at rest, so the static deflection is the tire's alone
+        rig_z = plant.AddJoint(
+            PrismaticJoint(
+                "rig_z",
+                plant.world_frame(),
+                carrier_body.body_frame(),
+                [0, 0, 1],
+                damping=RIG_DAMPING_N_S_M,
+            )
+        )
+        plant.Finalize()
+        tire_loads = builder.AddNamedSystem(
+            "tire_loads", TireLoads([tuple(geometries)], [wheel_body])
+        )
+        builder.Connect(
+            plant.get_contact_results_output_port(),
+            tire_loads.GetInputPort("contact_results"),
+        )
+        diagram = builder.Build()
+        simulator = Simulator(diagram)
+        context = simulator.get_mutable_context()
+        pc = plant.GetMyContextFromRoot(context)
+        # the carrier's frame height above its wheel's centre, from the model
+        X_CW = plant.CalcRelativeTransform(
+            pc, carrier_body.body_frame(), wheel_body.body_frame()
+        )
+        centre_above_carrier = X_CW.translation()[2]
+        rig_z.set_translation(pc, radius - centre_above_carrier - 0.01)
+        simulator.AdvanceTo(settle_s)
+        X_WW = plant.EvalBodyPoseInWorld(pc, wheel_body)
+        deflections.append(radius - X_WW.translation()[2])
+        measured.append(
+            float(
+                tire_loads.GetOutputPort("tire_fz").Eval(
+                    tire_loads.GetMyContextFromRoot(context)
+                )[0]
+            )
+        )
+    return LoadDeflection(
+        load_N=loads,
+        deflection_m=np.array(deflections),
+        measured_load_N=np.array(measured),
+    )

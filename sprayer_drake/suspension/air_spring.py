@@ -167,8 +167,11 @@ class ChassisSuspension(LeafSystem):
       - ``force_breakdown`` (12) [N]: air spring (4), damper (4), hard stops
         (4), for logging.
 
-    ``air_spring_enabled`` and ``hard_stops_enabled`` switch the parts off
-    (the paper's optimization configuration disables both).
+    ``air_spring_enabled``, ``damper_enabled`` and ``hard_stops_enabled``
+    switch the parts off (the paper's optimization configuration disables
+    the air spring and the hard stops; whether its free-floating cylinder
+    keeps the damper is :attr:`OptimizationConfig.cylinder_damper
+    <sprayer_drake.suspension.optimization.OptimizationConfig.cylinder_damper>`).
     """
 
     def __init__(
@@ -178,12 +181,14 @@ class ChassisSuspension(LeafSystem):
         *,
         air_spring_enabled: bool = True,
         hard_stops_enabled: bool = True,
+        damper_enabled: bool = True,
     ):
         super().__init__()
         self.law = law
         self.hard_stop = hard_stop
         self.air_spring_enabled = air_spring_enabled
         self.hard_stops_enabled = hard_stops_enabled
+        self.damper_enabled = damper_enabled
         c = law.config
         self._constants = (
             c.effective_area_m2,
@@ -211,16 +216,19 @@ class ChassisSuspension(LeafSystem):
         s = np.asarray(stroke_m, dtype=float)
         v = np.asarray(stroke_rate_m_s, dtype=float)
         zero = np.zeros(s.shape)
+        A0, A1, V0, n, p_atm, p0, c_reb, c_comp = self._constants
         if self.air_spring_enabled:
-            A0, A1, V0, n, p_atm, p0, c_reb, c_comp = self._constants
             volume = V0 + A0 * s + 0.5 * A1 * s**2
             if volume.min() <= 0.0:
                 self.law.pressure_Pa(s)  # raises, naming the stroke
             pressure = p0 * (V0 / volume) ** n
             spring = (pressure - p_atm) * (A0 + A1 * s)
+        else:
+            spring = zero
+        if self.damper_enabled:
             damper = -np.where(v > 0.0, c_reb, c_comp) * v
         else:
-            spring, damper = zero, zero
+            damper = zero
         if self.hard_stops_enabled and (
             np.abs(s).max() > self.hard_stop.travel_m
         ):

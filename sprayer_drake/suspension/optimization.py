@@ -62,6 +62,14 @@ class OptimizationConfig:
     effort_limit_N: float = 1.0e7
     """Largest force the joint may carry [N] (no limit in the paper: set far
     above any load)."""
+    cylinder_damper: bool = True
+    """Whether the free-floating cylinder keeps the strut's damper
+    (``air_spring.damping_*``). The paper disables the air spring force
+    and the hard stops and never says the damper went; and the slight roll
+    and pitch it shows on the ramp, "the vertical inertial effect of the
+    suspension system", need a force along the strut, which without the
+    damper is exactly zero (docs/optimization.md, "The free-floating
+    cylinder"). ``false`` makes the cylinder carry nothing at all."""
     tire: TireConfig = field(default_factory=HydroelasticTireConfig)
     """The optimization tires' template (``machine/tires``; default the
     SDF's compliant-hydroelastic tire, ``sdf/optimization_tire.sdf``)."""

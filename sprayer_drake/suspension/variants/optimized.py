@@ -6,23 +6,19 @@ optimization tire holding it 1614 mm above the terrain.
 Its parameters: ``Scenario.optimization``
 (:class:`~sprayer_drake.suspension.optimization.OptimizationConfig`).
 
-What the measured convergence studies say of its numbers
-(docs/optimization.md, "Numerics"), turned into notes by
+What the measured convergence studies of the 0.4.0 configuration (the
+tire-like leg, the damped cylinder) say of its numbers
+(docs/optimization.md, "Numerics (0.4.0)"), turned into notes by
 :meth:`OptimizedSuspension.numerics_caveats`:
 
-- single ramp: every headline metric within 0.5 % of a 0.5 ms run
-  (comfort RMS 0.04 %) but the max tire load, 5.7 % low at 2 ms (77.3
-  against 82.0 kN). That peak is the FR wheel and its 3.4 t ballast on
-  the free-floating strut, ringing at 2.3 Hz with the regular tire's
-  damping alone (zeta 0.040); it is the sixth crest of a ring that
-  builds up over the ramp. A first-order implicit step damps that ring
-  by about omega * dt / 2 more (0.0147 at 2 ms, 0.0037 at 0.5 ms;
-  measured after the ramp: 0.0556 against 0.0437), on every cycle, so
-  the peak converges only linearly in the step. It gets a note.
-- aggressive field: max tire load -1.5 %, comfort RMS -2.0 %, strokes
-  within 0.1 %; the boom SD (-2.0 %) and peak roll (-2.6 %) are just past
-  2 %, the rigid chassis rocking on its legs, first order in the step
-  too. No note.
+- single ramp: at 1 ms every headline metric is within 0.9 % of a 0.5 ms
+  run; at 2 ms the comfort RMS is 2.7 % low and the boom height SD 2.1 %
+  (the chassis rocking on its tire-like legs, ζ ≈ 0.05: a first-order
+  step's numerical damping, about ω Δt / 2, takes the edge off it). A run
+  above 1 ms gets a note.
+- identified aggressive field: see :data:`CONVERGED_STEP_S`.
+- every other terrain, the designed aggressive field among them, was not
+  checked with this leg, and gets a note.
 """
 
 import numpy as np
@@ -35,16 +31,19 @@ from sprayer_drake.suspension.optimization import add_optimization_subsystem
 from sprayer_drake.suspension.variants.base import SuspensionVariant, register
 from sprayer_drake.terrain.aggressive import DESIGNED
 
-CHECKED_STEP_S = 0.002
-"""Largest step the convergence studies covered [s] (the default)."""
-PEAK_LOAD_STEP_RAMP_S = 0.0005
-"""Step at which the optimized single ramp's max tire load is the
-reference's [s]."""
-CHECKED_AGGRESSIVE = "aggressive"
-"""The one aggressive grid checked: the adaptive default. No uniform grid
-is (the 0.1 x 0.2 m grid at 2 ms is 4.9 % below the adaptive grid's
-0.5 ms comfort RMS, and its own 0.5 ms run was not made)."""
-WHERE = "docs/optimization.md, 'Numerics'"
+CONVERGED_STEP_S = {
+    "single_ramp": 0.001,
+    "aggressive_identified": 0.002,
+}
+"""Per terrain, the largest step at which every headline metric (max tire
+load, comfort RMS, boom height SD, stroke coverage) was measured within
+2 % of a 0.5 ms run [s]."""
+UNCONVERGED_AT_2MS = {
+    "single_ramp": "the comfort RMS is 2.7 % low and the boom height SD "
+    "2.1 % at 2 ms against a 0.5 ms reference",
+}
+"""What moves beyond 2 % at the default 2 ms step, per terrain."""
+WHERE = "docs/optimization.md, 'Numerics (0.4.0)'"
 
 
 def _ms(seconds: float) -> str:
@@ -71,26 +70,25 @@ class OptimizedSuspension(SuspensionVariant):
         ):
             terrain = "aggressive (with its own aggressive_terrain)"
         which = "the optimized configuration's"
-        checked = step <= CHECKED_STEP_S * (1 + 1e-9) and (
-            terrain in ("single_ramp", CHECKED_AGGRESSIVE)
-        )
-        if not checked:
+        converged = CONVERGED_STEP_S.get(terrain)
+        if converged is None or step > 0.002 * (1 + 1e-9):
             return [
                 f"{which} metrics were not checked for convergence on "
-                f"terrain '{terrain}' at a {_ms(step)} step (at the 2 ms "
-                f"default they are converged on the single ramp, but for "
-                f"its max tire load, and on the aggressive field); compare "
-                f"them with a run at plant.time_step: 0.0005 ({WHERE})"
+                f"terrain '{terrain}' at a {_ms(step)} step with the "
+                f"tire-like optimization leg of 0.4.0 (checked: "
+                + ", ".join(
+                    f"{t} up to {_ms(dt)}"
+                    for t, dt in CONVERGED_STEP_S.items()
+                )
+                + f"); compare them with a run at plant.time_step: "
+                f"0.0005 ({WHERE})"
             ]
-        if terrain == "single_ramp" and step > PEAK_LOAD_STEP_RAMP_S * (
-            1 + 1e-9
-        ):
+        if step > converged * (1 + 1e-9):
             return [
-                f"{which} max tire load on the single ramp is low at a "
-                f"{_ms(step)} step (-5.7 % at 2 ms against a 0.5 ms "
-                f"reference: the step's numerical damping of the "
-                f"free-floating wheel and ballast's 2.3 Hz ring); use "
-                f"plant.time_step: {PEAK_LOAD_STEP_RAMP_S:g} for it "
+                f"{which} metrics on terrain '{terrain}' are not converged "
+                f"at a {_ms(step)} step: {UNCONVERGED_AT_2MS[terrain]} "
+                f"(the step's numerical damping of the chassis rocking on "
+                f"its tire-like legs); use plant.time_step: {converged:g} "
                 f"({WHERE})"
             ]
         return []
@@ -137,6 +135,7 @@ class OptimizedSuspension(SuspensionVariant):
                 s.hard_stop,
                 air_spring_enabled=False,
                 hard_stops_enabled=False,
+                damper_enabled=s.optimization.cylinder_damper,
             ),
         )
 

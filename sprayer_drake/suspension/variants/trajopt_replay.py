@@ -63,6 +63,7 @@ class CylinderReplaySuspension(SuspensionVariant):
                 dataclasses.replace(s.hard_stop, travel_m=travel),
                 air_spring_enabled=False,
                 hard_stops_enabled=True,
+                damper_enabled=False,
             )
         x_chassis = plant.GetDefaultFloatingBaseBodyPose(
             model.chassis
