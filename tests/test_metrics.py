@@ -7,6 +7,7 @@ import pytest
 from sprayer_drake.analysis.comfort import weighting_response
 from sprayer_drake.analysis.metrics import (
     compute_metrics,
+    first_compression,
     metrics_window,
     rms,
     rms_accel_comfort,
@@ -205,3 +206,27 @@ def test_optimization_tire_liftoff_fraction_longest_episode_and_count():
 
     known = metric_names()
     assert [n for n in m if not known(n)] == []
+
+
+def test_first_compression_is_the_deepest_before_the_extension_stop():
+    t = np.arange(0.0, 20.0, 0.01)
+    # FR: a 40 mm dip at 8 s (launch), 75 mm at 11 s, then into the stop
+    # at 13 s and a deeper 120 mm compression afterwards; RL never at its
+    # stop: the whole window's minimum
+    fr = (
+        -40 * np.exp(-0.5 * ((t - 8) / 0.2) ** 2)
+        - 75 * np.exp(-0.5 * ((t - 11) / 0.2) ** 2)
+        + 110 * np.exp(-0.5 * ((t - 13) / 0.3) ** 2)
+        - 120 * np.exp(-0.5 * ((t - 17) / 0.2) ** 2)
+    )
+    rl = -30 * np.exp(-0.5 * ((t - 15) / 0.2) ** 2)
+    w = pd.DataFrame(
+        {"time_s": t}
+        | {f"stroke_{c}_mm": np.zeros_like(t) for c in CORNERS}
+        | {"stroke_FR_mm": fr, "stroke_RL_mm": rl}
+    )
+    out = first_compression(w, 101.6)
+    assert out["stroke_first_compression_FR_mm"] == pytest.approx(-75, abs=0.5)
+    assert out["stroke_first_compression_FR_s"] == pytest.approx(11.0)
+    assert out["stroke_first_compression_RL_mm"] == pytest.approx(-30, abs=0.1)
+    assert out["stroke_first_compression_RL_s"] == pytest.approx(15.0)

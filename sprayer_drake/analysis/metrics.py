@@ -178,6 +178,28 @@ def stop_metrics(w: pd.DataFrame, travel_mm: float) -> dict:
     return out
 
 
+def first_compression(w: pd.DataFrame, travel_mm: float) -> dict:
+    """Per corner, the deepest compression before the strut first reaches
+    its extension stop (or in the whole window, if it never does) [mm],
+    and when [s]: on the single ramp the FR corner's "compresses by about
+    50 mm" before the chassis rolls it into the extension stop (paper
+    P:L64)."""
+    t = w["time_s"].to_numpy()
+    out: dict[str, float] = {}
+    if len(t) == 0:
+        return out
+    for c in CORNERS:
+        stroke = w[f"stroke_{c}_mm"].to_numpy()
+        at_stop = np.flatnonzero(stroke >= travel_mm)
+        end = int(at_stop[0]) if len(at_stop) else len(stroke)
+        if end == 0:
+            continue
+        i = int(np.argmin(stroke[:end]))
+        out[f"stroke_first_compression_{c}_mm"] = float(stroke[i])
+        out[f"stroke_first_compression_{c}_s"] = float(t[i])
+    return out
+
+
 def hard_stop_travel_mm(log: pd.DataFrame) -> float:
     """The stops' travel of a log's scenario [mm] (the paper's 101.6 mm
     when the log does not say)."""
@@ -217,6 +239,7 @@ METRIC_PATTERNS = (
     rf"(extension|compression)_stop_episodes_{_CORNER}",
     rf"(extension|compression)_stop_s_{_CORNER}",
     rf"(extension|compression)_stop_episode_[1-9]_{_CORNER}_s",
+    rf"stroke_first_compression_{_CORNER}_(mm|s)",
     rf"corner_height_mean_{_CORNER}_mm",
     rf"stroke_mean_{_CORNER}_mm",
     rf"(opt_)?tire_fz_mean_{_CORNER}_N",
@@ -374,6 +397,7 @@ def compute_metrics(
     for key, limit in STROKE_LIMITS_MM.items():
         out[f"stroke_in_range_pct_{key}"] = stroke_in_range_pct(strokes, limit)
     out.update(stop_metrics(w, hard_stop_travel_mm(log)))
+    out.update(first_compression(w, hard_stop_travel_mm(log)))
     out.update(boom_metrics(log, w))
     if all(f"opt_tire_fz_{c}_N" in log.columns for c in CORNERS):
         out["opt_tire_liftoff_s"] = opt_tire_liftoff_s(w)
