@@ -29,53 +29,42 @@ def test_baseline_gets_no_note(terrain):
     assert caveats(suspension="baseline", terrain=terrain) == []
 
 
-def test_optimized_ramp_names_only_its_peak_load():
+def test_optimized_ramp_is_covered_at_1_ms_and_names_what_moves_at_2():
     (note,) = caveats(suspension="optimized", terrain="single_ramp")
-    assert "max tire load on the single ramp is low at a 2 ms step" in note
-    assert "comfort" not in note
-    assert "plant.time_step: 0.0005" in note
-    assert (
-        len(
+    assert "comfort RMS is 2.7 % low" in note
+    assert "plant.time_step: 0.001" in note
+    for step in (0.001, 0.0005):
+        assert (
             caveats(
                 suspension="optimized",
                 terrain="single_ramp",
-                **{"plant.time_step": 0.001},
+                **{"plant.time_step": step},
             )
-        )
-        == 1
-    )
-    assert (
-        caveats(
-            suspension="optimized",
-            terrain="single_ramp",
-            **{"plant.time_step": 0.0005},
-        )
-        == []
-    )
+            == []
+        ), step
 
 
-def test_optimized_aggressive_is_covered_at_the_defaults():
-    assert caveats(suspension="optimized", terrain="aggressive") == []
+def test_optimized_identified_field_is_covered_at_the_defaults():
     assert (
-        caveats(
-            suspension="optimized",
-            terrain="aggressive",
-            **{"plant.time_step": 0.0005},
-        )
-        == []
+        caveats(suspension="optimized", terrain="aggressive_identified") == []
     )
-    # a coarser step or a uniform grid was never measured to convergence
-    for overrides in (
-        {
-            "terrain": "aggressive",
-            "plant.time_step": 0.004,
-            "log_period_s": 0.004,
-        },
-        {"terrain": "aggressive:dx=0.1:dy=0.2"},
-        {"terrain": "aggressive:dx=0.2:dy=0.2"},
-    ):
-        (note,) = caveats(suspension="optimized", **overrides)
+    # a coarser step was never measured
+    (note,) = caveats(
+        suspension="optimized",
+        terrain="aggressive_identified",
+        **{"plant.time_step": 0.004, "log_period_s": 0.004},
+    )
+    assert "were not checked for convergence" in note
+
+
+def test_optimized_designed_field_was_not_checked_with_the_new_leg():
+    """The designed field's convergence study measured the 0.3.0 leg
+    (docs/optimization.md): with today's it is unchecked, and says so, on
+    every grid."""
+    for terrain in ("aggressive", "aggressive:dx=0.1:dy=0.2"):
+        (note,) = caveats(suspension="optimized", terrain=terrain)
         assert "were not checked for convergence" in note
+        assert "0.4.0" in note
 
 
 def test_unmeasured_terrain_is_named():
@@ -83,18 +72,21 @@ def test_unmeasured_terrain_is_named():
     assert "'iso8608:C' at a 2 ms step" in note
 
 
-def test_the_paper_study_uses_the_defaults():
+def test_the_paper_study_runs_where_its_numbers_are_converged():
+    """The demo carries no numerics note: every run at the defaults but the
+    optimized ramp, at the 1 ms its convergence study asks for."""
     paper = load_study("paper_2023")
     for run in paper.runs:
-        assert run.scenario.plant.time_step == 0.002, run.id
+        step = 0.001 if run.id == "optimized_single_ramp" else 0.002
+        assert run.scenario.plant.time_step == step, run.id
         assert ":" not in run.scenario.terrain, run.id
-    # the ramp's optimized peak load, and the identified field's optimized
-    # runs (boom contact off and on): predictions on a field no
-    # convergence study has measured, they say so
-    assert [r.id for r in paper.runs if numerics_caveats(r.scenario)] == [
-        "optimized_single_ramp",
-        "optimized_aggressive_identified",
-        "optimized_aggressive_identified_contact",
+    assert [r.id for r in paper.runs if numerics_caveats(r.scenario)] == []
+    # the extended study's designed-field optimized runs were not checked
+    # with the 0.4.0 leg, and say so
+    extended = load_study("paper_2023_extended")
+    assert [r.id for r in extended.runs if numerics_caveats(r.scenario)] == [
+        "optimized_aggressive",
+        "optimized_aggressive_contact",
     ]
     crosscheck = load_study("trajopt_crosscheck")
     flagged = {
@@ -102,9 +94,9 @@ def test_the_paper_study_uses_the_defaults():
         for r in crosscheck.runs
         if numerics_caveats(r.scenario)
     }
-    assert flagged == {"optimized"}  # the ramp's peak load
+    assert flagged == {"optimized"}  # the ramp at 2 ms
 
 
 def test_a_run_carries_its_caveats(ramp_optimized):
-    (note,) = ramp_optimized.attrs["numerics_caveats"]
-    assert "single ramp" in note
+    (note,) = ramp_optimized.attrs["numerics_caveats"]  # at 2 ms
+    assert "terrain 'single_ramp' are not converged" in note
