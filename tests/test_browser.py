@@ -294,3 +294,62 @@ def test_cli_replay_opens_on_the_machine(page, study):
     with page.expect_navigation():
         page.click(link)
     assert view_problems(page) == []
+
+
+@pytest.fixture(scope="module")
+def wide_study(study, tmp_path_factory):
+    """The one run copied under the paper study's longest run ids, two
+    comparisons with the paper's values: a report with its widest
+    tables."""
+    import json
+    import shutil
+
+    from sprayer_drake.study.report import write_report
+
+    out = tmp_path_factory.mktemp("wide")
+    ids = [
+        "baseline_aggressive_identified_contact",
+        "optimized_aggressive_identified_contact",
+        "baseline_aggressive_identified",
+        "optimized_aggressive_identified",
+    ]
+    for run_id in ids:
+        shutil.copytree(study.parent / "runs" / "ramp", out / "runs" / run_id)
+    paper = {
+        "max_tire_load_N": 81029,
+        "rms_accel_comfort_m_s2": 1.50,
+        "boom_height_std_mm": 970.47,
+        "stroke_in_range_pct_101_6": 81.0,
+        "stroke_in_range_pct_152_4": 95.4,
+    }
+    study_json = {
+        "name": "wide",
+        "runs": [{"id": i} for i in ids],
+        "comparisons": [
+            {"baseline": ids[0], "variant": ids[1]},
+            {"baseline": ids[2], "variant": ids[3]},
+        ],
+        "paper": {i: paper for i in ids},
+    }
+    (out / "study.json").write_text(json.dumps(study_json))
+    return write_report(out)["html"]
+
+
+@pytest.mark.parametrize("width", [800, 1280])
+def test_every_report_table_fits_the_page(page, wide_study, width):
+    """No table of the report is wider than the page, at a laptop's and a
+    narrow window's width: nothing to scroll sideways."""
+    page.set_viewport_size({"width": width, "height": 800})
+    page.goto(wide_study.as_uri())
+    too_wide = page.evaluate("""() => {
+        const right = document.body.getBoundingClientRect().right;
+        return Array.from(document.querySelectorAll('table'), (t, i) =>
+            [i, t.querySelector('th') ? t.querySelector('th').textContent
+             : '', t.getBoundingClientRect().right - right])
+          .filter(([, , over]) => over > 0.5);
+    }""")
+    assert page.locator("table").count() >= 3
+    assert too_wide == [], f"tables wider than the page: {too_wide}"
+    assert page.evaluate(
+        "() => document.documentElement.scrollWidth <= window.innerWidth"
+    ), "the report scrolls sideways"

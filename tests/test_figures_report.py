@@ -321,6 +321,16 @@ def test_report_content(synthetic_study):
         "opt_tire_load",
         "stroke_coverage",
     } <= names
+    # the answer first: Table 3 straight after the few lines of the head,
+    # then the figures; the definition last, folded, the resolved
+    # scenarios with it
+    heads = [line for line in md.splitlines() if line.startswith("## ")]
+    assert heads[0].startswith("## Table 3 beside the paper")
+    assert heads.index("## Figures") < heads.index("## Study definition")
+    assert heads[-1] == "## Study definition"
+    tail = md.split("## Study definition", 1)[1]
+    assert tail.count("<details>") == 2 and "```yaml" in tail
+    assert "```yaml" not in md.split("## Study definition", 1)[0]
     discussion = md.split("## Discussion", 1)[1]
     assert (
         "the same direction" in discussion
@@ -338,7 +348,7 @@ def test_report_content(synthetic_study):
     assert numerics[0].startswith("- optimized_aggressive: ")
 
 
-def test_report_sign_column_follows_the_numbers(synthetic_study, logs):
+def test_report_verdict_follows_the_numbers(synthetic_study, logs):
     out, paths = synthetic_study
     md = paths["markdown"].read_text()
     ours_b = compute_metrics(logs["baseline_aggressive"], 5.0)
@@ -348,9 +358,14 @@ def test_report_sign_column_follows_the_numbers(synthetic_study, logs):
         for line in md.splitlines()
         if line.startswith("| Boom height std")
     )
-    # synthetic optimized boom varies less: our change negative, as the paper
+    # synthetic optimized boom varies less: our change negative, as the
+    # paper's (-19.5 %), and its size against the paper's
     assert ours_v["boom_height_std_mm"] < ours_b["boom_height_std_mm"]
-    assert row.rstrip().endswith("| yes |")
+    ours = 100 * (
+        ours_v["boom_height_std_mm"] / ours_b["boom_height_std_mm"] - 1
+    )
+    ratio = ours / (100 * (781.46 / 970.47 - 1))
+    assert row.rstrip().endswith(f"| sign held, {ratio:.2f} × the paper's |")
 
 
 def test_report_without_study_json_infers_from_runs(tmp_path, logs):

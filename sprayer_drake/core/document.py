@@ -45,6 +45,14 @@ class Document:
     def figure(self, entry: FigureEntry):
         self.blocks.append(("fig", entry))
 
+    def begin_collapsed(self, summary: str):
+        """Start a part shown folded (HTML ``<details>``) under the one
+        line ``summary``; :meth:`end_collapsed` ends it."""
+        self.blocks.append(("details", summary))
+
+    def end_collapsed(self):
+        self.blocks.append(("/details",))
+
     def markdown(self) -> str:
         out = []
         for block in self.blocks:
@@ -85,6 +93,11 @@ class Document:
                     f"![{entry.caption}](figures/{entry.name})\n\n"
                     f"*{entry.caption}*"
                 )
+            elif kind == "details":
+                summary = html.escape(block[1])
+                out.append(f"<details><summary>{summary}</summary>")
+            elif kind == "/details":
+                out.append("</details>")
         return "\n\n".join(out) + "\n"
 
     def html(self, title: str) -> str:
@@ -136,16 +149,25 @@ class Document:
                     f"<figcaption>{esc(entry.caption)}</figcaption>"
                     "</figure>"
                 )
+            elif kind == "details":
+                body.append(f"<details><summary>{esc(block[1])}</summary>")
+            elif kind == "/details":
+                body.append("</details>")
         style = (
             "body{font-family:sans-serif;max-width:1100px;margin:2em auto;"
             "padding:0 1em;color:#222;line-height:1.45}"
-            "table{border-collapse:collapse;margin:1em 0;font-size:90%}"
-            "th,td{border:1px solid #bbb;padding:3px 8px;text-align:right}"
+            # a table never wider than the page: long cells (run ids)
+            # break anywhere rather than push it past the margin
+            "table{border-collapse:collapse;margin:1em 0;font-size:90%;"
+            "max-width:100%}"
+            "th,td{border:1px solid #bbb;padding:3px 8px;text-align:right;"
+            "overflow-wrap:anywhere}"
             "th{background:#eee}td:first-child,th:first-child"
             "{text-align:left}"
             "pre{background:#f5f5f5;padding:.8em;overflow-x:auto}"
             "figure{margin:1.5em 0}img{max-width:100%}"
             "figcaption{font-size:90%;color:#444}"
+            "summary{cursor:pointer;font-weight:bold;margin:1em 0}"
         )
         return (
             '<!DOCTYPE html>\n<html lang="en"><head>'

@@ -9,9 +9,10 @@ writes
 * ``OUT/report.html``, self-contained (figures embedded as base64 PNG, no
   external files, no network).
 
-Contents, one module per section: the study definition (:mod:`.header`);
-the paper's Table 3 beside ours with the baseline -> variant changes and
-whether our change has the paper's sign (:mod:`.table3`); what the
+Contents, one module per section, the answer first: the study in a few
+lines (:mod:`.header`); the paper's Table 3 beside ours with the
+baseline -> variant changes, a verdict per change (sign, ratio to the
+paper's) and the event behind each peak tire load (:mod:`.table3`); what the
 booms' ground contact changes (:mod:`.boom_contact`); stroke coverage
 against the paper's 81.0 % / 95.4 % (:mod:`.coverage`); ISO 2631-1
 comfort beside the paper's equation 1 (:mod:`.comfort`); the
@@ -21,7 +22,9 @@ sweeps,
 sensitivity and the comfort vs boom trade-off (:mod:`.sweep`); validation
 against reference time series (:mod:`.validation`); the figures
 (:mod:`.figures`); every metric, run times and versions, failed runs
-(:mod:`.runs`); and a Discussion generated from the numbers.
+(:mod:`.runs`); a Discussion generated from the numbers; and, folded at
+the end, the study definition and the resolved scenarios
+(:mod:`.header`).
 """
 
 from __future__ import annotations
@@ -37,7 +40,7 @@ from sprayer_drake.study.report.comfort import write_comfort
 from sprayer_drake.study.report.context import ReportContext
 from sprayer_drake.study.report.coverage import write_coverage
 from sprayer_drake.study.report.figures import build_figures
-from sprayer_drake.study.report.header import write_header
+from sprayer_drake.study.report.header import write_definition, write_header
 from sprayer_drake.study.report.numbers import CLOSE_PCT
 from sprayer_drake.study.report.runs import write_runs
 from sprayer_drake.study.report.saved import load_saved
@@ -71,6 +74,7 @@ def write_report(out_dir: str | Path) -> dict[str, Path]:
     fig_dir = _write_figures(ctx, section_figures)
     write_runs(ctx)
     _write_discussion(ctx)
+    write_definition(ctx)
 
     name = study.get("name") or out.name
     md_path, html_path = out / "report.md", out / "report.html"

@@ -1,4 +1,5 @@
-"""The report's head: the study, its definition and its comparisons."""
+"""The report's head (the study, its runs) and its tail (the definition,
+the comparisons and the resolved scenarios, folded)."""
 
 from __future__ import annotations
 
@@ -18,9 +19,9 @@ SCENARIO_SUMMARY_FIELDS = (
 
 
 def write_header(ctx: ReportContext) -> None:
-    """Title, description, run counts, the definition and the comparisons."""
-    study, runs, doc = ctx.study, ctx.runs, ctx.doc
-    comparisons, out = ctx.comparisons, ctx.out
+    """Title, description and run counts: a few lines, so that the answer
+    (Table 3) comes next."""
+    study, runs, doc, out = ctx.study, ctx.runs, ctx.doc, ctx.out
     name = study.get("name") or out.name
     doc.h(1, f"Study {name}")
     if study.get("description"):
@@ -45,7 +46,14 @@ def write_header(ctx: ReportContext) -> None:
             + "."
         )
 
+
+def write_definition(ctx: ReportContext) -> None:
+    """The study as written, its comparisons and every run's resolved
+    scenario, folded at the end of the report."""
+    study, runs, doc = ctx.study, ctx.runs, ctx.doc
+    comparisons = ctx.comparisons
     doc.h(2, "Study definition")
+    doc.begin_collapsed("The study as written, and its runs")
     if study.get("source"):
         doc.p(
             f"Source: {study['source']}. The fully resolved scenarios are "
@@ -74,6 +82,19 @@ def write_header(ctx: ReportContext) -> None:
             + "; ".join(f"{c.baseline} → {c.variant}" for c in comparisons)
             + "."
         )
+    doc.end_collapsed()
+    resolved = [r for r in runs if r.scenario]
+    if resolved:
+        doc.begin_collapsed("The resolved scenarios, run by run")
+        for r in resolved:
+            doc.p(f"{r.id}:")
+            doc.code(
+                yaml.safe_dump(
+                    r.scenario, sort_keys=False, allow_unicode=True, width=78
+                ),
+                "yaml",
+            )
+        doc.end_collapsed()
 
 
 def _definition_yaml(study: dict) -> str:

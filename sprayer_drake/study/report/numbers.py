@@ -48,12 +48,6 @@ def sign(x: float) -> int:
     return (x > 0) - (x < 0)
 
 
-def same_sign(ours: float | None, paper: float | None) -> str:
-    if ours is None or paper is None:
-        return "—"
-    return "yes" if sign(ours) == sign(paper) else "no"
-
-
 def agreement(ours: float, paper: float) -> str:
     dev = rel_change(paper, ours)
     if dev is None:

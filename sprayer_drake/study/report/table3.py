@@ -3,6 +3,8 @@ comparison, with the baseline -> variant changes and their signs."""
 
 from __future__ import annotations
 
+from sprayer_drake.analysis.peak_events import attribute_peak
+from sprayer_drake.core.naming import CORNERS
 from sprayer_drake.study.report.context import ReportContext, why_missing
 from sprayer_drake.study.report.figures import COVERAGE_METRICS
 from sprayer_drake.study.report.numbers import (
@@ -12,7 +14,6 @@ from sprayer_drake.study.report.numbers import (
     label,
     pct,
     rel_change,
-    same_sign,
     sign,
 )
 
@@ -28,7 +29,11 @@ def write_table3(ctx: ReportContext) -> None:
     runs, doc, discussion = ctx.runs, ctx.doc, ctx.discussion
     by_id, paper, tally = ctx.by_id, ctx.paper_values, ctx.tally
     comparisons = ctx.comparisons
-    doc.h(2, "Table 3: tire load, comfort, boom height")
+    doc.h(2, "Table 3 beside the paper: tire load, comfort, boom height")
+    doc.p(
+        "Each value baseline → variant; the verdict is whether our change "
+        "has the paper's sign, and its size against the paper's."
+    )
     if not comparisons:
         doc.p(
             "The study has no baseline → variant comparison, so no "
@@ -49,13 +54,11 @@ def write_table3(ctx: ReportContext) -> None:
             rows.append(
                 [
                     label(m),
-                    fmt(ob),
-                    fmt(pb),
-                    fmt(ov),
-                    fmt(pv),
+                    f"{fmt(ob)} → {fmt(ov)}",
+                    f"{fmt(pb)} → {fmt(pv)}",
                     pct(oc),
                     pct(pc),
-                    same_sign(oc, pc),
+                    verdict(oc, pc),
                 ]
             )
             # Discussion, per metric with published values.
@@ -121,13 +124,11 @@ def write_table3(ctx: ReportContext) -> None:
         doc.table(
             [
                 "metric",
-                f"ours {b.id}",
-                f"paper {b.id}",
-                f"ours {v.id}",
-                f"paper {v.id}",
+                "ours",
+                "paper",
                 "our change",
                 "paper change",
-                "same sign",
+                "verdict",
             ],
             rows,
         )
@@ -148,6 +149,7 @@ def write_table3(ctx: ReportContext) -> None:
             for r in runs
         ],
     )
+    write_peak_events(ctx)
     flagged: dict[str, list[str]] = {}  # caveat -> the runs it is on
     for r in runs:
         for c in (r.info or {}).get("numerics_caveats", []):
@@ -162,4 +164,65 @@ def write_table3(ctx: ReportContext) -> None:
         "Windows: metrics use t >= metrics_start_s (5 s: the end of the "
         "stationary initialisation); the paper does not state its window. "
         "Changes are (variant - baseline) / |baseline|."
+    )
+
+
+def verdict(ours: float | None, paper: float | None) -> str:
+    """One line on a change against the paper's: its sign held or missed,
+    and the ratio of the sizes where the signs agree."""
+    if ours is None or paper is None:
+        return "—"
+    if sign(ours) != sign(paper):
+        return "sign missed"
+    if paper == 0:
+        return "no change, as the paper's"
+    return f"sign held, {abs(ours / paper):.2f} × the paper's"
+
+
+def write_peak_events(ctx: ReportContext) -> None:
+    """Each run's largest tire load with its tire, instant and event
+    (:mod:`sprayer_drake.analysis.peak_events`); the optimization tires'
+    beside it where the run has them."""
+    rows = []
+    for r in ctx.runs:
+        log, info = r.log(), r.info or {}
+        static = info.get("static_tire_load_N")
+        if log is None or static is None:
+            continue
+        window = log[log["time_s"] >= r.start_s]
+        if window.empty:
+            continue
+        cylinders = bool(info.get("struts_are_cylinders"))
+        sets = [("regular", "tire_fz", static)]
+        if all(f"opt_tire_fz_{c}_N" in log.columns for c in CORNERS):
+            sets.append(
+                ("optimization", "opt_tire_fz", info["static_strut_load_N"])
+            )
+        for which, prefix, loads in sets:
+            peak = attribute_peak(
+                window, loads, struts_are_cylinders=cylinders, prefix=prefix
+            )
+            rows.append(
+                [
+                    r.id,
+                    which,
+                    peak.tire,
+                    f"{peak.time_s:.2f}",
+                    fmt(peak.load_N),
+                    fmt(peak.dynamic_load_N),
+                    peak.event,
+                ]
+            )
+    if not rows:
+        return
+    ctx.doc.p(
+        "What made each run's largest tire load: the tire, the instant and "
+        "the event (a stop impact: that strut on its hard stop within "
+        "0.25 s; a roll transfer: the axle's load change more one-sided "
+        "than common; else a ballast bounce on free-floating struts, a "
+        'heave otherwise; docs/optimization.md, "Peak events"). Dynamic '
+        "is the load above the tire's static load."
+    )
+    ctx.doc.table(
+        ["run", "tires", "tire", "t [s]", "load", "dynamic", "event"], rows
     )
