@@ -96,6 +96,7 @@ def test_the_wheel_holds_the_code_and_the_data(wheel):
         "sprayer_drake/_data/terrain/iso8608_D_300m.yaml",
         "sprayer_drake/_data/terrain/example_heightmap.csv",
         "sprayer_drake/_data/studies/paper_2023.yaml",
+        "sprayer_drake/_data/studies/paper_2023_extended.yaml",
         "sprayer_drake/_data/studies/smoke.yaml",
         "sprayer_drake/_data/studies/calibrate_aggressive_paper.yaml",
     ):

@@ -26,6 +26,7 @@ pytestmark = pytest.mark.slow  # simulations, studies or subprocesses
 
 SMOKE = data_dir("studies") / "smoke.yaml"
 PAPER = data_dir("studies") / "paper_2023.yaml"
+PAPER_EXTENDED = data_dir("studies") / "paper_2023_extended.yaml"
 
 GOOD = """\
 name: t
@@ -100,50 +101,73 @@ def test_sensitivity_study_is_a_sobol_design_of_three_parameters():
 
 
 def test_paper_study_names_the_matrix():
-    """The paper study as written (its optimized runs need the lead's
-    'suspension: optimized'; only the file's structure is checked)."""
+    """The demo's study as written: the paper's four Table 2 runs, on the
+    ramp and on the identified field; the extended study holds the rest
+    (only the files' structure is checked)."""
     import yaml
 
     data = yaml.safe_load(PAPER.read_text())
     runs = {r["id"]: r["scenario"] for r in data["runs"]}
+    assert list(runs) == [
+        "baseline_single_ramp",
+        "optimized_single_ramp",
+        "baseline_aggressive_identified",
+        "optimized_aggressive_identified",
+    ]
     assert runs["baseline_single_ramp"] == {
         "suspension": "baseline",
         "terrain": "single_ramp",
         "speed_m_s": 4.47,
         "duration_s": 25,
     }
-    assert runs["optimized_aggressive"] == {
+    assert runs["optimized_aggressive_identified"] == {
         "suspension": "optimized",
-        "terrain": "aggressive",
+        "terrain": "aggressive_identified",
         "speed_m_s": 5.36,
         "duration_s": 35,
     }
-    # every run at the defaults: no step or grid of its own
-    assert all(
-        "plant" not in r and ":" not in r["terrain"] for r in runs.values()
-    )
+    # every run at the defaults (no grid of its own, the default step) but
+    # the optimized ramp, at the 1 ms its convergence study asks for
+    assert all(":" not in r["terrain"] for r in runs.values())
+    assert [k for k, r in runs.items() if "plant" in r] == [
+        "optimized_single_ramp"
+    ]
+    assert runs["optimized_single_ramp"]["plant"] == {"time_step": 0.001}
     assert data["defaults"]["boom_control"] is True
     assert data["defaults"]["boom_target_height_m"] == 1.27
+    assert data["defaults"]["boom_ground_contact"] is False
     assert (
-        data["paper"]["optimized_aggressive"]["stroke_in_range_pct_152_4"]
+        data["paper"]["optimized_aggressive_identified"][
+            "stroke_in_range_pct_152_4"
+        ]
         == 95.4
-    )
-    # both terrains, each beside the paper's values
-    assert (
-        runs["baseline_aggressive_identified"]["terrain"]
-        == "aggressive_identified"
-    )
-    assert (
-        runs["optimized_aggressive_identified"]["terrain"]
-        == "aggressive_identified"
     )
     assert {
         "baseline": "baseline_aggressive_identified",
         "variant": "optimized_aggressive_identified",
     } in data["comparisons"]
+
+    extended = yaml.safe_load(PAPER_EXTENDED.read_text())
+    more = {r["id"]: r["scenario"] for r in extended["runs"]}
+    # the demo's runs, the same scenarios (so a run cache serves them)
+    assert all(more[k] == v for k, v in runs.items())
+    assert more["optimized_aggressive"] == {
+        "suspension": "optimized",
+        "terrain": "aggressive",
+        "speed_m_s": 5.36,
+        "duration_s": 35,
+    }
+    assert {k for k in more if k.endswith("_contact")} == {
+        "baseline_aggressive_contact",
+        "optimized_aggressive_contact",
+        "baseline_aggressive_identified_contact",
+        "optimized_aggressive_identified_contact",
+    }
+    assert all(more[k]["boom_ground_contact"] for k in more if "contact" in k)
     assert (
-        data["paper"]["baseline_aggressive_identified"]
-        == data["paper"]["baseline_aggressive"]
+        extended["paper"]["baseline_aggressive_identified"]
+        == extended["paper"]["baseline_aggressive"]
+        == data["paper"]["baseline_aggressive_identified"]
     )
 
 
