@@ -45,16 +45,26 @@ def test_optimized_ramp_is_covered_at_1_ms_and_names_what_moves_at_2():
 
 
 def test_optimized_identified_field_is_covered_at_the_defaults():
+    """As the paper study runs it: the booms through the ground."""
+    off = {"terrain": "aggressive_identified", "boom_ground_contact": False}
+    assert caveats(suspension="optimized", **off) == []
+    # a coarser step was never measured, nor the booms striking the field
+    for overrides in (
+        {**off, "plant.time_step": 0.004, "log_period_s": 0.004},
+        {**off, "boom_ground_contact": True},
+    ):
+        (note,) = caveats(suspension="optimized", **overrides)
+        assert "were not checked for convergence" in note
+    # on the ramp the optimized booms never come near the ground
     assert (
-        caveats(suspension="optimized", terrain="aggressive_identified") == []
+        caveats(
+            suspension="optimized",
+            terrain="single_ramp",
+            boom_ground_contact=True,
+            **{"plant.time_step": 0.001},
+        )
+        == []
     )
-    # a coarser step was never measured
-    (note,) = caveats(
-        suspension="optimized",
-        terrain="aggressive_identified",
-        **{"plant.time_step": 0.004, "log_period_s": 0.004},
-    )
-    assert "were not checked for convergence" in note
 
 
 def test_optimized_designed_field_was_not_checked_with_the_new_leg():
@@ -82,11 +92,13 @@ def test_the_paper_study_runs_where_its_numbers_are_converged():
         assert ":" not in run.scenario.terrain, run.id
     assert [r.id for r in paper.runs if numerics_caveats(r.scenario)] == []
     # the extended study's designed-field optimized runs were not checked
-    # with the 0.4.0 leg, and say so
+    # with the 0.4.0 leg, nor the identified field's with boom contact on,
+    # and say so
     extended = load_study("paper_2023_extended")
     assert [r.id for r in extended.runs if numerics_caveats(r.scenario)] == [
         "optimized_aggressive",
         "optimized_aggressive_contact",
+        "optimized_aggressive_identified_contact",
     ]
     crosscheck = load_study("trajopt_crosscheck")
     flagged = {

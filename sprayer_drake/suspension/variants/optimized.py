@@ -16,7 +16,9 @@ tire-like leg, the damped cylinder) say of its numbers
   (the chassis rocking on its tire-like legs, ζ ≈ 0.05: a first-order
   step's numerical damping, about ω Δt / 2, takes the edge off it). A run
   above 1 ms gets a note.
-- identified aggressive field: see :data:`CONVERGED_STEP_S`.
+- identified aggressive field: every headline metric within 2 % at the
+  2 ms default (comfort RMS -1.9 %, max tire load -1.1 %), measured with
+  boom ground contact off; with it on, unchecked.
 - every other terrain, the designed aggressive field among them, was not
   checked with this leg, and gets a note.
 """
@@ -38,6 +40,10 @@ CONVERGED_STEP_S = {
 """Per terrain, the largest step at which every headline metric (max tire
 load, comfort RMS, boom height SD, stroke coverage) was measured within
 2 % of a 0.5 ms run [s]."""
+BOOMS_CLEAR = ("single_ramp",)
+"""Terrains on which the optimized booms never come near the ground, so
+that boom ground contact cannot change the convergence measured without
+it."""
 UNCONVERGED_AT_2MS = {
     "single_ramp": "the comfort RMS is 2.7 % low and the boom height SD "
     "2.1 % at 2 ms against a 0.5 ms reference",
@@ -71,6 +77,13 @@ class OptimizedSuspension(SuspensionVariant):
             terrain = "aggressive (with its own aggressive_terrain)"
         which = "the optimized configuration's"
         converged = CONVERGED_STEP_S.get(terrain)
+        if (
+            converged is not None
+            and scenario.boom_ground_contact
+            and terrain not in BOOMS_CLEAR
+        ):
+            terrain = f"{terrain} (with boom ground contact)"
+            converged = None
         if converged is None or step > 0.002 * (1 + 1e-9):
             return [
                 f"{which} metrics were not checked for convergence on "
