@@ -11,12 +11,16 @@ baseline. Per corner:
   spring and damper are a PD-controlled joint actuator with a constant
   desired state (1614 mm, 0 m/s), which SAP treats implicitly, so the
   1e8 N/m spring on a 25 kg tire is stable at the baseline's 2 ms step;
+- the optimization tire is the regular tire at half its diameter, with
+  its load-deflection; the follower frame is the bottom of the statically
+  deflected tire, so the corners stand at 1614 mm;
 - the sprung-mass static load the strut no longer carries, re-introduced
   as a ballast welded to the spindle at the wheel centre ("near the rim"),
   so the regular tire carries its baseline static load.
 
 The other two changes of the paper (air spring force and hard stops
-disabled, the strut free-floating) are switches of
+disabled, the strut a free-floating cylinder that keeps its damper by
+default) are switches of
 :class:`sprayer_drake.suspension.air_spring.ChassisSuspension`; the
 variant that puts them together is
 :class:`sprayer_drake.suspension.variants.OptimizedSuspension`.
@@ -69,7 +73,8 @@ class OptimizationConfig:
     and pitch it shows on the ramp, "the vertical inertial effect of the
     suspension system", need a force along the strut, which without the
     damper is exactly zero (docs/optimization.md, "The free-floating
-    cylinder"). ``false`` makes the cylinder carry nothing at all."""
+    cylinder keeps its damper"). ``false`` makes the cylinder carry
+    nothing at all."""
     tire: TireConfig = field(default_factory=HydroelasticTireConfig)
     """The optimization tires' template (``machine/tires``; default the
     SDF's compliant-hydroelastic tire, ``sdf/optimization_tire.sdf``)."""
