@@ -1,0 +1,551 @@
+"""``tire: {model: radial_spring}``: a fast enveloping ride tire, computed
+by one vectorised Python system instead of Drake's hydroelastic contact.
+
+The vertical law is the radial-spring tire (Davis 1974, "A radial-spring
+terrain-enveloping tire model", Vehicle System Dynamics 3; the ride
+model family of Badalamenti & Doyle 1988): each tire is a fan of radial
+springs in the wheel's plane (``spokes`` over ±``arc_deg`` from straight
+down), repeated on ``tracks`` lines across its section. A spring whose
+tip is below the terrain's exact ``height(x, y)`` (the surface the
+hydroelastic tire meets: the same triangulated grid) is compressed by the
+depth over the cosine of its angle, and pushes the wheel centre back along
+itself with ``k d^n``. So a tire straddling a step or a ridge is pushed
+up and back, as a real tire envelops an obstacle, and a tire over a
+twisting field is loaded unevenly across its section. The springs'
+exponent ``n`` and stiffness are fitted per tire radius to the
+hydroelastic tire's flat-ground load-deflection (``load_N`` against
+``deflection_m``, measured on the static rig, :func:`~sprayer_drake.
+machine.tire_rig.load_deflection`); the fit is within 6 %, so each
+evaluation then scales the fan's load to the measured curve exactly, at
+the flat-ground deflection that gives the same fan load: the springs
+give the load's distribution over the patch and its direction, the
+measurement its size. Each spring is damped as the hydroelastic tire is
+in SAP, by its relaxation time times its local stiffness.
+
+The tangential law is a regularised Coulomb friction at the contact
+centre (the spring forces' centroid): the slip velocity of the wheel's
+material point there, ``v_s``, is resisted with ``-c v_s`` up to the
+friction limit ``mu F_n``. ``c`` is set per tire so that the explicit
+force stays stable at the plant's step on the wheel's spin inertia
+(``c = slip_damping_factor * I / (R^2 dt)``): a slip stiffness that grows
+with speed (``C = c v``; at the paper's 4.5-5.4 m/s 6-7 times the rated
+load per unit slip for the regular tire, within the 5-10 of agricultural
+radials), no lateral relaxation length. A constant rolling resistance
+``rolling_resistance`` x ``F_n`` opposes the rolling direction (the
+hydroelastic tire's grows in proportion to speed, 0.75 % at 1 m/s to
+4.6 % at 5.36 m/s, from its contact dissipation: docs/trajopt.md; the
+default is its value at the paper's speeds).
+
+The tire's collision geometry loses its proximity role (SAP computes no
+tire contact at all); its shape, pose and the wheel's inertia give the
+radius, width and spin inertia. docs/performance.md, "A fast tire tier",
+compares it with the hydroelastic reference.
+"""
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from pydrake.common.value import Value
+from pydrake.geometry import Cylinder, Role
+from pydrake.math import RigidTransform
+from pydrake.multibody.math import SpatialForce, SpatialVelocity
+from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+from pydrake.multibody.tree import BodyIndex
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from sprayer_drake.core.errors import InputError
+from sprayer_drake.machine.tires.base import (
+    TireConfig,
+    TireOutputs,
+    TireSite,
+    TireTemplate,
+    register,
+)
+
+REGULAR_LOAD_N = (16e3, 24e3, 31333.0, 33168.0, 40e3, 64e3, 96e3)
+"""Loads of the regular tire's measured load-deflection [N]."""
+REGULAR_DEFLECTION_M = (0.0324, 0.0422, 0.0503, 0.0523, 0.0600, 0.0870, 0.1264)
+"""The hydroelastic regular tire's static deflection at those loads [m]
+(static rig, SDF mesh hint 0.2 m; docs/optimization.md, "The optimization
+tire")."""
+
+
+@dataclass
+class RadialSpringTireConfig(TireConfig):
+    """The radial-spring ride tire (module docstring)."""
+
+    model: str = "radial_spring"
+    load_N: list[float] = field(default_factory=lambda: list(REGULAR_LOAD_N))
+    """Loads of the load-deflection the fan is fitted to [N]."""
+    deflection_m: list[float] = field(
+        default_factory=lambda: list(REGULAR_DEFLECTION_M)
+    )
+    """Static deflection at each of ``load_N`` [m] (the hydroelastic
+    regular tire's; the optimization tire was built to have the same)."""
+    spokes: int = 15
+    """Radial springs per track [-], spread evenly over ±``arc_deg``."""
+    arc_deg: float = 40.0
+    """Half-angle of the fan from straight down [deg]: the whole contact
+    patch lies within it up to a deflection of R (1 - cos arc), 218 mm on
+    the regular tire and 109 mm on the half-size optimization tire."""
+    tracks: int = 3
+    """Lines of springs across the section [-] (at -1/3, 0, +1/3 of the
+    width for three)."""
+    relaxation_time_s: float = 0.005
+    """Damping of each spring: this times its local stiffness [s] (the
+    hydroelastic tire's SAP relaxation time)."""
+    friction: float = 0.8
+    """Tire-terrain friction coefficient [-] (the SDF's)."""
+    slip_damping_factor: float = 0.5
+    """The slip damping as a share of the largest an explicit force takes
+    stably at the plant's step: ``m / dt`` with ``m`` the wheel's spin
+    inertia over R^2 along the rolling direction, and the mass the tire
+    carries (its static load / g) across it [-]."""
+    rolling_resistance: float = 0.04
+    """Rolling-resistance coefficient [-]: the hydroelastic reference's at
+    the paper's 4.47-5.36 m/s (3.9-4.6 %, docs/trajopt.md), held constant
+    (a radial's on firm ground hardly depends on speed; the hydroelastic
+    tire's is proportional to it, from its contact dissipation)."""
+
+
+def fan_directions(spokes: int, arc_deg: float) -> np.ndarray:
+    """The springs' angles from straight down [rad], (spokes,)."""
+    return np.radians(np.linspace(-arc_deg, arc_deg, spokes))
+
+
+def flat_ground_load(
+    deflection_m, radius_m: float, theta: np.ndarray, k: float, n: float
+) -> np.ndarray:
+    """Vertical load of one track of springs [N] pressed ``deflection_m``
+    into flat ground (each spring's tip R cos(theta) below the centre)."""
+    d = np.asarray(deflection_m, dtype=float)[..., None]
+    depth = np.maximum(0.0, d - radius_m * (1.0 - np.cos(theta)))
+    radial = depth / np.cos(theta)
+    return (k * radial**n * np.cos(theta)).sum(axis=-1)
+
+
+def fit_springs(
+    load_N, deflection_m, radius_m: float, theta: np.ndarray
+) -> tuple[float, float]:
+    """``k`` [N/m^n] and ``n`` [-] of one track's springs so that its flat
+    ground load matches ``load_N`` at ``deflection_m`` (least squares in
+    log load; ``n`` on a grid, ``k`` in closed form for each)."""
+    F = np.asarray(load_N, dtype=float)
+    best = (math.inf, 0.0, 0.0)
+    for n in np.linspace(0.5, 2.5, 401):
+        unit = flat_ground_load(deflection_m, radius_m, theta, 1.0, n)
+        if np.any(unit <= 0.0):
+            continue
+        log_k = float(np.mean(np.log(F) - np.log(unit)))
+        error = float(np.sum((np.log(F) - np.log(unit) - log_k) ** 2))
+        if error < best[0]:
+            best = (error, math.exp(log_k), float(n))
+    if not math.isfinite(best[0]):
+        raise InputError(
+            "the load-deflection cannot be fitted: a deflection is beyond "
+            "the fan's reach",
+            field="tire.deflection_m",
+        )
+    return best[1], best[2]
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross product of (n, 3) arrays (np.cross is several times
+    slower on small arrays; this runs every step)."""
+    return np.stack(
+        [
+            a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
+            a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+            a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0],
+        ],
+        axis=1,
+    )
+
+
+DEFLECTION_TABLE_M = np.linspace(0.0, 0.3, 601)
+"""Flat-ground deflections of the lookup tables [m]."""
+FAN_LOAD_GRID_N = np.logspace(1.0, 6.5, 1101)
+"""Fan loads of the scale lookup [N] (10 N to 3.2 MN, 0.5 % apart)."""
+_LOG_GRID0 = float(np.log(FAN_LOAD_GRID_N[0]))
+_LOG_STEP = float(np.log(FAN_LOAD_GRID_N[1]) - _LOG_GRID0)
+
+
+def measured_load(deflection_m, load_N, table_deflection_m) -> np.ndarray:
+    """The measured load-deflection at ``deflection_m`` [N]: log-log
+    interpolation, extended as the end segments' power laws; 0 at 0."""
+    d = np.asarray(deflection_m, dtype=float)
+    log_d, log_F = np.log(table_deflection_m), np.log(load_N)
+    slope_lo = (log_F[1] - log_F[0]) / (log_d[1] - log_d[0])
+    slope_hi = (log_F[-1] - log_F[-2]) / (log_d[-1] - log_d[-2])
+    with np.errstate(divide="ignore"):
+        x = np.log(np.maximum(d, 1e-12))
+    inside = np.interp(x, log_d, log_F)
+    below = log_F[0] + slope_lo * (x - log_d[0])
+    above = log_F[-1] + slope_hi * (x - log_d[-1])
+    y = np.where(x < log_d[0], below, np.where(x > log_d[-1], above, inside))
+    return np.where(d > 0.0, np.exp(y), 0.0)
+
+
+@dataclass
+class TireGeometry:
+    """What the template reads of one tire at configure time."""
+
+    body: Any
+    p_BC: np.ndarray
+    """Tire centre in the wheel body's frame [m]."""
+    axle_B: np.ndarray
+    """Unit axle direction in the wheel body's frame."""
+    radius_m: float
+    width_m: float
+    spin_inertia_kg_m2: float
+    carried_mass_kg: float
+    """The mass the tire carries at rest [kg] (its static load / g)."""
+
+
+class RadialSpringTires(LeafSystem):
+    """The radial-spring tires of one tire group, all in one evaluation.
+
+    Input ports ``body_poses`` and ``body_spatial_velocities`` (the
+    plant's, world frame). Output ports ``spatial_forces`` (a list of
+    ``ExternallyAppliedSpatialForce``, one per tire in contact, applied
+    at its contact centre) and ``tire_fz`` (n) [N]: the upward force of
+    the terrain on each tire.
+    """
+
+    def __init__(
+        self,
+        tires: list[TireGeometry],
+        config: RadialSpringTireConfig,
+        terrain,
+        time_step_s: float,
+    ):
+        super().__init__()
+        c = config
+        self._terrain = terrain
+        self._bodies = [int(t.body.index()) for t in tires]
+        self._p_BC = np.array([t.p_BC for t in tires])
+        self._axle_B = np.array([t.axle_B for t in tires])
+        theta = fan_directions(c.spokes, c.arc_deg)
+        self._cos, self._sin = np.cos(theta), np.sin(theta)
+        fits = [
+            fit_springs(c.load_N, c.deflection_m, t.radius_m, theta)
+            for t in tires
+        ]
+        # each track carries its share of the load
+        self._k = np.array([k / c.tracks for k, _ in fits])[:, None, None]
+        self._n = np.array([n for _, n in fits])[:, None, None]
+        self._radius = np.array([t.radius_m for t in tires])
+        # flat-ground tables per tire: the fan's own load, and the measured
+        # load, at each deflection (the fan's springs give the shape of
+        # the load over the patch, the measurement its size)
+        self._fan_table = np.array(
+            [
+                flat_ground_load(DEFLECTION_TABLE_M, t.radius_m, theta, k, n)
+                for t, (k, n) in zip(tires, fits)
+            ]
+        )
+        measured_table = measured_load(
+            DEFLECTION_TABLE_M,
+            np.asarray(c.load_N, dtype=float),
+            np.asarray(c.deflection_m, dtype=float),
+        )
+        # per tire, the factor from a fan load to the measured load at the
+        # flat-ground deflection of that fan load, on one log grid of fan
+        # loads: one vectorised lookup per step for all the tires
+        equivalent = np.array(
+            [
+                np.interp(FAN_LOAD_GRID_N, table, DEFLECTION_TABLE_M)
+                for table in self._fan_table
+            ]
+        )
+        self._scale_table = (
+            np.interp(equivalent, DEFLECTION_TABLE_M, measured_table)
+            / FAN_LOAD_GRID_N
+        )
+        # the centres of ``tracks`` equal strips across the section
+        strips = (np.arange(c.tracks) + 0.5) / c.tracks - 0.5
+        self._track = (
+            strips[None, :] * np.array([t.width_m for t in tires])[:, None]
+        )
+        self._tau = c.relaxation_time_s
+        self._mu = c.friction
+        self._rolling = c.rolling_resistance
+        step = time_step_s if time_step_s > 0 else 0.002
+        share = c.slip_damping_factor / step
+        self._slip_damping = np.array(
+            [
+                [
+                    share * t.spin_inertia_kg_m2 / t.radius_m**2,
+                    share * t.carried_mass_kg,
+                ]
+                for t in tires
+            ]
+        )
+        self._poses = self.DeclareAbstractInputPort(
+            "body_poses", Value([RigidTransform()])
+        )
+        self._velocities = self.DeclareAbstractInputPort(
+            "body_spatial_velocities", Value([SpatialVelocity()])
+        )
+        self.DeclareAbstractOutputPort(
+            "spatial_forces",
+            lambda: Value([ExternallyAppliedSpatialForce()]),
+            self._calc_forces,
+        )
+        self.DeclareVectorOutputPort("tire_fz", len(tires), self._calc_fz)
+
+    def evaluate(self, X: np.ndarray, V: np.ndarray) -> np.ndarray:
+        """Per tire (rows): contact centre (3, world) [m], force on the
+        wheel there (3, world) [N] and the upward load [N], for wheel body
+        poses ``X`` (n, 3, 4) and spatial velocities ``V`` (n, 6: angular,
+        translational, world)."""
+        R_WB, p_WB = X[:, :, :3], X[:, :, 3]
+        centre = p_WB + np.einsum("nij,nj->ni", R_WB, self._p_BC)
+        axle = np.einsum("nij,nj->ni", R_WB, self._axle_B)
+        forward = np.stack(
+            [axle[:, 1], -axle[:, 0], np.zeros(len(axle))], axis=1
+        )  # axle x z
+        forward /= np.linalg.norm(forward, axis=1, keepdims=True)
+        down = -_cross(forward, axle)
+        w, v_o = V[:, :3], V[:, 3:]
+        v_c = v_o + _cross(w, centre - p_WB)
+        # spring tips (n, tracks, spokes, 3) and their unit directions
+        u = (
+            self._cos[None, :, None] * down[:, None, :]
+            + self._sin[None, :, None] * forward[:, None, :]
+        )  # (n, spokes, 3)
+        tips = (
+            centre[:, None, None, :]
+            + self._track[:, :, None, None] * axle[:, None, None, :]
+            + self._radius[:, None, None, None] * u[:, None, :, :]
+        )
+        ground, sx, sy = self._terrain.height_and_slope(
+            tips[..., 0], tips[..., 1]
+        )
+        depth = ground - tips[..., 2]
+        cos = self._cos[None, None, :]
+        touching = depth > 0.0
+        d = np.where(touching, depth, 0.0) / cos
+        # the tips move with the wheel centre; the ground under them
+        # changes as they move over the slope
+        ground_rate = sx * v_c[:, None, None, 0] + sy * v_c[:, None, None, 1]
+        d_rate = (ground_rate - v_c[:, None, None, 2]) / cos
+        elastic = np.where(touching, self._k * d**self._n, 0.0)
+        # scale each tire's fan to the measured load at the flat-ground
+        # deflection of the same fan load
+        fan = elastic.sum(axis=(1, 2))
+        scale = self._scale(fan)
+        stiffness = (
+            scale[:, None, None]
+            * self._k
+            * self._n
+            * np.where(touching, d, 1.0) ** (self._n - 1.0)
+        )
+        spring = np.where(
+            touching,
+            np.maximum(
+                0.0,
+                scale[:, None, None] * elastic
+                + self._tau * stiffness * d_rate,
+            ),
+            0.0,
+        )
+        # each spring pushes the centre back along itself: -u
+        f_radial = -np.einsum("ntk,nki->ni", spring, u)
+        total = spring.sum(axis=(1, 2))
+        out = np.zeros((len(total), 7))
+        for_contact = total > 0.0
+        if not for_contact.any():
+            return out
+        safe = np.where(total > 0.0, total, 1.0)
+        # the contact centre: the springs' centroid, on the ground beneath
+        # (the tread's point there rolls without slip at the loaded radius)
+        contact = np.einsum("ntk,ntki->ni", spring, tips) / safe[:, None]
+        contact[:, 2] = np.einsum("ntk,ntk->n", spring, ground) / safe
+        load = np.maximum(0.0, f_radial[:, 2])
+        # tangential: the wheel's material point at the contact centre
+        v_s = v_c + _cross(w, contact - centre)
+        e_x = forward
+        e_y = np.stack(
+            [-e_x[:, 1], e_x[:, 0], np.zeros(len(e_x))], axis=1
+        )  # z x e_x
+        slip = np.stack(
+            [np.einsum("ni,ni->n", v_s, e_x), np.einsum("ni,ni->n", v_s, e_y)],
+            axis=1,
+        )
+        # viscous slip and the rolling resistance, within the friction
+        # circle (a locked, sliding wheel has friction only)
+        tangential = -self._slip_damping * slip
+        v_x = np.einsum("ni,ni->n", v_c, e_x)
+        tangential[:, 0] -= self._rolling * load * np.tanh(v_x / 0.1)
+        magnitude = np.linalg.norm(tangential, axis=1)
+        limit = self._mu * load
+        tangential *= np.minimum(1.0, limit / np.maximum(magnitude, 1e-9))[
+            :, None
+        ]
+        force = f_radial + tangential[:, :1] * e_x + tangential[:, 1:] * e_y
+        out[:, :3] = contact
+        out[:, 3:6] = np.where(for_contact[:, None], force, 0.0)
+        out[:, 6] = np.where(for_contact, load, 0.0)
+        return out
+
+    def _scale(self, fan_N: np.ndarray) -> np.ndarray:
+        """Each tire's factor from its fan load [N] to the measured load
+        (linear in the log of the fan load, between grid points)."""
+        x = (np.log(np.maximum(fan_N, FAN_LOAD_GRID_N[0])) - _LOG_GRID0) / (
+            _LOG_STEP
+        )
+        i = np.clip(x.astype(int), 0, len(FAN_LOAD_GRID_N) - 2)
+        f = np.clip(x - i, 0.0, 1.0)
+        rows = np.arange(len(fan_N))
+        table = self._scale_table
+        return table[rows, i] * (1.0 - f) + table[rows, i + 1] * f
+
+    def _evaluate(self, context) -> np.ndarray:
+        poses: Any = self._poses.Eval(context)
+        velocities: Any = self._velocities.Eval(context)
+        X = np.array([poses[b].GetAsMatrix34() for b in self._bodies])
+        V = np.array([velocities[b].get_coeffs() for b in self._bodies])
+        return self.evaluate(X, V)
+
+    def _calc_forces(self, context, output) -> None:
+        rows = self._evaluate(context)
+        poses: Any = self._poses.Eval(context)
+        forces = []
+        for b, row in zip(self._bodies, rows):
+            if row[6] <= 0.0 and not row[3:6].any():
+                continue
+            applied = ExternallyAppliedSpatialForce()
+            applied.body_index = BodyIndex(b)
+            applied.p_BoBq_B = poses[b].inverse().multiply(row[:3])
+            applied.F_Bq_W = SpatialForce(np.zeros(3), row[3:6])
+            forces.append(applied)
+        output.set_value(forces)
+
+    def _calc_fz(self, context, output: BasicVector) -> None:
+        # only where a logger asks: between log samples it costs nothing
+        output.SetFromVector(self._evaluate(context)[:, 6])
+
+
+@register
+class RadialSpringTire(TireTemplate):
+    """The radial-spring ride tire; one Python system for the group."""
+
+    config_type = RadialSpringTireConfig
+    config: RadialSpringTireConfig
+
+    @classmethod
+    def validate(cls, config: TireConfig, source: str, where: str) -> None:
+        assert isinstance(config, RadialSpringTireConfig)
+
+        def fail(message: str, name: str) -> None:
+            raise InputError(message, source=source, field=f"{where}.{name}")
+
+        c = config
+        if len(c.load_N) != len(c.deflection_m) or len(c.load_N) < 2:
+            fail(
+                "needs as many deflections as loads, at least two "
+                f"(got {len(c.load_N)} loads, {len(c.deflection_m)} "
+                "deflections)",
+                "deflection_m",
+            )
+        for name in ("load_N", "deflection_m"):
+            values = getattr(c, name)
+            if not all(math.isfinite(v) and v > 0 for v in values):
+                fail("every value must be > 0", name)
+            if list(values) != sorted(values) or len(set(values)) != len(
+                values
+            ):
+                fail("must increase", name)
+        if not 3 <= c.spokes <= 101:
+            fail(f"must lie in [3, 101], got {c.spokes}", "spokes")
+        if not 1 <= c.tracks <= 11:
+            fail(f"must lie in [1, 11], got {c.tracks}", "tracks")
+        if not (math.isfinite(c.arc_deg) and 5.0 <= c.arc_deg <= 80.0):
+            fail(f"must lie in [5, 80] deg, got {c.arc_deg}", "arc_deg")
+        for name, top in (
+            ("relaxation_time_s", 0.1),
+            ("friction", 3.0),
+            ("rolling_resistance", 0.2),
+        ):
+            value = getattr(c, name)
+            if not (math.isfinite(value) and 0.0 <= value <= top):
+                fail(f"must lie in [0, {top}], got {value}", name)
+        if not (
+            math.isfinite(c.slip_damping_factor)
+            and 0.0 < c.slip_damping_factor <= 1.0
+        ):
+            fail(
+                f"must lie in (0, 1], got {c.slip_damping_factor}",
+                "slip_damping_factor",
+            )
+
+    def configure(self, plant, scene_graph, sites: list[TireSite]) -> None:
+        inspector = scene_graph.model_inspector()
+        self._tires: list[TireGeometry] = []
+        for site in sites:
+            cylinders = [
+                g
+                for g in site.geometries
+                if isinstance(inspector.GetShape(g), Cylinder)
+            ]
+            if len(cylinders) != 1:
+                raise InputError(
+                    "the radial-spring tire replaces one cylinder tire "
+                    f"geometry per wheel, found {len(cylinders)}",
+                    field="tire.model",
+                )
+            (g,) = cylinders
+            shape = inspector.GetShape(g)
+            X_BG = inspector.GetPoseInFrame(g)
+            inertia = site.body.default_rotational_inertia()
+            axle_B = X_BG.rotation().matrix()[:, 2]
+            spin = float(axle_B @ inertia.CopyToFullMatrix3() @ axle_B)
+            self._tires.append(
+                TireGeometry(
+                    body=site.body,
+                    p_BC=X_BG.translation(),
+                    axle_B=axle_B,
+                    radius_m=shape.radius(),
+                    width_m=shape.length(),
+                    spin_inertia_kg_m2=spin,
+                    carried_mass_kg=self._carried_mass_kg(plant, site.body),
+                )
+            )
+            for geometry in site.geometries:
+                scene_graph.RemoveRole(
+                    plant.get_source_id(), geometry, Role.kProximity
+                )
+
+    @staticmethod
+    def _carried_mass_kg(plant, wheel) -> float:
+        """The mass a wheel carries at rest, for the lateral slip damping's
+        stability: an even share of the whole plant's mass [kg] (a
+        quarter of the machine; its legs carry about as much)."""
+        total = sum(
+            plant.get_body(BodyIndex(i)).default_mass()
+            for i in range(1, plant.num_bodies())
+        )
+        return max(wheel.default_mass(), total / 8.0)
+
+    def add_to_diagram(self, builder, plant, sites, terrain, name):
+        tires = builder.AddNamedSystem(
+            name,
+            RadialSpringTires(
+                self._tires, self.config, terrain, plant.time_step()
+            ),
+        )
+        builder.Connect(
+            plant.get_body_poses_output_port(),
+            tires.GetInputPort("body_poses"),
+        )
+        builder.Connect(
+            plant.get_body_spatial_velocities_output_port(),
+            tires.GetInputPort("body_spatial_velocities"),
+        )
+        return TireOutputs(
+            vertical_load=tires.GetOutputPort("tire_fz"),
+            spatial_forces=tires.GetOutputPort("spatial_forces"),
+        )

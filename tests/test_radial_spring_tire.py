@@ -1,0 +1,133 @@
+"""The radial-spring ride tire (machine/tires/radial_spring.py), its force
+law evaluated directly at chosen wheel states on chosen grounds: the
+measured load-deflection on flat ground, enveloping a step, an uneven
+load across a twisted section, traction within the friction circle, and
+its parameters checked."""
+
+import numpy as np
+import pytest
+
+from sprayer_drake.core.errors import InputError
+from sprayer_drake.machine.tires.radial_spring import (
+    REGULAR_DEFLECTION_M,
+    REGULAR_LOAD_N,
+    RadialSpringTire,
+    RadialSpringTireConfig,
+    RadialSpringTires,
+    TireGeometry,
+)
+from sprayer_drake.terrain.grid import GridTerrain
+
+R = 0.931
+WIDTH = 0.38
+
+
+class _Body:
+    def index(self):
+        return 1
+
+
+def tires(config=None, radius=R):
+    geometry = TireGeometry(
+        body=_Body(),
+        p_BC=np.zeros(3),
+        axle_B=np.array([0.0, 1.0, 0.0]),
+        radius_m=radius,
+        width_m=WIDTH,
+        spin_inertia_kg_m2=181.4,
+        carried_mass_kg=4000.0,
+    )
+    return lambda terrain: RadialSpringTires(
+        [geometry], config or RadialSpringTireConfig(), terrain, 0.002
+    )
+
+
+def ground(z_of_xy):
+    xs = np.linspace(-5.0, 5.0, 2001)
+    ys = np.linspace(-3.0, 3.0, 61)
+    X, Y = np.meshgrid(xs, ys, indexing="ij")
+    return GridTerrain("test", xs, ys, z_of_xy(X, Y))
+
+
+def at(system, centre_z, v=(0.0, 0.0, 0.0), spin=0.0, x=0.0):
+    """Contact point, force and load of a wheel with its centre at
+    (x, 0, centre_z), moving at ``v`` [m/s], spinning at ``spin`` [rad/s]
+    about its (world y) axle."""
+    X = np.zeros((1, 3, 4))
+    X[0, :, :3] = np.eye(3)
+    X[0, :, 3] = [x, 0.0, centre_z]
+    V = np.array([[0.0, spin, 0.0, *v]])
+    row = system.evaluate(X, V)[0]
+    return row[:3], row[3:6], row[6]
+
+
+def test_flat_ground_load_is_the_measured_curve():
+    system = tires()(ground(lambda X, Y: 0.0 * X))
+    for load, deflection in zip(REGULAR_LOAD_N, REGULAR_DEFLECTION_M):
+        contact, force, fz = at(system, R - deflection)
+        assert fz == pytest.approx(load, rel=0.01), load
+        assert force[2] == pytest.approx(fz)
+        assert abs(force[0]) < 1e-6 * load and abs(force[1]) < 1e-6 * load
+        assert contact[2] == pytest.approx(0.0, abs=0.01)
+    # and nothing in the air
+    assert at(system, R + 0.01)[2] == 0.0
+
+
+def test_the_same_curve_at_half_the_radius():
+    system = tires(radius=0.4655)(ground(lambda X, Y: 0.0 * X))
+    _, _, fz = at(system, 0.4655 - 0.0503)
+    assert fz == pytest.approx(31333.0, rel=0.01)
+
+
+def test_a_step_ahead_pushes_the_wheel_up_and_back():
+    """A 50 mm step 0.25 m ahead of the contact: the forward springs meet
+    it first, and push back as a real tire envelops an obstacle."""
+    step = ground(lambda X, Y: np.where(X > 0.25, 0.05, 0.0))
+    flat = ground(lambda X, Y: 0.0 * X)
+    deflection = 0.05
+    _, f_step, fz_step = at(tires()(step), R - deflection)
+    _, _, fz_flat = at(tires()(flat), R - deflection)
+    assert fz_step > fz_flat
+    assert f_step[0] < -0.05 * fz_step  # backward
+
+
+def test_a_twisted_section_loads_its_high_side():
+    twist = ground(lambda X, Y: 0.1 * Y)  # higher to the left (+y)
+    contact, _, fz = at(tires()(twist), R - 0.05)
+    assert fz > 0 and contact[1] > 0.02
+
+
+def test_traction_is_within_the_friction_circle():
+    system = tires()(ground(lambda X, Y: 0.0 * X))
+    z = R - 0.06
+    # rolling freely at 5 m/s: only the rolling resistance
+    _, force, fz = at(system, z, v=(5.0, 0.0, 0.0), spin=5.0 / (R - 0.06))
+    rolling = RadialSpringTireConfig().rolling_resistance
+    assert force[0] == pytest.approx(-rolling * fz, rel=0.05)
+    # spinning 10 % fast: a forward force that grows with the slip
+    _, small, _ = at(system, z, v=(5.0, 0.0, 0.0), spin=5.05 / (R - 0.06))
+    _, large, _ = at(system, z, v=(5.0, 0.0, 0.0), spin=5.5 / (R - 0.06))
+    assert 0 < small[0] < large[0] <= 0.8 * fz + 1e-6
+    # locked and sliding: the friction limit, backward
+    _, locked, fz = at(system, z, v=(5.0, 0.0, 0.0), spin=0.0)
+    assert np.hypot(locked[0], locked[1]) == pytest.approx(0.8 * fz, rel=1e-6)
+    assert locked[0] < 0
+
+
+@pytest.mark.parametrize(
+    "field, value",
+    [
+        ("spokes", 1),
+        ("tracks", 0),
+        ("arc_deg", 90.0),
+        ("friction", -0.1),
+        ("slip_damping_factor", 0.0),
+        ("deflection_m", [0.05]),
+        ("load_N", [40e3, 16e3, 24e3, 31e3, 33e3, 64e3, 96e3]),
+    ],
+)
+def test_a_parameter_out_of_range_is_refused_naming_it(field, value):
+    config = RadialSpringTireConfig(**{field: value})
+    with pytest.raises(InputError) as error:
+        RadialSpringTire.validate(config, "s.yaml", "tire")
+    assert "tire." in str(error.value)
