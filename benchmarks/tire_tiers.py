@@ -1,0 +1,96 @@
+"""The fast tire tier against the hydroelastic reference: speed and the
+headline metrics of one run, paired in one process.
+
+Runs one scenario (default: the paper's 35 s baseline aggressive run,
+5.36 m/s, boom control on, the booms through the ground) with each tire
+tier in turn, ``--repeat`` times, alternating, so both see the same
+spells of a shared machine. Prints, per tier, the best whole-call wall
+time of ``simulate`` (build, initialisation, the run and the RunLog) and
+its real-time factor, the ratio reference / fast, and the headline metrics
+side by side. ``--optimized`` puts the optimization tires on the same tier.
+
+    python benchmarks/tire_tiers.py [--repeat 2]
+        [--scenario suspension=baseline,terrain=aggressive,...] [--optimized]
+"""
+
+import argparse
+import time
+
+from sprayer_drake.analysis.metrics import compute_metrics
+from sprayer_drake.scenario import load_scenario
+from sprayer_drake.sim.simulate import simulate
+
+PAPER_BASELINE_AGGRESSIVE = {
+    "suspension": "baseline",
+    "terrain": "aggressive",
+    "speed_m_s": 5.36,
+    "duration_s": 35.0,
+    "boom_control": True,
+    "boom_target_height_m": 1.27,
+    "boom_ground_contact": False,
+}
+HEADLINE = (
+    "max_tire_load_N",
+    "rms_accel_comfort_m_s2",
+    "iso2631_av_m_s2",
+    "boom_height_std_mm",
+    "stroke_in_range_pct_101_6",
+    "stroke_in_range_pct_152_4",
+    "roll_peak_deg",
+    "extension_stop_episodes_FR",
+)
+TIERS = ("hydroelastic", "radial_spring")
+
+
+def parse_overrides(text: str) -> dict:
+    out: dict = {}
+    for item in filter(None, text.split(",")):
+        key, _, value = item.partition("=")
+        try:
+            out[key] = float(value)
+        except ValueError:
+            out[key] = {"true": True, "false": False}.get(value, value)
+    return out
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--repeat", type=int, default=2)
+    parser.add_argument("--scenario", default="")
+    parser.add_argument("--optimized", action="store_true")
+    args = parser.parse_args()
+    base = {**PAPER_BASELINE_AGGRESSIVE, **parse_overrides(args.scenario)}
+    best = {t: float("inf") for t in TIERS}
+    metrics = {}
+    for _ in range(args.repeat):
+        for tier in TIERS:
+            overrides = dict(base, tire={"model": tier})
+            if args.optimized:
+                overrides["optimization"] = {"tire": {"model": tier}}
+            scenario = load_scenario(None, overrides)
+            t0 = time.perf_counter()
+            log = simulate(scenario)
+            wall = time.perf_counter() - t0
+            best[tier] = min(best[tier], wall)
+            metrics[tier] = compute_metrics(log)
+    duration = base["duration_s"]
+    for tier in TIERS:
+        print(
+            f"{tier:14s} best wall {best[tier]:7.1f} s, whole-process "
+            f"real-time factor {duration / best[tier]:.2f}"
+        )
+    print(
+        f"speed-up (reference / fast): {best[TIERS[0]] / best[TIERS[1]]:.2f}"
+    )
+    ref, fast = (metrics[t] for t in TIERS)
+    for name in HEADLINE:
+        if name in ref and name in fast and ref[name]:
+            change = 100.0 * (fast[name] / ref[name] - 1.0)
+            print(
+                f"{name:28s} {ref[name]:12.4g} {fast[name]:12.4g} "
+                f"({change:+.1f} %)"
+            )
+
+
+if __name__ == "__main__":
+    main()
