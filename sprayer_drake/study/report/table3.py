@@ -121,17 +121,31 @@ def write_table3(ctx: ReportContext) -> None:
                 f"{label(m)}, {b.id} → {v.id}: " + "; ".join(parts) + "."
             )
         doc.h(3, f"{b.id} → {v.id} ({b.terrain})")
-        doc.table(
-            [
-                "metric",
-                "ours",
-                "paper",
-                "our change",
-                "paper change",
-                "verdict",
-            ],
-            rows,
-        )
+        if any(
+            ctx.paper(r.id, m) is not None
+            for r in (b, v)
+            for m in (
+                *TABLE3_METRICS,
+                *extra,
+            )
+        ):
+            doc.table(
+                [
+                    "metric",
+                    "ours",
+                    "paper",
+                    "our change",
+                    "paper change",
+                    "verdict",
+                ],
+                rows,
+            )
+        else:
+            doc.p("The paper gives no values for these two runs.")
+            doc.table(
+                ["metric", "ours", "our change"],
+                [[row[0], row[1], row[3]] for row in rows],
+            )
     doc.p("All Table 3 metrics per run (ours, paper in parentheses):")
     doc.table(
         ["run"] + [label(m) for m in TABLE3_METRICS],
