@@ -221,28 +221,6 @@ class LoadDeflection:
     """The contact's vertical force at the end of the settle [N] (equals
     ``load_N`` once settled: the check that it is)."""
 
-    def deflection_at(self, load_N: float) -> float:
-        """Deflection at ``load_N`` [m], interpolated in log-log (the
-        curve is close to a power law), inside the measured range only."""
-        if not self.load_N.min() <= load_N <= self.load_N.max():
-            raise ValueError(
-                f"load {load_N:g} N outside the measured "
-                f"{self.load_N.min():g}-{self.load_N.max():g} N"
-            )
-        return float(
-            np.exp(
-                np.interp(
-                    np.log(load_N),
-                    np.log(self.load_N),
-                    np.log(self.deflection_m),
-                )
-            )
-        )
-
-    def secant_stiffness_N_m(self, load_N: float) -> float:
-        """Load over deflection at ``load_N`` [N/m]."""
-        return load_N / self.deflection_at(load_N)
-
 
 def load_deflection(
     url: str,
