@@ -53,7 +53,7 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.math import SpatialForce, SpatialVelocity
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.multibody.tree import BodyIndex
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
 from sprayer_drake.core.errors import InputError
 from sprayer_drake.machine.tires.base import (
@@ -289,6 +289,19 @@ class RadialSpringTires(LeafSystem):
         self._velocities = self.DeclareAbstractInputPort(
             "body_spatial_velocities", Value([SpatialVelocity()])
         )
+        # one evaluation per context, shared by both outputs (a logger at
+        # every step would otherwise pull the whole law a second time)
+        self._rows = self.DeclareCacheEntry(
+            "tire forces",
+            ValueProducer(
+                allocate=lambda: Value(np.zeros((len(tires), 7))),
+                calc=self._calc_rows,
+            ),
+            {
+                self._poses.ticket(),
+                self._velocities.ticket(),
+            },
+        )
         self.DeclareAbstractOutputPort(
             "spatial_forces",
             lambda: Value([ExternallyAppliedSpatialForce()]),
@@ -403,12 +416,16 @@ class RadialSpringTires(LeafSystem):
         table = self._scale_table
         return table[rows, i] * (1.0 - f) + table[rows, i + 1] * f
 
-    def _evaluate(self, context) -> np.ndarray:
+    def _calc_rows(self, context, value) -> None:
         poses: Any = self._poses.Eval(context)
         velocities: Any = self._velocities.Eval(context)
         X = np.array([poses[b].GetAsMatrix34() for b in self._bodies])
         V = np.array([velocities[b].get_coeffs() for b in self._bodies])
-        return self.evaluate(X, V)
+        value.set_value(self.evaluate(X, V))
+
+    def _evaluate(self, context) -> np.ndarray:
+        rows: Any = self._rows.Eval(context)
+        return rows
 
     def _calc_forces(self, context, output) -> None:
         rows = self._evaluate(context)
@@ -425,7 +442,6 @@ class RadialSpringTires(LeafSystem):
         output.set_value(forces)
 
     def _calc_fz(self, context, output: BasicVector) -> None:
-        # only where a logger asks: between log samples it costs nothing
         output.SetFromVector(self._evaluate(context)[:, 6])
 
 
