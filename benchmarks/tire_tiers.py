@@ -16,19 +16,17 @@ side by side. ``--optimized`` puts the optimization tires on the same tier.
 import argparse
 import time
 
+import comfort_bands
+
 from sprayer_drake.analysis.metrics import compute_metrics
 from sprayer_drake.scenario import load_scenario
 from sprayer_drake.sim.simulate import simulate
 
-PAPER_BASELINE_AGGRESSIVE = {
-    "suspension": "baseline",
-    "terrain": "aggressive",
-    "speed_m_s": 5.36,
-    "duration_s": 35.0,
-    "boom_control": True,
-    "boom_target_height_m": 1.27,
-    "boom_ground_contact": False,
-}
+PAPER_BASELINE_AGGRESSIVE = dict(
+    comfort_bands.PAPER_BASELINE_AGGRESSIVE, boom_ground_contact=False
+)
+"""The paper's baseline aggressive run, the booms through the ground as
+the paper study has them."""
 HEADLINE = (
     "max_tire_load_N",
     "rms_accel_comfort_m_s2",
@@ -42,24 +40,16 @@ HEADLINE = (
 TIERS = ("hydroelastic", "radial_spring")
 
 
-def parse_overrides(text: str) -> dict:
-    out: dict = {}
-    for item in filter(None, text.split(",")):
-        key, _, value = item.partition("=")
-        try:
-            out[key] = float(value)
-        except ValueError:
-            out[key] = {"true": True, "false": False}.get(value, value)
-    return out
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--repeat", type=int, default=2)
     parser.add_argument("--scenario", default="")
     parser.add_argument("--optimized", action="store_true")
     args = parser.parse_args()
-    base = {**PAPER_BASELINE_AGGRESSIVE, **parse_overrides(args.scenario)}
+    base = {
+        **PAPER_BASELINE_AGGRESSIVE,
+        **comfort_bands.overrides(args.scenario),
+    }
     best = {t: float("inf") for t in TIERS}
     metrics = {}
     for _ in range(args.repeat):
