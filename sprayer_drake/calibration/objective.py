@@ -12,6 +12,7 @@ import pandas as pd
 from sprayer_drake.analysis.validation import common_time_base, resample
 from sprayer_drake.calibration.spec import (
     FAILED_OBJECTIVE,
+    INFEASIBLE_PENALTY,
     MISSING_RESIDUAL,
     Calibration,
 )
@@ -33,6 +34,16 @@ class Evaluation:
     channel (``series:<column>``): its normalised RMS error."""
     error: str = ""
     wall_time_s: float = math.nan
+    tier: str = ""
+    """The tire template the run used (``fidelity``: the screen's, or the
+    reference's for a confirmation)."""
+    violations: dict[str, float] = field(default_factory=dict)
+    """Per constraint: its distance outside the bounds (0: met)."""
+
+    @property
+    def feasible(self) -> bool:
+        """Finished, and every constraint met."""
+        return self.status == "ok" and not any(self.violations.values())
 
 
 def metric_residuals(
@@ -118,6 +129,14 @@ def score(
         **metric_residuals(calibration, evaluation.metrics),
         **series_residuals(calibration, log),
     }
+    evaluation.violations = {
+        c.name: c.violation(evaluation.metrics.get(c.name))
+        for c in calibration.constraints
+    }
     evaluation.objective = objective(
         calibration, evaluation.residuals, evaluation.values
     )
+    if not evaluation.feasible:
+        evaluation.objective += INFEASIBLE_PENALTY * (
+            1.0 + sum(evaluation.violations.values())
+        )

@@ -1,8 +1,8 @@
 """What a calibration writes::
 
-DIR/history.csv         one row per evaluation: label, kind, status,
-                        objective, the parameters, the target metrics,
-                        the residuals
+DIR/history.csv         one row per evaluation: label, kind, tier,
+                        status, feasible, objective, the parameters, the
+                        target and constraint metrics, the residuals
 DIR/best_scenario.yaml  the base scenario with the best parameters: a
                         ready-to-use scenario file
 DIR/best_terrain.yaml   with aggressive_terrain parameters: the best
@@ -21,7 +21,13 @@ import math
 import numpy as np
 import yaml
 
+from sprayer_drake.calibration.confirm import CONFIRM_PREFIX
 from sprayer_drake.calibration.objective import Evaluation
+from sprayer_drake.calibration.profile import (
+    PROFILE_DELTA_J,
+    accepted,
+    profiles,
+)
 from sprayer_drake.calibration.result import CalibrationResult
 from sprayer_drake.calibration.spec import Calibration
 from sprayer_drake.core.document import Document, FigureEntry, fmt
@@ -44,6 +50,9 @@ def history_csv(
     """``history.csv``: every evaluation, search trials first."""
     params = [p.path for p in calibration.parameters]
     targets = [t.name for t in calibration.metric_targets]
+    targets += [
+        c.name for c in calibration.constraints if c.name not in targets
+    ]
     residuals = sorted({r for e in evaluations for r in e.residuals})
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
@@ -52,7 +61,9 @@ def history_csv(
             "evaluation",
             "label",
             "kind",
+            "tier",
             "status",
+            "feasible",
             "objective",
             *params,
             *targets,
@@ -61,19 +72,14 @@ def history_csv(
         ]
     )
     for i, e in enumerate(evaluations):
-        kind = (
-            "search"
-            if e.label.startswith("trial_")
-            else "polish"
-            if e.label.endswith("_step")
-            else "probe"
-        )
         writer.writerow(
             [
                 i,
                 e.label,
-                kind,
+                evaluation_kind(e),
+                e.tier,
                 e.status,
+                "yes" if e.feasible else "no",
                 _value(e.objective),
                 *(_value(e.values[p]) for p in params),
                 *(_value(e.metrics.get(t)) for t in targets),
@@ -84,8 +90,18 @@ def history_csv(
     return buffer.getvalue().encode()
 
 
+def evaluation_kind(e: Evaluation) -> str:
+    if e.label.startswith(CONFIRM_PREFIX):
+        return "confirm"
+    if e.label.startswith("trial_"):
+        return "search"
+    return "polish" if e.label.endswith("_step") else "probe"
+
+
 def best_scenario_yaml(calibration: Calibration, best: Evaluation) -> str:
-    mapping = calibration.scenario_mapping(best.values)
+    mapping = calibration.scenario_mapping(
+        best.values, best.label.startswith(CONFIRM_PREFIX)
+    )
     header = (
         f"# {calibration.name}: the best of the calibration "
         f"(objective {best.objective:.6g}, {best.label}).\n"
@@ -103,7 +119,10 @@ def best_terrain_yaml(
     ):
         return None
     scenario = scenario_from_dict(
-        calibration.scenario_mapping(best.values), calibration.source
+        calibration.scenario_mapping(
+            best.values, best.label.startswith(CONFIRM_PREFIX)
+        ),
+        calibration.source,
     )
     field = resolved_scenario(scenario)["aggressive_terrain"]
     return (
@@ -192,6 +211,123 @@ def correlation_figure(sens):
     return fig
 
 
+def _confirmed_section(
+    doc: Document, calibration: Calibration, result: CalibrationResult
+) -> None:
+    fid = calibration.fidelity
+    assert fid is not None
+    doc.h(2, "Screened and confirmed")
+    doc.p(
+        f"Every search trial, polish step and probe ran with the regular "
+        f"tires on the {fid.screen} template; the {len(result.confirmed)} "
+        "best distinct feasible ones then ran again on "
+        f"{calibration.reference_tire}, the base scenario's tire. The best "
+        "is the best confirmation. The two objectives are not the same "
+        "function: the difference is the screen's error at that point."
+    )
+    names = [t.name for t in calibration.metric_targets] + [
+        c.name
+        for c in calibration.constraints
+        if c.name not in {t.name for t in calibration.metric_targets}
+    ]
+    rows = []
+    for screened, confirmed in result.confirmed:
+        rows.append(
+            [
+                screened.label,
+                f"{screened.objective:.4g}",
+                f"{confirmed.objective:.4g}"
+                if confirmed.status == "ok"
+                else "failed",
+                "yes" if confirmed.feasible else "no",
+                *(
+                    f"{fmt(screened.metrics.get(n))} → "
+                    f"{fmt(confirmed.metrics.get(n))}"
+                    for n in names
+                ),
+            ]
+        )
+    doc.table(
+        [
+            "evaluation",
+            f"J ({fid.screen})",
+            f"J ({calibration.reference_tire})",
+            "feasible",
+            *(f"{n} (screened → confirmed)" for n in names),
+        ],
+        rows,
+    )
+
+
+def _profile_section(
+    doc: Document,
+    calibration: Calibration,
+    result: CalibrationResult,
+    shown: list,
+) -> None:
+    pool = accepted(calibration, result.evaluations)
+    doc.h(2, "Identifiability from the search")
+    doc.p(
+        "Not a linearisation: over every feasible evaluation of the "
+        f"{calibration.tier()} tier, each parameter's empirical profile (the "
+        "lowest objective in each tenth of its range) and the spread of "
+        f"the accepted set ({len(pool)} evaluations with every target "
+        "within its tolerance). The profile interval spans the tenths "
+        f"within {PROFILE_DELTA_J} of the best objective (chi-square, one "
+        "degree of freedom, 95 %); a sample's profile lies above the true "
+        "one, so the interval is at least this wide. 'open' means it "
+        "reaches that end of the range: the targets do not bound the "
+        "parameter there."
+    )
+    rows = []
+    for profile, p in zip(shown, calibration.parameters):
+        left, right = profile.bounded
+        values = np.array([e.values[p.path] for e in pool])
+        rows.append(
+            [
+                p.path,
+                fmt(result.best.values[p.path]),
+                f"{fmt(profile.interval[0])} … {fmt(profile.interval[1])}",
+                ("bounded" if left else "open")
+                + " / "
+                + ("bounded" if right else "open"),
+                f"{fmt(values.min())} / {fmt(float(np.median(values)))} / "
+                f"{fmt(values.max())}"
+                if len(values)
+                else "",
+            ]
+        )
+    doc.table(
+        [
+            "parameter",
+            "best",
+            "95 % profile interval",
+            "low / high end",
+            "accepted set: min / median / max",
+        ],
+        rows,
+    )
+
+
+def profile_figure(shown: list):
+    n = len(shown)
+    cols = min(3, n)
+    rows = math.ceil(n / cols)
+    fig = new_figure(3.4 * cols, 2.8 * rows, layout="constrained")
+    axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False)).ravel()
+    best = min(float(np.nanmin(p.lowest)) for p in shown)
+    for ax, profile in zip(axes, shown):
+        centres = 0.5 * (profile.edges[:-1] + profile.edges[1:])
+        ax.semilogy(centres, profile.lowest, "o-", ms=3)
+        ax.axhline(best + PROFILE_DELTA_J, color="k", lw=0.8, ls="--")
+        ax.set_xlabel(profile.parameter.split(".", 1)[-1], fontsize=8)
+        ax.set_ylabel("lowest J")
+        ax.grid(True, which="both", alpha=0.3)
+    for ax in axes[n:]:
+        ax.set_visible(False)
+    return fig
+
+
 def report_document(
     calibration: Calibration, result: CalibrationResult
 ) -> tuple[Document, list]:
@@ -243,6 +379,30 @@ def report_document(
         ],
         rows,
     )
+    if calibration.constraints:
+        doc.h(2, "Constraints at the optimum")
+        doc.p(
+            "A candidate must meet these; one that does not is infeasible "
+            "(its objective carries the penalty of the calibration file's "
+            "definition, and it is never the best while a feasible one "
+            f"exists). {sum(e.feasible for e in search)} of {len(search)} "
+            "search trials were feasible."
+        )
+        doc.table(
+            ["constraint", "min", "max", "best run", "met"],
+            [
+                [
+                    c.name,
+                    fmt(c.lo) if math.isfinite(c.lo) else "",
+                    fmt(c.hi) if math.isfinite(c.hi) else "",
+                    fmt(best.metrics.get(c.name)),
+                    "yes" if not best.violations.get(c.name) else "no",
+                ]
+                for c in calibration.constraints
+            ],
+        )
+    if result.confirmed:
+        _confirmed_section(doc, calibration, result)
     doc.h(2, "Parameters")
     prows = []
     for i, p in enumerate(calibration.parameters):
@@ -309,6 +469,18 @@ def report_document(
             f"{min(e.objective for e in search if e.status == 'ok'):.4g}: "
             + "; ".join(words)
             + "."
+        )
+    shown = profiles(calibration, result.evaluations)
+    if shown:
+        _profile_section(doc, calibration, result, shown)
+        figures.append(
+            FigureEntry(
+                "profiles.png",
+                "Empirical profile of each parameter: the lowest objective "
+                "of the feasible evaluations in each tenth of its range "
+                f"(dashed: the best + {PROFILE_DELTA_J}).",
+                png_bytes(profile_figure(shown)),
+            )
         )
     if sens is not None:
         doc.h(2, "Sensitivity and identifiability at the optimum")
@@ -382,15 +554,44 @@ def summary(calibration: Calibration, result: CalibrationResult) -> dict:
         "reused_from_cache": result.reused,
         "best": {
             "label": best.label,
+            "tier": best.tier,
             "objective": best.objective,
+            "feasible": best.feasible,
             "values": best.values,
             "metrics": {
                 t.name: best.metrics.get(t.name)
                 for t in calibration.metric_targets
             },
             "residuals": best.residuals,
+            "violations": best.violations,
+        },
+        "accepted": [
+            e.label for e in accepted(calibration, result.evaluations)
+        ],
+        "profiles": {
+            p.parameter: {
+                "interval": list(p.interval),
+                "bounded": list(p.bounded),
+                "edges": p.edges.tolist(),
+                "lowest": [
+                    None if not np.isfinite(v) else float(v) for v in p.lowest
+                ],
+            }
+            for p in profiles(calibration, result.evaluations)
         },
     }
+    if result.confirmed:
+        out["confirmed"] = [
+            {
+                "screened": s.label,
+                "screened_objective": s.objective,
+                "confirmed": c.label,
+                "confirmed_status": c.status,
+                "confirmed_objective": c.objective,
+                "confirmed_feasible": c.feasible,
+            }
+            for s, c in result.confirmed
+        ]
     if sens is not None:
         out["sensitivity"] = {
             "parameters": sens.parameters,

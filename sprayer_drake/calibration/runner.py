@@ -1,8 +1,9 @@
 """Running a calibration: every evaluation is a study run (local worker
 processes or Dask, the study runner's resume and retry); the search asks
 and tells Optuna (:mod:`.search`), the polish refines its best point
-(:mod:`.refine`), and the central differences at the final best are the
-sensitivities (:mod:`.sensitivity`).
+(:mod:`.refine`), the central differences at the final best are the
+sensitivities (:mod:`.sensitivity`), and with ``fidelity`` the best
+screened evaluations run again on the reference tire (:mod:`.confirm`).
 
 ::
 
@@ -19,6 +20,7 @@ import sys
 import time
 from pathlib import Path
 
+from sprayer_drake.calibration.confirm import best_confirmed, confirm
 from sprayer_drake.calibration.objective import Evaluation, score
 from sprayer_drake.calibration.outputs import write_outputs
 from sprayer_drake.calibration.refine import polish
@@ -62,13 +64,18 @@ class Evaluator:
         self.done: list[Evaluation] = []
         self.simulated = self.reused = 0
 
-    def __call__(self, batch: list[Evaluation]) -> None:
+    def __call__(self, batch: list[Evaluation], confirm: bool = False) -> None:
+        """Run ``batch`` (on the screen's tire with ``fidelity``, unless
+        ``confirm``) and score every evaluation in place."""
         c = self.calibration
         study = study_from_dict(
             {
                 "name": f"{c.name}_evaluations",
                 "runs": [
-                    {"id": e.label, "scenario": c.scenario_mapping(e.values)}
+                    {
+                        "id": e.label,
+                        "scenario": c.scenario_mapping(e.values, confirm),
+                    }
                     for e in batch
                 ],
             },
@@ -89,6 +96,7 @@ class Evaluator:
         self.simulated += result.count("done") + len(result.failed)
         self.reused += result.count("cached")
         for e in batch:
+            e.tier = c.tier(confirm)
             saved = SavedRun.read(e.label, run_dir(self.folder, e.label))
             outcome = result.outcomes[e.label]
             e.wall_time_s = outcome.wall_time_s or math.nan
@@ -167,14 +175,21 @@ def run_calibration(
         )
     searched = min(ok, key=lambda e: (e.objective, e.label))
     best, polished, prefix = polish(calibration, searched, evaluator)
+    sens = sensitivity(calibration, best, polished, prefix)
+    screened = evaluations + polished
+    pairs: list = []
+    if calibration.fidelity is not None:
+        pairs = confirm(calibration, screened, evaluator)
+        best = best_confirmed(pairs) or best
     result = CalibrationResult(
         out,
-        evaluations + polished,
+        screened + [c for _, c in pairs],
         best,
-        sensitivity(calibration, best, polished, prefix),
+        sens,
         time.perf_counter() - started,
         evaluator.simulated,
         evaluator.reused,
+        confirmed=pairs,
     )
     write_outputs(calibration, result)
     return result

@@ -20,6 +20,11 @@ which bounds, against which targets.
         file: measured.csv         # CSV or Parquet with time_s, relative
         channels: {stroke_FR_mm: fr_stroke}   #   to this file
         weight: 1.0
+    constraints:                   # optional: metric bounds a candidate
+      extension_stop_episodes_FR: {min: 2, max: 2}   # must meet
+    fidelity:                      # optional: screen on a fast tire
+      screen: radial_spring        #   template, then run the best
+      confirm: 5                   #   `confirm` again on the base's tire
     regularisation: 0.01           # pull toward the nominal values
     optimizer: {sampler: tpe, trials: 48, batch: 2, seed: 0}
     sensitivity: {step: 0.05, refine: 2}   # central differences at the
@@ -36,6 +41,21 @@ with a metric the run does not produce counted as
 :data:`FAILED_OBJECTIVE` (recorded, never dropped). A log-scale parameter's
 distance is measured in log space.
 
+A constraint is a statement a candidate must meet, not a number to come
+near (an integer count such as the stop episodes is one: as a residual it
+makes the objective a staircase). An evaluation that breaks one is
+*infeasible*: its objective is J + :data:`INFEASIBLE_PENALTY` (1 + the sum
+of the distances outside the bounds, in the metric's units), so every
+feasible evaluation ranks before every infeasible one, and the sampler
+still sees which infeasible ones were nearer.
+
+With ``fidelity``, every search trial, polish step and probe runs with the
+regular tires on the ``screen`` template (``tire: {model: <screen>}``);
+then the ``confirm`` best distinct feasible evaluations run again on the
+base scenario's own tire (by default the hydroelastic reference), and the
+calibration's best is the best *confirmed* one. The run cache keys on the
+resolved scenario, so on the tire template too.
+
 :func:`load_calibration` checks everything (every parameter path and
 bound, every target's metric name, the measured file and its columns)
 before anything runs or is written; a fault is a one-line
@@ -45,6 +65,7 @@ before anything runs or is written; a fault is a one-line
 from __future__ import annotations
 
 import copy
+import itertools
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -64,6 +85,7 @@ from sprayer_drake.core.errors import (
 )
 from sprayer_drake.core.paths import file_or_shipped
 from sprayer_drake.core.yaml_io import read_yaml_file
+from sprayer_drake.machine.tires import TIRE_TEMPLATES
 from sprayer_drake.scenario.load import scenario_from_dict
 from sprayer_drake.scenario.terrain import (
     check_terrain_covers,
@@ -83,6 +105,8 @@ CALIBRATION_KEYS = (
     "optimizer",
     "sensitivity",
     "max_run_wall_s",
+    "constraints",
+    "fidelity",
 )
 PARAMETER_KEYS = ("min", "max", "nominal", "scale")
 TARGET_KEYS = ("metrics", "series")
@@ -91,6 +115,12 @@ SERIES_KEYS = ("file", "channels", "weight")
 OPTIMIZER_KEYS = ("sampler", "trials", "batch", "seed", "startup_trials")
 SAMPLERS = ("tpe", "cmaes")
 SENSITIVITY_KEYS = ("step", "refine")
+CONSTRAINT_KEYS = ("min", "max")
+FIDELITY_KEYS = ("screen", "confirm")
+INFEASIBLE_PENALTY = 1.0e3
+"""Added to the objective of an evaluation that breaks a constraint,
+times (1 + its distance outside the bounds): above any feasible run's J,
+below a failed run's."""
 MISSING_RESIDUAL = 10.0
 """A target metric the run does not produce counts as this many
 tolerances off (e.g. a third hard-stop episode that never happens)."""
@@ -134,6 +164,35 @@ class MetricTarget:
     tolerance: float
 
 
+@dataclass(frozen=True)
+class Constraint:
+    """A metric a candidate must keep within [lo, hi] (either may be
+    open: -inf / inf)."""
+
+    name: str
+    lo: float
+    hi: float
+
+    def violation(self, value) -> float:
+        """How far ``value`` lies outside the bounds (0: within; a metric
+        the run did not produce: 1)."""
+        if value is None or not math.isfinite(float(value)):
+            return 1.0
+        value = float(value)
+        return max(self.lo - value, value - self.hi, 0.0)
+
+
+@dataclass(frozen=True)
+class Fidelity:
+    """Screen on a fast tire template, confirm the best on the base's."""
+
+    screen: str
+    """The tire template every screened evaluation runs on."""
+    confirm: int
+    """How many of the best distinct feasible evaluations run again on
+    the base scenario's tire."""
+
+
 @dataclass
 class SeriesTarget:
     path: Path
@@ -168,15 +227,38 @@ class Calibration:
     refine_iterations: int = 2
     """Levenberg-Marquardt polish steps after the search (0: none; the
     sensitivities at the best point are computed either way)."""
+    constraints: list[Constraint] = field(default_factory=list)
+    fidelity: Fidelity | None = None
 
-    def scenario_mapping(self, values: dict[str, float]) -> dict:
-        """The base scenario with ``values`` (path -> value) set."""
+    @property
+    def reference_tire(self) -> str:
+        """The tire template of the base scenario (what a confirmation,
+        and every evaluation without ``fidelity``, runs on)."""
+        tire = self.base.get("tire")
+        if isinstance(tire, dict) and "model" in tire:
+            return str(tire["model"])
+        return "hydroelastic"
+
+    def tier(self, confirm: bool = False) -> str:
+        """The tire template an evaluation runs on: the screen's, unless
+        ``confirm`` or the calibration has no ``fidelity``."""
+        if self.fidelity is None or confirm:
+            return self.reference_tire
+        return self.fidelity.screen
+
+    def scenario_mapping(
+        self, values: dict[str, float], confirm: bool = False
+    ) -> dict:
+        """The base scenario with ``values`` (path -> value) set, its
+        regular tires on :meth:`tier`."""
         data = copy.deepcopy(self.base)
         for p in self.parameters:
             value = values[p.path]
             set_path(
                 data, p.path, int(round(value)) if p.integer else float(value)
             )
+        if self.fidelity is not None and not confirm:
+            data["tire"] = {"model": self.fidelity.screen}
         return data
 
     @property
@@ -320,6 +402,55 @@ def _metric_targets(data: Any, fail) -> list[MetricTarget]:
     return out
 
 
+def _constraints(data: Any, fail) -> list[Constraint]:
+    if data is None:
+        return []
+    if not isinstance(data, dict):
+        fail(
+            f"expected a mapping of metric name -> {{min, max}}, got "
+            f"{type_name(data)}",
+            "constraints",
+        )
+    known = metric_names()
+    out = []
+    for name, spec in data.items():
+        where = f"constraints.{name}"
+        if not known(str(name)):
+            fail("names no metric (see docs/schema.md, 'Metrics')", where)
+        require_mapping(spec, CONSTRAINT_KEYS, fail, where, "{min, max}")
+        if not spec:
+            fail("give min, max or both", where)
+        lo = (
+            _number(spec["min"], fail, f"{where}.min")
+            if "min" in spec
+            else -math.inf
+        )
+        hi = (
+            _number(spec["max"], fail, f"{where}.max")
+            if "max" in spec
+            else math.inf
+        )
+        if lo > hi:
+            fail(f"empty bounds: min ({lo:g}) is above max ({hi:g})", where)
+        out.append(Constraint(str(name), lo, hi))
+    return out
+
+
+def _fidelity(data: Any, fail) -> Fidelity | None:
+    if data is None:
+        return None
+    require_mapping(data, FIDELITY_KEYS, fail, "fidelity", "{screen, confirm}")
+    screen = data.get("screen")
+    if screen not in TIRE_TEMPLATES:
+        fail(
+            f"expected a tire template ({', '.join(TIRE_TEMPLATES)}), got "
+            f"{brief(screen)}",
+            "fidelity.screen",
+        )
+    confirm = _whole(data.get("confirm", 5), fail, "fidelity.confirm", 1)
+    return Fidelity(str(screen), confirm)
+
+
 def _series(data: Any, folder: Path, fail) -> SeriesTarget | None:
     if data is None:
         return None
@@ -457,6 +588,8 @@ def calibration_from_dict(
     budget = data.get("max_run_wall_s")
     if budget is not None:
         budget = _number(budget, fail, "max_run_wall_s", positive=True)
+    constraints = _constraints(data.get("constraints"), fail)
+    fidelity = _fidelity(data.get("fidelity"), fail)
     calibration = Calibration(
         name=name,
         source=source,
@@ -474,17 +607,28 @@ def calibration_from_dict(
         sensitivity_step=step,
         refine_iterations=refine,
         max_run_wall_s=budget,
+        constraints=constraints,
+        fidelity=fidelity,
     )
+    if fidelity is not None and fidelity.screen == calibration.reference_tire:
+        fail(
+            f"screens on {fidelity.screen}, the tire the base scenario "
+            "confirms on: choose a faster template, or drop fidelity",
+            "fidelity.screen",
+        )
     # the scenario at the nominal values and at both corners of the bounds
     # must be valid: a fault now, not after an hour of evaluations
-    for label, values in (
-        ("nominal", calibration.nominal),
-        ("min", {p.path: p.lo for p in parameters}),
-        ("max", {p.path: p.hi for p in parameters}),
+    for (label, values), confirm in itertools.product(
+        (
+            ("nominal", calibration.nominal),
+            ("min", {p.path: p.lo for p in parameters}),
+            ("max", {p.path: p.hi for p in parameters}),
+        ),
+        (False, True) if fidelity is not None else (False,),
     ):
         try:
             scenario = scenario_from_dict(
-                calibration.scenario_mapping(values), source
+                calibration.scenario_mapping(values, confirm), source
             )
             check_terrain_covers(scenario, scenario_terrain(scenario))
         except InputError as exc:

@@ -1,0 +1,122 @@
+"""Identifiability from the whole search, not from one linearisation:
+
+- the **empirical profile** of each parameter: its range cut into
+  :data:`PROFILE_BINS` bins, and in each the lowest objective of any
+  feasible evaluation whose value falls in it. Reading J as a chi-square
+  (residuals in tolerances, a tolerance taken as one standard deviation),
+  the bins within :data:`PROFILE_DELTA_J` of the best form the parameter's
+  95 % profile interval. It is drawn from a sample, so each bin's value is
+  an upper bound of the true profile there and the interval a lower bound
+  of its width: a bin the search never visited well can only look worse
+  than it is.
+- the **accepted set**: the feasible evaluations whose every metric
+  residual is within one tolerance. Its spread per parameter is the
+  multi-start answer to "how well do the targets pin this down", and the
+  set is the pool a prediction ensemble draws from.
+
+Only evaluations of one tier are pooled (the screen's with ``fidelity``):
+the two tiers' objectives are not the same function.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from sprayer_drake.calibration.confirm import CONFIRM_PREFIX
+from sprayer_drake.calibration.objective import Evaluation
+from sprayer_drake.calibration.spec import Calibration
+
+PROFILE_BINS = 10
+PROFILE_DELTA_J = 3.84
+"""chi-square(1) at 95 %: the profile interval's height above the best."""
+
+
+@dataclass
+class Profile:
+    parameter: str
+    edges: np.ndarray
+    """PROFILE_BINS + 1 bin edges across the bounds (log-spaced for a
+    log-scale parameter)."""
+    lowest: np.ndarray
+    """The lowest J in each bin (nan: no feasible evaluation there)."""
+    interval: tuple[float, float]
+    """The span of the bins within PROFILE_DELTA_J of the best."""
+
+    @property
+    def bounded(self) -> tuple[bool, bool]:
+        """Whether the interval stops short of each end of the range (a
+        bin above the threshold lies beyond it)."""
+        inside = np.isfinite(self.lowest) & (
+            self.lowest <= np.nanmin(self.lowest) + PROFILE_DELTA_J
+        )
+        idx = np.flatnonzero(inside)
+        return bool(idx[0] > 0), bool(idx[-1] < len(self.lowest) - 1)
+
+
+def pooled(
+    calibration: Calibration, evaluations: list[Evaluation]
+) -> list[Evaluation]:
+    """The feasible evaluations of the calibration's screening tier."""
+    tier = calibration.tier()
+    return [
+        e
+        for e in evaluations
+        if e.feasible
+        and e.tier == tier
+        and not e.label.startswith(CONFIRM_PREFIX)
+        and math.isfinite(e.objective)
+    ]
+
+
+def profiles(
+    calibration: Calibration, evaluations: list[Evaluation]
+) -> list[Profile]:
+    pool = pooled(calibration, evaluations)
+    if not pool:
+        return []
+    best = min(e.objective for e in pool)
+    out = []
+    for p in calibration.parameters:
+        units = np.array([p.unit(e.values[p.path]) for e in pool])
+        j = np.array([e.objective for e in pool])
+        index = np.clip(
+            (units * PROFILE_BINS).astype(int), 0, PROFILE_BINS - 1
+        )
+        lowest = np.full(PROFILE_BINS, np.nan)
+        for b in range(PROFILE_BINS):
+            if np.any(index == b):
+                lowest[b] = j[index == b].min()
+        edges = np.array(
+            [p.value(u) for u in np.linspace(0.0, 1.0, PROFILE_BINS + 1)]
+        )
+        inside = np.flatnonzero(
+            np.isfinite(lowest) & (lowest <= best + PROFILE_DELTA_J)
+        )
+        out.append(
+            Profile(
+                p.path,
+                edges,
+                lowest,
+                (float(edges[inside[0]]), float(edges[inside[-1] + 1])),
+            )
+        )
+    return out
+
+
+def accepted(
+    calibration: Calibration, evaluations: list[Evaluation]
+) -> list[Evaluation]:
+    """The pooled evaluations with every metric residual within one
+    tolerance, best first."""
+    names = [t.name for t in calibration.metric_targets]
+    return sorted(
+        (
+            e
+            for e in pooled(calibration, evaluations)
+            if all(abs(e.residuals.get(n, math.inf)) <= 1.0 for n in names)
+        ),
+        key=lambda e: (e.objective, e.label),
+    )
