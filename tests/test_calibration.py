@@ -272,6 +272,35 @@ def test_a_second_calibration_into_the_same_folder_needs_resume(recovered):
             "optimizer.sampler: must be one of tpe, cmaes",
         ),
         ({"colour": "red"}, "colour: unknown field"),
+        (
+            {"fidelity": {"screen": "brush"}},
+            "fidelity.screen: expected a tire template (hydroelastic, "
+            "radial_spring), got 'brush'",
+        ),
+        (
+            {"fidelity": {"screen": "hydroelastic"}},
+            "fidelity.screen: screens on hydroelastic, the tire the base",
+        ),
+        (
+            {"fidelity": {"screen": "radial_spring", "confirm": 0}},
+            "fidelity.confirm: expected a whole number >= 1",
+        ),
+        (
+            {"constraints": {"stop_episodes": {"max": 2}}},
+            "constraints.stop_episodes: names no metric",
+        ),
+        (
+            {
+                "constraints": {
+                    "extension_stop_episodes_FR": {"min": 3, "max": 2}
+                }
+            },
+            "constraints.extension_stop_episodes_FR: empty bounds",
+        ),
+        (
+            {"constraints": {"extension_stop_episodes_FR": {}}},
+            "constraints.extension_stop_episodes_FR: give min, max or both",
+        ),
     ],
 )
 def test_bad_calibration_is_one_line_naming_the_field(tmp_path, change, words):
@@ -303,3 +332,53 @@ def test_bad_calibration_exits_2_and_writes_nothing(tmp_path):
         "(see docs/schema.md, 'Metrics')\n"
     )
     assert not out.exists()
+
+
+def test_screened_calibration_confirms_its_best_on_the_reference_tire(
+    targets, tmp_path
+):
+    """fidelity: every search trial runs on the radial-spring tire, the
+    best two distinct feasible ones again on the hydroelastic tire; the
+    best is a confirmation, and best_scenario.yaml is on the reference."""
+    path = calibration_file(
+        tmp_path,
+        targets,
+        fidelity={"screen": "radial_spring", "confirm": 2},
+        constraints={"extension_stop_episodes_FR": {"max": 0}},
+        optimizer={"trials": 4, "batch": 4, "seed": 1, "startup_trials": 4},
+        sensitivity={"step": 0.05, "refine": 0},
+    )
+    out = tmp_path / "out"
+    result = run_cli(
+        "calibrate",
+        str(path),
+        "--out",
+        str(out),
+        "--workers",
+        "2",
+        "--no-progress",
+    )
+    assert result.returncode == 0, result.stderr
+    history = pd.read_csv(out / "history.csv")
+    screened = history[history["kind"] != "confirm"]
+    confirmed = history[history["kind"] == "confirm"]
+    assert (screened["tier"] == "radial_spring").all()
+    assert len(confirmed) == 2 and (confirmed["tier"] == "hydroelastic").all()
+    # the confirmations are the two best screened evaluations, run again
+    best_two = screened.sort_values("objective")["label"].head(2)
+    assert sorted(confirmed["label"]) == sorted("confirm_" + best_two)
+    runs = out / "evaluations" / "runs"
+    for label in confirmed["label"]:
+        run = yaml.safe_load((runs / label / "run.json").read_text())
+        assert run["scenario"]["tire"]["model"] == "hydroelastic"
+    first = yaml.safe_load((runs / "trial_0000" / "run.json").read_text())
+    assert first["scenario"]["tire"]["model"] == "radial_spring"
+    summary = yaml.safe_load((out / "calibration.json").read_text())
+    assert summary["best"]["label"].startswith("confirm_")
+    assert summary["best"]["tier"] == "hydroelastic"
+    best = yaml.safe_load((out / "best_scenario.yaml").read_text())
+    assert "tire" not in best  # the base's own (reference) tire
+    report = (out / "report.md").read_text()
+    assert "Screened and confirmed" in report
+    assert "Identifiability from the search" in report
+    assert (out / "figures" / "profiles.png").is_file()

@@ -7,6 +7,9 @@ DIR/best_scenario.yaml  the base scenario with the best parameters: a
                         ready-to-use scenario file
 DIR/best_terrain.yaml   with aggressive_terrain parameters: the best
                         field as a terrain file (kind: aggressive)
+DIR/accepted.csv        the accepted set (every target within its
+                        tolerance, feasible), best first: ``member`` and
+                        the parameters, a study's ensemble members file
 DIR/calibration.json    the best values, residuals, sensitivities
 DIR/report.html, report.md, figures/*.png
 """
@@ -87,6 +90,20 @@ def history_csv(
                 e.error,
             ]
         )
+    return buffer.getvalue().encode()
+
+
+def accepted_csv(
+    calibration: Calibration, evaluations: list[Evaluation]
+) -> bytes:
+    """``accepted.csv``: the accepted set as an ensemble members file
+    (:mod:`sprayer_drake.study.ensemble`), best first."""
+    params = [p.path for p in calibration.parameters]
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(["member", *params])
+    for e in accepted(calibration, evaluations):
+        writer.writerow([e.label, *(_value(e.values[p]) for p in params)])
     return buffer.getvalue().encode()
 
 
@@ -536,6 +553,8 @@ def report_document(
             "history.csv: every evaluation",
             "best_scenario.yaml: the best scenario",
             "calibration.json: the numbers of this report",
+            "accepted.csv: the accepted set, best first (a study's "
+            "ensemble members file)",
             "evaluations/runs/<label>/: every run",
         ]
     )
@@ -620,6 +639,9 @@ def write_outputs(calibration: Calibration, result: CalibrationResult) -> None:
     atomic_write_bytes(
         out / "best_scenario.yaml",
         best_scenario_yaml(calibration, result.best).encode(),
+    )
+    atomic_write_bytes(
+        out / "accepted.csv", accepted_csv(calibration, result.evaluations)
     )
     terrain = best_terrain_yaml(calibration, result.best)
     if terrain is not None:

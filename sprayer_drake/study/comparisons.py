@@ -185,7 +185,7 @@ def parse_comparisons(
             [
                 (r.id, resolved_scenario(r.scenario))
                 for r in runs
-                if r.sweep_values is None
+                if r.sweep_values is None and r.ensemble_member is None
             ]
         )
     return comparisons, inferred

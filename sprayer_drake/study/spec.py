@@ -29,7 +29,9 @@ with the baseline run whose resolved scenario differs from it only in
 terrain and speed).
 
 A ``sweep`` mapping generates more runs from parameters to vary (a grid, a
-list, a Sobol' or Latin-hypercube design): see :mod:`.sweep`.
+list, a Sobol' or Latin-hypercube design): see :mod:`.sweep`. An
+``ensemble`` mapping generates a baseline -> variant pair per member of a
+parameter set file: see :mod:`.ensemble`.
 
 :func:`sprayer_drake.study.runner.run_study` runs them. A study shipped
 with the package is also found by its name (``paper_2023``, ``smoke``):
@@ -71,6 +73,7 @@ from sprayer_drake.study.comparisons import (
     parse_crosscheck,
     parse_retained,
 )
+from sprayer_drake.study.ensemble import Ensemble, parse_ensemble
 from sprayer_drake.study.sweep import parse_sweep, point_mapping
 from sprayer_drake.study.validation import ValidationEntry, parse_validation
 from sprayer_drake.suspension.variants import variant_class
@@ -88,6 +91,7 @@ STUDY_KEYS = (
     "validation",
     "retained",
     "max_run_wall_s",
+    "ensemble",
 )
 RUN_KEYS = ("id", "scenario", "description")
 RUN_ID_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")
@@ -110,6 +114,8 @@ class StudyRun:
     description: str = ""
     sweep_values: dict | None = None
     """For a sweep point: its values by dotted scenario path."""
+    ensemble_member: str | None = None
+    """For an ensemble run: its member's name."""
 
 
 @dataclass
@@ -139,6 +145,8 @@ class Study:
     validation: list[ValidationEntry] = field(default_factory=list)
     """Runs validated against reference time series (the report's
     Validation section)."""
+    ensemble: Ensemble | None = None
+    """The ensemble (:mod:`.ensemble`), if the study has one."""
 
     def run(self, run_id: str) -> StudyRun:
         for r in self.runs:
@@ -173,6 +181,9 @@ class Study:
                 for r in self.runs
             ],
             "sweep": self.sweep.to_dict() if self.sweep is not None else None,
+            "ensemble": (
+                self.ensemble.to_dict() if self.ensemble is not None else None
+            ),
             "comparisons": [
                 {"baseline": c.baseline, "variant": c.variant}
                 for c in self.comparisons
@@ -286,17 +297,40 @@ def study_from_dict(
         )
 
     has_sweep = data.get("sweep") is not None
+    has_ensemble = data.get("ensemble") is not None
     seen: dict[str, tuple[str, str]] = {}  # casefolded id -> (where, id)
     runs = _parse_runs(
-        data.get("runs"), has_sweep, defaults, seen, source, fail
+        data.get("runs"),
+        has_sweep or has_ensemble,
+        defaults,
+        seen,
+        source,
+        fail,
     )
     sweep = None
     if has_sweep:
         sweep = _sweep_runs(data["sweep"], defaults, runs, seen, source, fail)
+    ensemble = None
+    if has_ensemble:
+        ensemble = parse_ensemble(
+            data["ensemble"], folder, fail, RUN_ID_PATTERN
+        )
+        _ensemble_runs(ensemble, defaults, runs, seen, source, fail)
     _check_terrains(runs, fail)
     comparisons, inferred = parse_comparisons(
         data.get("comparisons"), runs, fail
     )
+    if ensemble is not None:
+        comparisons += [
+            Comparison(*ensemble.run_ids(m)) for m in ensemble.members
+        ]
+        ids = [r.id for r in runs]
+        for key, run_id in ensemble.paper.items():
+            if run_id not in ids:
+                fail(
+                    f"{brief(run_id)} is not a run id of the study",
+                    f"ensemble.paper.{key}",
+                )
     paper = _parse_paper(data.get("paper") or {}, runs, fail)
     replay = data.get("replay", False)
     if not isinstance(replay, bool):
@@ -342,6 +376,7 @@ def study_from_dict(
         sweep=sweep,
         validation=validation,
         max_run_wall_s=budget,
+        ensemble=ensemble,
     )
 
 
@@ -429,6 +464,54 @@ def _parse_runs(
     return runs
 
 
+def _ensemble_runs(
+    ensemble: Ensemble,
+    defaults: dict,
+    runs: list[StudyRun],
+    seen: dict,
+    source: str,
+    fail,
+) -> None:
+    """Append each member's baseline and variant run to ``runs``, every
+    scenario validated now (a fault names the member)."""
+    for member in ensemble.members:
+        given = ensemble.baseline_mapping(member)
+        pair = (given, deep_merge(given, ensemble.variant))
+        for run_id, mapping in zip(ensemble.run_ids(member), pair):
+            folded = run_id.casefold()
+            if not RUN_ID_PATTERN.match(run_id) or folded in seen:
+                fail(
+                    f"member {member.name!r} gives the run id "
+                    f"{brief(run_id)}: "
+                    + (
+                        f"already used by {seen[folded][0]}"
+                        if folded in seen
+                        else "not a safe folder name (at most 64 characters)"
+                    ),
+                    "ensemble.members",
+                )
+            seen[folded] = (f"ensemble member {member.name}", run_id)
+            merged = deep_merge(defaults, mapping)
+            try:
+                scenario = scenario_from_dict(copy.deepcopy(merged), source)
+            except InputError as exc:
+                raise InputError(
+                    f"member {member.name}: {exc.detail}",
+                    source=source,
+                    field=f"ensemble ({exc.field or 'scenario'})",
+                ) from None
+            runs.append(
+                StudyRun(
+                    run_id,
+                    scenario,
+                    merged,
+                    mapping,
+                    f"ensemble member {member.name}",
+                    ensemble_member=member.name,
+                )
+            )
+
+
 def _check_terrains(runs: list[StudyRun], fail) -> None:
     """Every run's terrain loads and covers its path (each terrain loaded
     once): a fault now, not in a worker after the others have run."""
@@ -437,7 +520,11 @@ def _check_terrains(runs: list[StudyRun], fail) -> None:
         s = run.scenario
         key = (s.terrain, dataclasses.astuple(s.aggressive_terrain))
         where = (
-            "sweep" if run.sweep_values is not None else f"runs[{i}]"
+            "sweep"
+            if run.sweep_values is not None
+            else "ensemble"
+            if run.ensemble_member is not None
+            else f"runs[{i}]"
         ) + ".scenario.terrain"
         try:
             if key not in loaded:

@@ -39,6 +39,10 @@ from sprayer_drake.study.report.boom_contact import write_boom_contact
 from sprayer_drake.study.report.comfort import write_comfort
 from sprayer_drake.study.report.context import ReportContext
 from sprayer_drake.study.report.coverage import write_coverage
+from sprayer_drake.study.report.ensemble import (
+    ensemble_run_ids,
+    write_ensemble,
+)
 from sprayer_drake.study.report.figures import build_figures
 from sprayer_drake.study.report.header import write_definition, write_header
 from sprayer_drake.study.report.numbers import CLOSE_PCT
@@ -55,9 +59,11 @@ def write_report(out_dir: str | Path) -> dict[str, Path]:
     ``figures``). InputError if OUT holds no runs."""
     out = Path(out_dir)
     study, runs = load_saved(out)
-    ctx = ReportContext(out, study, runs)
+    members = ensemble_run_ids(study)
+    ctx = ReportContext(out, study, [r for r in runs if r.id not in members])
     write_header(ctx)
     write_table3(ctx)
+    write_ensemble(ctx, [r for r in runs if r.id in members])
     write_boom_contact(ctx)
     write_coverage(ctx)
     write_comfort(ctx)
