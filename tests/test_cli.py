@@ -130,6 +130,12 @@ def test_bad_input_exits_2_with_one_line(tmp_path, args, words):
         ("dampnig: 3\n", "dampnig: unknown field"),
         ("hard_stop: {stiffness_N_m: -1.0e+6}\n", "hard_stop.stiffness_N_m"),
         ("model_url: nowhere/sprayer.sdf\n", "SDF model file does not exist"),
+        ("tire: {model: brush}\n", "tire.model"),
+        ("tire: {model: radial_spring, spokes: 1}\n", "tire.spokes"),
+        (
+            "optimization: {tire: {model: radial_spring, friction: -1}}\n",
+            "optimization.tire.friction",
+        ),
     ],
 )
 def test_bad_scenario_file_exits_2(tmp_path, yaml_text, words):
@@ -141,7 +147,7 @@ def test_bad_scenario_file_exits_2(tmp_path, yaml_text, words):
     )
     assert result.returncode == 2
     assert result.stderr.startswith(f"sprayer-drake: error: {scenario}: ")
-    assert words in result.stderr
+    assert words in result.stderr and result.stderr.count("\n") == 1
     assert not out.exists()
 
 
