@@ -124,3 +124,35 @@ def test_the_empirical_profile_brackets_a_known_optimum():
         for e in pool
     )
     assert "confirm_x" not in {e.label for e in pool}
+
+
+def test_a_locked_or_damaged_database_is_refused_in_one_line(
+    tmp_path, monkeypatch
+):
+    """Another process holding optuna.db is waited for (a bounded time),
+    then refused; a damaged file is refused; neither is a traceback from
+    the database layer."""
+    import sqlite3
+
+    from sprayer_drake.calibration import search
+    from sprayer_drake.core.errors import InputError
+
+    c = calibration()
+    monkeypatch.setattr(search, "DB_TIMEOUT_S", 0.3)
+    search.open_study(c, tmp_path, resume=False)
+    holder = sqlite3.connect(tmp_path / "optuna.db")
+    holder.execute("BEGIN EXCLUSIVE")
+    try:
+        with pytest.raises(InputError) as info:
+            search.open_study(c, tmp_path, resume=True)
+    finally:
+        holder.close()
+    message = str(info.value)
+    assert message.startswith(f"{tmp_path / 'optuna.db'}: is locked")
+    assert "\n" not in message
+    # released: it opens again, its trials intact
+    assert len(search.open_study(c, tmp_path, resume=True).trials) == 1
+    (tmp_path / "optuna.db").write_bytes(b"not a database" * 100)
+    with pytest.raises(InputError) as info:
+        search.open_study(c, tmp_path, resume=True)
+    assert "is damaged" in str(info.value) and "\n" not in str(info.value)

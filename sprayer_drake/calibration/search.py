@@ -20,9 +20,15 @@ from collections.abc import Callable
 from pathlib import Path
 
 import optuna
+import sqlalchemy.exc
 
 from sprayer_drake.calibration.objective import Evaluation
 from sprayer_drake.calibration.spec import Calibration
+from sprayer_drake.core.errors import InputError
+
+DB_TIMEOUT_S = 30.0
+"""How long a calibration waits for ``optuna.db`` while another process
+holds it locked, before it refuses [s]."""
 
 Evaluate = Callable[[list[Evaluation]], None]
 """Fills each evaluation's status, metrics and objective (one batch)."""
@@ -81,15 +87,35 @@ def open_study(
     if path.exists() and not resume:
         path.unlink()
     out.mkdir(parents=True, exist_ok=True)
-    study = optuna.create_study(
-        study_name=calibration.name,
-        storage=f"sqlite:///{path}",
-        direction="minimize",
-        load_if_exists=True,
-        sampler=sampler_for(calibration, 0),
-    )
-    if not study.get_trials(deepcopy=False):
-        study.enqueue_trial(calibration.nominal)
+    try:
+        storage = optuna.storages.RDBStorage(
+            f"sqlite:///{path}",
+            engine_kwargs={"connect_args": {"timeout": DB_TIMEOUT_S}},
+        )
+        study = optuna.create_study(
+            study_name=calibration.name,
+            storage=storage,
+            direction="minimize",
+            load_if_exists=True,
+            sampler=sampler_for(calibration, 0),
+        )
+        if not study.get_trials(deepcopy=False):
+            study.enqueue_trial(calibration.nominal)
+    except sqlalchemy.exc.OperationalError as exc:
+        if "locked" not in str(exc):
+            raise
+        raise InputError(
+            f"is locked by another process (waited {DB_TIMEOUT_S:g} s): "
+            "is another calibration running into this folder?",
+            source=str(path),
+        ) from None
+    except sqlalchemy.exc.DatabaseError:
+        raise InputError(
+            "is damaged (not an SQLite database Optuna can read): move it "
+            "away and calibrate into another --out; the finished runs "
+            "under evaluations/runs are reused from the run cache",
+            source=str(path),
+        ) from None
     return study
 
 
