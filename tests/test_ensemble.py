@@ -21,15 +21,14 @@ runs:
     scenario: {suspension: baseline}
   - id: optimized_flat
     scenario: {suspension: optimized}
-paper:
-  baseline_flat: {max_tire_load_N: 40000, rms_accel_comfort_m_s2: 1.0}
-  optimized_flat: {max_tire_load_N: 44000, rms_accel_comfort_m_s2: 0.5}
 ensemble:
   id: ens
   members: members.csv
   baseline: {suspension: baseline}
   variant: {suspension: optimized}
-  paper: {baseline: baseline_flat, variant: optimized_flat}
+  paper:
+    baseline: {max_tire_load_N: 40000, rms_accel_comfort_m_s2: 1.0}
+    variant: {max_tire_load_N: 44000, rms_accel_comfort_m_s2: 0.5}
 """
 
 
@@ -92,8 +91,9 @@ def test_the_ensemble_expands_into_pairs_of_validated_runs(tmp_path):
         ),
         (
             MEMBERS,
-            ("variant: optimized_flat}", "variant: optimised_flat}"),
-            "ensemble.paper.variant: 'optimised_flat' is not a run id",
+            ("rms_accel_comfort_m_s2: 0.5}", "rms_accel_comfort_m_s2: x}"),
+            "ensemble.paper.variant.rms_accel_comfort_m_s2: expected a "
+            "finite number, got 'x'",
         ),
         (MEMBERS, ("  id: ens\n", "  id: ens\n  size: 9\n"), "ensemble.size"),
         (MEMBERS, ("  id: ens\n", "  id: ens\n  colour: red\n"), "colour"),
@@ -150,6 +150,7 @@ def test_the_report_writes_ensemble_csv_and_its_summary(tmp_path):
     assert "The prediction as an ensemble" in report
     load = table[table["metric"] == "max_tire_load_N"]["change_pct"]
     assert f"{load.median():+.1f} %" in report
+    assert "+10.0 %" in report  # the paper's change, from its values
     # the members stay out of the per-run sections: one Table 3
     assert "ens_m0_baseline" not in report.split("The prediction as")[0]
     assert not math.isnan(load.iloc[0])

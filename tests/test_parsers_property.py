@@ -236,3 +236,87 @@ def test_heightmap_parser(tmp_path_factory, content):
 def test_terrain_specs_still_load(spec):
     """(The property tests above must not pass by refusing everything.)"""
     assert load_terrain(spec).extent.x_max > 100
+
+
+def numeric_fields(schema=Scenario, default=None, prefix=""):
+    """Every number the scenario schema declares, as (dotted path, type):
+    walked from the dataclasses, a model-chosen block (``tire``) through
+    its default model, so a field added tomorrow is covered."""
+    import typing
+
+    from sprayer_drake.core.schema import is_model_choice
+
+    default = schema() if default is None else default
+    hints = typing.get_type_hints(schema)
+    for f in dataclasses.fields(schema):
+        tp, value = hints.get(f.name, f.type), getattr(default, f.name)
+        if is_model_choice(tp):
+            tp = type(value)
+        if dataclasses.is_dataclass(value):
+            yield from numeric_fields(type(value), value, f"{prefix}{f.name}.")
+        elif tp in (float, int):
+            yield f"{prefix}{f.name}", tp
+
+
+NUMERIC_FIELDS = sorted(numeric_fields())
+
+
+def nested(path: str, value) -> dict:
+    data: dict = {}
+    node = data
+    *parents, leaf = path.split(".")
+    for name in parents:
+        node = node.setdefault(name, {})
+    node[leaf] = value
+    return data
+
+
+def _reads_as_number(text: str) -> bool:
+    """A string Python reads as a number: accepted on purpose, since
+    PyYAML reads ``1e6`` (no dot) as the string '1e6'."""
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def test_the_schema_walk_finds_the_numbers():
+    paths = dict(NUMERIC_FIELDS)
+    assert len(paths) > 100
+    assert paths["duration_s"] is float and paths["sensors.noise_seed"] is int
+    assert "tire.resolution_hint_m" in paths  # through the default model
+
+
+@BOUNDED
+@given(
+    st.sampled_from([p for p, _ in NUMERIC_FIELDS]),
+    st.booleans()
+    | st.text(max_size=8).filter(lambda s: not _reads_as_number(s))
+    | st.lists(st.integers(), max_size=2)
+    | st.dictionaries(st.text(max_size=3), st.integers(), max_size=1),
+)
+def test_every_numeric_field_refuses_a_non_number(path, bad):
+    """A YAML boolean, a word, a list or a mapping where the schema
+    declares a number: one line naming that field, for every number of
+    the schema (issue 33: the duration once took True as 1). A string
+    that reads as a number is not among them (``1e6``, see
+    :func:`_reads_as_number`)."""
+    with pytest.raises(InputError) as info:
+        scenario_from_dict(nested(path, bad), "s.yaml")
+    message = str(info.value)
+    assert one_line(info.value) and message.startswith("s.yaml: ")
+    assert path.split(".")[-1] in message, message
+
+
+@pytest.mark.parametrize("bad", [True, False, "abc"])
+def test_every_numeric_field_refuses_booleans_and_words(bad):
+    """The same, exhaustively: every numeric field, each of three values."""
+    accepted = []
+    for path, _ in NUMERIC_FIELDS:
+        try:
+            scenario_from_dict(nested(path, bad), "s.yaml")
+            accepted.append(path)
+        except InputError as exc:
+            assert path.split(".")[-1] in str(exc), str(exc)
+    assert accepted == []

@@ -10,8 +10,9 @@ A study file may hold an ``ensemble`` mapping (beside ``runs``)::
       size: 20                          # optional: the first N members
       baseline: {suspension: baseline, terrain: aggressive, ...}
       variant: {suspension: optimized}  # merged on the baseline mapping
-      paper: {baseline: baseline_aggressive_identified,
-              variant: optimized_aggressive_identified}
+      paper:                            # optional: the published values
+        baseline: {max_tire_load_N: 81029, rms_accel_comfort_m_s2: 1.50}
+        variant: {max_tire_load_N: 95476, rms_accel_comfort_m_s2: 2.19}
 
 The members file (CSV) has a ``member`` column (a name, part of the run
 ids) and one column per dotted scenario path (the parameters that differ
@@ -20,8 +21,8 @@ best member first; a calibration's ``accepted.csv`` is one. Member k's
 runs are ``<id>_<member>_baseline`` (``defaults``, then ``baseline``,
 then the member's values) and ``<id>_<member>_variant`` (the same with
 ``variant`` merged on), validated like any run; the pair is a comparison
-of the study. ``paper`` names the study's runs whose published values the
-ensemble's changes are set beside (optional).
+of the study. ``paper`` holds the published values (metric -> number) of
+the baseline and of the variant the ensemble's changes are set beside.
 
 The report writes ``ensemble.csv`` (one row per member and metric:
 ``member, metric, baseline, optimized, change_pct``) and the summary: the
@@ -74,9 +75,9 @@ class Ensemble:
     members: list[Member]
     baseline: dict
     variant: dict
-    paper: dict[str, str] = field(default_factory=dict)
-    """{'baseline': run id, 'variant': run id}: whose paper values the
-    changes are set beside."""
+    paper: dict[str, dict[str, float]] = field(default_factory=dict)
+    """{'baseline': {metric: value}, 'variant': {metric: value}}: the
+    published values the changes are set beside."""
 
     def run_ids(self, member: Member) -> tuple[str, str]:
         """(baseline run id, variant run id) of ``member``."""
@@ -153,13 +154,31 @@ def parse_ensemble(
     require_mapping(
         paper, PAPER_KEYS, fail, "ensemble.paper", "{baseline, variant}"
     )
+    published: dict[str, dict[str, float]] = {}
+    for side, values in paper.items():
+        where = f"ensemble.paper.{side}"
+        if not isinstance(values, dict):
+            fail(
+                f"expected a mapping of metric name -> number, got "
+                f"{type_name(values)}",
+                where,
+            )
+        published[side] = {}
+        for metric, value in values.items():
+            number = as_number(value)
+            if number is None or not math.isfinite(number):
+                fail(
+                    f"expected a finite number, got {brief(value)}",
+                    f"{where}.{metric}",
+                )
+            published[side][str(metric)] = number
     return Ensemble(
         prefix,
         name,
         members,
         dict(data["baseline"]),
         dict(data["variant"]),
-        {k: str(v) for k, v in paper.items()},
+        published,
     )
 
 

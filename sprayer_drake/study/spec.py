@@ -324,13 +324,6 @@ def study_from_dict(
         comparisons += [
             Comparison(*ensemble.run_ids(m)) for m in ensemble.members
         ]
-        ids = [r.id for r in runs]
-        for key, run_id in ensemble.paper.items():
-            if run_id not in ids:
-                fail(
-                    f"{brief(run_id)} is not a run id of the study",
-                    f"ensemble.paper.{key}",
-                )
     paper = _parse_paper(data.get("paper") or {}, runs, fail)
     replay = data.get("replay", False)
     if not isinstance(replay, bool):

@@ -129,8 +129,8 @@ def write_ensemble(ctx: ReportContext, runs: list[SavedRun]) -> None:
         )
         if not len(values):
             continue
-        pb = ctx.paper(paper.get("baseline", ""), m)
-        pv = ctx.paper(paper.get("variant", ""), m)
+        pb = (paper.get("baseline") or {}).get(m)
+        pv = (paper.get("variant") or {}).get(m)
         paper_value = pv if coverage else rel_change(pb, pv)
         best_row = next(
             r for r in rows if r["member"] == best and r["metric"] == m
