@@ -501,8 +501,14 @@ def report_document(
         )
     if sens is not None:
         doc.h(2, "Sensitivity and identifiability at the optimum")
+        where = (
+            f"At the best screened evaluation, on the {calibration.tier()} "
+            "tier (the confirmations are single runs). "
+            if result.confirmed
+            else ""
+        )
         doc.p(
-            f"Central differences, each parameter moved by "
+            where + f"Central differences, each parameter moved by "
             f"{100 * calibration.sensitivity_step:g} % of its range: "
             "d residual / d (share of range), residuals in tolerances "
             "(series: NRMSE). Singular values of that Jacobian: "
