@@ -113,3 +113,37 @@ def test_the_watchdog_ends_a_command_whose_unwinding_hangs():
     _, err = process.communicate(timeout=30)
     assert process.returncode == 130, err
     assert "interrupted; probe" in err
+
+
+@pytest.mark.parametrize("delay_s", [0.3, 0.8])
+def test_ctrl_c_while_the_modules_import_is_one_line_and_130(
+    tmp_path, delay_s
+):
+    """A Ctrl-C in the first second (Drake, numpy and pandas still
+    importing): exit 130, one line, no Python traceback, nothing
+    written."""
+    out = tmp_path / "out"
+    process = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "sprayer_drake.cli",
+            "simulate",
+            "--terrain",
+            "flat",
+            "--duration",
+            "1",
+            "--out",
+            str(out),
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    time.sleep(delay_s)
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=60)
+    assert process.returncode == 130, stderr
+    assert "Traceback" not in stderr
+    assert stderr.count("\n") == 1 and "interrupted" in stderr
+    assert not out.exists()

@@ -1,5 +1,5 @@
 """``python -m sprayer_drake.cli``: the ``sprayer-drake`` command."""
 
-from sprayer_drake.cli.main import entry
+from sprayer_drake.cli.launch import entry
 
 entry()
