@@ -33,6 +33,7 @@ from sprayer_drake.calibration.search import (
 from sprayer_drake.calibration.sensitivity import sensitivity
 from sprayer_drake.calibration.spec import Calibration
 from sprayer_drake.core.errors import InputError
+from sprayer_drake.core.lock import folder_lock
 from sprayer_drake.results.cache import RunCache, open_cache
 from sprayer_drake.results.store import SavedRun, run_dir
 from sprayer_drake.study.runner import run_study
@@ -133,13 +134,45 @@ def run_calibration(
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise InputError("exists and is not a folder", source=str(out))
+    cache = open_cache(cache)  # before anything is written
+    created = not out.exists()
+    out.mkdir(parents=True, exist_ok=True)
+    try:
+        with folder_lock(out, f"calibration {calibration.name}"):
+            return _calibrate(
+                calibration,
+                out,
+                workers,
+                executor,
+                scheduler,
+                resume,
+                progress,
+                cache,
+                started,
+            )
+    finally:
+        if created and out.is_dir() and not any(out.iterdir()):
+            out.rmdir()  # refused before anything was written
+
+
+def _calibrate(
+    calibration: Calibration,
+    out: Path,
+    workers: int | None,
+    executor: str,
+    scheduler: str | None,
+    resume: bool,
+    progress: bool | str,
+    cache: RunCache | None,
+    started: float,
+) -> CalibrationResult:
+    """:func:`run_calibration` once OUT's lock is held."""
     if not resume and (out / "optuna.db").exists():
         raise InputError(
             "holds a calibration already (continue it with "
             "--resume, or choose another --out)",
             source=str(out),
         )
-    cache = open_cache(cache)  # before anything is written
     evaluator = Evaluator(
         calibration, out, workers, executor, scheduler, progress, cache
     )
