@@ -7,13 +7,18 @@ line on stderr, nothing written).
 """
 
 import argparse
+import errno
 import os
 import platform
 import sys
 import warnings
 
 from sprayer_drake.cli.calibrate import add_calibrate_command
-from sprayer_drake.cli.exit_codes import EXIT_INPUT, EXIT_INTERRUPTED
+from sprayer_drake.cli.exit_codes import (
+    EXIT_FAILED,
+    EXIT_INPUT,
+    EXIT_INTERRUPTED,
+)
 from sprayer_drake.cli.simulate import run_simulate
 from sprayer_drake.cli.study import add_study_commands, positive_int
 from sprayer_drake.cli.terrain import run_terrain_show
@@ -219,6 +224,17 @@ def main(argv=None) -> int:
     except InputError as exc:
         print(f"sprayer-drake: error: {exc}", file=sys.stderr)
         return EXIT_INPUT
+    except OSError as exc:
+        if exc.errno not in (errno.ENOSPC, errno.EDQUOT):
+            raise
+        where = f" writing {exc.filename}" if exc.filename else ""
+        print(
+            f"sprayer-drake: error: no space left on the device{where}: "
+            "free some, or choose another --out (files are written whole "
+            "or not at all: the previous results are intact)",
+            file=sys.stderr,
+        )
+        return EXIT_FAILED
 
 
 def _show_migrations_as_notes() -> None:

@@ -10,7 +10,7 @@ from sprayer_drake.core.errors import SimulationFailed
 from sprayer_drake.core.files import atomic_write_bytes, writable_folder
 from sprayer_drake.core.naming import CORNERS
 from sprayer_drake.results.outputs import write_run_outputs
-from sprayer_drake.results.store import clear_run
+from sprayer_drake.results.store import REPLAY_FILE, RUN_FILES, clear_run
 from sprayer_drake.scenario.load import load_scenario
 from sprayer_drake.sim.replay import replay_meshcat
 from sprayer_drake.sim.simulate import simulate
@@ -77,11 +77,15 @@ def run_simulate(args: argparse.Namespace) -> int:
         print(f"sprayer-drake: {exc}; nothing written", file=sys.stderr)
         return EXIT_FAILED
     metrics = compute_metrics(log, scenario.metrics_start_s)
-    if out.is_dir():
-        clear_run(out)  # an earlier run's files go, all of them
+    # the new run's files replace the earlier run's whole (a disk that
+    # fills up midway leaves the earlier run as it was); then whatever
+    # else the earlier run left goes
+    written = {*RUN_FILES, *(f"{stem}.parquet" for stem in frames)}
     write_run_outputs(out, log, metrics, dict(log.attrs), frames)
     if meshcat is not None:
-        atomic_write_bytes(out / "replay.html", meshcat.StaticHtml().encode())
+        atomic_write_bytes(out / REPLAY_FILE, meshcat.StaticHtml().encode())
+        written.add(REPLAY_FILE)
+    clear_run(out, keep=frozenset(written))
     print(_summary(log, metrics, out))
     for caveat in log.attrs["numerics_caveats"]:
         print(f"sprayer-drake: note: {caveat}", file=sys.stderr)

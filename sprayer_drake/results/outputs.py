@@ -7,6 +7,9 @@ atomic_write_bytes`): nothing half-written is ever left behind.
 import csv
 import io
 import json
+import os
+import shutil
+import tempfile
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
@@ -36,12 +39,24 @@ def write_run_outputs(
     presence marks the run complete).
     """
     out = Path(out)
-    for stem, frame in [*(frames or {}).items(), ("log", log)]:
-        buffer = io.BytesIO()
-        frame.to_parquet(buffer, index=False)
-        atomic_write_bytes(out / f"{stem}.parquet", buffer.getvalue())
-    write_json(out / "metrics.json", metrics)
-    write_json(out / "run.json", run_info)
+    out.mkdir(parents=True, exist_ok=True)
+    # every file is written into a staging folder first and moved into
+    # place only once all are written: a disk that fills up (ENOSPC) on
+    # the last file leaves the previous results whole, not a mix
+    staging = Path(tempfile.mkdtemp(dir=out, prefix=".staging-"))
+    try:
+        names = []
+        for stem, frame in [*(frames or {}).items(), ("log", log)]:
+            buffer = io.BytesIO()
+            frame.to_parquet(buffer, index=False)
+            atomic_write_bytes(staging / f"{stem}.parquet", buffer.getvalue())
+            names.append(f"{stem}.parquet")
+        write_json(staging / "metrics.json", metrics)
+        write_json(staging / "run.json", run_info)
+        for name in [*names, "metrics.json", "run.json"]:  # run.json last
+            os.replace(staging / name, out / name)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
 
 
 def _csv_value(value: Any) -> str:

@@ -15,6 +15,7 @@ A study keeps its runs under ``OUT/runs/<id>``.
 """
 
 import json
+import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -74,13 +75,19 @@ def run_status(folder: Path) -> str:
     return "missing"
 
 
-def clear_run(folder: Path) -> None:
+def clear_run(folder: Path, keep: frozenset[str] = frozenset()) -> None:
     """Remove what an earlier run left in ``folder``: its files, and the
-    temporary files of a write that was cut short (``.<name>.*``)."""
+    temporary files of a write that was cut short (``.<name>.*``, and
+    the staging folder of :func:`~sprayer_drake.results.outputs.
+    write_run_outputs`, ``.staging-*``); the files named in ``keep``
+    stay (a new run's, written whole before the old ones go)."""
     for name in (*RUN_FILES, FAILED_FILE, REPLAY_FILE, PLAN_FILE):
-        (folder / name).unlink(missing_ok=True)
+        if name not in keep:
+            (folder / name).unlink(missing_ok=True)
         for partial in folder.glob(f".{name}.*"):
             partial.unlink(missing_ok=True)
+    for staging in folder.glob(".staging-*"):
+        shutil.rmtree(staging, ignore_errors=True)
 
 
 @dataclass
