@@ -1,7 +1,8 @@
 """The calibration's bookkeeping, without simulating: constraints rank an
 infeasible evaluation after every feasible one, the confirmations are the
 best distinct feasible evaluations, and the empirical profile brackets a
-known optimum."""
+known optimum, and the ensemble members spread over the confidence
+region."""
 
 import math
 
@@ -13,7 +14,10 @@ from sprayer_drake.calibration.objective import Evaluation, score
 from sprayer_drake.calibration.profile import (
     PROFILE_DELTA_J,
     accepted,
+    confidence_region,
     profiles,
+    region_threshold,
+    spread_members,
 )
 from sprayer_drake.calibration.spec import (
     INFEASIBLE_PENALTY,
@@ -124,6 +128,47 @@ def test_the_empirical_profile_brackets_a_known_optimum():
         for e in pool
     )
     assert "confirm_x" not in {e.label for e in pool}
+
+
+def test_the_ensemble_members_spread_over_the_confidence_region():
+    """J = ((x - 1.3) / 0.2)^2 again, sampled densely near the optimum as a
+    search does: the region is J within chi-square(2, 95 %) = 5.99 of the
+    best; the members start at the best, are distinct, all inside the
+    region, and reach both of its ends in x, which twenty best-J members
+    would not."""
+    c = calibration(regularisation=0.0)
+    assert region_threshold(c) == pytest.approx(5.991, abs=1e-3)
+    rng = np.random.default_rng(1)
+    near = rng.normal(1.3, 0.05, 300)  # the search crowding its optimum
+    spread = rng.uniform(0.4, 4.4, 300)
+    evals = [
+        scored(c, f"trial_{i:04d}", x, y, 1.0 + 0.1 * (x - 1.3) / 0.2, 2)
+        for i, (x, y) in enumerate(
+            zip(
+                np.clip(np.concatenate([near, spread]), 0.4, 4.4),
+                rng.uniform(8000, 40000, 600),
+            )
+        )
+    ]
+    region = confidence_region(c, evals)
+    best = min(e.objective for e in evals)
+    assert region[0].objective == best
+    assert all(e.objective <= best + 5.991 + 1e-9 for e in region)
+    assert len(region) == sum(e.objective <= best + 5.991 for e in evals)
+    members = spread_members(c, region, size=20)
+    assert len(members) == 20 and members[0] is region[0]
+    assert len({e.label for e in members}) == 20
+    assert {e.label for e in members} <= {e.label for e in region}
+    xs = np.array([e.values[X] for e in members])
+    region_x = np.array([e.values[X] for e in region])
+    # the region ends at 1.3 -/+ sqrt(5.99) * 0.2 = 0.81 / 1.79
+    assert xs.min() - region_x.min() < 0.1
+    assert region_x.max() - xs.max() < 0.1
+    crowded = np.array([e.values[X] for e in region[:20]])
+    assert np.ptp(xs) > 2 * np.ptp(crowded)
+    # fewer distinct points than asked: each once, then stop
+    twins = [region[0], region[0]]
+    assert spread_members(c, twins, size=5) == [region[0]]
 
 
 def test_a_locked_or_damaged_database_is_refused_in_one_line(

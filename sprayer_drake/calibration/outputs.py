@@ -10,6 +10,8 @@ DIR/best_terrain.yaml   with aggressive_terrain parameters: the best
 DIR/accepted.csv        the accepted set (every target within its
                         tolerance, feasible), best first: ``member`` and
                         the parameters, a study's ensemble members file
+DIR/ensemble_members.csv  the same format: members spread over the 95 %
+                        confidence region (calibration.profile)
 DIR/calibration.json    the best values, residuals, sensitivities
 DIR/report.html, report.md, figures/*.png
 """
@@ -27,9 +29,14 @@ import yaml
 from sprayer_drake.calibration.confirm import CONFIRM_PREFIX
 from sprayer_drake.calibration.objective import Evaluation
 from sprayer_drake.calibration.profile import (
+    CONFIDENCE,
+    ENSEMBLE_SIZE,
     PROFILE_DELTA_J,
     accepted,
+    confidence_region,
     profiles,
+    region_threshold,
+    spread_members,
 )
 from sprayer_drake.calibration.result import CalibrationResult
 from sprayer_drake.calibration.spec import Calibration
@@ -93,16 +100,15 @@ def history_csv(
     return buffer.getvalue().encode()
 
 
-def accepted_csv(
-    calibration: Calibration, evaluations: list[Evaluation]
-) -> bytes:
-    """``accepted.csv``: the accepted set as an ensemble members file
-    (:mod:`sprayer_drake.study.ensemble`), best first."""
+def members_csv(calibration: Calibration, members: list[Evaluation]) -> bytes:
+    """Evaluations as an ensemble members file
+    (:mod:`sprayer_drake.study.ensemble`): ``member`` (the label) and the
+    parameters, in the order given."""
     params = [p.path for p in calibration.parameters]
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
     writer.writerow(["member", *params])
-    for e in accepted(calibration, evaluations):
+    for e in members:
         writer.writerow([e.label, *(_value(e.values[p]) for p in params)])
     return buffer.getvalue().encode()
 
@@ -296,10 +302,22 @@ def _profile_section(
         "reaches that end of the range: the targets do not bound the "
         "parameter there."
     )
+    region = confidence_region(calibration, result.evaluations)
+    members = spread_members(calibration, region)
+    doc.p(
+        f"The {100 * CONFIDENCE:g} % confidence region (J within "
+        f"{region_threshold(calibration):.2f} of the best, chi-square with "
+        f"{len(calibration.parameters)} degrees of freedom) holds "
+        f"{len(region)} evaluations; ensemble_members.csv holds "
+        f"{len(members)} of them spread over it (the best, then each next "
+        "the farthest from those chosen; at most "
+        f"{ENSEMBLE_SIZE}), a study's ensemble members file."
+    )
     rows = []
     for profile, p in zip(shown, calibration.parameters):
         left, right = profile.bounded
         values = np.array([e.values[p.path] for e in pool])
+        spread = np.array([e.values[p.path] for e in members])
         rows.append(
             [
                 p.path,
@@ -312,6 +330,9 @@ def _profile_section(
                 f"{fmt(values.max())}"
                 if len(values)
                 else "",
+                f"{fmt(spread.min())} … {fmt(spread.max())}"
+                if len(spread)
+                else "",
             ]
         )
     doc.table(
@@ -321,6 +342,7 @@ def _profile_section(
             "95 % profile interval",
             "low / high end",
             "accepted set: min / median / max",
+            "ensemble members: min … max",
         ],
         rows,
     )
@@ -355,12 +377,24 @@ def report_document(
         doc.p(calibration.description)
     search = [e for e in result.evaluations if e.label.startswith("trial_")]
     steps = [e for e in result.evaluations if e.label.endswith("_step")]
+    confirmed = [
+        e for e in result.evaluations if e.label.startswith(CONFIRM_PREFIX)
+    ]
+    probed = (
+        len(result.evaluations) - len(search) - len(steps) - len(confirmed)
+    )
     doc.p(
         f"{len(result.evaluations)} evaluations ({len(search)} search "
         f"trials, sampler {calibration.sampler}, seed {calibration.seed}, "
-        f"batches of {calibration.batch}; {len(steps)} polish steps and "
-        f"{len(result.evaluations) - len(search) - len(steps)} "
-        "central-difference probes); "
+        f"batches of {calibration.batch}; {len(steps)} polish steps, "
+        f"{probed} central-difference probes"
+        + (
+            f" and {len(confirmed)} confirmations on "
+            f"{calibration.reference_tire}"
+            if confirmed
+            else ""
+        )
+        + "); "
         f"{result.failed} failed (penalised, kept in history.csv). "
         f"This process simulated {result.simulated} and reused "
         f"{result.reused} from the run cache (same resolved scenario and "
@@ -561,6 +595,8 @@ def report_document(
             "calibration.json: the numbers of this report",
             "accepted.csv: the accepted set, best first (a study's "
             "ensemble members file)",
+            "ensemble_members.csv: members spread over the confidence "
+            "region (the same format)",
             "evaluations/runs/<label>/: every run",
         ]
     )
@@ -593,6 +629,20 @@ def summary(calibration: Calibration, result: CalibrationResult) -> dict:
         "accepted": [
             e.label for e in accepted(calibration, result.evaluations)
         ],
+        "confidence_region": {
+            "level": CONFIDENCE,
+            "delta_objective": region_threshold(calibration),
+            "evaluations": len(
+                confidence_region(calibration, result.evaluations)
+            ),
+            "members": [
+                e.label
+                for e in spread_members(
+                    calibration,
+                    confidence_region(calibration, result.evaluations),
+                )
+            ],
+        },
         "profiles": {
             p.parameter: {
                 "interval": list(p.interval),
@@ -647,7 +697,13 @@ def write_outputs(calibration: Calibration, result: CalibrationResult) -> None:
         best_scenario_yaml(calibration, result.best).encode(),
     )
     atomic_write_bytes(
-        out / "accepted.csv", accepted_csv(calibration, result.evaluations)
+        out / "accepted.csv",
+        members_csv(calibration, accepted(calibration, result.evaluations)),
+    )
+    region = confidence_region(calibration, result.evaluations)
+    atomic_write_bytes(
+        out / "ensemble_members.csv",
+        members_csv(calibration, spread_members(calibration, region)),
     )
     terrain = best_terrain_yaml(calibration, result.best)
     if terrain is not None:

@@ -11,8 +11,15 @@
   than it is.
 - the **accepted set**: the feasible evaluations whose every metric
   residual is within one tolerance. Its spread per parameter is the
-  multi-start answer to "how well do the targets pin this down", and the
-  set is the pool a prediction ensemble draws from.
+  multi-start answer to "how well do the targets pin this down".
+- the **confidence region**: the feasible evaluations whose J lies within
+  chi-square(n parameters, 95 %) of the best, the sampled likelihood-ratio
+  region; and from it :data:`ENSEMBLE_SIZE` **members spread over it**
+  (the best, then each next the one farthest, in shares of the ranges,
+  from those chosen), the pool a prediction ensemble is run on. A search
+  samples densely near its optimum, so the region's evaluations are not a
+  posterior sample; spreading the members over it is what keeps an
+  ensemble from being twenty copies of the best point.
 
 Only evaluations of one tier are pooled (the screen's with ``fidelity``):
 the two tiers' objectives are not the same function.
@@ -30,6 +37,10 @@ from sprayer_drake.calibration.objective import Evaluation
 from sprayer_drake.calibration.spec import Calibration
 
 PROFILE_BINS = 10
+CONFIDENCE = 0.95
+"""The confidence region's level."""
+ENSEMBLE_SIZE = 20
+"""Members spread over the confidence region (``ensemble_members.csv``)."""
 PROFILE_DELTA_J = 3.84
 """chi-square(1) at 95 %: the profile interval's height above the best."""
 
@@ -120,3 +131,56 @@ def accepted(
         ),
         key=lambda e: (e.objective, e.label),
     )
+
+
+def region_threshold(calibration: Calibration) -> float:
+    """J above the best that bounds the confidence region:
+    chi-square(n parameters) at :data:`CONFIDENCE`."""
+    from scipy.stats import chi2
+
+    return float(chi2.ppf(CONFIDENCE, len(calibration.parameters)))
+
+
+def confidence_region(
+    calibration: Calibration, evaluations: list[Evaluation]
+) -> list[Evaluation]:
+    """The pooled evaluations within :func:`region_threshold` of the
+    best, best first."""
+    pool = pooled(calibration, evaluations)
+    if not pool:
+        return []
+    best = min(e.objective for e in pool)
+    limit = best + region_threshold(calibration)
+    return sorted(
+        (e for e in pool if e.objective <= limit),
+        key=lambda e: (e.objective, e.label),
+    )
+
+
+def spread_members(
+    calibration: Calibration,
+    region: list[Evaluation],
+    size: int = ENSEMBLE_SIZE,
+) -> list[Evaluation]:
+    """``size`` members of ``region`` (best first) spread over it: the
+    best, then repeatedly the evaluation farthest from those chosen
+    (Euclidean, each parameter in shares of its range; ties by J)."""
+    if not region:
+        return []
+    units = np.array(
+        [
+            [p.unit(e.values[p.path]) for p in calibration.parameters]
+            for e in region
+        ]
+    )
+    chosen = [0]
+    distance = np.linalg.norm(units - units[0], axis=1)
+    while len(chosen) < min(size, len(region)):
+        nxt = int(np.argmax(distance))  # first (best J) among ties
+        if distance[nxt] <= 0:
+            break  # the rest coincide with chosen points
+        chosen.append(nxt)
+        distance = np.minimum(
+            distance, np.linalg.norm(units - units[nxt], axis=1)
+        )
+    return [region[i] for i in chosen]

@@ -17,7 +17,8 @@ A study file may hold an ``ensemble`` mapping (beside ``runs``)::
 The members file (CSV) has a ``member`` column (a name, part of the run
 ids) and one column per dotted scenario path (the parameters that differ
 between members: ``aggressive_terrain.first_terrace.crest_height_m``...),
-best member first; a calibration's ``accepted.csv`` is one. Member k's
+best member first; a calibration's ``accepted.csv`` or
+``ensemble_members.csv`` is one. Member k's
 runs are ``<id>_<member>_baseline`` (``defaults``, then ``baseline``,
 then the member's values) and ``<id>_<member>_variant`` (the same with
 ``variant`` merged on), validated like any run; the pair is a comparison
