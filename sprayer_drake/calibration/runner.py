@@ -36,6 +36,7 @@ from sprayer_drake.core.errors import InputError
 from sprayer_drake.core.lock import folder_lock
 from sprayer_drake.results.cache import RunCache, open_cache
 from sprayer_drake.results.store import SavedRun, run_dir
+from sprayer_drake.study.cluster import SchedulerAddress
 from sprayer_drake.study.runner import run_study
 from sprayer_drake.study.spec import study_from_dict
 
@@ -51,7 +52,7 @@ class Evaluator:
         out: Path,
         workers: int | None,
         executor: str,
-        scheduler: str | None,
+        scheduler: SchedulerAddress | str | None,
         progress: bool | str,
         cache: RunCache | None = None,
     ):
@@ -119,7 +120,7 @@ def run_calibration(
     out: str | Path,
     workers: int | None = None,
     executor: str = "local",
-    scheduler: str | None = None,
+    scheduler: SchedulerAddress | str | None = None,
     resume: bool = False,
     progress: bool | str = "lines",
     cache: RunCache | bool | str | Path | None = True,
@@ -160,7 +161,7 @@ def _calibrate(
     out: Path,
     workers: int | None,
     executor: str,
-    scheduler: str | None,
+    scheduler: SchedulerAddress | str | None,
     resume: bool,
     progress: bool | str,
     cache: RunCache | None,

@@ -7,7 +7,12 @@ from sprayer_drake.calibration.runner import run_calibration
 from sprayer_drake.calibration.spec import load_calibration
 from sprayer_drake.cli.exit_codes import EXIT_INTERRUPTED, EXIT_OK
 from sprayer_drake.cli.interrupt import interrupt_guard
-from sprayer_drake.cli.study import add_cache_options, cache_option
+from sprayer_drake.cli.study import (
+    add_cache_options,
+    add_cluster_options,
+    cache_option,
+    cluster_option,
+)
 from sprayer_drake.core.files import writable_folder
 from sprayer_drake.core.paths import shipped_calibrations
 
@@ -16,8 +21,7 @@ def run_calibrate(args: argparse.Namespace) -> int:
     """Run the calibration the options name; return the exit code."""
     calibration = load_calibration(args.calibration)  # InputError -> 2
     out = writable_folder(args.out)
-    if args.scheduler is not None:
-        args.executor = "dask"
+    scheduler = cluster_option(args)
     cache = cache_option(args)
     interrupted = (
         f"sprayer-drake: interrupted; finished evaluations are "
@@ -29,8 +33,8 @@ def run_calibrate(args: argparse.Namespace) -> int:
                 calibration,
                 out,
                 workers=args.workers,
-                executor=args.executor or "local",
-                scheduler=args.scheduler,
+                executor=args.executor,
+                scheduler=scheduler,
                 resume=args.resume,
                 progress=False if args.no_progress else "lines",
                 cache=cache,
@@ -86,11 +90,7 @@ def add_calibrate_command(subparsers, positive_int) -> None:
         choices=("local", "dask"),
         help="local worker processes (default) or a Dask LocalCluster",
     )
-    parser.add_argument(
-        "--scheduler",
-        metavar="tcp://HOST:PORT",
-        help="run on an existing Dask cluster",
-    )
+    add_cluster_options(parser)
     parser.add_argument(
         "--resume",
         action="store_true",

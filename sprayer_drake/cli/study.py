@@ -16,6 +16,12 @@ from sprayer_drake.core.errors import InputError, brief
 from sprayer_drake.core.files import writable_folder
 from sprayer_drake.core.paths import shipped_studies
 from sprayer_drake.results.cache import open_cache
+from sprayer_drake.study.cluster import (
+    TLS_OPTIONS,
+    SchedulerAddress,
+    scheduler_address,
+    unauthenticated_warning,
+)
 from sprayer_drake.study.report import write_report
 from sprayer_drake.study.runner import run_study
 from sprayer_drake.study.spec import load_study
@@ -35,24 +41,7 @@ def positive_int(text: str) -> int:
 
 def _cmd_study(args) -> int:
     study = load_study(args.study)  # validates; InputError -> 2
-    if args.scheduler is not None:
-        if args.executor not in (None, "dask"):
-            raise InputError(
-                "needs --executor dask (or no --executor)",
-                source="command line",
-                field="--scheduler",
-            )
-        if not args.scheduler.startswith(
-            ("tcp://", "tls://", "ws://", "wss://", "inproc://")
-        ):
-            raise InputError(
-                f"expected an address like tcp://HOST:PORT, "
-                f"got {brief(args.scheduler)}",
-                source="command line",
-                field="--scheduler",
-            )
-        args.executor = "dask"
-    args.executor = args.executor or "local"
+    scheduler = cluster_option(args)
     if args.replay:
         study.replay = True
     out = writable_folder(args.out)
@@ -82,7 +71,7 @@ def _cmd_study(args) -> int:
                 resume=args.resume,
                 progress=progress,
                 executor=args.executor,
-                scheduler=args.scheduler,
+                scheduler=scheduler,
                 overwrite=args.overwrite,
                 max_run_wall_s=args.max_run_wall,
                 cache=cache,
@@ -153,6 +142,61 @@ def add_cache_options(parser) -> None:
     )
 
 
+def add_cluster_options(parser) -> None:
+    """``--scheduler`` and its TLS certificates (``study`` and
+    ``calibrate``)."""
+    parser.add_argument(
+        "--scheduler",
+        metavar="tcp://HOST:PORT",
+        help="run on an existing Dask cluster (implies "
+        "--executor dask); its workers must see --out "
+        "at the same path. tls://HOST:PORT encrypts and "
+        "authenticates with the certificates below or "
+        "those of Dask's configuration (distributed.comm.tls)",
+    )
+    for flag, what in (
+        (
+            "--tls-ca-file",
+            "the certificate authority (PEM) that signed "
+            "the cluster's certificates",
+        ),
+        ("--tls-cert", "this client's certificate (PEM)"),
+        ("--tls-key", "this client's private key (PEM)"),
+    ):
+        parser.add_argument(
+            flag, metavar="FILE", help=what + ", for a tls:// scheduler"
+        )
+
+
+def cluster_option(args: argparse.Namespace) -> SchedulerAddress | None:
+    """The checked ``--scheduler`` (None without one), its certificates
+    with it; sets ``args.executor`` (dask with a scheduler, else local by
+    default) and warns in one line of a plain address off this machine."""
+    tls = (args.tls_ca_file, args.tls_cert, args.tls_key)
+    if args.scheduler is None:
+        for flag, value in zip(TLS_OPTIONS.values(), tls):
+            if value is not None:
+                raise InputError(
+                    "only with --scheduler tls://HOST:PORT",
+                    source="command line",
+                    field=flag,
+                )
+        args.executor = args.executor or "local"
+        return None
+    if args.executor not in (None, "dask"):
+        raise InputError(
+            "needs --executor dask (or no --executor)",
+            source="command line",
+            field="--scheduler",
+        )
+    scheduler = scheduler_address(args.scheduler, *tls)
+    warning = unauthenticated_warning(scheduler.address)
+    if warning is not None:
+        print(warning, file=sys.stderr)
+    args.executor = "dask"
+    return scheduler
+
+
 def _cmd_report(args) -> int:
     paths = write_report(args.dir)
     n = len(list(paths["figures"].glob("*.png")))
@@ -212,13 +256,7 @@ def add_study_commands(subparsers, parser_class=None) -> None:
         "(default) or a Dask distributed LocalCluster "
         "of --workers one-thread worker processes",
     )
-    study.add_argument(
-        "--scheduler",
-        metavar="tcp://HOST:PORT",
-        help="run on an existing Dask cluster (implies "
-        "--executor dask); its workers must see --out "
-        "at the same path",
-    )
+    add_cluster_options(study)
     study.add_argument(
         "--resume",
         action="store_true",

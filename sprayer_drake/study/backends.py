@@ -19,6 +19,7 @@ import dask
 from distributed import Client, LocalCluster
 
 from sprayer_drake.core.errors import InputError
+from sprayer_drake.study.cluster import SchedulerAddress
 from sprayer_drake.study.worker import (
     PROGRESS_TOPIC,
     Task,
@@ -157,8 +158,12 @@ class DaskBackend:
     cluster keeps its own setting (dask's default: 3) and the study's one
     retry comes on top."""
 
-    def __init__(self, workers: int | None, scheduler: str | None):
+    def __init__(
+        self, workers: int | None, scheduler: SchedulerAddress | str | None
+    ):
         self.cluster = None
+        if isinstance(scheduler, str):
+            scheduler = SchedulerAddress(scheduler)
         if scheduler is None:
             with dask.config.set(
                 {
@@ -178,14 +183,16 @@ class DaskBackend:
         else:
             try:
                 self.client = Client(
-                    scheduler, timeout=f"{SCHEDULER_TIMEOUT_S}s"
+                    scheduler.address,
+                    timeout=f"{SCHEDULER_TIMEOUT_S}s",
+                    security=scheduler.security(),
                 )
             except (OSError, TimeoutError, ValueError) as exc:
                 # (the message may span lines: keep the first)
                 first = (str(exc).strip().splitlines() or [""])[0]
                 raise InputError(
                     f"cannot reach the Dask scheduler "
-                    f"{scheduler!r} ({type(exc).__name__}"
+                    f"{scheduler.address!r} ({type(exc).__name__}"
                     f"{': ' + first if first else ''})",
                     source="command line",
                     field="--scheduler",

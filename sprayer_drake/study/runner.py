@@ -43,6 +43,7 @@ from sprayer_drake.study.backends import (
     WorkerLost,
     default_workers,
 )
+from sprayer_drake.study.cluster import SchedulerAddress
 from sprayer_drake.study.progress import Progress
 from sprayer_drake.study.report import write_report
 from sprayer_drake.study.spec import Study, StudyRun
@@ -89,7 +90,7 @@ def run_study(
     progress: bool | str = True,
     report: bool = True,
     executor: str = "local",
-    scheduler: str | None = None,
+    scheduler: SchedulerAddress | str | None = None,
     overwrite: bool = False,
     max_run_wall_s: float | None = None,
     cache: RunCache | bool | str | Path | None = True,
@@ -105,7 +106,9 @@ def run_study(
     ``executor``: ``"local"`` (a process pool on this machine) or
     ``"dask"`` (a ``distributed.LocalCluster`` of ``workers`` one-thread
     worker processes, or the existing cluster at ``scheduler``,
-    ``tcp://HOST:PORT``, whose workers must see OUT at the same path).
+    ``tcp://HOST:PORT`` or a :class:`~sprayer_drake.study.cluster.
+    SchedulerAddress` with TLS certificates, whose workers must see OUT at
+    the same path).
     Either way each worker writes its run folder itself (atomically), and a
     run whose worker died is retried once, then recorded as failed.
 
@@ -158,7 +161,7 @@ def _run_locked(
     progress: bool | str,
     report: bool,
     executor: str,
-    scheduler: str | None,
+    scheduler: SchedulerAddress | str | None,
     budget: float | None,
     cache,
     started: float,
@@ -211,7 +214,7 @@ def _check_options(
     out: Path,
     workers: int | None,
     executor: str,
-    scheduler: str | None,
+    scheduler: SchedulerAddress | str | None,
     max_run_wall_s: float | None,
 ) -> float | None:
     """InputError for a bad option or an unwritable folder; the run's
@@ -360,7 +363,10 @@ def _cache_keeper(study: Study, cache, outcomes):
 
 
 def _backend(
-    executor: str, workers: int | None, scheduler: str | None, n_tasks: int
+    executor: str,
+    workers: int | None,
+    scheduler: SchedulerAddress | str | None,
+    n_tasks: int,
 ):
     """Where ``n_tasks`` runs go (None for none)."""
     if not n_tasks:
