@@ -1,4 +1,4 @@
-"""Command line: ``sprayer-drake simulate | terrain show | study |
+"""Command line: ``sprayer-drake simulate | terrain show|analyse|export |
 report``: the parser, and :func:`main`, the console script.
 
 Exit codes (:mod:`.exit_codes`): 0 success, 1 the simulation failed
@@ -21,7 +21,7 @@ from sprayer_drake.cli.exit_codes import (
 )
 from sprayer_drake.cli.simulate import run_simulate
 from sprayer_drake.cli.study import add_study_commands, positive_int
-from sprayer_drake.cli.terrain import run_terrain_show
+from sprayer_drake.cli.terrain import add_terrain_commands
 from sprayer_drake.cli.validate import add_validate_command
 from sprayer_drake.core.errors import InputError, did_you_mean
 from sprayer_drake.results.provenance import package_version
@@ -182,35 +182,7 @@ def make_parser() -> argparse.ArgumentParser:
     )
     sim.set_defaults(func=run_simulate)
 
-    terrain = sub.add_parser("terrain", help="terrain tools")
-    terrain_sub = terrain.add_subparsers(
-        dest="terrain_command", required=True, parser_class=_Parser
-    )
-    show = terrain_sub.add_parser(
-        "show",
-        help="draw a terrain's plan view and wheel-track profiles",
-        description="Draw the plan view of a terrain (height colour map, "
-        "wheel tracks dashed, contact strip lighter) and the "
-        "height profiles under the left and right wheel tracks.",
-    )
-    show.add_argument(
-        "spec",
-        metavar="SPEC",
-        help="flat, single_ramp, aggressive, "
-        "iso8608:<A-H>[:seed=N], or a terrain .yaml / "
-        "heightmap .csv file",
-    )
-    show.add_argument(
-        "--out", required=True, metavar="FILE.png", help="the picture to write"
-    )
-    show.add_argument(
-        "--x-range",
-        nargs=2,
-        type=float,
-        metavar=("MIN", "MAX"),
-        help="x range to draw in m (default: the terrain's, at most -20..250)",
-    )
-    show.set_defaults(func=run_terrain_show)
+    add_terrain_commands(sub, _Parser)
     add_study_commands(sub, _Parser)
     add_validate_command(sub)
     add_calibrate_command(sub, positive_int)

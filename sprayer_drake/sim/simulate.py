@@ -94,6 +94,11 @@ def run_diagram(
             "static_strut_load_N": sd.static_loads.strut_load_N.tolist(),
             "numerics_caveats": numerics_caveats(sd.scenario),
             "struts_are_cylinders": sd.variant.struts_are_cylinders,
+            "terrain": {
+                "name": sd.terrain.name,
+                "description": sd.terrain.description,
+                **sd.terrain.provenance,
+            },
         }
     )
     if sd.trajopt is not None:

@@ -121,9 +121,13 @@ class GridTerrain:
         *,
         description: str = "",
         mesh_half_width_m: float = MESH_HALF_WIDTH_M,
+        provenance: dict | None = None,
     ):
         self.name = name
         self.description = description
+        # where a terrain read from a file came from: its source, format,
+        # frame, units and what was filled (recorded in run.json)
+        self.provenance = dict(provenance or {})
         self.xs = np.asarray(xs, dtype=float)
         self.ys = np.asarray(ys, dtype=float)
         self.z = np.asarray(z, dtype=float)

@@ -36,7 +36,21 @@ YAML_KEYS = {
     },
     "iso8608": {"kind", "class", "seed", "length_m", "width_m"},
     "heightmap": {"kind", "file"},
+    "geotiff": {"kind", "file", "pass", "units", "vertical_unit"},
+    "pointcloud": {
+        "kind",
+        "file",
+        "pass",
+        "units",
+        "vertical_unit",
+        "ground",
+    },
+    "tracks": {"kind", "file", "track_m"},
+    "crg": {"kind", "file"},
 }
+SURVEY_KINDS = ("geotiff", "pointcloud", "tracks", "crg")
+"""Kinds read from a file the ``file`` key names (a survey, a profile, an
+OpenCRG road)."""
 
 
 class _FieldSize(TypedDict, total=False):
@@ -178,6 +192,65 @@ def _grid_of(data: dict, source: str) -> tuple[float, float] | None:
     return dx, dy
 
 
+def _survey_terrain(kind: str, data: dict, path: Path) -> GridTerrain:
+    """A ``geotiff``, ``pointcloud``, ``tracks`` or ``crg`` terrain file's
+    terrain, its ``file`` read (relative to the YAML file)."""
+    from sprayer_drake.terrain.crg import read_crg
+    from sprayer_drake.terrain.geotiff import read_geotiff
+    from sprayer_drake.terrain.pointcloud import read_point_cloud
+    from sprayer_drake.terrain.survey_pass import survey_pass_from
+    from sprayer_drake.terrain.tracks import read_wheel_tracks
+
+    source = str(path)
+    if "file" not in data:
+        raise _error(f"kind {kind} needs 'file'", source, "file")
+    target = (path.parent / str(data["file"])).resolve()
+    if not target.is_file():
+        raise _error(f"{kind} file does not exist ({target})", source, "file")
+    for key in ("units", "vertical_unit", "ground"):
+        if key in data and not isinstance(data[key], str):
+            raise _error(
+                f"expected a word, got {brief(data[key])}", source, key
+            )
+    if "units" in data and data["units"] != "m":
+        raise _error(
+            f"the only unit for a file without a CRS is m, got "
+            f"{brief(data['units'])}",
+            source,
+            "units",
+        )
+    if kind == "crg":
+        return read_crg(target)
+    if kind == "tracks":
+        track = as_number(data.get("track_m", 3.048))
+        if track is None or not 0.5 <= track <= 10:
+            raise _error(
+                f"must be a track width in [0.5, 10] m, got "
+                f"{brief(data.get('track_m'))}",
+                source,
+                "track_m",
+            )
+        return read_wheel_tracks(target, track)
+    if "pass" not in data:
+        raise _error(
+            f"kind {kind} needs a 'pass' (start and heading_deg, or "
+            "start_lonlat and end_lonlat)",
+            source,
+            "pass",
+        )
+    survey_pass = survey_pass_from(data["pass"], source)
+    options = {k: data[k] for k in ("units", "vertical_unit") if k in data}
+    if kind == "geotiff":
+        return read_geotiff(target, survey_pass, source=source, **options)
+    return read_point_cloud(
+        target,
+        survey_pass,
+        ground=data.get("ground", "classified"),
+        source=source,
+        **options,
+    )
+
+
 def read_terrain_yaml(
     path: Path, spacing_m: tuple[float, float] | None = None
 ) -> GridTerrain:
@@ -199,6 +272,8 @@ def read_terrain_yaml(
         return aggressive(spacing, config=config, name=name)
     if kind in NAMED_TERRAINS:
         return NAMED_TERRAINS[kind]()
+    if kind in SURVEY_KINDS:
+        return _survey_terrain(kind, data, path)
     if kind == "heightmap":
         if "file" not in data:
             raise _error("heightmap needs 'file'", str(path), "file")

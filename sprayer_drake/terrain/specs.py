@@ -21,6 +21,24 @@ A spec is one of:
       width_m: 40       # iso8608 only (default 40)
       file: field.csv   # heightmap only, relative to the YAML file
 
+  and the kinds read from survey data (:mod:`.geotiff`,
+  :mod:`.pointcloud`, :mod:`.tracks`, :mod:`.crg`; the pass in
+  :mod:`.survey_pass`)::
+
+      kind: geotiff     # or pointcloud (LAS/LAZ)
+      file: field.tif
+      pass: {start: [E, N], heading_deg: 90, length_m: 200}
+      # or pass: {start_lonlat: [lon, lat], end_lonlat: [lon, lat]}
+      vertical_unit: ft # optional; units: m for a file without a CRS
+      ground: all       # pointcloud only: every point, not class 2
+
+      kind: tracks      # distance_m, left_m, right_m
+      file: tracks.csv
+      track_m: 3.048
+
+      kind: crg
+      file: road.crg    # (a .crg path is a terrain spec by itself)
+
   A ``kind: aggressive`` file holds the fields of
   :class:`~sprayer_drake.terrain.aggressive_config.AggressiveFieldConfig`
   (any subset; the rest keep the designed field's values) and optionally
@@ -88,7 +106,7 @@ def _builder(spec: str, aggressive_config: AggressiveFieldConfig | None):
     shipped = shipped_file("terrain", base)
     if (
         shipped is not None
-        or spec.endswith((".yaml", ".yml", ".csv"))
+        or spec.endswith((".yaml", ".yml", ".csv", ".crg"))
         or "/" in spec
     ):
         path = shipped or Path(spec)
@@ -96,6 +114,10 @@ def _builder(spec: str, aggressive_config: AggressiveFieldConfig | None):
             raise _error("terrain file does not exist", spec)
         if path.suffix == ".csv":
             return lambda: read_heightmap_csv(path)
+        if path.suffix == ".crg":
+            from sprayer_drake.terrain.crg import read_crg
+
+            return lambda: read_crg(path)
         spacing = parse_aggressive_spec(spec) if shipped and options else None
         if (
             config != DESIGNED

@@ -1,0 +1,250 @@
+"""LiDAR or photogrammetry point clouds (LAS, LAZ through laspy and its
+lazrs backend) gridded onto a pass.
+
+- **Which points**: with ``ground: classified`` (the default) the points
+  of ASPRS class 2 (ground). A cloud with none is refused: one whose
+  points are all class 0 or 1 (never classified, unclassified) can be
+  gridded whole with ``ground: all``; one classified without ground
+  (vegetation, buildings only) cannot.
+- **Gridding**: a node's height is the mean of the chosen points within
+  half a spacing of it (the cell centred on it). The cloud is read in
+  chunks of :data:`CHUNK_POINTS`, so its size does not bound memory.
+- **Empty nodes**: counted and reported (``empty_nodes``, their share),
+  then filled from each hole's edge inwards (:mod:`.holes`). More than
+  :data:`MOST_EMPTY_SHARE` of the pass empty is refused: the cloud is too
+  sparse for the spacing or misses the pass.
+- **Units and frame**: the CRS from the file's VLRs (pyproj); its linear
+  unit scales the pass. z is in the CRS's vertical unit if it is compound,
+  else ``vertical_unit`` if given, else the horizontal one, recorded.
+  A cloud without a CRS needs ``units: m``.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from sprayer_drake.core.errors import InputError, brief
+from sprayer_drake.terrain.grid import GridTerrain
+from sprayer_drake.terrain.holes import fill_holes
+from sprayer_drake.terrain.survey_pass import (
+    UNITS_M,
+    SurveyPass,
+    pass_grid,
+    pass_summary,
+    unit_metres,
+)
+
+GROUND_CLASS = 2
+UNCLASSIFIED = (0, 1)
+GROUND_MODES = ("classified", "all")
+CHUNK_POINTS = 2_000_000
+MOST_EMPTY_SHARE = 0.5
+
+
+def _fail(where, message, field="terrain"):
+    return InputError(message, source=str(where), field=field)
+
+
+def _crs_of(header, path, where):
+    try:
+        return header.parse_crs()
+    except Exception as exc:  # laspy raises its own or pyproj's errors
+        raise _fail(
+            where, f"{path.name}: its CRS cannot be read ({exc})"
+        ) from None
+
+
+def read_point_cloud(
+    path: Path,
+    survey_pass: SurveyPass,
+    *,
+    ground: str = "classified",
+    units: str | None = None,
+    vertical_unit: str | None = None,
+    source: str | None = None,
+) -> GridTerrain:
+    """The cloud at ``path`` gridded along ``survey_pass`` (see the
+    module docstring)."""
+    import laspy
+
+    path = Path(path)
+    where = source or str(path)
+    if ground not in GROUND_MODES:
+        raise _fail(
+            where,
+            f"must be one of {', '.join(GROUND_MODES)}, got {brief(ground)}",
+            "ground",
+        )
+    try:
+        reader = laspy.open(path)
+    except (laspy.LaspyException, OSError, ValueError) as exc:
+        raise _fail(
+            where, f"{path.name}: not a LAS/LAZ file ({exc})"
+        ) from None
+    with reader:
+        header = reader.header
+        crs = _crs_of(header, path, where)
+        if crs is None:
+            if units != "m":
+                raise _fail(
+                    where,
+                    f"{path.name} has no coordinate reference system: give "
+                    "units: m if its coordinates are metres in a local frame",
+                    "units",
+                )
+            metres_per_unit, horizontal = 1.0, "metre (units: m)"
+        elif crs.is_geographic:
+            metres_per_unit, horizontal = math.nan, "degree"
+        else:
+            axis = crs.axis_info[0]
+            metres_per_unit = float(axis.unit_conversion_factor)
+            horizontal = axis.unit_name
+        z_factor, z_from = _vertical(
+            crs, vertical_unit, metres_per_unit, horizontal, where
+        )
+        grid = pass_grid(survey_pass, crs, metres_per_unit, where)
+        xs, ys = grid.xs, grid.ys
+        dx, dy = xs[1] - xs[0], ys[1] - ys[0]
+        total = np.zeros(len(xs) * len(ys))
+        count = np.zeros(len(xs) * len(ys))
+        classes: set[int] = set()
+        n_points = n_used = 0
+        margin = max(dx, dy)
+        e_lo, e_hi = grid.east.min() - margin, grid.east.max() + margin
+        n_lo, n_hi = grid.north.min() - margin, grid.north.max() + margin
+        try:
+            for chunk in reader.chunk_iterator(CHUNK_POINTS):
+                n_points += len(chunk)
+                cls = np.asarray(chunk.classification)
+                classes.update(np.unique(cls).tolist())
+                keep = cls == GROUND_CLASS if ground == "classified" else None
+                e = np.asarray(chunk.x)
+                n = np.asarray(chunk.y)
+                near = (e >= e_lo) & (e <= e_hi) & (n >= n_lo) & (n <= n_hi)
+                if keep is not None:
+                    near &= keep
+                if not near.any():
+                    continue
+                x, y = grid.pass_coordinates(e[near], n[near])
+                i = np.rint((x - xs[0]) / dx).astype(int)
+                j = np.rint((y - ys[0]) / dy).astype(int)
+                inside = (i >= 0) & (i < len(xs)) & (j >= 0) & (j < len(ys))
+                cell = i[inside] * len(ys) + j[inside]
+                z = np.asarray(chunk.z)[near][inside] * z_factor
+                total += np.bincount(cell, z, minlength=total.size)
+                count += np.bincount(cell, minlength=count.size)
+                n_used += int(inside.sum())
+        except (
+            laspy.LaspyException,
+            OSError,
+            ValueError,
+            RuntimeError,
+        ) as exc:
+            first = (str(exc).strip().splitlines() or [""])[0]
+            raise _fail(
+                where,
+                f"{path.name}: cannot read its points (truncated or "
+                f"damaged? {first})",
+            ) from None
+    if n_points < header.point_count:
+        raise _fail(
+            where,
+            f"{path.name}: holds {n_points} of the {header.point_count} "
+            "points its header declares (truncated?)",
+        )
+    if ground == "classified" and GROUND_CLASS not in classes:
+        if classes <= set(UNCLASSIFIED):
+            raise _fail(
+                where,
+                f"{path.name} has no ground-classified points (class 2): "
+                "it is unclassified; give ground: all to grid every point",
+                "ground",
+            )
+        listed = ", ".join(map(str, sorted(classes)))
+        raise _fail(
+            where,
+            f"{path.name} has no ground points (class 2) among its "
+            f"classified points (classes {listed})",
+            "ground",
+        )
+    filled = count > 0
+    empty = int((~filled).sum())
+    share = empty / filled.size
+    if share > MOST_EMPTY_SHARE:
+        raise _fail(
+            where,
+            f"{share:.0%} of the pass's {filled.size} nodes hold no "
+            f"{'ground ' if ground == 'classified' else ''}point: the cloud "
+            f"misses the pass or is sparser than spacing_m ({dx:g} x "
+            f"{dy:g} m); choose a coarser spacing_m",
+            "pass",
+        )
+    heights = np.full(filled.size, np.nan)
+    heights[filled] = total[filled] / count[filled]
+    z = fill_holes(
+        heights.reshape(len(xs), len(ys)), ~filled.reshape(len(xs), len(ys))
+    )
+    i0 = int(np.argmin(np.abs(xs)))
+    j0 = int(np.argmin(np.abs(ys)))
+    datum = float(z[i0, j0])
+    return GridTerrain(
+        f"pointcloud:{path.name}",
+        xs,
+        ys,
+        z - datum,
+        description=f"point cloud {path} along a pass",
+        provenance={
+            "source": str(path),
+            "format": f"LAS {header.version} ({path.suffix.lstrip('.')})",
+            "crs": None if crs is None else crs.to_string(),
+            "horizontal_unit": horizontal,
+            "vertical_unit_m": z_factor,
+            "vertical_unit_from": z_from,
+            "points": n_points,
+            "points_gridded": n_used,
+            "classes": sorted(int(c) for c in classes),
+            "ground": "class 2"
+            if ground == "classified"
+            else "every point (ground: all)",
+            "empty_nodes": empty,
+            "empty_share": share,
+            "empty_fill": "from the hole's edge inwards, each node the "
+            "mean of its known neighbours (terrain/holes.py)",
+            "datum_offset_m": datum,
+            "pass": pass_summary(grid),
+            "frame": "x along the pass from its start, y to its left [m]",
+        },
+    )
+
+
+def _vertical(crs, vertical_unit, metres_per_unit, horizontal, where):
+    """Metres per z unit, and where that came from."""
+    if vertical_unit is not None:
+        factor = unit_metres(vertical_unit)
+        if factor is None:
+            raise _fail(
+                where,
+                f"unknown unit {brief(vertical_unit)} (known: "
+                f"{', '.join(sorted(UNITS_M))})",
+                "vertical_unit",
+            )
+        return factor, "vertical_unit in the terrain file"
+    if crs is not None and crs.is_compound and len(crs.axis_info) >= 3:
+        axis = crs.axis_info[2]
+        return float(axis.unit_conversion_factor), (
+            f"the CRS's vertical axis ({axis.unit_name})"
+        )
+    if math.isnan(metres_per_unit):
+        raise _fail(
+            where,
+            "states no vertical unit and its CRS is geographic: give "
+            "vertical_unit (m or ft)",
+            "vertical_unit",
+        )
+    return metres_per_unit, (
+        f"not stated in the file: taken as the CRS's linear unit "
+        f"({horizontal}); give vertical_unit to say otherwise"
+    )
