@@ -206,7 +206,8 @@ def analyse_terrain(
 
 
 def roughness_figure(result: TerrainRoughness, title: str):
-    """Each track's PSD over the ISO 8608 class boundaries (waviness 2)."""
+    """Each track's PSD over the ISO 8608 class boundaries (waviness 2,
+    grey; each class's letter on its geometric mean)."""
     from sprayer_drake.core.figure import new_figure
 
     fig = new_figure(8, 5.5, layout="constrained")
@@ -217,7 +218,7 @@ def roughness_figure(result: TerrainRoughness, title: str):
         ax.loglog(n, upper, color="0.6", lw=0.8)
         ax.text(
             n[3],
-            2**0.5 * mean * (n[3] / ISO8608_N0) ** -2.0,
+            mean * (n[3] / ISO8608_N0) ** -2.0,
             road_class,
             color="0.4",
             fontsize=9,
@@ -235,6 +236,9 @@ def roughness_figure(result: TerrainRoughness, title: str):
         )
     lo, hi = result.tracks[0].band
     ax.axvspan(lo, hi, color="C2", alpha=0.07, lw=0, label="fitted band")
+    # the class lines' span: below it lies only the grid's cut-off
+    ax.set_ylim(0.5 * ISO8608_GD_N0["A"] * (n[-1] / ISO8608_N0) ** -2.0, 10.0)
+    ax.set_xlim(n[0], n[-1])
     ax.set_xlabel("spatial frequency n [cycles/m]")
     ax.set_ylabel("displacement PSD Gd(n) [m³]")
     ax.set_title(title, fontsize=9)
