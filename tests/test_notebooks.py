@@ -28,6 +28,7 @@ def test_there_are_notebooks():
         "04",
         "05",
         "06",
+        "07",
     ]
 
 

@@ -148,8 +148,8 @@ def read_geotiff(
                 f"{grid.east.min():.1f}..{grid.east.max():.1f}, N "
                 f"{grid.north.min():.1f}..{grid.north.max():.1f}, the DEM "
                 f"spans E {b.left:.1f}..{b.right:.1f}, N "
-                f"{b.bottom:.1f}..{b.top:.1f} ({outside.mean():.0%} of the "
-                "pass is outside)",
+                f"{b.bottom:.1f}..{b.top:.1f} ({int(outside.sum())} of its "
+                f"{outside.size} nodes outside)",
                 "pass",
             )
         col0 = max(0, int(math.floor(cols.min())) - WINDOW_MARGIN_PX)

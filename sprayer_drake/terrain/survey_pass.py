@@ -14,7 +14,8 @@ A pass is given either
   ``length_m`` defaults to the distance between the two.
 
 The terrain spans x from ``-behind_m`` (the wheels start behind the
-origin) to ``length_m`` and y over ``width_m`` (the booms' reach), on a
+origin) to ``length_m`` and y over ``width_m`` (default 38 m: the booms'
+reach of ±18.3 m and a margin), on a
 ``spacing_m`` (dx, dy) grid. In a projected CRS, distances are grid
 distances (the projection's scale factor, 0.9996 at a UTM central
 meridian, is not removed).
@@ -28,7 +29,7 @@ import math
 import numpy as np
 
 from sprayer_drake.core.errors import InputError, as_number, brief
-from sprayer_drake.terrain.grid import FIELD_WIDTH_M, GRID_SPACING_M
+from sprayer_drake.terrain.grid import GRID_SPACING_M
 
 PASS_KEYS = (
     "start",
@@ -67,6 +68,10 @@ def unit_metres(name: str) -> float | None:
 BEHIND_M = 10.0
 """Terrain behind the pass's start [m] (the rear wheels and a run-in)."""
 LONGEST_PASS_M = 5000.0
+PASS_WIDTH_M = 38.0
+"""Default width of a pass's terrain [m]: the booms reach ±18.3 m, so
+±19 m holds them with 0.7 m to spare (a survey is seldom wider than the
+field's 40 m the toolkit's own terrains span)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -79,7 +84,7 @@ class SurveyPass:
     end_lonlat: tuple[float, float] | None = None
     length_m: float | None = None
     behind_m: float = BEHIND_M
-    width_m: float = FIELD_WIDTH_M
+    width_m: float = PASS_WIDTH_M
     spacing_m: tuple[float, float] = GRID_SPACING_M
 
     @property
