@@ -575,3 +575,45 @@ def test_terrain_analyse_and_export_on_the_command_line(tmp_path):
     assert result.returncode == 0, result.stderr
     assert "resampled (largest difference" in result.stdout
     assert read_crg(crg).extent.x_max > 100
+
+
+@pytest.mark.parametrize(
+    "data, words",
+    [
+        ({"start": [0, 0], "heading_deg": 90}, "pass.length_m: missing"),
+        (
+            {
+                "start": [0, 0],
+                "heading_deg": 90,
+                "length_m": 50,
+                "start_lonlat": [1, 2],
+            },
+            "pass: give start and heading_deg",
+        ),
+        ({"start_lonlat": [-93.6, 42.0]}, "pass.end_lonlat: missing"),
+        (
+            {"start_lonlat": [42.0, -93.6], "end_lonlat": [42.1, -93.6]},
+            "pass.start_lonlat: latitude -93.6 is outside [-90, 90]",
+        ),
+        (
+            {"start": [0, 0], "heading_deg": True, "length_m": 50},
+            "pass.heading_deg: must be a bearing",
+        ),
+        (
+            {"start": [0, "east"], "heading_deg": 0, "length_m": 50},
+            "pass.start: expected two finite numbers",
+        ),
+        (
+            {"start": [0, 0], "heading_deg": 0, "length_m": 50, "wide": 3},
+            "pass.wide: unknown key",
+        ),
+    ],
+)
+def test_a_bad_pass_is_refused_in_one_line(data, words):
+    from sprayer_drake.terrain.survey_pass import survey_pass_from
+
+    with pytest.raises(InputError) as info:
+        survey_pass_from(data, "f.yaml")
+    message = str(info.value)
+    assert message.startswith("f.yaml: " + words), message
+    assert "\n" not in message
