@@ -15,6 +15,7 @@ from sprayer_drake.calibration.profile import (
     PROFILE_DELTA_J,
     accepted,
     confidence_region,
+    ensemble_members,
     profiles,
     region_threshold,
     spread_members,
@@ -169,6 +170,20 @@ def test_the_ensemble_members_spread_over_the_confidence_region():
     # fewer distinct points than asked: each once, then stop
     twins = [region[0], region[0]]
     assert spread_members(c, twins, size=5) == [region[0]]
+    # the best confirmation's screened twin leads, not the best screen
+    second = region[1]
+    confirmed = scored(
+        c,
+        f"confirm_{second.label}",
+        second.values[X],
+        second.values[Y],
+        1.0,
+        2,
+        tier="hydroelastic",
+    )
+    _, led = ensemble_members(c, evals, confirmed)
+    assert led[0] is second and len(led) == 20
+    assert ensemble_members(c, evals, region[0])[1][0] is region[0]
 
 
 def test_a_locked_or_damaged_database_is_refused_in_one_line(

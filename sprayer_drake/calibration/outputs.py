@@ -33,10 +33,9 @@ from sprayer_drake.calibration.profile import (
     ENSEMBLE_SIZE,
     PROFILE_DELTA_J,
     accepted,
-    confidence_region,
+    ensemble_members,
     profiles,
     region_threshold,
-    spread_members,
 )
 from sprayer_drake.calibration.result import CalibrationResult
 from sprayer_drake.calibration.spec import Calibration
@@ -302,14 +301,16 @@ def _profile_section(
         "reaches that end of the range: the targets do not bound the "
         "parameter there."
     )
-    region = confidence_region(calibration, result.evaluations)
-    members = spread_members(calibration, region)
+    region, members = ensemble_members(
+        calibration, result.evaluations, result.best
+    )
     doc.p(
         f"The {100 * CONFIDENCE:g} % confidence region (J within "
         f"{region_threshold(calibration):.2f} of the best, chi-square with "
         f"{len(calibration.parameters)} degrees of freedom) holds "
         f"{len(region)} evaluations; ensemble_members.csv holds "
-        f"{len(members)} of them spread over it (the best, then each next "
+        f"{len(members)} of them spread over it (the best, the one the "
+        "best confirmation confirmed where there is one, then each next "
         "the farthest from those chosen; at most "
         f"{ENSEMBLE_SIZE}), a study's ensemble members file."
     )
@@ -605,6 +606,7 @@ def report_document(
 
 def summary(calibration: Calibration, result: CalibrationResult) -> dict:
     best, sens = result.best, result.sensitivity
+    region, members = ensemble_members(calibration, result.evaluations, best)
     out = {
         "name": calibration.name,
         "source": calibration.source,
@@ -632,16 +634,8 @@ def summary(calibration: Calibration, result: CalibrationResult) -> dict:
         "confidence_region": {
             "level": CONFIDENCE,
             "delta_objective": region_threshold(calibration),
-            "evaluations": len(
-                confidence_region(calibration, result.evaluations)
-            ),
-            "members": [
-                e.label
-                for e in spread_members(
-                    calibration,
-                    confidence_region(calibration, result.evaluations),
-                )
-            ],
+            "evaluations": len(region),
+            "members": [e.label for e in members],
         },
         "profiles": {
             p.parameter: {
@@ -700,10 +694,9 @@ def write_outputs(calibration: Calibration, result: CalibrationResult) -> None:
         out / "accepted.csv",
         members_csv(calibration, accepted(calibration, result.evaluations)),
     )
-    region = confidence_region(calibration, result.evaluations)
+    _, members = ensemble_members(calibration, result.evaluations, result.best)
     atomic_write_bytes(
-        out / "ensemble_members.csv",
-        members_csv(calibration, spread_members(calibration, region)),
+        out / "ensemble_members.csv", members_csv(calibration, members)
     )
     terrain = best_terrain_yaml(calibration, result.best)
     if terrain is not None:

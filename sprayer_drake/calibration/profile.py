@@ -184,3 +184,21 @@ def spread_members(
             distance, np.linalg.norm(units - units[nxt], axis=1)
         )
     return [region[i] for i in chosen]
+
+
+def ensemble_members(
+    calibration: Calibration,
+    evaluations: list[Evaluation],
+    best: Evaluation | None = None,
+    size: int = ENSEMBLE_SIZE,
+) -> tuple[list[Evaluation], list[Evaluation]]:
+    """The confidence region and the members spread over it. With
+    ``best`` a confirmation (``confirm_<label>``), the screened evaluation
+    it confirmed leads the spread, if it lies in the region: the
+    calibration's best is the ensemble's first member."""
+    region = confidence_region(calibration, evaluations)
+    if best is not None and best.label.startswith(CONFIRM_PREFIX):
+        label = best.label[len(CONFIRM_PREFIX) :]
+        lead = [e for e in region if e.label == label]
+        region = lead + [e for e in region if e.label != label]
+    return region, spread_members(calibration, region, size)
