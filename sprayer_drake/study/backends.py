@@ -19,6 +19,9 @@ import dask
 from distributed import Client, LocalCluster
 
 from sprayer_drake.core.errors import InputError
+from sprayer_drake.core.settings import (
+    runs_per_worker as runs_per_worker_setting,
+)
 from sprayer_drake.study.cluster import SchedulerAddress
 from sprayer_drake.study.worker import (
     PROGRESS_TOPIC,
@@ -67,10 +70,14 @@ class LocalBackend:
     ``concurrent.futures`` pool per worker slot (spawned), so a worker that
     dies breaks only its own pool and loses only its run; the slot gets a
     new pool. Progress events come back through a multiprocessing queue.
-    The workers ignore SIGINT: an interrupted study ends them itself."""
+    The workers ignore SIGINT: an interrupted study ends them itself. A
+    worker is replaced by a fresh process after ``runs_per_worker`` runs
+    (default: the ``SPRAYER_DRAKE_RUNS_PER_WORKER`` setting), which bounds
+    the memory Drake's bindings keep from finished runs."""
 
-    def __init__(self, workers: int):
+    def __init__(self, workers: int, runs_per_worker: int | None = None):
         self.workers = workers
+        self.runs_per_worker = runs_per_worker or runs_per_worker_setting()
         self.context = multiprocessing.get_context("spawn")
         self.events = self.context.Queue()
         self.pools: list[ProcessPoolExecutor | None] = [None] * workers
@@ -82,6 +89,7 @@ class LocalBackend:
             mp_context=self.context,
             initializer=_init_local_worker,
             initargs=(self.events,),
+            max_tasks_per_child=self.runs_per_worker,
         )
 
     def _replace(self, slot: int) -> None:
