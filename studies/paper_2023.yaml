@@ -9,7 +9,9 @@ description: >-
   and optimized (optimization subsystem with the 1614 mm prismatic
   constraint, free-floating cylinder, air springs and hard stops off)
   suspension, on the single ramp at 4.47 m/s and on the aggressive field
-  identified from the paper's baseline at 5.36 m/s; boom height control on,
+  identified from the paper's baseline at 5.36 m/s, on the machine the
+  single ramp identified (air spring gas volume 10.87 L); boom height
+  control on,
   target 1270 mm; 5 s stationary initialisation, metrics from t = 5 s. The
   booms pass through the ground as they most likely did in the paper's
   model.
@@ -18,6 +20,10 @@ defaults:
   boom_control: true
   boom_target_height_m: 1.27
   boom_ground_contact: false
+  # the machine as the single ramp identified it (the air spring's gas
+  # volume, studies/calibrate_machine_ramp.yaml: the paper's "compresses by
+  # about 50 mm"); the optimized configuration has no air spring force
+  air_spring: {gas_volume_nominal_m3: 0.01087068001104627}
 runs:
   - id: baseline_single_ramp
     description: Table 2, test 1
@@ -31,16 +37,16 @@ runs:
     description: Table 2, test 3
     scenario: {suspension: optimized, terrain: single_ramp, speed_m_s: 4.47,
                duration_s: 25, plant: {time_step: 0.001}}
-  # Tests 2 and 4 on the field identified from the paper's baseline
-  # (studies/calibrate_aggressive_paper.yaml, docs/terrain.md): the
-  # baseline with the hard-stop stiffness identified with the field, the
-  # optimized run (hard stops off) a prediction. The designed field of the
-  # paper's figure 7 is in studies/paper_2023_extended.yaml.
+  # Tests 2 and 4 on the field identified from the paper's baseline with
+  # that machine frozen (studies/calibrate_aggressive_terrain.yaml,
+  # docs/terrain.md), the optimized run a prediction; its spread over the
+  # terrains the paper leaves open is studies/paper_2023_ensemble.yaml. The
+  # designed field of the paper's figure 7 is in
+  # studies/paper_2023_extended.yaml.
   - id: baseline_aggressive_identified
     description: Table 2, test 2, on the identified field
     scenario: {suspension: baseline, terrain: aggressive_identified,
-               speed_m_s: 5.36, duration_s: 35,
-               hard_stop: {stiffness_N_m: 1677178.7527115182}}
+               speed_m_s: 5.36, duration_s: 35}
   - id: optimized_aggressive_identified
     description: Table 2, test 4, on the identified field (a prediction)
     scenario: {suspension: optimized,

@@ -20,6 +20,8 @@ defaults:
   boom_control: true
   boom_target_height_m: 1.27
   boom_ground_contact: false
+  # the machine as the single ramp identified it (studies/paper_2023.yaml)
+  air_spring: {gas_volume_nominal_m3: 0.01087068001104627}
 runs:
   - id: baseline_single_ramp
     description: Table 2, test 1
@@ -42,14 +44,12 @@ runs:
     scenario: {suspension: optimized, terrain: aggressive,
                speed_m_s: 5.36, duration_s: 35}
   # The same two runs on the field identified from the paper's baseline
-  # (studies/calibrate_aggressive_paper.yaml, docs/terrain.md): the
-  # baseline with the hard-stop stiffness identified with the field, the
-  # optimized run (hard stops off) a prediction.
+  # with the machine frozen (studies/calibrate_aggressive_terrain.yaml,
+  # docs/terrain.md), the optimized run a prediction.
   - id: baseline_aggressive_identified
     description: Table 2, test 2, on the identified field
     scenario: {suspension: baseline, terrain: aggressive_identified,
-               speed_m_s: 5.36, duration_s: 35,
-               hard_stop: {stiffness_N_m: 1677178.7527115182}}
+               speed_m_s: 5.36, duration_s: 35}
   - id: optimized_aggressive_identified
     description: Table 2, test 4, on the identified field (a prediction)
     scenario: {suspension: optimized,
@@ -70,9 +70,7 @@ runs:
     description: Table 2, test 2, on the identified field, boom ground
       contact on
     scenario: {suspension: baseline, terrain: aggressive_identified,
-               speed_m_s: 5.36, duration_s: 35,
-               hard_stop: {stiffness_N_m: 1677178.7527115182},
-               boom_ground_contact: true}
+               speed_m_s: 5.36, duration_s: 35, boom_ground_contact: true}
   - id: optimized_aggressive_identified_contact
     description: Table 2, test 4, on the identified field (a prediction),
       boom ground contact on

@@ -1,13 +1,16 @@
 # aggressive_identified: the aggressive field identified from the paper's
 # baseline run (Adams, Darr & Shah, J. ASABE 66(1) 2023, Table 3 and the
-# text on figure 12) by studies/calibrate_aggressive_paper.yaml: terrace
-# crest heights and skews and the undulation amplitudes; every other field
-# is the designed default (docs/terrain.md, "aggressive_identified").
-# Identified together with hard_stop.stiffness_N_m = 1.677e6 N/m (the paper
-# does not say what its stops are made of): studies/paper_2023.yaml runs
-# the baseline on this field with it.
-# The calibration's best, refine_1_step (objective 17.59 over 51 runs); its
-# standard errors say the six targets do not pin all seven parameters down.
+# text on figure 12) with the machine frozen as the single ramp identified
+# it (air spring gas volume 10.87 L: studies/calibrate_machine_ramp.yaml),
+# by studies/calibrate_aggressive_terrain.yaml (0.4.0): the two terraces'
+# crest heights and skews, four parameters against five residuals and the
+# FR stop's two episodes as a constraint; the rolling field as the first
+# identification (0.3.0) left it, long wave 0.170 m, no medium wave; every
+# other field the designed default (docs/terrain.md, "aggressive_identified").
+# The calibration's best, confirm_trial_0202 (objective 4.25 on the
+# hydroelastic tire, 300 trials screened on the radial-spring tire, the
+# best five confirmed). The terrain is not pinned down: the spread of the
+# 95 % confidence region is terrain/aggressive_identified_members.csv.
 kind: aggressive
 long_wave:
   amplitude_m: 0.16957952121641
@@ -15,7 +18,7 @@ long_wave:
   wavelength_y_m: 0.0
   phase_rad: 0.3
 medium_wave:
-  amplitude_m: 2.6639902825181806e-05
+  amplitude_m: 0.0
   wavelength_x_m: 17.0
   wavelength_y_m: 30.0
   phase_rad: 1.1
@@ -26,8 +29,8 @@ short_wave:
   phase_rad: 2.0
 first_terrace:
   crossing_s: 17.5
-  skew_deg: 32.98133399924676
-  crest_height_m: 0.5117595178804341
+  skew_deg: 39.77096512631683
+  crest_height_m: 0.4434855822633133
   crest_length_m: 1.0
   front_slope_length_m: 4.0
   back_slope_length_m: 5.0
@@ -36,8 +39,8 @@ first_terrace:
   channel_slope_length_m: 2.5
 second_terrace:
   crossing_s: 27.5
-  skew_deg: -44.156701906479704
-  crest_height_m: 0.4170613655589097
+  skew_deg: -43.818434735103764
+  crest_height_m: 0.3686019785164433
   crest_length_m: 1.0
   front_slope_length_m: 4.0
   back_slope_length_m: 5.0
