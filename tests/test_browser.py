@@ -199,7 +199,7 @@ def page():
 def study(tmp_path_factory):
     """A study folder holding one run, ``sprayer-drake simulate --replay``
     (0.5 s on the single ramp) into ``runs/ramp``, and its report."""
-    from sprayer_drake.cli import main
+    from sprayer_drake.cli.main import main
     from sprayer_drake.study.report import write_report
 
     out = tmp_path_factory.mktemp("study")

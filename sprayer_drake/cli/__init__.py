@@ -1,16 +1,11 @@
-"""The command line, ``sprayer-drake``: :func:`main` (:mod:`.main`) and one
-module per command (:mod:`.simulate`, :mod:`.terrain`, :mod:`.study`);
-the console script starts in :mod:`.launch`."""
+"""The command line, ``sprayer-drake``: ``main()`` in :mod:`.main` (import
+it as ``from sprayer_drake.cli.main import main``: the package itself
+imports nothing, so that the console script's launcher, :mod:`.launch`,
+starts without loading Drake) and one module per command
+(:mod:`.simulate`, :mod:`.terrain`, :mod:`.study`, :mod:`.calibrate`,
+:mod:`.validate`).
 
-__all__ = ["main"]
-
-
-def __getattr__(name: str):
-    # on first use, so that importing the launcher does not load Drake
-    if name == "main":
-        from sprayer_drake.cli.main import main
-
-        return main
-    raise AttributeError(
-        f"module 'sprayer_drake.cli' has no attribute {name!r}"
-    )
+The package's attribute ``main`` is the submodule :mod:`.main` once it
+is imported, as Python binds every submodule; a lazy function of the same
+name would be that module or the function depending on what was imported
+first."""
