@@ -6,7 +6,9 @@
 # each member feasible, the FR extension stop reached twice on the
 # screening tire, and J within chi-square(4, 95 %) = 9.49 of the best), the
 # prediction reported with the spread the unidentified terrain leaves. The
-# best member first. Costly: two hydroelastic runs of 35 s per member;
+# best member first. Costly: two hydroelastic runs of 35 s per member
+# (measured: the optimized about 190 s, the baseline about 80 s of wall
+# time, two at a time on two cores: 20 members take about 45 min);
 # `size` takes the first N.
 #   sprayer-drake study studies/paper_2023_ensemble.yaml \
 #       --out results/paper_2023_ensemble --workers 2
