@@ -16,7 +16,8 @@ whole. Conventions, each recorded in the terrain's provenance:
   samples.
 - **vertical unit**: ``vertical_unit`` in the terrain file if given, else
   the band's unit (GDAL's unit type: metre, foot, US survey foot), else
-  the CRS's linear unit, with the choice recorded (``vertical_unit_from``).
+  the vertical axis of a compound CRS, else the CRS's linear unit, the
+  choice recorded (``vertical_unit_from``; ``survey_pass.vertical_unit``).
 - **nodata**: the band's nodata value (and NaN) are holes. Each hole is
   filled from its edge inwards (:mod:`.holes`) before sampling; the pass
   nodes whose stencil touched one are counted (``nodata_nodes_filled``)
@@ -40,15 +41,17 @@ from pathlib import Path
 
 import numpy as np
 
-from sprayer_drake.core.errors import InputError, brief
+from sprayer_drake.core.errors import InputError
 from sprayer_drake.terrain.grid import GridTerrain
 from sprayer_drake.terrain.holes import fill_holes
 from sprayer_drake.terrain.survey_pass import (
-    UNITS_M,
     SurveyPass,
+    horizontal_unit,
     pass_grid,
     pass_summary,
-    unit_metres,
+)
+from sprayer_drake.terrain.survey_pass import (
+    vertical_unit as vertical_unit_of,
 )
 
 WINDOW_MARGIN_PX = 2
@@ -86,53 +89,17 @@ def read_geotiff(
     path = Path(path)
     where = source or str(path)
     with _open(path) as src:
-        crs = src.crs
-        if crs is None:
-            if units != "m":
-                raise _fail(
-                    where,
-                    f"{path.name} has no coordinate reference system: give "
-                    "units: m if its coordinates are metres in a local frame",
-                    "units",
-                )
-            metres_per_unit, horizontal = 1.0, "metre (units: m)"
-        elif crs.is_geographic:
-            metres_per_unit, horizontal = math.nan, "degree"
-        else:
-            name, factor = crs.linear_units_factor
-            metres_per_unit, horizontal = float(factor), str(name)
-        grid = pass_grid(
-            survey_pass,
-            None if crs is None else CRS.from_wkt(crs.to_wkt()),
-            metres_per_unit,
+        crs = None if src.crs is None else CRS.from_wkt(src.crs.to_wkt())
+        horizontal = horizontal_unit(crs, units, path.name, where)
+        grid = pass_grid(survey_pass, crs, horizontal[0], where)
+        z_factor, z_from = vertical_unit_of(
+            crs,
+            vertical_unit,
+            src.units[0] if src.units else None,
+            horizontal,
+            path.name,
             where,
         )
-        if vertical_unit is not None:
-            z_factor = unit_metres(vertical_unit)
-            if z_factor is None:
-                raise _fail(
-                    where,
-                    f"unknown unit {brief(vertical_unit)} (known: "
-                    f"{', '.join(sorted(UNITS_M))})",
-                    "vertical_unit",
-                )
-            z_from = "vertical_unit in the terrain file"
-        elif src.units and src.units[0] and unit_metres(src.units[0]):
-            z_factor = unit_metres(src.units[0])
-            z_from = f"the band's unit ({src.units[0]})"
-        elif not math.isnan(metres_per_unit):
-            z_factor = metres_per_unit
-            z_from = (
-                f"not stated in the file: taken as the CRS's linear unit "
-                f"({horizontal}); give vertical_unit to say otherwise"
-            )
-        else:
-            raise _fail(
-                where,
-                f"{path.name} states no vertical unit and its CRS is "
-                "geographic: give vertical_unit (m or ft)",
-                "vertical_unit",
-            )
         # the pass's footprint in pixel coordinates (centres at +0.5)
         inverse = ~src.transform
         cols, rows = inverse @ (grid.east, grid.north)
@@ -189,7 +156,7 @@ def read_geotiff(
             "source": str(path),
             "format": "GeoTIFF",
             "crs": crs_text,
-            "horizontal_unit": horizontal,
+            "horizontal_unit": horizontal[1],
             "vertical_unit_m": z_factor,
             "vertical_unit_from": z_from,
             "pixel_convention": area_or_point,

@@ -21,7 +21,6 @@ lazrs backend) gridded onto a pass.
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
@@ -30,11 +29,13 @@ from sprayer_drake.core.errors import InputError, brief
 from sprayer_drake.terrain.grid import GridTerrain
 from sprayer_drake.terrain.holes import fill_holes
 from sprayer_drake.terrain.survey_pass import (
-    UNITS_M,
     SurveyPass,
+    horizontal_unit,
     pass_grid,
     pass_summary,
-    unit_metres,
+)
+from sprayer_drake.terrain.survey_pass import (
+    vertical_unit as vertical_unit_of,
 )
 
 GROUND_CLASS = 2
@@ -87,25 +88,11 @@ def read_point_cloud(
     with reader:
         header = reader.header
         crs = _crs_of(header, path, where)
-        if crs is None:
-            if units != "m":
-                raise _fail(
-                    where,
-                    f"{path.name} has no coordinate reference system: give "
-                    "units: m if its coordinates are metres in a local frame",
-                    "units",
-                )
-            metres_per_unit, horizontal = 1.0, "metre (units: m)"
-        elif crs.is_geographic:
-            metres_per_unit, horizontal = math.nan, "degree"
-        else:
-            axis = crs.axis_info[0]
-            metres_per_unit = float(axis.unit_conversion_factor)
-            horizontal = axis.unit_name
-        z_factor, z_from = _vertical(
-            crs, vertical_unit, metres_per_unit, horizontal, where
+        horizontal = horizontal_unit(crs, units, path.name, where)
+        z_factor, z_from = vertical_unit_of(
+            crs, vertical_unit, None, horizontal, path.name, where
         )
-        grid = pass_grid(survey_pass, crs, metres_per_unit, where)
+        grid = pass_grid(survey_pass, crs, horizontal[0], where)
         xs, ys = grid.xs, grid.ys
         dx, dy = xs[1] - xs[0], ys[1] - ys[0]
         total = np.zeros(len(xs) * len(ys))
@@ -200,7 +187,7 @@ def read_point_cloud(
             "source": str(path),
             "format": f"LAS {header.version} ({path.suffix.lstrip('.')})",
             "crs": None if crs is None else crs.to_string(),
-            "horizontal_unit": horizontal,
+            "horizontal_unit": horizontal[1],
             "vertical_unit_m": z_factor,
             "vertical_unit_from": z_from,
             "points": n_points,
@@ -217,34 +204,4 @@ def read_point_cloud(
             "pass": pass_summary(grid),
             "frame": "x along the pass from its start, y to its left [m]",
         },
-    )
-
-
-def _vertical(crs, vertical_unit, metres_per_unit, horizontal, where):
-    """Metres per z unit, and where that came from."""
-    if vertical_unit is not None:
-        factor = unit_metres(vertical_unit)
-        if factor is None:
-            raise _fail(
-                where,
-                f"unknown unit {brief(vertical_unit)} (known: "
-                f"{', '.join(sorted(UNITS_M))})",
-                "vertical_unit",
-            )
-        return factor, "vertical_unit in the terrain file"
-    if crs is not None and crs.is_compound and len(crs.axis_info) >= 3:
-        axis = crs.axis_info[2]
-        return float(axis.unit_conversion_factor), (
-            f"the CRS's vertical axis ({axis.unit_name})"
-        )
-    if math.isnan(metres_per_unit):
-        raise _fail(
-            where,
-            "states no vertical unit and its CRS is geographic: give "
-            "vertical_unit (m or ft)",
-            "vertical_unit",
-        )
-    return metres_per_unit, (
-        f"not stated in the file: taken as the CRS's linear unit "
-        f"({horizontal}); give vertical_unit to say otherwise"
     )

@@ -65,6 +65,71 @@ def unit_metres(name: str) -> float | None:
     return UNITS_M.get(str(name).strip().lower())
 
 
+def horizontal_unit(crs, units, name: str, where: str) -> tuple[float, str]:
+    """Metres per unit of a survey file's coordinates and the unit's name:
+    its CRS's (a pyproj CRS; NaN and 'degree' for a geographic one), or,
+    for a file without a CRS, metres if the terrain file says ``units: m``
+    (InputError otherwise). ``name`` is the file's, ``where`` the terrain
+    file's."""
+    if crs is None:
+        if units != "m":
+            raise InputError(
+                f"{name} has no coordinate reference system: give units: m "
+                "if its coordinates are metres in a local frame",
+                source=where,
+                field="units",
+            )
+        return 1.0, "metre (units: m)"
+    if crs.is_geographic:
+        return math.nan, "degree"
+    axis = crs.axis_info[0]
+    return float(axis.unit_conversion_factor), axis.unit_name
+
+
+def vertical_unit(
+    crs,
+    given: str | None,
+    stated: str | None,
+    horizontal: tuple[float, str],
+    name: str,
+    where: str,
+) -> tuple[float, str]:
+    """Metres per height unit and where that came from, in this order:
+    ``given`` (the terrain file's ``vertical_unit``), ``stated`` (the
+    file's own, e.g. a GeoTIFF band's unit), the CRS's vertical axis if it
+    is compound, else the ``horizontal`` unit (metres, name), said so;
+    InputError for an unknown ``given`` or nothing to go on."""
+    if given is not None:
+        factor = unit_metres(given)
+        if factor is None:
+            raise InputError(
+                f"unknown unit {brief(given)} (known: "
+                f"{', '.join(sorted(UNITS_M))})",
+                source=where,
+                field="vertical_unit",
+            )
+        return factor, "vertical_unit in the terrain file"
+    if stated and unit_metres(stated):
+        return unit_metres(stated), f"the file's unit ({stated})"  # type: ignore[return-value]
+    if crs is not None and crs.is_compound and len(crs.axis_info) >= 3:
+        axis = crs.axis_info[2]
+        return float(axis.unit_conversion_factor), (
+            f"the CRS's vertical axis ({axis.unit_name})"
+        )
+    metres, label = horizontal
+    if math.isnan(metres):
+        raise InputError(
+            f"{name} states no vertical unit and its CRS is geographic: "
+            "give vertical_unit (m or ft)",
+            source=where,
+            field="vertical_unit",
+        )
+    return metres, (
+        f"not stated in the file: taken as the CRS's linear unit "
+        f"({label}); give vertical_unit to say otherwise"
+    )
+
+
 BEHIND_M = 10.0
 """Terrain behind the pass's start [m] (the rear wheels and a run-in)."""
 LONGEST_PASS_M = 5000.0
