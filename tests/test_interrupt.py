@@ -115,13 +115,15 @@ def test_the_watchdog_ends_a_command_whose_unwinding_hangs():
     assert "interrupted; probe" in err
 
 
-@pytest.mark.parametrize("delay_s", [0.3, 0.8])
+@pytest.mark.parametrize("delay_s", [0.3, 0.5, 0.7, 0.9])
 def test_ctrl_c_while_the_modules_import_is_one_line_and_130(
     tmp_path, delay_s
 ):
     """A Ctrl-C in the first second (Drake, numpy and pandas still
-    importing): exit 130, one line, no Python traceback, nothing
-    written."""
+    importing; the whole import takes about 2.4 s here): exit 130, one
+    line, no Python traceback, nothing written. Several instants, since
+    what breaks depends on the module being imported (a compiled one
+    turns the interrupt into an ImportError; see ``cli/launch.py``)."""
     out = tmp_path / "out"
     process = subprocess.Popen(
         [
