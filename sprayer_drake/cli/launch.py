@@ -9,10 +9,11 @@ enough, measured here (24 Ctrl-Cs between 0.4 and 1.55 s, 3 missed):
 - a compiled module's initialisation (matplotlib's ``ft2font``, Drake's
   bindings) turns the KeyboardInterrupt into ``ImportError:
   initialization failed``, so no ``except KeyboardInterrupt`` sees it;
-- an interrupt inside code a compiled module runs through
-  ``PyRun_String`` sets CPython's "unhandled KeyboardInterrupt" flag,
-  which makes even a caught interrupt followed by ``sys.exit(130)`` end
-  the process by SIGINT (return code -2).
+- once, a caught interrupt followed by ``sys.exit(130)`` still ended
+  the process by SIGINT (return code -2). Our reading, not traced: the
+  interrupt landed in code a compiled module runs through
+  ``PyRun_String``, which sets CPython's "unhandled KeyboardInterrupt"
+  flag, and that flag makes the interpreter re-raise SIGINT at exit.
 
 Nothing is open or half-written while the modules import, so leaving
 without Python's shutdown loses nothing.
