@@ -141,6 +141,9 @@ def test_ctrl_c_while_the_modules_import_is_one_line_and_130(
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        # as a terminal's foreground process takes it, even when the tests
+        # run as a background job that inherited SIGINT ignored
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     time.sleep(delay_s)
     process.send_signal(signal.SIGINT)
@@ -149,3 +152,32 @@ def test_ctrl_c_while_the_modules_import_is_one_line_and_130(
     assert "Traceback" not in stderr
     assert stderr.count("\n") == 1 and "interrupted" in stderr
     assert not out.exists()
+
+
+def test_ctrl_c_ignored_at_start_stays_ignored_while_importing(tmp_path):
+    """Started with SIGINT ignored (nohup, a non-interactive shell's
+    background job): a SIGINT during the imports does not stop it."""
+    out = tmp_path / "out"
+    process = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "sprayer_drake.cli",
+            "simulate",
+            "--terrain",
+            "flat",
+            "--duration",
+            "0.2",
+            "--out",
+            str(out),
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN),
+    )
+    time.sleep(0.5)
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=120)
+    assert process.returncode == 0, stderr
+    assert (out / "metrics.json").is_file()

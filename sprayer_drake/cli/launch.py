@@ -37,7 +37,11 @@ def _leave_while_starting(signum, frame) -> None:
 
 def entry() -> None:
     """``sprayer-drake`` and ``python -m sprayer_drake.cli``."""
-    previous = signal.signal(signal.SIGINT, _leave_while_starting)
+    previous = signal.getsignal(signal.SIGINT)
+    if previous is not signal.SIG_IGN:
+        # started with Ctrl-C ignored (nohup, a background job of a
+        # non-interactive shell): it stays ignored, as Python leaves it
+        signal.signal(signal.SIGINT, _leave_while_starting)
     from sprayer_drake.cli.main import entry as run
 
     signal.signal(signal.SIGINT, previous)
