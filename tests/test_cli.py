@@ -1,6 +1,9 @@
 """End to end through the command line, and its errors."""
 
 import json
+import os
+import subprocess
+import sys
 
 import pandas as pd
 import pytest
@@ -221,3 +224,28 @@ def test_replay_is_a_self_contained_page(tmp_path):
 
     empty = len(Meshcat().StaticHtml())
     assert len(html) > empty + 50_000
+
+
+def test_a_reader_that_closes_stdout_early_ends_quietly():
+    """``sprayer-drake terrain analyse ... | head -1``: the reader closes
+    the pipe before the report is written. Exit 141 (128 + SIGPIPE, as a
+    Unix tool), no traceback on stderr."""
+    read_end, write_end = os.pipe()
+    process = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "sprayer_drake.cli",
+            "terrain",
+            "analyse",
+            "aggressive_identified",
+        ],
+        stdout=write_end,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    os.close(write_end)
+    os.close(read_end)  # gone before the command prints its first line
+    _, stderr = process.communicate(timeout=120)
+    assert process.returncode == 141, stderr
+    assert stderr == ""

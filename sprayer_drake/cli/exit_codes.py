@@ -10,3 +10,6 @@ EXIT_INPUT = 2
 written."""
 EXIT_INTERRUPTED = 130
 """Ctrl-C: finished runs are kept (continue with ``--resume``)."""
+EXIT_BROKEN_PIPE = 141
+"""The reader of standard output closed it early (``... | head``): the
+command stops quietly, as a Unix tool ended by SIGPIPE does (128 + 13)."""

@@ -15,6 +15,7 @@ import warnings
 
 from sprayer_drake.cli.calibrate import add_calibrate_command
 from sprayer_drake.cli.exit_codes import (
+    EXIT_BROKEN_PIPE,
     EXIT_FAILED,
     EXIT_INPUT,
     EXIT_INTERRUPTED,
@@ -192,10 +193,17 @@ def make_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     try:
         args = make_parser().parse_args(argv)
-        return args.func(args)
+        code = args.func(args)
+        sys.stdout.flush()  # a reader gone early shows here, not at exit
+        return code
     except InputError as exc:
         print(f"sprayer-drake: error: {exc}", file=sys.stderr)
         return EXIT_INPUT
+    except BrokenPipeError:
+        # the reader has gone (`| head`): nothing more to say, and the
+        # interpreter's last flush of stdout must not raise again
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_BROKEN_PIPE
     except OSError as exc:
         if exc.errno not in (errno.ENOSPC, errno.EDQUOT):
             raise
