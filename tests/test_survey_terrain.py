@@ -342,6 +342,107 @@ def test_a_geotiff_in_us_survey_feet(field, tmp_path):
     assert np.abs(error).max() < 1e-5
 
 
+def write_tiff_by_hand(path, raster, origin, pixel_m, epsg, raster_type):
+    """A float32 GeoTIFF written byte by byte, as a writer other than GDAL
+    does (TIFF 6.0 and GeoTIFF 1.1, one strip, little-endian): the
+    ModelTiepoint puts raster (0, 0) at ``origin``, and the GeoKey
+    ``GTRasterTypeGeoKey`` says what that raster point is: 1 the corner
+    of the first pixel (PixelIsArea), 2 its centre (PixelIsPoint)."""
+    import struct
+
+    rows, cols = raster.shape
+    data = raster.astype("<f4").tobytes()
+    extra = [  # (tag, type, count, payload) of the out-of-line values
+        (33550, 12, 3, struct.pack("<3d", pixel_m, pixel_m, 0.0)),
+        (33922, 12, 6, struct.pack("<6d", 0, 0, 0, *origin, 0.0)),
+        (
+            34735,
+            3,
+            16,
+            struct.pack(
+                "<16H",
+                *(1, 1, 0, 3),  # version 1.1.0, three keys
+                *(1024, 0, 1, 1),  # GTModelTypeGeoKey: projected
+                *(1025, 0, 1, raster_type),  # GTRasterTypeGeoKey
+                *(3072, 0, 1, epsg),  # ProjectedCSTypeGeoKey
+            ),
+        ),
+    ]
+    inline = [  # (tag, type, value): SHORT 3, LONG 4
+        (256, 4, cols),
+        (257, 4, rows),
+        (258, 3, 32),  # BitsPerSample
+        (259, 3, 1),  # no compression
+        (262, 3, 1),  # BlackIsZero
+        (273, 4, None),  # StripOffsets: after the extra values
+        (277, 3, 1),  # SamplesPerPixel
+        (278, 4, rows),  # RowsPerStrip
+        (279, 4, len(data)),  # StripByteCounts
+        (284, 3, 1),  # PlanarConfiguration: chunky
+        (339, 3, 3),  # SampleFormat: IEEE float
+    ]
+    n_tags = len(inline) + len(extra)
+    offset = 8 + 2 + 12 * n_tags + 4
+    entries, blobs = [], b""
+    for tag, kind, count, payload in extra:
+        entries.append((tag, struct.pack("<HHII", tag, kind, count, offset)))
+        offset += len(payload)
+        blobs += payload
+    for tag, kind, value in inline:
+        value = offset if value is None else value
+        fmt = "<HHIH2x" if kind == 3 else "<HHII"
+        entries.append((tag, struct.pack(fmt, tag, kind, 1, value)))
+    ifd = struct.pack("<H", n_tags) + b"".join(e for _, e in sorted(entries))
+    path.write_bytes(
+        b"II" + struct.pack("<HI", 42, 8) + ifd + b"\0" * 4 + blobs + data
+    )
+    return path
+
+
+@pytest.mark.parametrize("raster_type", [1, 2], ids=["area", "point"])
+def test_a_pixel_is_point_file_from_another_writer(raster_type, tmp_path):
+    """A plane z = 0.1 E + 0.05 N (bilinear sampling is exact on it) on a
+    1 m raster in UTM, the same pixel values and tiepoint written as
+    PixelIsArea and as PixelIsPoint without GDAL. The two conventions put
+    the samples half a pixel apart, which on this plane is 25 mm (measured
+    with GDAL told to ignore PixelIsPoint, GTIFF_POINT_GEO_IGNORE); the
+    heights read back are the plane's within float32 rounding in both."""
+    rows, cols = 60, 240
+    e = E0 + np.arange(cols) + (0.5 if raster_type == 1 else 0.0)
+    n = N0 - np.arange(rows) - (0.5 if raster_type == 1 else 0.0)
+    east, north = np.meshgrid(e - E0, n - N0)
+    write_tiff_by_hand(
+        tmp_path / "p.tif",
+        0.1 * east + 0.05 * north,
+        (E0, N0),
+        1.0,
+        32615,
+        raster_type,
+    )
+    start = (E0 + 20.0, N0 - 30.0)
+    spec = terrain_file(
+        tmp_path,
+        "p.yaml",
+        kind="geotiff",
+        file="p.tif",
+        **{
+            "pass": {
+                "start": list(start),
+                "heading_deg": 90,
+                "length_m": 150,
+                "width_m": 36,
+            }
+        },
+    )
+    terrain = load_terrain(str(spec))
+    p = terrain.provenance
+    assert p["pixel_convention"] == ("Area" if raster_type == 1 else "Point")
+    x, y = sample_points(x=(-5, 145), y=(-17, 17))
+    plane = 0.1 * (start[0] - E0 + x) + 0.05 * (start[1] - N0 + y)
+    error = terrain.height(x, y) + p["datum_offset_m"] - plane
+    assert np.abs(error).max() < 2e-5
+
+
 def test_a_pass_in_longitude_and_latitude(field, tmp_path):
     """Two WGS 84 points 120 m apart heading east in UTM 15N: the pass
     is placed through pyproj and reads the field along x (to the
