@@ -1,6 +1,6 @@
-"""One command per output folder: a second study or calibration into a
-folder another live command holds is refused at start in one line naming
-the holder; a lock whose process is gone is taken over."""
+"""One command per output folder: a second simulate, study or calibration
+into a folder another live command holds is refused at start in one line
+naming the holder; a lock whose process is gone is taken over."""
 
 import json
 import os
@@ -8,6 +8,7 @@ import socket
 import subprocess
 import sys
 
+import pandas as pd
 import pytest
 from cli_helpers import run_cli
 
@@ -75,16 +76,63 @@ def test_the_lock_is_released_when_the_block_fails(tmp_path):
     assert not (tmp_path / LOCK_FILE).exists()
 
 
-@pytest.mark.parametrize("command", ["study", "calibrate"])
+@pytest.mark.parametrize("command", ["study", "calibrate", "simulate"])
 def test_a_second_command_into_a_held_folder_exits_2(
     tmp_path, live_pid, command
 ):
     out = tmp_path / "out"
     out.mkdir()
     lock_of(out, live_pid)
-    target = "smoke" if command == "study" else "calibrate_machine_ramp"
-    result = run_cli(command, target, "--out", str(out))
+    target = {
+        "study": ["smoke"],
+        "calibrate": ["calibrate_machine_ramp"],
+        "simulate": ["--terrain", "flat", "--duration", "0.2"],
+    }[command]
+    result = run_cli(command, *target, "--out", str(out))
     assert result.returncode == 2, result.stderr
     assert result.stderr.startswith(f"sprayer-drake: error: {out}: is in use")
     assert result.stderr.count("\n") == 1
     assert sorted(p.name for p in out.iterdir()) == [LOCK_FILE]
+
+
+@pytest.mark.slow  # two simulations
+def test_two_simulates_into_one_folder_at_once(tmp_path):
+    """Started together: one finishes (exit 0), the other is refused in one
+    line (exit 2) or, if it started after the first had finished, replaces
+    the run whole; either way the folder holds one run's files, each of
+    them from the same run, and no lock is left."""
+    out = tmp_path / "out"
+    args = ["simulate", "--terrain", "flat", "--out", str(out)]
+    processes = [
+        subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "sprayer_drake.cli",
+                *args,
+                "--duration",
+                duration,
+            ],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        for duration in ("0.4", "0.6")
+    ]
+    results = [(p.wait(timeout=300), p.stderr.read()) for p in processes]
+    codes = sorted(code for code, _ in results)
+    assert codes in ([0, 0], [0, 2]), results
+    for code, err in results:
+        if code == 2:
+            assert "is in use by simulate" in err and err.count("\n") == 1
+    assert sorted(p.name for p in out.iterdir()) == [
+        "log.parquet",
+        "metrics.json",
+        "run.json",
+    ]
+    run = json.loads((out / "run.json").read_text())
+    metrics = json.loads((out / "metrics.json").read_text())
+    log = pd.read_parquet(out / "log.parquet")
+    duration = run["scenario"]["duration_s"]
+    assert log["time_s"].iloc[-1] == pytest.approx(duration)
+    assert metrics["window_end_s"] == pytest.approx(duration)

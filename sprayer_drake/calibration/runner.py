@@ -33,7 +33,7 @@ from sprayer_drake.calibration.search import (
 from sprayer_drake.calibration.sensitivity import sensitivity
 from sprayer_drake.calibration.spec import Calibration
 from sprayer_drake.core.errors import InputError
-from sprayer_drake.core.lock import folder_lock
+from sprayer_drake.core.lock import locked_output_folder
 from sprayer_drake.results.cache import RunCache, open_cache
 from sprayer_drake.results.store import SavedRun, run_dir
 from sprayer_drake.study.cluster import SchedulerAddress
@@ -136,24 +136,18 @@ def run_calibration(
     if out.exists() and not out.is_dir():
         raise InputError("exists and is not a folder", source=str(out))
     cache = open_cache(cache)  # before anything is written
-    created = not out.exists()
-    out.mkdir(parents=True, exist_ok=True)
-    try:
-        with folder_lock(out, f"calibration {calibration.name}"):
-            return _calibrate(
-                calibration,
-                out,
-                workers,
-                executor,
-                scheduler,
-                resume,
-                progress,
-                cache,
-                started,
-            )
-    finally:
-        if created and out.is_dir() and not any(out.iterdir()):
-            out.rmdir()  # refused before anything was written
+    with locked_output_folder(out, f"calibration {calibration.name}"):
+        return _calibrate(
+            calibration,
+            out,
+            workers,
+            executor,
+            scheduler,
+            resume,
+            progress,
+            cache,
+            started,
+        )
 
 
 def _calibrate(

@@ -8,6 +8,7 @@ from sprayer_drake.analysis.metrics import compute_metrics
 from sprayer_drake.cli.exit_codes import EXIT_FAILED, EXIT_OK
 from sprayer_drake.core.errors import SimulationFailed
 from sprayer_drake.core.files import atomic_write_bytes, writable_folder
+from sprayer_drake.core.lock import locked_output_folder
 from sprayer_drake.core.naming import CORNERS
 from sprayer_drake.results.outputs import write_run_outputs
 from sprayer_drake.results.store import REPLAY_FILE, RUN_FILES, clear_run
@@ -67,8 +68,16 @@ def run_simulate(args: argparse.Namespace) -> int:
             overrides[key] = value
     out = writable_folder(args.out)
     scenario = load_scenario(args.scenario, overrides)
+    # one command per output folder: a second simulate (or a study) into
+    # it while this one runs is refused at start, never interleaved
+    with locked_output_folder(out, "simulate"):
+        return _simulate_into(out, scenario, args.replay)
+
+
+def _simulate_into(out: Path, scenario, replay: bool) -> int:
+    """Run ``scenario`` and replace the run in ``out`` (locked) whole."""
     meshcat = None
-    if args.replay:
+    if replay:
         meshcat = replay_meshcat(scenario)
     frames = {}
     try:

@@ -108,3 +108,19 @@ def folder_lock(folder: Path, command: str) -> Iterator[None]:
         holder = _holder(path)
         if holder is not None and holder.get("pid") == me["pid"]:
             path.unlink(missing_ok=True)
+
+
+@contextlib.contextmanager
+def locked_output_folder(folder: Path, command: str) -> Iterator[Path]:
+    """Create ``folder`` if missing and hold its lock (:func:`folder_lock`)
+    while the block runs; a folder this call created is removed again if
+    the block leaves it empty (refused before anything was written)."""
+    folder = Path(folder)
+    created = not folder.exists()
+    folder.mkdir(parents=True, exist_ok=True)
+    try:
+        with folder_lock(folder, command):
+            yield folder
+    finally:
+        if created and folder.is_dir() and not any(folder.iterdir()):
+            folder.rmdir()

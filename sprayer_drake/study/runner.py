@@ -24,7 +24,7 @@ from pathlib import Path
 
 from sprayer_drake.core.errors import InputError
 from sprayer_drake.core.files import writable_folder
-from sprayer_drake.core.lock import folder_lock
+from sprayer_drake.core.lock import locked_output_folder
 from sprayer_drake.core.paths import CACHE_ENV, cache_root
 from sprayer_drake.results.cache import RunCache, open_cache, run_key
 from sprayer_drake.results.outputs import write_json, write_metrics_csv
@@ -129,27 +129,21 @@ def run_study(
         study, out, workers, executor, scheduler, max_run_wall_s
     )
     cache = open_cache(cache)
-    created = not out.exists()
-    out.mkdir(parents=True, exist_ok=True)
-    try:
-        with folder_lock(out, f"study {study.name}"):
-            return _run_locked(
-                study,
-                out,
-                workers,
-                resume,
-                overwrite,
-                progress,
-                report,
-                executor,
-                scheduler,
-                budget,
-                cache,
-                started,
-            )
-    finally:
-        if created and out.is_dir() and not any(out.iterdir()):
-            out.rmdir()  # refused before anything was written
+    with locked_output_folder(out, f"study {study.name}"):
+        return _run_locked(
+            study,
+            out,
+            workers,
+            resume,
+            overwrite,
+            progress,
+            report,
+            executor,
+            scheduler,
+            budget,
+            cache,
+            started,
+        )
 
 
 def _run_locked(
