@@ -37,18 +37,17 @@ demo: $(STAMP)
 
 # two workers (the machine's two cores); a test file stays on one worker,
 # so its module fixtures are computed once (tests/conftest.py shares the
-# session fixtures between the workers). The fault-injection tests, which
-# time processes, signals and interrupts, then run alone: under the other
-# worker's load the Ctrl-C test's study twice outlasted its 60 s.
-FAULT_TESTS := tests/test_faults.py
+# session fixtures between the workers). The fault-injection tests (signals,
+# kills, Ctrl-C) run in the same pool again: what made their Ctrl-C study
+# outlast its 60 s is found and fixed (docs/reliability.md, "The Ctrl-C
+# hang"), and it passed 10 times in a row under a two-core CPU hog.
 test: lint
-	$(BIN)/python -m pytest -q -n 2 --dist loadscope --ignore=$(FAULT_TESTS)
-	$(BIN)/python -m pytest -q $(FAULT_TESTS)
+	$(BIN)/python -m pytest -q -n 2 --dist loadscope --durations=15
 
 # what a developer runs before committing: everything not marked slow
 # (pytest.ini_options in pyproject.toml defines the marker)
 test-fast: lint
-	$(BIN)/python -m pytest -q -n 2 --dist loadscope -m "not slow" --ignore=$(FAULT_TESTS)
+	$(BIN)/python -m pytest -q -n 2 --dist loadscope -m "not slow"
 
 # ruff (lint and format, the whole tree) and mypy (the packages
 # [tool.mypy] lists), configured in pyproject.toml

@@ -83,6 +83,24 @@ def killer(process: subprocess.Popen, every: float, kills: list, stop):
                 pass
 
 
+def accounted(out: Path, expected: int) -> bool:
+    """Every run of the sweep is in ``out`` once, as finished
+    (``metrics.json``) or failed (``failed.json``), never both or
+    neither, and ``metrics.csv`` has one row per run."""
+    runs = sorted(p for p in (out / "runs").iterdir() if p.is_dir())
+    kinds = [
+        ((r / "metrics.json").exists(), (r / "failed.json").exists())
+        for r in runs
+    ]
+    rows = (out / "metrics.csv").read_text().splitlines()[1:]
+    ids = [row.split(",")[0] for row in rows]
+    return (
+        len(runs) == expected
+        and all(done != failed for done, failed in kinds)
+        and sorted(ids) == [r.name for r in runs]
+    )
+
+
 def outcome(out: Path) -> tuple[int, int]:
     """(runs retried, runs recorded failed) in ``out``."""
     retried = failed = 0
@@ -130,6 +148,7 @@ def main():
     faulty_wall = time.perf_counter() - t0
     retried, failed = outcome(out / "faulty")
     first_exit = faulty.returncode
+    all_accounted = accounted(out / "faulty", args.runs)
     resumes = 0
     while True:
         resumed = study_cli(study, out / "faulty", "--resume")
@@ -148,6 +167,7 @@ def main():
         "runs_retried": retried,
         "runs_failed_after_retry": failed,
         "faulty_exit_code": first_exit,
+        "every_run_finished_or_failed_once": all_accounted,
         "resumes": resumes,
         "resume_exit_code": resumed.returncode,
         "clean_wall_s": round(clean_wall, 1),
@@ -157,7 +177,7 @@ def main():
     }
     (out / "soak.json").write_text(json.dumps(report, indent=2) + "\n")
     print(json.dumps(report, indent=2))
-    if not same:
+    if not (same and all_accounted and resumed.returncode == 0):
         raise SystemExit(1)
 
 
