@@ -14,6 +14,7 @@ import time
 import pytest
 from cli_helpers import run_cli
 
+from sprayer_drake.core.lock import LOCK_FILE
 from sprayer_drake.core.paths import data_dir
 from sprayer_drake.study import runner
 from sprayer_drake.study.runner import run_study
@@ -106,10 +107,20 @@ def _ctrl_c_default() -> None:
     signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
-def test_ctrl_c_stops_the_study_and_resume_completes_it(smoke, tmp_path):
-    """SIGINT to the study's process group (what Ctrl-C sends) once its
-    first run has finished: exit 130, no worker left, nothing half-written;
-    --resume then gives the uninterrupted metrics.csv, byte for byte."""
+@pytest.mark.parametrize(
+    "signum, code",
+    [(signal.SIGINT, 130), (signal.SIGTERM, 143)],
+    ids=["ctrl_c", "sigterm"],
+)
+def test_ctrl_c_stops_the_study_and_resume_completes_it(
+    smoke, tmp_path, signum, code
+):
+    """SIGINT to the study's process group (what Ctrl-C sends), or SIGTERM
+    to its main process alone (``kill PID``, a batch scheduler), once its
+    first run has finished: exit 130 or 143, no worker left (a SIGTERM
+    used to kill the main process at once and orphan its workers),
+    nothing half-written, no lock left; --resume then gives the
+    uninterrupted metrics.csv, byte for byte."""
     study, reference = smoke
     out = tmp_path / "out"
     # the second run hangs (fault injection), so the interrupt is sure to
@@ -141,9 +152,12 @@ def test_ctrl_c_stops_the_study_and_resume_completes_it(smoke, tmp_path):
         out.glob("runs/*/run.json")
     ):
         time.sleep(0.02)
-    os.killpg(process.pid, signal.SIGINT)
+    if signum == signal.SIGINT:
+        os.killpg(process.pid, signum)
+    else:
+        process.send_signal(signum)
     _, err = process.communicate(timeout=60)
-    assert process.returncode == 130, err
+    assert process.returncode == code, err
     assert "continue with --resume" in err
     deadline = time.monotonic() + 10  # workers wind down
     while (
@@ -155,6 +169,7 @@ def test_ctrl_c_stops_the_study_and_resume_completes_it(smoke, tmp_path):
         assert time.monotonic() < deadline, "a worker outlived the study"
         time.sleep(0.2)
     assert not [p for p in out.rglob(".*") if p.is_file()], "half-written"
+    assert not (out / LOCK_FILE).exists()
     result = run_cli(
         "study", str(SMOKE), "--out", str(out), "--resume", "--no-progress"
     )

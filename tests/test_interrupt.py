@@ -12,6 +12,7 @@ import time
 
 import pytest
 
+from sprayer_drake.core.lock import LOCK_FILE
 from sprayer_drake.core.paths import data_dir
 from sprayer_drake.study.backends import LocalBackend
 from sprayer_drake.study.spec import load_study
@@ -181,3 +182,51 @@ def test_ctrl_c_ignored_at_start_stays_ignored_while_importing(tmp_path):
     _, stderr = process.communicate(timeout=120)
     assert process.returncode == 0, stderr
     assert (out / "metrics.json").is_file()
+
+
+@pytest.mark.parametrize(
+    "signum, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)]
+)
+def test_an_interrupted_simulate_is_one_line_and_keeps_the_earlier_run(
+    tmp_path, signum, code
+):
+    """Ctrl-C or SIGTERM while ``simulate`` runs: exit 130 or 143, one
+    line, no traceback (a Ctrl-C used to print KeyboardInterrupt's from
+    inside the plant); the folder's earlier run is untouched, no lock is
+    left."""
+    out = tmp_path / "out"
+    out.mkdir()
+    earlier = {"metrics.json": b'{"earlier": 1}', "run.json": b"{}"}
+    for name, data in earlier.items():
+        (out / name).write_bytes(data)
+    process = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "sprayer_drake.cli",
+            "simulate",
+            "--terrain",
+            "flat",
+            "--duration",
+            "60",
+            "--out",
+            str(out),
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    deadline = time.monotonic() + 120
+    while not (out / LOCK_FILE).exists():  # past the imports, running
+        assert time.monotonic() < deadline and process.poll() is None
+        time.sleep(0.05)
+    time.sleep(1.0)
+    process.send_signal(signum)
+    _, stderr = process.communicate(timeout=60)
+    assert process.returncode == code, stderr
+    assert "Traceback" not in stderr
+    assert stderr.count("\n") == 1 and "interrupted; nothing written" in stderr
+    assert sorted(p.name for p in out.iterdir()) == sorted(earlier)
+    for name, data in earlier.items():
+        assert (out / name).read_bytes() == data

@@ -5,8 +5,8 @@ import sys
 
 from sprayer_drake.calibration.runner import run_calibration
 from sprayer_drake.calibration.spec import load_calibration
-from sprayer_drake.cli.exit_codes import EXIT_INTERRUPTED, EXIT_OK
-from sprayer_drake.cli.interrupt import interrupt_guard
+from sprayer_drake.cli.exit_codes import EXIT_OK
+from sprayer_drake.cli.interrupt import interrupt_guard, interrupted_exit_code
 from sprayer_drake.cli.study import (
     add_cache_options,
     add_cluster_options,
@@ -41,7 +41,7 @@ def run_calibrate(args: argparse.Namespace) -> int:
             )
     except KeyboardInterrupt:
         print(interrupted, file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return interrupted_exit_code()
     best = result.best
     print(
         f"calibration {calibration.name}: {len(result.evaluations)} "

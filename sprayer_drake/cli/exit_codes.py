@@ -10,6 +10,8 @@ EXIT_INPUT = 2
 written."""
 EXIT_INTERRUPTED = 130
 """Ctrl-C: finished runs are kept (continue with ``--resume``)."""
+EXIT_TERMINATED = 143
+"""SIGTERM (``kill``, a batch scheduler): handled as Ctrl-C is."""
 EXIT_BROKEN_PIPE = 141
 """The reader of standard output closed it early (``... | head``): the
 command stops quietly, as a Unix tool ended by SIGPIPE does (128 + 13)."""

@@ -8,6 +8,14 @@ prints the same message and leaves with exit code 130. An interrupt can
 land inside library code holding a lock (``concurrent.futures``,
 ``multiprocessing``) whose unwinding then waits forever; the fault test
 saw that intermittently, as a study that never exited.
+
+SIGTERM (``kill PID``, a batch scheduler ending the job) is taken the same
+way: a study's workers are ended, its finished runs kept, the lock
+released, and the exit code is 143 (128 + 15) instead of 130. Before, the
+process died at once and left its workers running, orphaned.
+:func:`deferred_interrupts` holds both signals back while a run's files
+are put in place, so an interrupt never leaves half of a new run beside
+half of an old one.
 """
 
 import contextlib
@@ -16,7 +24,7 @@ import signal
 import sys
 import threading
 
-from sprayer_drake.cli.exit_codes import EXIT_INTERRUPTED
+from sprayer_drake.cli.exit_codes import EXIT_INTERRUPTED, EXIT_TERMINATED
 from sprayer_drake.study.backends import end_local_workers
 
 GRACE_S = 15.0
@@ -24,30 +32,58 @@ GRACE_S = 15.0
 ends the process [s]."""
 
 
+SIGNALS = (signal.SIGINT, signal.SIGTERM)
+"""The signals an interrupt guard turns into KeyboardInterrupt."""
+
+_received: list[int] = []
+"""The signals the guard has taken, in order."""
+
+
+def interrupted_exit_code() -> int:
+    """130 after a Ctrl-C (or none seen), 143 after a SIGTERM."""
+    if _received and _received[-1] == signal.SIGTERM:
+        return EXIT_TERMINATED
+    return EXIT_INTERRUPTED
+
+
 @contextlib.contextmanager
 def interrupt_guard(message: str):
-    """Within the block, SIGINT raises KeyboardInterrupt and arms the
-    watchdog, which prints ``message`` (one line, to stderr) if it has to
-    end the process."""
+    """Within the block, SIGINT and SIGTERM raise KeyboardInterrupt and arm
+    the watchdog, which prints ``message`` (one line, to stderr) if it has
+    to end the process."""
 
     def force_exit():
         end_local_workers()
         print(message, file=sys.stderr, flush=True)
-        os._exit(EXIT_INTERRUPTED)
+        os._exit(interrupted_exit_code())
 
     def handler(signum, frame):
+        _received.append(signum)
         timer = threading.Timer(GRACE_S, force_exit)
         timer.daemon = True
         timer.start()
         raise KeyboardInterrupt
 
-    if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
-        # started with Ctrl-C ignored (a background job of a
-        # non-interactive shell, nohup): Python leaves it ignored, so do we
-        yield
-        return
-    previous = signal.signal(signal.SIGINT, handler)
+    previous = {}
+    for signum in SIGNALS:
+        # a signal ignored at start (SIGINT in a background job of a
+        # non-interactive shell, under nohup) stays ignored, as Python
+        # leaves it
+        if signal.getsignal(signum) is not signal.SIG_IGN:
+            previous[signum] = signal.signal(signum, handler)
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, previous)
+        for signum, before in previous.items():
+            signal.signal(signum, before)
+
+
+@contextlib.contextmanager
+def deferred_interrupts():
+    """Hold SIGINT and SIGTERM back for the block (a few file renames): one
+    that arrives meanwhile is delivered when the block ends."""
+    blocked = signal.pthread_sigmask(signal.SIG_BLOCK, SIGNALS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, blocked)

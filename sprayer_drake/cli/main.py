@@ -19,6 +19,7 @@ from sprayer_drake.cli.exit_codes import (
     EXIT_FAILED,
     EXIT_INPUT,
     EXIT_INTERRUPTED,
+    EXIT_TERMINATED,
 )
 from sprayer_drake.cli.simulate import run_simulate
 from sprayer_drake.cli.study import add_study_commands, positive_int
@@ -242,7 +243,7 @@ def entry() -> None:
     which can wait forever for a worker that was terminated mid-message."""
     _show_migrations_as_notes()
     code = main()
-    if code == EXIT_INTERRUPTED:
+    if code in (EXIT_INTERRUPTED, EXIT_TERMINATED):
         sys.stdout.flush()
         sys.stderr.flush()
         os._exit(code)

@@ -6,6 +6,11 @@ from pathlib import Path
 
 from sprayer_drake.analysis.metrics import compute_metrics
 from sprayer_drake.cli.exit_codes import EXIT_FAILED, EXIT_OK
+from sprayer_drake.cli.interrupt import (
+    deferred_interrupts,
+    interrupt_guard,
+    interrupted_exit_code,
+)
 from sprayer_drake.core.errors import SimulationFailed
 from sprayer_drake.core.files import atomic_write_bytes, writable_folder
 from sprayer_drake.core.lock import locked_output_folder
@@ -15,6 +20,11 @@ from sprayer_drake.results.store import REPLAY_FILE, RUN_FILES, clear_run
 from sprayer_drake.scenario.load import load_scenario
 from sprayer_drake.sim.replay import replay_meshcat
 from sprayer_drake.sim.simulate import simulate
+
+INTERRUPTED = (
+    "sprayer-drake: interrupted; nothing written (an earlier run in the "
+    "folder is kept as it was)"
+)
 
 
 def _summary(log, metrics: dict, out: Path) -> str:
@@ -70,8 +80,13 @@ def run_simulate(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario, overrides)
     # one command per output folder: a second simulate (or a study) into
     # it while this one runs is refused at start, never interleaved
-    with locked_output_folder(out, "simulate"):
-        return _simulate_into(out, scenario, args.replay)
+    try:
+        with interrupt_guard(INTERRUPTED):
+            with locked_output_folder(out, "simulate"):
+                return _simulate_into(out, scenario, args.replay)
+    except KeyboardInterrupt:
+        print(INTERRUPTED, file=sys.stderr)
+        return interrupted_exit_code()
 
 
 def _simulate_into(out: Path, scenario, replay: bool) -> int:
@@ -90,11 +105,13 @@ def _simulate_into(out: Path, scenario, replay: bool) -> int:
     # fills up midway leaves the earlier run as it was); then whatever
     # else the earlier run left goes
     written = {*RUN_FILES, *(f"{stem}.parquet" for stem in frames)}
-    write_run_outputs(out, log, metrics, dict(log.attrs), frames)
-    if meshcat is not None:
-        atomic_write_bytes(out / REPLAY_FILE, meshcat.StaticHtml().encode())
-        written.add(REPLAY_FILE)
-    clear_run(out, keep=frozenset(written))
+    replay = None if meshcat is None else meshcat.StaticHtml().encode()
+    with deferred_interrupts():  # the new run in place whole, or not at all
+        write_run_outputs(out, log, metrics, dict(log.attrs), frames)
+        if replay is not None:
+            atomic_write_bytes(out / REPLAY_FILE, replay)
+            written.add(REPLAY_FILE)
+        clear_run(out, keep=frozenset(written))
     print(_summary(log, metrics, out))
     for caveat in log.attrs["numerics_caveats"]:
         print(f"sprayer-drake: note: {caveat}", file=sys.stderr)

@@ -10,8 +10,8 @@ failed (the others are saved, the report lists the failures); 2 bad input
 import argparse
 import sys
 
-from sprayer_drake.cli.exit_codes import EXIT_INTERRUPTED, EXIT_OK
-from sprayer_drake.cli.interrupt import interrupt_guard
+from sprayer_drake.cli.exit_codes import EXIT_OK
+from sprayer_drake.cli.interrupt import interrupt_guard, interrupted_exit_code
 from sprayer_drake.core.errors import InputError, brief
 from sprayer_drake.core.files import writable_folder
 from sprayer_drake.core.paths import shipped_studies
@@ -78,7 +78,7 @@ def _cmd_study(args) -> int:
             )
     except KeyboardInterrupt:
         print(interrupted, file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return interrupted_exit_code()
     for run_id in result.failed:
         print(
             f"sprayer-drake: run '{run_id}' failed: "
