@@ -5,6 +5,8 @@ no traceback, and nothing written.
 Each case is run in-process through the command line's ``main`` (the same
 code path as ``sprayer-drake``, without a new interpreter per case)."""
 
+import os
+import threading
 import time
 
 import numpy as np
@@ -213,6 +215,11 @@ CASES = [
         "scenario-folder",
         lambda d: ["simulate", "--scenario", str(d)],
         "is a folder",
+    ),
+    (
+        "scenario-device",
+        lambda d: ["simulate", "--scenario", "/dev/null"],
+        "is not a regular file (a device or a socket)",
     ),
     (
         "scenario-missing",
@@ -1168,3 +1175,22 @@ def test_malformed_input_exits_2_quickly_with_a_short_message(
 
 def test_there_are_at_least_75_classes_of_malformed_input():
     assert len({c[0] for c in CASES}) == len(CASES) >= 75
+
+
+def test_a_scenario_from_a_pipe_is_read(tmp_path, capsys):
+    """``--scenario <(...)`` in bash is a pipe: read like a file (it used
+    to be refused as "a folder"); here a bad field in it, so nothing
+    runs."""
+    fifo = tmp_path / "s.fifo"
+    os.mkfifo(fifo)
+    writer = threading.Thread(
+        target=lambda: fifo.write_text("tire: {model: fiala}\n")
+    )
+    writer.start()
+    code = main(
+        ["simulate", "--scenario", str(fifo), "--out", str(tmp_path / "o")]
+    )
+    writer.join(timeout=10)
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert "tire.model: unknown model 'fiala'" in err

@@ -55,12 +55,19 @@ def yaml_error_text(exc: yaml.YAMLError) -> str:
 
 
 def read_text_file(path: Path, source: str, what: str) -> str:
-    """The UTF-8 text of ``path``; InputError for a missing file, a
-    folder, a binary file or another encoding."""
+    """The UTF-8 text of ``path`` (a file, or a pipe such as bash's
+    ``<(...)``); InputError for a missing file, a folder, a device, a
+    binary file or another encoding."""
     if not path.exists():
         raise InputError(f"{what} file does not exist", source=source)
-    if not path.is_file():
+    if path.is_dir():
         raise InputError(f"is a folder, not a {what} file", source=source)
+    if not (path.is_file() or path.is_fifo()):  # a pipe: <(...) in bash
+        raise InputError(
+            f"is not a regular file (a device or a socket), not a {what} "
+            "file",
+            source=source,
+        )
     try:
         data = path.read_bytes()
     except OSError as exc:
