@@ -60,13 +60,19 @@ def write_report(out_dir: str | Path) -> dict[str, Path]:
     out = Path(out_dir)
     study, runs = load_saved(out)
     members = ensemble_run_ids(study)
-    ctx = ReportContext(out, study, [r for r in runs if r.id not in members])
-    write_header(ctx)
-    write_table3(ctx)
-    write_ensemble(ctx, [r for r in runs if r.id in members])
-    write_boom_contact(ctx)
-    write_coverage(ctx)
-    write_comfort(ctx)
+    plain = [r for r in runs if r.id not in members]
+    member_runs = [r for r in runs if r.id in members]
+    ctx = ReportContext(out, study, plain)
+    write_header(ctx, member_runs)
+    # a study that is an ensemble alone has no run of its own to put in
+    # Table 3, coverage or comfort: its ensemble section is the answer
+    if plain:
+        write_table3(ctx)
+    write_ensemble(ctx, member_runs)
+    if plain:
+        write_boom_contact(ctx)
+        write_coverage(ctx)
+        write_comfort(ctx)
     section_figures = crosscheck.write_section(
         ctx.doc, study, ctx.by_id, ctx.discussion
     )
@@ -78,7 +84,14 @@ def write_report(out_dir: str | Path) -> dict[str, Path]:
     )
     section_figures += write_active(ctx)
     fig_dir = _write_figures(ctx, section_figures)
-    write_runs(ctx)
+    # every metric, time and version: the members' when there is no other
+    write_runs(
+        ctx
+        if plain
+        else ReportContext(
+            out, study, member_runs, ctx.doc, ctx.discussion, ctx.tally
+        )
+    )
     _write_discussion(ctx)
     write_definition(ctx)
 
@@ -114,6 +127,11 @@ def _write_figures(
             "No time-series figure: sweep runs are summarised in the "
             "sweep section above."
         )
+    elif not entries and ctx.study.get("ensemble") and not ctx.runs:
+        doc.p(
+            "No time-series figure: the ensemble's runs are summarised in "
+            "its section above."
+        )
     elif not entries:
         doc.p("No figure: no run has a saved log.")
     return fig_dir
@@ -138,7 +156,7 @@ def _write_discussion(ctx: ReportContext) -> None:
         )
     if summary:
         doc.p("In numbers: " + "; ".join(summary) + ".")
-    else:
+    elif not ctx.discussion:
         doc.p("The study gives no published values to compare with.")
     terrains = {r.terrain.partition(":")[0] for r in ctx.runs}
     if "aggressive" in terrains and ctx.paper_values:

@@ -116,6 +116,7 @@ def write_ensemble(ctx: ReportContext, runs: list[SavedRun]) -> None:
         return
     best = next(name for name in members if name in pairs)
     table = []
+    verdicts: list[str] = []
     for m in ENSEMBLE_METRICS:
         coverage = m in COVERAGE_METRICS
         values = np.array(
@@ -143,6 +144,11 @@ def write_ensemble(ctx: ReportContext, runs: list[SavedRun]) -> None:
         else:
             share = np.mean(np.sign(values) == np.sign(paper_value))
             agree = f"{100 * share:.0f} %"
+        if not coverage and paper_value is not None:
+            verdicts.append(
+                f"{label(m)}: {verdict(float(med), paper_value)} "
+                f"(median {pct(float(med))}, the paper {pct(paper_value)})"
+            )
         table.append(
             [
                 label(m) + (" (variant)" if coverage else " change"),
@@ -168,3 +174,9 @@ def write_ensemble(ctx: ReportContext, runs: list[SavedRun]) -> None:
         ],
         table,
     )
+    if verdicts:
+        ctx.discussion.append(
+            f"Over the ensemble's {len(pairs)} members: "
+            + "; ".join(verdicts)
+            + "."
+        )

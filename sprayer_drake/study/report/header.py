@@ -18,10 +18,12 @@ SCENARIO_SUMMARY_FIELDS = (
 )
 
 
-def write_header(ctx: ReportContext) -> None:
-    """Title, description and run counts: a few lines, so that the answer
+def write_header(ctx: ReportContext, ensemble_runs=()) -> None:
+    """Title, description and run counts (``ensemble_runs``: the
+    ensemble's, counted with the others): a few lines, so that the answer
     (Table 3) comes next."""
-    study, runs, doc, out = ctx.study, ctx.runs, ctx.doc, ctx.out
+    study, doc, out = ctx.study, ctx.doc, ctx.out
+    runs = [*ctx.runs, *ensemble_runs]
     name = study.get("name") or out.name
     doc.h(1, f"Study {name}")
     if study.get("description"):
