@@ -24,6 +24,12 @@ defaults:
   # volume, studies/calibrate_machine_ramp.yaml: the paper's "compresses by
   # about 50 mm"); the optimized configuration has no air spring force
   air_spring: {gas_volume_nominal_m3: 0.01087068001104627}
+# The prediction's spread over the terrains the identification leaves open:
+# studies/paper_2023_ensemble.yaml's 20 members (40 runs, about an hour on
+# two cores), shown in the report from its measured ensemble.csv, not rerun
+ensemble_summary:
+  file: paper_2023_ensemble.csv
+  study: paper_2023_ensemble.yaml
 runs:
   - id: baseline_single_ramp
     description: Table 2, test 1

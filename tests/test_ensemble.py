@@ -154,3 +154,74 @@ def test_the_report_writes_ensemble_csv_and_its_summary(tmp_path):
     # the members stay out of the per-run sections: one Table 3
     assert "ens_m0_baseline" not in report.split("The prediction as")[0]
     assert not math.isnan(load.iloc[0])
+
+
+SHIPPED = """member,metric,baseline,optimized,change_pct
+best,max_tire_load_N,80000,60000,-25.0
+best,rms_accel_comfort_m_s2,1.4,1.2,-14.285714285714286
+second,max_tire_load_N,90000,63000,-30.0
+second,rms_accel_comfort_m_s2,1.5,1.65,10.0
+"""
+SUMMARY_STUDY = """
+name: shown
+defaults: {terrain: flat, duration_s: 0.4}
+runs:
+  - id: baseline_flat
+    scenario: {suspension: baseline}
+ensemble_summary: {file: shipped.csv, study: ens.yaml}
+"""
+
+
+def test_a_shipped_ensemble_is_shown_without_rerunning(tmp_path):
+    """``ensemble_summary``: another study's measured ensemble.csv in this
+    study's report, its published values from that study's
+    ``ensemble.paper``; nothing of it is run."""
+    from sprayer_drake.study.report import write_report
+    from sprayer_drake.study.runner import run_study
+
+    write(tmp_path, MEMBERS, "members.csv")
+    write(tmp_path, STUDY, "ens.yaml")
+    write(tmp_path, SHIPPED, "shipped.csv")
+    study = load_study(write(tmp_path, SUMMARY_STUDY))
+    assert study.run_ids == ["baseline_flat"]  # the members are not run
+    summary = study.ensemble_summary
+    assert summary["members"] == ["best", "second"]
+    assert summary["paper"]["variant"]["max_tire_load_N"] == 44000
+    out = tmp_path / "out"
+    assert run_study(study, out, workers=1, progress=False).exit_code == 0
+    report = (out / "report.md").read_text()
+    section = report.split("The prediction as an ensemble")[1]
+    assert "Not rerun here: 2 members" in section
+    # the load: medians of -25 and -30, no member with the paper's +10 %
+    assert "| -27.5 % |" in section and "| 0 % |" in section
+    # the comfort: one of two members with the paper's sign (-50 %)
+    assert "| 50 % |" in section
+    write_report(out)  # rebuilt from study.json alone, the same
+    assert (out / "report.md").read_text() == report
+
+
+@pytest.mark.parametrize(
+    "change, words",
+    [
+        (("file: shipped.csv", "file: none.csv"), "ensemble_summary.file"),
+        (("study: ens.yaml", "study: shipped.csv"), "ensemble_summary"),
+        (("study: ens.yaml", "study: ens.yaml, x: 1"), "x"),
+    ],
+)
+def test_a_bad_ensemble_summary_is_one_line(tmp_path, change, words):
+    write(tmp_path, MEMBERS, "members.csv")
+    write(tmp_path, STUDY, "ens.yaml")
+    write(tmp_path, SHIPPED, "shipped.csv")
+    text = SUMMARY_STUDY.replace(*change)
+    assert_study_rejected(write(tmp_path, text), tmp_path / "out", words)
+
+
+def test_a_shipped_ensemble_csv_with_wrong_columns_is_refused(tmp_path):
+    write(tmp_path, MEMBERS, "members.csv")
+    write(tmp_path, STUDY, "ens.yaml")
+    write(tmp_path, "member,metric,change_pct\nbest,x,1\n", "shipped.csv")
+    assert_study_rejected(
+        write(tmp_path, SUMMARY_STUDY),
+        tmp_path / "out",
+        "shipped.csv: expected the columns member, metric, baseline",
+    )

@@ -151,7 +151,20 @@ def parse_ensemble(
                 "ensemble.size",
             )
         members = members[:size]
-    paper = data.get("paper") or {}
+    published = parse_published(data.get("paper") or {}, fail)
+    return Ensemble(
+        prefix,
+        name,
+        members,
+        dict(data["baseline"]),
+        dict(data["variant"]),
+        published,
+    )
+
+
+def parse_published(paper: Any, fail) -> dict[str, dict[str, float]]:
+    """An ensemble's ``paper`` mapping: {baseline, variant} -> {metric:
+    number}."""
     require_mapping(
         paper, PAPER_KEYS, fail, "ensemble.paper", "{baseline, variant}"
     )
@@ -173,14 +186,92 @@ def parse_ensemble(
                     f"{where}.{metric}",
                 )
             published[side][str(metric)] = number
-    return Ensemble(
-        prefix,
-        name,
-        members,
-        dict(data["baseline"]),
-        dict(data["variant"]),
-        published,
+    return published
+
+
+SUMMARY_KEYS = ("file", "study")
+
+
+def parse_ensemble_summary(data: Any, folder: Path, fail) -> dict:
+    """A study's ``ensemble_summary``: an ensemble measured by another
+    study and shipped as its ``ensemble.csv`` (``file``), shown in this
+    study's report without rerunning it. ``study`` names the ensemble
+    study that measured it, whose ``ensemble.paper`` are the published
+    values. Both relative to the study file. Returns plain data for
+    ``study.json``: the rows, the members in order (best first) and the
+    published values."""
+    require_mapping(
+        data, SUMMARY_KEYS, fail, "ensemble_summary", "a mapping {file, study}"
     )
+    for key in SUMMARY_KEYS:
+        if not isinstance(data.get(key), str):
+            fail(
+                f"expected a file name, got {brief(data.get(key))}",
+                f"ensemble_summary.{key}",
+            )
+    rows = read_summary_rows((folder / data["file"]).resolve(), fail)
+    study_path = (folder / data["study"]).resolve()
+    if not study_path.is_file():
+        fail(f"no such file: {study_path}", "ensemble_summary.study")
+    from sprayer_drake.core.yaml_io import read_yaml_file
+
+    measured_by = read_yaml_file(study_path, str(study_path))
+    ensemble = (
+        measured_by.get("ensemble") if isinstance(measured_by, dict) else None
+    )
+    if not isinstance(ensemble, dict):
+        fail(
+            f"{study_path.name} is not an ensemble study (no ensemble key)",
+            "ensemble_summary.study",
+        )
+    members = list(dict.fromkeys(r["member"] for r in rows))
+    return {
+        "file": data["file"],
+        "study": data["study"],
+        "members": members,
+        "rows": rows,
+        "paper": parse_published(ensemble.get("paper") or {}, fail),
+    }
+
+
+def read_summary_rows(path: Path, fail) -> list[dict]:
+    """The rows of a shipped ``ensemble.csv`` (``ENSEMBLE_COLUMNS``; an
+    empty value is a metric a member did not give)."""
+    where = "ensemble_summary.file"
+    if not path.is_file():
+        fail(f"no such file: {path}", where)
+    try:
+        table = pd.read_csv(path, dtype={"member": str, "metric": str})
+    except (OSError, ValueError) as exc:
+        fail(f"{path.name} is not a readable CSV file ({exc})", where)
+    if tuple(table.columns) != ENSEMBLE_COLUMNS:
+        fail(
+            f"{path.name}: expected the columns {', '.join(ENSEMBLE_COLUMNS)}"
+            f", got {', '.join(map(str, table.columns))}",
+            where,
+        )
+    if table.empty:
+        fail(f"{path.name} holds no member", where)
+    rows = []
+    for i, record in enumerate(table.to_dict("records")):
+        row: dict[str, Any] = {
+            "member": record["member"],
+            "metric": record["metric"],
+        }
+        for column in ENSEMBLE_COLUMNS[2:]:
+            value = record[column]
+            number = as_number(value)
+            if isinstance(value, float) and math.isnan(value):
+                number = None
+            elif number is None or not math.isfinite(number):
+                fail(
+                    f"{path.name} row {i + 1}: {column} is {brief(value)}, "
+                    "not a number",
+                    where,
+                )
+            row[column] = number
+        rows.append(row)
+    return rows
 
 
 def read_members(path: Path, fail) -> list[Member]:

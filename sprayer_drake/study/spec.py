@@ -31,7 +31,9 @@ terrain and speed).
 A ``sweep`` mapping generates more runs from parameters to vary (a grid, a
 list, a Sobol' or Latin-hypercube design): see :mod:`.sweep`. An
 ``ensemble`` mapping generates a baseline -> variant pair per member of a
-parameter set file: see :mod:`.ensemble`.
+parameter set file: see :mod:`.ensemble`. An ``ensemble_summary``
+(``{file, study}``) shows an ensemble another study measured, from its
+shipped ``ensemble.csv``, in this study's report without rerunning it.
 
 :func:`sprayer_drake.study.runner.run_study` runs them. A study shipped
 with the package is also found by its name (``paper_2023``, ``smoke``):
@@ -73,7 +75,11 @@ from sprayer_drake.study.comparisons import (
     parse_crosscheck,
     parse_retained,
 )
-from sprayer_drake.study.ensemble import Ensemble, parse_ensemble
+from sprayer_drake.study.ensemble import (
+    Ensemble,
+    parse_ensemble,
+    parse_ensemble_summary,
+)
 from sprayer_drake.study.sweep import parse_sweep, point_mapping
 from sprayer_drake.study.validation import ValidationEntry, parse_validation
 from sprayer_drake.suspension.variants import variant_class
@@ -92,6 +98,7 @@ STUDY_KEYS = (
     "retained",
     "max_run_wall_s",
     "ensemble",
+    "ensemble_summary",
 )
 RUN_KEYS = ("id", "scenario", "description")
 RUN_ID_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")
@@ -147,6 +154,9 @@ class Study:
     Validation section)."""
     ensemble: Ensemble | None = None
     """The ensemble (:mod:`.ensemble`), if the study has one."""
+    ensemble_summary: dict | None = None
+    """An ensemble another study measured, shown in the report from its
+    shipped ``ensemble.csv`` (:func:`.ensemble.parse_ensemble_summary`)."""
 
     def run(self, run_id: str) -> StudyRun:
         for r in self.runs:
@@ -184,6 +194,7 @@ class Study:
             "ensemble": (
                 self.ensemble.to_dict() if self.ensemble is not None else None
             ),
+            "ensemble_summary": self.ensemble_summary,
             "comparisons": [
                 {"baseline": c.baseline, "variant": c.variant}
                 for c in self.comparisons
@@ -316,6 +327,11 @@ def study_from_dict(
             data["ensemble"], folder, fail, RUN_ID_PATTERN
         )
         _ensemble_runs(ensemble, defaults, runs, seen, source, fail)
+    summary = None
+    if data.get("ensemble_summary") is not None:
+        summary = parse_ensemble_summary(
+            data["ensemble_summary"], folder, fail
+        )
     _check_terrains(runs, fail)
     comparisons, inferred = parse_comparisons(
         data.get("comparisons"), runs, fail
@@ -370,6 +386,7 @@ def study_from_dict(
         validation=validation,
         max_run_wall_s=budget,
         ensemble=ensemble,
+        ensemble_summary=summary,
     )
 
 

@@ -169,8 +169,9 @@ def _write_discussion(ctx: ReportContext) -> None:
     if "aggressive_identified" in terrains and ctx.paper_values:
         ctx.discussion.append(
             "aggressive_identified is the aggressive family identified from "
-            "the paper's baseline values (studies/calibrate_aggressive_"
-            "paper.yaml, docs/terrain.md): the baseline's agreement there "
+            "the paper's baseline values with the machine frozen (studies/"
+            "calibrate_aggressive_terrain.yaml, docs/terrain.md): the "
+            "baseline's agreement there "
             "is the calibration's, not an independent check; the optimized "
             "run on it is a prediction (its values were not targets)."
         )

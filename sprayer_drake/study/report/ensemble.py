@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import csv
 import io
+from pathlib import Path
 
 import numpy as np
 
@@ -78,6 +79,8 @@ def write_ensemble(ctx: ReportContext, runs: list[SavedRun]) -> None:
     ensemble). ``runs``: the ensemble's saved runs."""
     spec = ctx.study.get("ensemble")
     if not spec:
+        if ctx.study.get("ensemble_summary"):
+            write_shipped_ensemble(ctx, ctx.study["ensemble_summary"])
         return
     doc = ctx.doc
     prefix = spec["id"]
@@ -115,6 +118,36 @@ def write_ensemble(ctx: ReportContext, runs: list[SavedRun]) -> None:
     if not pairs:
         return
     best = next(name for name in members if name in pairs)
+    write_summary_table(ctx, rows, best, paper, len(pairs))
+
+
+def write_shipped_ensemble(ctx: ReportContext, summary: dict) -> None:
+    """The ensemble section from an ``ensemble_summary``: another study's
+    measured ``ensemble.csv``, not rerun here."""
+    doc, members = ctx.doc, summary["members"]
+    doc.h(2, "The prediction as an ensemble")
+    doc.p(
+        f"Not rerun here: {len(members)} members measured by "
+        f"studies/{Path(summary['study']).name} and shipped as "
+        f"{Path(summary['file']).name} (one row per member and metric; "
+        "rerun it with `sprayer-drake study "
+        f"{Path(summary['study']).stem} --out DIR`). Each member is a "
+        "parameter set the calibration could not tell apart from the "
+        "others; the spread is the uncertainty the unidentified parameters "
+        "leave in the prediction."
+    )
+    write_summary_table(
+        ctx, summary["rows"], members[0], summary["paper"], len(members)
+    )
+
+
+def write_summary_table(
+    ctx: ReportContext, rows: list[dict], best: str, paper: dict, n: int
+) -> None:
+    """The summary table of ``rows`` (``ensemble.csv``'s, ``n`` members,
+    ``best`` first) beside the published values ``paper``, and the
+    verdicts in the Discussion."""
+    doc = ctx.doc
     table = []
     verdicts: list[str] = []
     for m in ENSEMBLE_METRICS:
@@ -176,7 +209,5 @@ def write_ensemble(ctx: ReportContext, runs: list[SavedRun]) -> None:
     )
     if verdicts:
         ctx.discussion.append(
-            f"Over the ensemble's {len(pairs)} members: "
-            + "; ".join(verdicts)
-            + "."
+            f"Over the ensemble's {n} members: " + "; ".join(verdicts) + "."
         )
