@@ -23,6 +23,31 @@ pytestmark = pytest.mark.slow  # simulations, studies or subprocesses
 SMOKE = data_dir("studies") / "smoke.yaml"
 
 
+def start_simulate(out, duration_s: str, sigint=signal.SIG_DFL):
+    """``sprayer-drake simulate`` on flat ground into ``out``, its stdout
+    and stderr piped; SIGINT at ``sigint`` in the child (the default: as a
+    terminal's foreground process takes it, even when the tests run as a
+    background job that inherited it ignored)."""
+    return subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "sprayer_drake.cli",
+            "simulate",
+            "--terrain",
+            "flat",
+            "--duration",
+            duration_s,
+            "--out",
+            str(out),
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, sigint),
+    )
+
+
 @pytest.fixture
 def hanging(tmp_path, monkeypatch):
     """A LocalBackend whose one worker has started a run that hangs; its
@@ -126,26 +151,7 @@ def test_ctrl_c_while_the_modules_import_is_one_line_and_130(
     what breaks depends on the module being imported (a compiled one
     turns the interrupt into an ImportError; see ``cli/launch.py``)."""
     out = tmp_path / "out"
-    process = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "sprayer_drake.cli",
-            "simulate",
-            "--terrain",
-            "flat",
-            "--duration",
-            "1",
-            "--out",
-            str(out),
-        ],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        # as a terminal's foreground process takes it, even when the tests
-        # run as a background job that inherited SIGINT ignored
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-    )
+    process = start_simulate(out, "1")
     time.sleep(delay_s)
     process.send_signal(signal.SIGINT)
     _, stderr = process.communicate(timeout=60)
@@ -159,24 +165,7 @@ def test_ctrl_c_ignored_at_start_stays_ignored_while_importing(tmp_path):
     """Started with SIGINT ignored (nohup, a non-interactive shell's
     background job): a SIGINT during the imports does not stop it."""
     out = tmp_path / "out"
-    process = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "sprayer_drake.cli",
-            "simulate",
-            "--terrain",
-            "flat",
-            "--duration",
-            "0.2",
-            "--out",
-            str(out),
-        ],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN),
-    )
+    process = start_simulate(out, "0.2", sigint=signal.SIG_IGN)
     time.sleep(0.5)
     process.send_signal(signal.SIGINT)
     _, stderr = process.communicate(timeout=120)
@@ -199,24 +188,7 @@ def test_an_interrupted_simulate_is_one_line_and_keeps_the_earlier_run(
     earlier = {"metrics.json": b'{"earlier": 1}', "run.json": b"{}"}
     for name, data in earlier.items():
         (out / name).write_bytes(data)
-    process = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "sprayer_drake.cli",
-            "simulate",
-            "--terrain",
-            "flat",
-            "--duration",
-            "60",
-            "--out",
-            str(out),
-        ],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-    )
+    process = start_simulate(out, "60")
     deadline = time.monotonic() + 120
     while not (out / LOCK_FILE).exists():  # past the imports, running
         assert time.monotonic() < deadline and process.poll() is None

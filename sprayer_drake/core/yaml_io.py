@@ -64,8 +64,7 @@ def read_text_file(path: Path, source: str, what: str) -> str:
         raise InputError(f"is a folder, not a {what} file", source=source)
     if not (path.is_file() or path.is_fifo()):  # a pipe: <(...) in bash
         raise InputError(
-            f"is not a regular file (a device or a socket), not a {what} "
-            "file",
+            f"is not a regular file (a device or a socket), not a {what} file",
             source=source,
         )
     try:
