@@ -105,11 +105,11 @@ def _simulate_into(out: Path, scenario, replay: bool) -> int:
     # fills up midway leaves the earlier run as it was); then whatever
     # else the earlier run left goes
     written = {*RUN_FILES, *(f"{stem}.parquet" for stem in frames)}
-    replay = None if meshcat is None else meshcat.StaticHtml().encode()
+    page = None if meshcat is None else meshcat.StaticHtml().encode()
     with deferred_interrupts():  # the new run in place whole, or not at all
         write_run_outputs(out, log, metrics, dict(log.attrs), frames)
-        if replay is not None:
-            atomic_write_bytes(out / REPLAY_FILE, replay)
+        if page is not None:
+            atomic_write_bytes(out / REPLAY_FILE, page)
             written.add(REPLAY_FILE)
         clear_run(out, keep=frozenset(written))
     print(_summary(log, metrics, out))

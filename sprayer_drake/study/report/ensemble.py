@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import csv
 import io
-from pathlib import Path
 
 import numpy as np
 
@@ -127,11 +126,10 @@ def write_shipped_ensemble(ctx: ReportContext, summary: dict) -> None:
     doc, members = ctx.doc, summary["members"]
     doc.h(2, "The prediction as an ensemble")
     doc.p(
-        f"Not rerun here: {len(members)} members measured by "
-        f"studies/{Path(summary['study']).name} and shipped as "
-        f"{Path(summary['file']).name} (one row per member and metric; "
-        "rerun it with `sprayer-drake study "
-        f"{Path(summary['study']).stem} --out DIR`). Each member is a "
+        f"Not rerun here: {len(members)} members measured by the study "
+        f"{summary['study']} and shipped as {summary['file']} (both beside "
+        "this study's file; one row per member and metric; `sprayer-drake "
+        "study` on that study file reruns it). Each member is a "
         "parameter set the calibration could not tell apart from the "
         "others; the spread is the uncertainty the unidentified parameters "
         "leave in the prediction."
