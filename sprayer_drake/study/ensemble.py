@@ -49,6 +49,7 @@ from sprayer_drake.core.errors import (
     require_mapping,
     type_name,
 )
+from sprayer_drake.core.yaml_io import read_yaml_file
 from sprayer_drake.study.sweep import field_type, set_path
 
 ENSEMBLE_KEYS = ("id", "members", "size", "baseline", "variant", "paper")
@@ -213,8 +214,6 @@ def parse_ensemble_summary(data: Any, folder: Path, fail) -> dict:
     study_path = (folder / data["study"]).resolve()
     if not study_path.is_file():
         fail(f"no such file: {study_path}", "ensemble_summary.study")
-    from sprayer_drake.core.yaml_io import read_yaml_file
-
     measured_by = read_yaml_file(study_path, str(study_path))
     ensemble = (
         measured_by.get("ensemble") if isinstance(measured_by, dict) else None

@@ -109,8 +109,9 @@ def vertical_unit(
                 field="vertical_unit",
             )
         return factor, "vertical_unit in the terrain file"
-    if stated and unit_metres(stated):
-        return unit_metres(stated), f"the file's unit ({stated})"  # type: ignore[return-value]
+    stated_m = unit_metres(stated) if stated else None
+    if stated_m:
+        return stated_m, f"the file's unit ({stated})"
     if crs is not None and crs.is_compound and len(crs.axis_info) >= 3:
         axis = crs.axis_info[2]
         return float(axis.unit_conversion_factor), (
