@@ -34,11 +34,12 @@ def tires(config=None, radius=R):
         axle_B=np.array([0.0, 1.0, 0.0]),
         radius_m=radius,
         width_m=WIDTH,
-        spin_inertia_kg_m2=181.4,
-        carried_mass_kg=4000.0,
     )
+    # the regular wheel's spin inertia over R^2 along, and a quarter of a
+    # machine's coupled mass across, at half the explicit limit at 2 ms
+    damping = 0.5 / 0.002 * np.array([[181.4 / R**2, 4000.0]])
     return lambda terrain: RadialSpringTires(
-        [geometry], config or RadialSpringTireConfig(), terrain, 0.002
+        [geometry], config or RadialSpringTireConfig(), terrain, damping
     )
 
 
@@ -131,3 +132,63 @@ def test_a_parameter_out_of_range_is_refused_naming_it(field, value):
     with pytest.raises(InputError) as error:
         RadialSpringTire.validate(config, "s.yaml", "tire")
     assert "tire." in str(error.value)
+
+
+def test_the_slip_forces_of_every_tire_are_stable_together():
+    """The tangential forces are explicit, and the optimized machine's
+    eight tires push one chassis: at each tire's own carried mass the
+    sideways damping was past the explicit limit for the eight together,
+    and the sideways forces flipped between the friction limits at every
+    step. The damping from the plant's coupled mobility keeps
+    dt G C's eigenvalues within the factor, and the tires quiet."""
+    from pydrake.systems.analysis import Simulator
+
+    from sprayer_drake.machine.tires.radial_spring import contact_mobility
+    from sprayer_drake.scenario import load_scenario
+    from sprayer_drake.sim.diagram import build_diagram
+
+    fast = {"model": "radial_spring"}
+    sd = build_diagram(
+        load_scenario(
+            None,
+            {
+                "suspension": "optimized",
+                "terrain": "aggressive",
+                "speed_m_s": 5.36,
+                "duration_s": 7.0,
+                "tire": fast,
+                "optimization": {"tire": fast},
+            },
+        )
+    )
+    groups = [
+        s for s in sd.diagram.GetSystems() if isinstance(s, RadialSpringTires)
+    ]
+    assert len(groups) == 2
+    bodies = [
+        sd.plant.get_body(b) for g in groups for b in map_bodies(g._bodies)
+    ]
+    G = contact_mobility(
+        sd.plant, sd.plant.CreateDefaultContext(), bodies, sd.terrain
+    )
+    C = np.concatenate([g._slip_damping for g in groups]).ravel()
+    step = sd.plant.time_step()
+    eigen = np.linalg.eigvals(step * G * C[None, :]).real
+    factor = RadialSpringTireConfig().slip_damping_factor
+    assert eigen.max() <= factor * (1 + 1e-9)
+    simulator = Simulator(sd.diagram)
+    simulator.Initialize()
+    simulator.AdvanceTo(6.0)
+    root = simulator.get_context()
+    for k in range(1, 6):
+        simulator.AdvanceTo(6.0 + k * step)
+        for g in groups:
+            rows = g._rows.Eval(g.GetMyContextFromRoot(root))
+            # sideways force within 5 % of the load (it was at mu = 0.8)
+            assert np.all(np.abs(rows[:, 4]) < 0.05 * rows[:, 6]), rows
+
+
+def map_bodies(indices):
+    from pydrake.multibody.tree import BodyIndex
+
+    return [BodyIndex(i) for i in indices]

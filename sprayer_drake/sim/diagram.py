@@ -353,8 +353,11 @@ def _add_tires(builder, plant, tires: list[TireGroup], terrain):
     """Each tire group's systems; returns the port of every tire's
     vertical load [N] (regular tires first) and the spatial-force ports
     the templates apply."""
+    every_site = [site for _, sites, _ in tires for site in sites]
     outputs = [
-        template.add_to_diagram(builder, plant, sites, terrain, name)
+        template.add_to_diagram(
+            builder, plant, sites, terrain, name, machine_sites=every_site
+        )
         for template, sites, name in tires
     ]
     load = outputs[0].vertical_load

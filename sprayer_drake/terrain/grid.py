@@ -144,6 +144,10 @@ class GridTerrain:
             raise ValueError("terrain heights must be finite")
         self.mesh_half_width_m = mesh_half_width_m
         self.extent = Extent(self.xs[0], self.xs[-1], self.ys[0], self.ys[-1])
+        # for the lookups (the height is read every step)
+        self._inverse_dx = 1.0 / np.diff(self.xs)
+        self._inverse_dy = 1.0 / np.diff(self.ys)
+        self._z_flat = self.z.ravel()
 
     # ----- sensing --------------------------------------------------------
     def height(self, x, y) -> np.ndarray:
@@ -156,29 +160,33 @@ class GridTerrain:
         """Height z [m] at world (x, y) [m] and the slopes dz/dx, dz/dy [-]
         of the triangle beneath (0 along an axis outside the grid, where
         the height is the nearest edge's)."""
+        # few, whole-array numpy calls: the fast tire tier calls this
+        # every step for every spring of every tire
         x, y = np.broadcast_arrays(
             np.asarray(x, dtype=float), np.asarray(y, dtype=float)
         )
-        xs, ys, z = self.xs, self.ys, self.z
-        xc = np.clip(x, xs[0], xs[-1])
-        yc = np.clip(y, ys[0], ys[-1])
-        i = np.clip(np.searchsorted(xs, xc, side="right") - 1, 0, len(xs) - 2)
-        j = np.clip(np.searchsorted(ys, yc, side="right") - 1, 0, len(ys) - 2)
-        dx, dy = xs[i + 1] - xs[i], ys[j + 1] - ys[j]
-        u = (xc - xs[i]) / dx
-        v = (yc - ys[j]) / dy
-        za, zb = z[i, j], z[i + 1, j]
-        zc, zd = z[i + 1, j + 1], z[i, j + 1]
+        xs, ys = self.xs, self.ys
+        nx, ny = len(xs), len(ys)
+        xc = np.minimum(np.maximum(x, xs[0]), xs[-1])
+        yc = np.minimum(np.maximum(y, ys[0]), ys[-1])
+        # the cell (i, j) holding the point: xs[i] <= x < xs[i + 1]
+        i = np.minimum(xs.searchsorted(xc, side="right") - 1, nx - 2)
+        j = np.minimum(ys.searchsorted(yc, side="right") - 1, ny - 2)
+        u = (xc - xs[i]) * self._inverse_dx[i]
+        v = (yc - ys[j]) * self._inverse_dy[j]
+        z = self._z_flat
+        corner = i * ny + j
+        za, zd = z[corner], z[corner + 1]
+        zb, zc = z[corner + ny], z[corner + ny + 1]
+        # the lower triangle (a, b, d) or the upper (c, d, b), split along
+        # the (i+1, j)-(i, j+1) diagonal as the mesh is
         lower = u + v <= 1.0
-        height = np.where(
-            lower,
-            za + u * (zb - za) + v * (zd - za),
-            zc + (1.0 - u) * (zd - zc) + (1.0 - v) * (zb - zc),
-        )
-        inside_x = (x >= xs[0]) & (x <= xs[-1])
-        inside_y = (y >= ys[0]) & (y <= ys[-1])
-        slope_x = np.where(lower, zb - za, zc - zd) / dx * inside_x
-        slope_y = np.where(lower, zd - za, zc - zb) / dy * inside_y
+        dz_du = np.where(lower, zb - za, zc - zd)
+        dz_dv = np.where(lower, zd - za, zc - zb)
+        origin = np.where(lower, za, zc - dz_du - dz_dv)
+        height = origin + u * dz_du + v * dz_dv
+        slope_x = dz_du * self._inverse_dx[i] * (x == xc)
+        slope_y = dz_dv * self._inverse_dy[j] * (y == yc)
         return height, slope_x, slope_y
 
     def ceiling(self, tile_m: float = 1.0) -> "HeightCeiling":

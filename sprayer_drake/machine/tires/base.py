@@ -117,7 +117,11 @@ class TireTemplate:
         sites: list[TireSite],
         terrain,
         name: str,
+        machine_sites: list[TireSite] | None = None,
     ) -> TireOutputs:
         """Add this template's systems for ``sites`` (the system names
-        start with ``name``) and return their outputs."""
+        start with ``name``) and return their outputs. ``machine_sites``
+        is every tire of the machine, of every group (``sites`` among
+        them; None: ``sites`` are all): a template whose forces are
+        explicit bounds them by the plant's motion at all of them."""
         raise NotImplementedError

@@ -166,7 +166,9 @@ class HydroelasticTire(TireTemplate):
             plant, scene_graph, geometries, c.resolution_hint_m
         )
 
-    def add_to_diagram(self, builder, plant, sites, terrain, name):
+    def add_to_diagram(
+        self, builder, plant, sites, terrain, name, machine_sites=None
+    ):
         loads = builder.AddNamedSystem(
             name,
             TireLoads([s.geometries for s in sites], [s.body for s in sites]),

@@ -25,12 +25,18 @@ in SAP, by its relaxation time times its local stiffness.
 The tangential law is a regularised Coulomb friction at the contact
 centre (the spring forces' centroid): the slip velocity of the wheel's
 material point there, ``v_s``, is resisted with ``-c v_s`` up to the
-friction limit ``mu F_n``. ``c`` is set per tire so that the explicit
-force stays stable at the plant's step on the wheel's spin inertia
-(``c = slip_damping_factor * I / (R^2 dt)``): a slip stiffness that grows
-with speed (``C = c v``; at the paper's 4.5-5.4 m/s 6-7 times the rated
-load per unit slip for the regular tire, within the 5-10 of agricultural
-radials), no lateral relaxation length. A constant rolling resistance
+friction limit ``mu F_n``. ``c`` is set per tire and direction so that
+the explicit force stays stable at the plant's step: ``c = slip_damping_
+factor / (dt * g)``, with ``g`` the plant's mobility at the contact point
+in that direction (``J M^-1 J^T`` at the standing pose), summed over its
+couplings to every tire of the machine (a Gershgorin bound: the tires
+push one chassis, so the explicit forces of all of them together must be
+stable, not each alone). Along the rolling direction the wheel's spin
+inertia dominates ``g`` (regular tire: 195 kg of effective mass, so a
+slip stiffness ``C = c v`` of 6-7 times the rated load per unit slip at
+the paper's 4.5-5.4 m/s, within the 5-10 of agricultural radials); across
+it, the chassis's sideways and roll motion does. No lateral relaxation
+length. A constant rolling resistance
 ``rolling_resistance`` x ``F_n`` opposes the rolling direction (the
 hydroelastic tire's grows in proportion to speed, 0.75 % at 1 m/s to
 4.6 % at 5.36 m/s, from its contact dissipation: docs/trajopt.md; the
@@ -52,7 +58,7 @@ from pydrake.geometry import Cylinder, Role
 from pydrake.math import RigidTransform
 from pydrake.multibody.math import SpatialForce, SpatialVelocity
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
-from pydrake.multibody.tree import BodyIndex
+from pydrake.multibody.tree import BodyIndex, JacobianWrtVariable
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
 from sprayer_drake.core.errors import InputError
@@ -100,9 +106,10 @@ class RadialSpringTireConfig(TireConfig):
     """Tire-terrain friction coefficient [-] (the SDF's)."""
     slip_damping_factor: float = 0.5
     """The slip damping as a share of the largest an explicit force takes
-    stably at the plant's step: ``m / dt`` with ``m`` the wheel's spin
-    inertia over R^2 along the rolling direction, and the mass the tire
-    carries (its static load / g) across it [-]."""
+    stably at the plant's step [-]: ``1 / (dt g)``, with ``g`` the
+    plant's mobility at the tire's contact point along (or across) the
+    rolling direction, summed over its couplings to every tire's contact
+    (:func:`contact_mobility`)."""
     rolling_resistance: float = 0.04
     """Rolling-resistance coefficient [-]: the hydroelastic reference's at
     the paper's 4.47-5.36 m/s (3.9-4.6 %, docs/trajopt.md), held constant
@@ -164,6 +171,8 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     )
 
 
+ROW_WIDTH = 10
+"""Columns of a tire's row (:meth:`RadialSpringTires.evaluate`)."""
 DEFLECTION_TABLE_M = np.linspace(0.0, 0.3, 601)
 """Flat-ground deflections of the lookup tables [m]."""
 FAN_LOAD_GRID_N = np.logspace(1.0, 6.5, 1101)
@@ -188,6 +197,50 @@ def measured_load(deflection_m, load_N, table_deflection_m) -> np.ndarray:
     return np.where(d > 0.0, np.exp(y), 0.0)
 
 
+def contact_mobility(plant, context, bodies, terrain) -> np.ndarray:
+    """The plant's mobility ``J M^-1 J^T`` [1/kg] at the ground point
+    beneath each of ``bodies``' origins, along world x and y, in
+    ``context``: (2n, 2n), rows and columns ordered (body 0 x, body 0 y,
+    body 1 x, ...). Its (i, j) entry is the velocity change at contact i
+    per unit impulse at contact j."""
+    rows: list[np.ndarray] = []
+    for body in bodies:
+        X_WB = plant.EvalBodyPoseInWorld(context, body)
+        p_W = X_WB.translation().copy()
+        p_W[2] = float(terrain.height(p_W[0], p_W[1]))
+        J = plant.CalcJacobianTranslationalVelocity(
+            context,
+            JacobianWrtVariable.kV,
+            body.body_frame(),
+            X_WB.inverse().multiply(p_W),
+            plant.world_frame(),
+            plant.world_frame(),
+        )
+        rows.extend((J[0], J[1]))
+    J = np.array(rows)
+    M = plant.CalcMassMatrix(context)
+    return J @ np.linalg.solve(M, J.T)
+
+
+def stable_slip_damping(
+    plant, bodies, machine_bodies, terrain, factor: float, step_s: float
+) -> np.ndarray:
+    """Slip damping [N s/m] (n, 2: along, across the rolling direction) of
+    the tires on ``bodies`` that keeps the explicit friction forces of
+    every tire on ``machine_bodies`` stable at the step ``step_s`` [s]
+    together: ``factor / (step_s * g_i)``, with ``g_i`` the row sum of the
+    absolute mobility at the standing pose (:func:`contact_mobility`),
+    which bounds the coupled contacts' largest eigenvalue (Gershgorin).
+    The machine stands heading +x, so world x and y are the tires' along
+    and across directions there."""
+    machine = list(machine_bodies)
+    G = contact_mobility(plant, plant.CreateDefaultContext(), machine, terrain)
+    bound = np.abs(G).sum(axis=1).reshape(len(machine), 2)
+    index = {int(b.index()): k for k, b in enumerate(machine)}
+    own = np.array([bound[index[int(b.index())]] for b in bodies])
+    return factor / (step_s * own)
+
+
 @dataclass
 class TireGeometry:
     """What the template reads of one tire at configure time."""
@@ -199,9 +252,6 @@ class TireGeometry:
     """Unit axle direction in the wheel body's frame."""
     radius_m: float
     width_m: float
-    spin_inertia_kg_m2: float
-    carried_mass_kg: float
-    """The mass the tire carries at rest [kg] (its static load / g)."""
 
 
 class RadialSpringTires(LeafSystem):
@@ -219,8 +269,11 @@ class RadialSpringTires(LeafSystem):
         tires: list[TireGeometry],
         config: RadialSpringTireConfig,
         terrain,
-        time_step_s: float,
+        slip_damping_N_s_m: np.ndarray,
     ):
+        """``slip_damping_N_s_m`` (n, 2): each tire's slip damping along
+        and across its rolling direction [N s/m]
+        (:func:`stable_slip_damping`)."""
         super().__init__()
         c = config
         self._terrain = terrain
@@ -229,6 +282,7 @@ class RadialSpringTires(LeafSystem):
         self._axle_B = np.array([t.axle_B for t in tires])
         theta = fan_directions(c.spokes, c.arc_deg)
         self._cos, self._sin = np.cos(theta), np.sin(theta)
+        self._inverse_cos = 1.0 / self._cos
         fits = [
             fit_springs(c.load_N, c.deflection_m, t.radius_m, theta)
             for t in tires
@@ -264,6 +318,8 @@ class RadialSpringTires(LeafSystem):
             np.interp(equivalent, DEFLECTION_TABLE_M, measured_table)
             / FAN_LOAD_GRID_N
         )
+        self._scale_flat = self._scale_table.ravel()
+        self._scale_row = np.arange(len(tires)) * len(FAN_LOAD_GRID_N)
         # the centres of ``tracks`` equal strips across the section
         strips = (np.arange(c.tracks) + 0.5) / c.tracks - 0.5
         self._track = (
@@ -272,17 +328,7 @@ class RadialSpringTires(LeafSystem):
         self._tau = c.relaxation_time_s
         self._mu = c.friction
         self._rolling = c.rolling_resistance
-        step = time_step_s if time_step_s > 0 else 0.002
-        share = c.slip_damping_factor / step
-        self._slip_damping = np.array(
-            [
-                [
-                    share * t.spin_inertia_kg_m2 / t.radius_m**2,
-                    share * t.carried_mass_kg,
-                ]
-                for t in tires
-            ]
-        )
+        self._slip_damping = np.asarray(slip_damping_N_s_m, dtype=float)
         self._poses = self.DeclareAbstractInputPort(
             "body_poses", Value([RigidTransform()])
         )
@@ -294,7 +340,7 @@ class RadialSpringTires(LeafSystem):
         self._rows = self.DeclareCacheEntry(
             "tire forces",
             ValueProducer(
-                allocate=lambda: Value(np.zeros((len(tires), 7))),
+                allocate=lambda: Value(np.zeros((len(tires), ROW_WIDTH))),
                 calc=self._calc_rows,
             ),
             {
@@ -302,6 +348,12 @@ class RadialSpringTires(LeafSystem):
                 self._velocities.ticket(),
             },
         )
+        self._applied = []
+        for b in self._bodies:
+            applied = ExternallyAppliedSpatialForce()
+            applied.body_index = BodyIndex(b)
+            applied.p_BoBq_B = np.zeros(3)
+            self._applied.append(applied)
         self.DeclareAbstractOutputPort(
             "spatial_forces",
             lambda: Value([ExternallyAppliedSpatialForce()]),
@@ -311,110 +363,113 @@ class RadialSpringTires(LeafSystem):
 
     def evaluate(self, X: np.ndarray, V: np.ndarray) -> np.ndarray:
         """Per tire (rows): contact centre (3, world) [m], force on the
-        wheel there (3, world) [N] and the upward load [N], for wheel body
-        poses ``X`` (n, 3, 4) and spatial velocities ``V`` (n, 6: angular,
-        translational, world)."""
+        wheel there (3, world) [N], the upward load [N] and the force's
+        moment about the wheel body's origin (3, world) [N m], for wheel
+        body poses ``X`` (n, 3, 4) and spatial velocities ``V`` (n, 6:
+        angular, translational, world).
+
+        Written as few whole-array numpy calls as the law allows: it runs
+        at every step of the plant."""
         R_WB, p_WB = X[:, :, :3], X[:, :, 3]
-        centre = p_WB + np.einsum("nij,nj->ni", R_WB, self._p_BC)
-        axle = np.einsum("nij,nj->ni", R_WB, self._axle_B)
-        forward = np.stack(
-            [axle[:, 1], -axle[:, 0], np.zeros(len(axle))], axis=1
-        )  # axle x z
-        forward /= np.linalg.norm(forward, axis=1, keepdims=True)
+        arm = (R_WB @ self._p_BC[:, :, None])[:, :, 0]  # centre - origin
+        centre = p_WB + arm
+        axle = (R_WB @ self._axle_B[:, :, None])[:, :, 0]
+        # the rolling direction, axle x z (horizontal), and down in the
+        # wheel's plane, -(forward x axle)
+        forward = np.zeros_like(axle)
+        forward[:, 0], forward[:, 1] = axle[:, 1], -axle[:, 0]
+        forward /= np.hypot(axle[:, 0], axle[:, 1])[:, None]
         down = -_cross(forward, axle)
         w, v_o = V[:, :3], V[:, 3:]
-        v_c = v_o + _cross(w, centre - p_WB)
-        # spring tips (n, tracks, spokes, 3) and their unit directions
-        u = (
-            self._cos[None, :, None] * down[:, None, :]
-            + self._sin[None, :, None] * forward[:, None, :]
-        )  # (n, spokes, 3)
-        tips = (
-            centre[:, None, None, :]
-            + self._track[:, :, None, None] * axle[:, None, None, :]
-            + self._radius[:, None, None, None] * u[:, None, :, :]
-        )
+        v_c = v_o + _cross(w, arm)
+        # the springs' unit directions (n, spokes, 3) and their tips
+        # (n, tracks, spokes, 3)
+        u = self._cos[:, None] * down[:, None, :]
+        u += self._sin[:, None] * forward[:, None, :]
+        tips = (centre[:, None, :] + self._radius[:, None, None] * u)[
+            :, None
+        ] + self._track[:, :, None, None] * axle[:, None, None, :]
         ground, sx, sy = self._terrain.height_and_slope(
             tips[..., 0], tips[..., 1]
         )
         depth = ground - tips[..., 2]
-        cos = self._cos[None, None, :]
         touching = depth > 0.0
-        d = np.where(touching, depth, 0.0) / cos
+        d = np.maximum(depth, 0.0) * self._inverse_cos
+        # k d^n, each tire's fan scaled to the measured load at the
+        # flat-ground deflection of the same fan load
+        elastic = self._k * d**self._n
+        scale = self._scale(elastic.sum(axis=(1, 2)))
         # the tips move with the wheel centre; the ground under them
         # changes as they move over the slope
-        ground_rate = sx * v_c[:, None, None, 0] + sy * v_c[:, None, None, 1]
-        d_rate = (ground_rate - v_c[:, None, None, 2]) / cos
-        elastic = np.where(touching, self._k * d**self._n, 0.0)
-        # scale each tire's fan to the measured load at the flat-ground
-        # deflection of the same fan load
-        fan = elastic.sum(axis=(1, 2))
-        scale = self._scale(fan)
-        stiffness = (
-            scale[:, None, None]
-            * self._k
-            * self._n
-            * np.where(touching, d, 1.0) ** (self._n - 1.0)
+        d_rate = (sx * v_c[:, 0, None, None] + sy * v_c[:, 1, None, None]) - (
+            v_c[:, 2, None, None]
         )
-        spring = np.where(
-            touching,
-            np.maximum(
-                0.0,
-                scale[:, None, None] * elastic
-                + self._tau * stiffness * d_rate,
-            ),
-            0.0,
-        )
+        d_rate *= self._inverse_cos
+        # damping: the relaxation time times the local stiffness,
+        # scale k n d^(n-1) = scale n elastic / d
+        relative = np.divide(d_rate, d, out=np.zeros_like(d), where=touching)
+        spring = elastic * (1.0 + self._tau * self._n * relative)
+        spring *= scale[:, None, None]
+        np.maximum(spring, 0.0, out=spring)
         # each spring pushes the centre back along itself: -u
-        f_radial = -np.einsum("ntk,nki->ni", spring, u)
-        total = spring.sum(axis=(1, 2))
-        out = np.zeros((len(total), 7))
+        per_spoke = spring.sum(axis=1)  # (n, spokes)
+        f_radial = -(per_spoke[:, None, :] @ u)[:, 0]
+        total = per_spoke.sum(axis=1)
+        out = np.zeros((len(total), ROW_WIDTH))
         for_contact = total > 0.0
         if not for_contact.any():
             return out
-        safe = np.where(total > 0.0, total, 1.0)
+        safe = np.where(for_contact, total, 1.0)
         # the contact centre: the springs' centroid, on the ground beneath
         # (the tread's point there rolls without slip at the loaded radius)
-        contact = np.einsum("ntk,ntki->ni", spring, tips) / safe[:, None]
-        contact[:, 2] = np.einsum("ntk,ntk->n", spring, ground) / safe
+        across = (spring.sum(axis=2) * self._track).sum(axis=1) / safe
+        contact = (
+            centre
+            + across[:, None] * axle
+            - (self._radius / safe)[:, None] * f_radial
+        )
+        contact[:, 2] = (spring * ground).sum(axis=(1, 2)) / safe
         load = np.maximum(0.0, f_radial[:, 2])
-        # tangential: the wheel's material point at the contact centre
+        # tangential: the wheel's material point at the contact centre,
+        # along e_x (forward) and e_y = z x e_x
         v_s = v_c + _cross(w, contact - centre)
         e_x = forward
-        e_y = np.stack(
-            [-e_x[:, 1], e_x[:, 0], np.zeros(len(e_x))], axis=1
-        )  # z x e_x
-        slip = np.stack(
-            [np.einsum("ni,ni->n", v_s, e_x), np.einsum("ni,ni->n", v_s, e_y)],
-            axis=1,
-        )
+        slip = np.empty((len(total), 2))
+        slip[:, 0] = v_s[:, 0] * e_x[:, 0] + v_s[:, 1] * e_x[:, 1]
+        slip[:, 1] = v_s[:, 1] * e_x[:, 0] - v_s[:, 0] * e_x[:, 1]
         # viscous slip and the rolling resistance, within the friction
         # circle (a locked, sliding wheel has friction only)
         tangential = -self._slip_damping * slip
-        v_x = np.einsum("ni,ni->n", v_c, e_x)
+        v_x = v_c[:, 0] * e_x[:, 0] + v_c[:, 1] * e_x[:, 1]
         tangential[:, 0] -= self._rolling * load * np.tanh(v_x / 0.1)
-        magnitude = np.linalg.norm(tangential, axis=1)
-        limit = self._mu * load
-        tangential *= np.minimum(1.0, limit / np.maximum(magnitude, 1e-9))[
-            :, None
-        ]
-        force = f_radial + tangential[:, :1] * e_x + tangential[:, 1:] * e_y
-        out[:, :3] = contact
-        out[:, 3:6] = np.where(for_contact[:, None], force, 0.0)
-        out[:, 6] = np.where(for_contact, load, 0.0)
+        magnitude = np.hypot(tangential[:, 0], tangential[:, 1])
+        tangential *= np.minimum(
+            1.0, self._mu * load / np.maximum(magnitude, 1e-9)
+        )[:, None]
+        force = f_radial
+        force[:, 0] += (
+            tangential[:, 0] * e_x[:, 0] - tangential[:, 1] * e_x[:, 1]
+        )
+        force[:, 1] += (
+            tangential[:, 0] * e_x[:, 1] + tangential[:, 1] * e_x[:, 0]
+        )
+        out[:, :3] = contact * for_contact[:, None]
+        out[:, 3:6] = force * for_contact[:, None]
+        out[:, 6] = load * for_contact
+        out[:, 7:10] = _cross(out[:, :3] - p_WB, out[:, 3:6])
         return out
 
     def _scale(self, fan_N: np.ndarray) -> np.ndarray:
         """Each tire's factor from its fan load [N] to the measured load
         (linear in the log of the fan load, between grid points)."""
-        x = (np.log(np.maximum(fan_N, FAN_LOAD_GRID_N[0])) - _LOG_GRID0) / (
-            _LOG_STEP
-        )
-        i = np.clip(x.astype(int), 0, len(FAN_LOAD_GRID_N) - 2)
-        f = np.clip(x - i, 0.0, 1.0)
-        rows = np.arange(len(fan_N))
-        table = self._scale_table
-        return table[rows, i] * (1.0 - f) + table[rows, i + 1] * f
+        x = np.log(np.maximum(fan_N, FAN_LOAD_GRID_N[0]))
+        x -= _LOG_GRID0
+        x /= _LOG_STEP
+        i = np.minimum(x.astype(int), len(FAN_LOAD_GRID_N) - 2)
+        f = np.minimum(x - i, 1.0)
+        low = self._scale_flat[self._scale_row + i]
+        high = self._scale_flat[self._scale_row + i + 1]
+        return low + f * (high - low)
 
     def _calc_rows(self, context, value) -> None:
         poses: Any = self._poses.Eval(context)
@@ -428,16 +483,15 @@ class RadialSpringTires(LeafSystem):
         return rows
 
     def _calc_forces(self, context, output) -> None:
+        # applied at each wheel body's origin, with the moment about it
+        # (the same force system as at the contact centre, without a pose
+        # inverse per tire and step); the objects are made once
         rows = self._evaluate(context)
-        poses: Any = self._poses.Eval(context)
         forces = []
-        for b, row in zip(self._bodies, rows):
+        for applied, row in zip(self._applied, rows):
             if row[6] <= 0.0 and not row[3:6].any():
                 continue
-            applied = ExternallyAppliedSpatialForce()
-            applied.body_index = BodyIndex(b)
-            applied.p_BoBq_B = poses[b].inverse().multiply(row[:3])
-            applied.F_Bq_W = SpatialForce(np.zeros(3), row[3:6])
+            applied.F_Bq_W = SpatialForce(row[7:10], row[3:6])
             forces.append(applied)
         output.set_value(forces)
 
@@ -516,9 +570,7 @@ class RadialSpringTire(TireTemplate):
             (g,) = cylinders
             shape = inspector.GetShape(g)
             X_BG = inspector.GetPoseInFrame(g)
-            inertia = site.body.default_rotational_inertia()
             axle_B = X_BG.rotation().matrix()[:, 2]
-            spin = float(axle_B @ inertia.CopyToFullMatrix3() @ axle_B)
             self._tires.append(
                 TireGeometry(
                     body=site.body,
@@ -526,8 +578,6 @@ class RadialSpringTire(TireTemplate):
                     axle_B=axle_B,
                     radius_m=shape.radius(),
                     width_m=shape.length(),
-                    spin_inertia_kg_m2=spin,
-                    carried_mass_kg=self._carried_mass_kg(plant, site.body),
                 )
             )
             for geometry in site.geometries:
@@ -535,23 +585,21 @@ class RadialSpringTire(TireTemplate):
                     plant.get_source_id(), geometry, Role.kProximity
                 )
 
-    @staticmethod
-    def _carried_mass_kg(plant, wheel) -> float:
-        """The mass a wheel carries at rest, for the lateral slip damping's
-        stability: an even share of the whole plant's mass [kg] (a
-        quarter of the machine; its legs carry about as much)."""
-        total = sum(
-            plant.get_body(BodyIndex(i)).default_mass()
-            for i in range(1, plant.num_bodies())
+    def add_to_diagram(
+        self, builder, plant, sites, terrain, name, machine_sites=None
+    ):
+        step = plant.time_step() if plant.time_step() > 0 else 0.002
+        damping = stable_slip_damping(
+            plant,
+            [t.body for t in self._tires],
+            [s.body for s in (machine_sites or sites)],
+            terrain,
+            self.config.slip_damping_factor,
+            step,
         )
-        return max(wheel.default_mass(), total / 8.0)
-
-    def add_to_diagram(self, builder, plant, sites, terrain, name):
         tires = builder.AddNamedSystem(
             name,
-            RadialSpringTires(
-                self._tires, self.config, terrain, plant.time_step()
-            ),
+            RadialSpringTires(self._tires, self.config, terrain, damping),
         )
         builder.Connect(
             plant.get_body_poses_output_port(),
