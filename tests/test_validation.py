@@ -253,3 +253,61 @@ def test_a_study_validation_entry_is_checked_before_running(tmp_path):
         load_study(tmp_path / "study.yaml")
     assert "validation[0].reference" in str(info.value)
     assert "b: no such column" in str(info.value)
+
+
+def test_a_study_validates_a_run_against_another_of_its_runs(tmp_path):
+    """``reference_run``: the reference is another run of the study (a
+    fast tire tier against the reference tier, say). Two runs of one
+    scenario agree exactly; the report says so for each channel."""
+    from sprayer_drake.study.runner import run_study
+    from sprayer_drake.study.spec import load_study
+
+    (tmp_path / "study.yaml").write_text(
+        "name: v\ndefaults: {terrain: flat, duration_s: 0.6}\nruns:\n"
+        "  - id: a\n  - id: b\n    scenario: {initial_x_m: 0.0}\n"
+        "validation:\n  - run: b\n    reference_run: a\n"
+        "    channels: [stroke_FL_mm, chassis_roll_deg]\n"
+    )
+    study = load_study(tmp_path / "study.yaml")
+    assert study.validation[0].reference is None
+    out = tmp_path / "out"
+    run_study(study, out, workers=1, progress=False)
+    report = (out / "report.md").read_text()
+    assert "### b against a" in report
+    assert "2 of 2 channels pass Adams & Darr" in report
+    assert (out / "figures" / "validation__b__stroke_FL_mm.png").is_file()
+
+
+@pytest.mark.parametrize(
+    "entry, words",
+    [
+        (
+            "{run: a, reference_run: b, reference: r.csv, channels: [x]}",
+            "validation[0].reference: give one of reference (a file) or "
+            "reference_run (a run id)",
+        ),
+        (
+            "{run: a, channels: [x]}",
+            "validation[0].reference: missing: give reference (a file) or "
+            "reference_run (a run id)",
+        ),
+        (
+            "{run: a, reference_run: c, channels: [x]}",
+            "validation[0].reference_run: 'c' is not a run id",
+        ),
+        (
+            "{run: a, reference_run: a, channels: [x]}",
+            "validation[0].reference_run: is the run itself",
+        ),
+    ],
+)
+def test_a_reference_run_is_checked_before_running(tmp_path, entry, words):
+    from sprayer_drake.core.errors import InputError
+    from sprayer_drake.study.spec import load_study
+
+    (tmp_path / "study.yaml").write_text(
+        f"name: v\nruns:\n  - id: a\n  - id: b\nvalidation:\n  - {entry}\n"
+    )
+    with pytest.raises(InputError) as info:
+        load_study(tmp_path / "study.yaml")
+    assert words in str(info.value)

@@ -353,22 +353,36 @@ def write_validation(
     return path
 
 
-VALIDATION_ENTRY_KEYS = ("run", "reference", "channels", "max_lag_s")
+VALIDATION_ENTRY_KEYS = (
+    "run",
+    "reference",
+    "reference_run",
+    "channels",
+    "max_lag_s",
+)
 
 
 @dataclass(frozen=True)
 class ValidationEntry:
-    """A study's ``validation`` entry: one run against a reference file."""
+    """A study's ``validation`` entry: one run against a reference file,
+    or against another run of the study (the reference tier of a fast
+    model, say)."""
 
     run: str
-    reference: Path
+    reference: Path | None
+    """The reference file (None: ``reference_run`` is the reference)."""
     channels: tuple[tuple[str, str], ...]
     max_lag_s: float = DEFAULT_MAX_LAG_S
+    reference_run: str | None = None
+    """The run whose RunLog is the reference (None: ``reference``)."""
 
     def to_dict(self) -> dict:
         return {
             "run": self.run,
-            "reference": str(self.reference),
+            "reference": None
+            if self.reference is None
+            else str(self.reference),
+            "reference_run": self.reference_run,
             "channels": [f"{c}={r}" for c, r in self.channels],
             "max_lag_s": self.max_lag_s,
         }
@@ -378,7 +392,9 @@ def parse_validation(
     data, run_ids: list[str], folder: Path, fail
 ) -> list[ValidationEntry]:
     """A study's ``validation`` list (references relative to the study
-    file's folder), every reference read and its columns checked."""
+    file's folder), every reference read and its columns checked; an
+    entry's reference is a file (``reference``) or another run of the
+    study (``reference_run``), exactly one of them."""
     if data is None:
         return []
     if not isinstance(data, list):
@@ -395,28 +411,52 @@ def parse_validation(
             VALIDATION_ENTRY_KEYS,
             fail,
             where,
-            "{run, reference, channels, max_lag_s}",
+            "{run, reference or reference_run, channels, max_lag_s}",
         )
-        for key in ("run", "reference", "channels"):
+        for key in ("run", "channels"):
             if key not in item:
                 fail("missing", f"{where}.{key}")
+        if ("reference" in item) == ("reference_run" in item):
+            fail(
+                ("give one of" if "reference" in item else "missing: give")
+                + " reference (a file) or reference_run (a run id)",
+                f"{where}.reference",
+            )
         if item["run"] not in run_ids:
             fail(f"{brief(item['run'])} is not a run id", f"{where}.run")
         if not isinstance(item["channels"], list):
             fail("expected a list of COL or COL=REFCOL", f"{where}.channels")
         try:
             channels = parse_channels(item["channels"])
-            path = (folder / str(item["reference"])).resolve()
-            reference = read_reference(path)
-            for _, ref_column in channels:
-                _column(reference, ref_column, str(path))
         except InputError as exc:
-            fail(str(exc), f"{where}.reference")
+            fail(str(exc), f"{where}.channels")
+        path: Path | None = None
+        reference_run = item.get("reference_run")
+        if reference_run is not None:
+            if reference_run not in run_ids:
+                fail(
+                    f"{brief(reference_run)} is not a run id",
+                    f"{where}.reference_run",
+                )
+            if reference_run == item["run"]:
+                fail("is the run itself", f"{where}.reference_run")
+        else:
+            try:
+                path = (folder / str(item["reference"])).resolve()
+                reference = read_reference(path)
+                for _, ref_column in channels:
+                    _column(reference, ref_column, str(path))
+            except InputError as exc:
+                fail(str(exc), f"{where}.reference")
         lag = as_number(item.get("max_lag_s", DEFAULT_MAX_LAG_S))
         if lag is None or not lag > 0:
             fail(
                 f"must be > 0 s, got {brief(item.get('max_lag_s'))}",
                 f"{where}.max_lag_s",
             )
-        out.append(ValidationEntry(item["run"], path, tuple(channels), lag))
+        out.append(
+            ValidationEntry(
+                item["run"], path, tuple(channels), lag, reference_run
+            )
+        )
     return out

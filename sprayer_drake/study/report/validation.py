@@ -1,5 +1,6 @@
 """The Validation section: each of the study's ``validation`` entries (a
-run against a reference time series), its statistics and overlays."""
+run against a reference time series: a file, or another run of the
+study), its statistics and overlays."""
 
 from __future__ import annotations
 
@@ -31,20 +32,25 @@ def write_section(
     figures = []
     for entry in entries:
         run = by_id.get(entry["run"])
-        reference = Path(entry["reference"])
-        doc.h(3, f"{entry['run']} against {reference.name}")
+        reference_run = entry.get("reference_run")
+        name = reference_run or Path(entry["reference"]).name
+        doc.h(3, f"{entry['run']} against {name}")
         log = run.log() if run is not None else None
         if log is None:
             doc.p(f"{entry['run']} has no saved log: nothing to compare.")
             continue
+        if reference_run is not None:
+            saved = by_id.get(reference_run)
+            reference = saved.log() if saved is not None else None
+            if reference is None:
+                doc.p(f"{reference_run} has no saved log: nothing to compare.")
+                continue
         channels = [tuple(c.split("=", 1)) for c in entry["channels"]]
         try:
+            if reference_run is None:
+                reference = read_reference(entry["reference"])
             data = aligned_channels(
-                log,
-                read_reference(reference),
-                channels,
-                entry["run"],
-                str(reference),
+                log, reference, channels, entry["run"], name
             )
             results = validate(data, float(entry["max_lag_s"]))
         except InputError as exc:
@@ -53,7 +59,7 @@ def write_section(
         doc.table(VALIDATION_HEADERS, validation_rows(results))
         passed = [r.channel for r in results if r.passes_adams_darr]
         discussion.append(
-            f"Validation, {entry['run']} against {reference.name}: "
+            f"Validation, {entry['run']} against {name}: "
             f"{len(passed)} of {len(results)} channels pass Adams & Darr"
             + (f" ({', '.join(passed)})" if passed else "")
             + "."
@@ -62,7 +68,7 @@ def write_section(
             entry_figure = FigureEntry(
                 f"validation__{entry['run']}__{d.channel}.png",
                 f"{entry['run']}: {d.channel} against {d.reference_column} "
-                f"of {reference.name}",
+                f"of {name}",
                 png_bytes(overlay_figure(d, result)),
             )
             figures.append(entry_figure)
