@@ -4,7 +4,10 @@ to the same result, and bad input.
 The scenario is cheap: 1.6 s on flat ground, launching at 0.2 s; two
 parameters (the launch acceleration and the rebound damping) move the
 launch's pitch and squat. Targets are the metrics of a run at known
-values, with a 1 % tolerance."""
+values, with a 1 % tolerance. The recovery and the resume run on the fast
+tire tier (their subject is the search, not the tire; the targets come
+from the same tier); the screened calibration's base is the reference
+tire, as its fidelity option needs."""
 
 import os
 import signal
@@ -31,6 +34,8 @@ BASE = {
     "metrics_start_s": 0.2,
     "log_period_s": 0.01,
 }
+FAST = {**BASE, "tire": {"model": "radial_spring"}}
+"""The recovery's scenario: BASE on the radial-spring tire."""
 TRUTH = {
     "drive.acceleration_m_s2": 2.0,
     "air_spring.damping_rebound_N_s_m": 24000.0,
@@ -77,15 +82,7 @@ def calibration_file(folder, metric_targets, **changes):
 
 @pytest.fixture(scope="module")
 def targets():
-    flat = {
-        "terrain": "flat",
-        "duration_s": 1.6,
-        "drive.start_s": 0.2,
-        "speed_m_s": 3.0,
-        "metrics_start_s": 0.2,
-        "log_period_s": 0.01,
-    }
-    m = compute_metrics(simulate(load_scenario(None, {**flat, **TRUTH})))
+    m = compute_metrics(simulate(load_scenario(None, {**FAST, **TRUTH})))
     return {
         k: {"value": float(m[k]), "tolerance": 0.01 * abs(float(m[k]))}
         for k in TARGETS
@@ -95,7 +92,7 @@ def targets():
 @pytest.fixture(scope="module")
 def recovered(targets, tmp_path_factory):
     folder = tmp_path_factory.mktemp("calibration")
-    path = calibration_file(folder, targets)
+    path = calibration_file(folder, targets, scenario=FAST)
     out = folder / "out"
     result = run_cli(
         "calibrate",
