@@ -10,6 +10,7 @@ import pickle
 
 import pytest
 
+from sprayer_drake.machine.tires import RadialSpringTireConfig
 from sprayer_drake.results.cache import OFF, RUN_CACHE_ENV
 from sprayer_drake.scenario import Scenario, default_plant_config
 from sprayer_drake.sim.simulate import simulate
@@ -18,6 +19,10 @@ SETTLE_S = 3.0
 """The acceptance settle time from the initial pose [s]."""
 SETTLE_WINDOW_S = 0.25
 """Settled values are means over the last quarter second [s]."""
+FAST_TIRE = RadialSpringTireConfig()
+"""The fast tire tier, for the fixtures whose subject is a controller, not
+the tire (docs/performance.md, "A fast tire tier"): the reference tire's
+own tests keep the hydroelastic default."""
 
 
 def once_per_session(make):
@@ -91,13 +96,18 @@ def settled_flat_half_step():
 @once_per_session
 def flat_drive():
     """Baseline on flat ground at 4.47 m/s for 30 s (about 105 m), boom
-    height control on."""
-    return simulate(Scenario(terrain="flat", duration_s=30.0, speed_m_s=4.47))
+    height control on; the fast tire tier (the subject is the drive)."""
+    return simulate(
+        Scenario(
+            terrain="flat", duration_s=30.0, speed_m_s=4.47, tire=FAST_TIRE
+        )
+    )
 
 
 def boom_step_run(new_target_m=1.0, step_s=6.0, duration_s=16.0):
     """Standing still (drive start moved past the end), step the boom
-    target from 1.27 m to ``new_target_m`` at ``step_s``."""
+    target from 1.27 m to ``new_target_m`` at ``step_s``; the fast tire
+    tier (the subject is the boom control)."""
     from sprayer_drake.scenario import DriveConfig
     from sprayer_drake.sim.diagram import build_diagram
     from sprayer_drake.sim.simulate import run_diagram
@@ -107,6 +117,7 @@ def boom_step_run(new_target_m=1.0, step_s=6.0, duration_s=16.0):
             terrain="flat",
             duration_s=duration_s,
             drive=DriveConfig(start_s=1e3),
+            tire=FAST_TIRE,
         )
     )
 

@@ -202,3 +202,57 @@ def test_an_interrupted_simulate_is_one_line_and_keeps_the_earlier_run(
     assert sorted(p.name for p in out.iterdir()) == sorted(earlier)
     for name, data in earlier.items():
         assert (out / name).read_bytes() == data
+
+
+LIBRARY_ERROR_SCRIPT = """
+import os, signal, sys, time
+from sprayer_drake.cli.interrupt import interrupt_guard, interrupted_exit_code
+
+def library_call():
+    try:
+        os.kill(os.getpid(), {signum})
+        time.sleep(5.0)  # the handler raises here
+    except KeyboardInterrupt:
+        raise TypeError("incompatible function arguments") from None
+
+try:
+    with interrupt_guard("interrupted"):
+        raise TypeError("a real one")
+except TypeError:
+    pass
+else:
+    sys.exit("an error with no signal before it was changed")
+try:
+    with interrupt_guard("interrupted"):
+        library_call()
+except KeyboardInterrupt as exc:
+    assert isinstance(exc.__cause__, TypeError), exc.__cause__
+    os._exit(interrupted_exit_code())  # before the watchdog's 15 s
+sys.exit("the library's error was not taken as the interrupt")
+"""
+
+
+@pytest.mark.parametrize(
+    "signum, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)]
+)
+def test_an_interrupt_a_library_raised_as_its_own_error_is_the_interrupt(
+    signum, code
+):
+    """A signal that lands inside a compiled library's argument conversion
+    can come out as the library's error (nanobind's ``TypeError:
+    SetFromVector(): incompatible function arguments``, seen in the
+    SIGTERM simulate test): the guard raises it as the interrupt, with
+    the signal's exit code, and an error with no signal before it stays
+    what it is. (In a child process: the guard's watchdog would end this
+    one.)"""
+    result = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            LIBRARY_ERROR_SCRIPT.format(signum=int(signum)),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert result.returncode == code, result.stderr

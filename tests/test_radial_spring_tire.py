@@ -123,6 +123,7 @@ def test_traction_is_within_the_friction_circle():
         ("arc_deg", 90.0),
         ("friction", -0.1),
         ("slip_damping_factor", 0.0),
+        ("slip_damping_factor", 2.0),
         ("deflection_m", [0.05]),
         ("load_N", [40e3, 16e3, 24e3, 31e3, 33e3, 64e3, 96e3]),
     ],
@@ -140,7 +141,8 @@ def test_the_slip_forces_of_every_tire_are_stable_together():
     sideways damping was past the explicit limit for the eight together,
     and the sideways forces flipped between the friction limits at every
     step. The damping from the plant's coupled mobility keeps
-    dt G C's eigenvalues within the factor, and the tires quiet."""
+    dt G C's eigenvalues within the factor (below the limit of 2), and
+    the tires quiet."""
     from pydrake.systems.analysis import Simulator
 
     from sprayer_drake.machine.tires.radial_spring import contact_mobility

@@ -311,3 +311,27 @@ def test_a_reference_run_is_checked_before_running(tmp_path, entry, words):
     with pytest.raises(InputError) as info:
         load_study(tmp_path / "study.yaml")
     assert words in str(info.value)
+
+
+def test_a_run_on_two_tire_tiers_is_reported_side_by_side(tmp_path):
+    """Two runs differing only in the tire model: the report's Tire tiers
+    section sets every headline metric of the fast run beside the
+    reference's, and Table 3 (a suspension change beside the paper's)
+    leaves the pair out."""
+    from sprayer_drake.study.runner import run_study
+    from sprayer_drake.study.spec import load_study
+
+    (tmp_path / "study.yaml").write_text(
+        "name: v\ndefaults: {terrain: flat, duration_s: 0.6}\nruns:\n"
+        "  - id: ref\n    scenario: {tire: {model: hydroelastic}}\n"
+        "  - id: fast\n    scenario: {tire: {model: radial_spring}}\n"
+        "comparisons:\n  - {baseline: ref, variant: fast}\n"
+    )
+    out = tmp_path / "out"
+    run_study(load_study(tmp_path / "study.yaml"), out, progress=False)
+    report = (out / "report.md").read_text()
+    assert "## Tire tiers: each run on the reference tire" in report
+    assert "| fast | radial_spring |" in report
+    assert "| fast | Maximum vertical tire load [N] |" in report
+    assert "Table 3 beside the paper" not in report
+    assert "Tire tiers, fast against ref:" in report

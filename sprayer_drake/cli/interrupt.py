@@ -25,6 +25,7 @@ import sys
 import threading
 
 from sprayer_drake.cli.exit_codes import EXIT_INTERRUPTED, EXIT_TERMINATED
+from sprayer_drake.core import interrupts
 from sprayer_drake.study.backends import end_local_workers
 
 GRACE_S = 15.0
@@ -35,13 +36,10 @@ ends the process [s]."""
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
 """The signals an interrupt guard turns into KeyboardInterrupt."""
 
-_received: list[int] = []
-"""The signals the guard has taken, in order."""
-
 
 def interrupted_exit_code() -> int:
     """130 after a Ctrl-C (or none seen), 143 after a SIGTERM."""
-    if _received and _received[-1] == signal.SIGTERM:
+    if interrupts.last() == signal.SIGTERM:
         return EXIT_TERMINATED
     return EXIT_INTERRUPTED
 
@@ -50,7 +48,10 @@ def interrupted_exit_code() -> int:
 def interrupt_guard(message: str):
     """Within the block, SIGINT and SIGTERM raise KeyboardInterrupt and arm
     the watchdog, which prints ``message`` (one line, to stderr) if it has
-    to end the process."""
+    to end the process. Any other exception that leaves the block after a
+    signal was taken is raised as KeyboardInterrupt (from it): a library
+    that caught the interrupt mid-call and raised its own error
+    (:mod:`sprayer_drake.core.interrupts`)."""
 
     def force_exit():
         end_local_workers()
@@ -58,7 +59,7 @@ def interrupt_guard(message: str):
         os._exit(interrupted_exit_code())
 
     def handler(signum, frame):
-        _received.append(signum)
+        interrupts.take(signum)
         timer = threading.Timer(GRACE_S, force_exit)
         timer.daemon = True
         timer.start()
@@ -71,8 +72,15 @@ def interrupt_guard(message: str):
         # leaves it
         if signal.getsignal(signum) is not signal.SIG_IGN:
             previous[signum] = signal.signal(signum, handler)
+    start = interrupts.mark()
     try:
         yield
+    except KeyboardInterrupt:
+        raise
+    except Exception as exc:
+        if interrupts.taken_since(start):
+            raise KeyboardInterrupt from exc
+        raise
     finally:
         for signum, before in previous.items():
             signal.signal(signum, before)

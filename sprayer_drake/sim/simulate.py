@@ -9,6 +9,7 @@ from collections.abc import Callable
 import pandas as pd
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
+from sprayer_drake.core import interrupts
 from sprayer_drake.core.errors import SimulationFailed
 from sprayer_drake.results.provenance import package_version
 from sprayer_drake.results.store import PLAN_FRAME
@@ -61,6 +62,7 @@ def run_diagram(
     simulator.Initialize()
     t = 0.0
     pending = sorted(actions, key=lambda a: a[0])
+    start = interrupts.mark()
     while t < duration - 1e-12:
         t = min(t + CHECK_INTERVAL_S, duration)
         if pending and pending[0][0] < t:
@@ -68,6 +70,9 @@ def run_diagram(
         try:
             simulator.AdvanceTo(t)
         except (RuntimeError, ValueError, ArithmeticError) as exc:
+            if interrupts.taken_since(start):
+                # the interrupt, raised as the library's own error
+                raise KeyboardInterrupt from exc
             first = str(exc).strip().splitlines()[0]
             raise SimulationFailed(first, time_s=context.get_time()) from None
         monitor.check(context, t)

@@ -104,12 +104,15 @@ class RadialSpringTireConfig(TireConfig):
     hydroelastic tire's SAP relaxation time)."""
     friction: float = 0.8
     """Tire-terrain friction coefficient [-] (the SDF's)."""
-    slip_damping_factor: float = 0.5
-    """The slip damping as a share of the largest an explicit force takes
-    stably at the plant's step [-]: ``1 / (dt g)``, with ``g`` the
+    slip_damping_factor: float = 1.0
+    """The slip damping in units of ``1 / (dt g)`` [-], with ``g`` the
     plant's mobility at the tire's contact point along (or across) the
-    rolling direction, summed over its couplings to every tire's contact
-    (:func:`contact_mobility`)."""
+    rolling direction summed over its couplings to every tire's contact
+    (:func:`contact_mobility`). The eigenvalues of ``dt G C`` of all the
+    tires together are then at most this factor: the explicit forces are
+    stable below 2, and 1 stops the stiffest coupled slip in one step,
+    the nearest a viscous law gets to the hydroelastic tire's stiction
+    with a margin of 2 (docs/performance.md, "A fast tire tier")."""
     rolling_resistance: float = 0.04
     """Rolling-resistance coefficient [-]: the hydroelastic reference's at
     the paper's 4.47-5.36 m/s (3.9-4.6 %, docs/trajopt.md), held constant
@@ -171,6 +174,9 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     )
 
 
+SLIP_DAMPING_FACTOR_MAX = 1.5
+"""Largest ``slip_damping_factor`` accepted [-] (unstable at 2; the bound
+is the standing pose's, so a margin is kept for the poses a run visits)."""
 ROW_WIDTH = 10
 """Columns of a tire's row (:meth:`RadialSpringTires.evaluate`)."""
 DEFLECTION_TABLE_M = np.linspace(0.0, 0.3, 601)
@@ -545,10 +551,11 @@ class RadialSpringTire(TireTemplate):
                 fail(f"must lie in [0, {top}], got {value}", name)
         if not (
             math.isfinite(c.slip_damping_factor)
-            and 0.0 < c.slip_damping_factor <= 1.0
+            and 0.0 < c.slip_damping_factor <= SLIP_DAMPING_FACTOR_MAX
         ):
             fail(
-                f"must lie in (0, 1], got {c.slip_damping_factor}",
+                f"must lie in (0, {SLIP_DAMPING_FACTOR_MAX}] (the explicit "
+                f"forces are unstable at 2), got {c.slip_damping_factor}",
                 "slip_damping_factor",
             )
 

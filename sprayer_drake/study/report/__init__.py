@@ -12,7 +12,8 @@ writes
 Contents, one module per section, the answer first: the study in a few
 lines (:mod:`.header`); the paper's Table 3 beside ours with the
 baseline -> variant changes, a verdict per change (sign, ratio to the
-paper's) and the event behind each peak tire load (:mod:`.table3`); what the
+paper's) and the event behind each peak tire load (:mod:`.table3`); runs
+on a fast tire tier beside the reference tire's (:mod:`.tiers`); what the
 booms' ground contact changes (:mod:`.boom_contact`); stroke coverage
 against the paper's 81.0 % / 95.4 % (:mod:`.coverage`); ISO 2631-1
 comfort beside the paper's equation 1 (:mod:`.comfort`); the
@@ -49,6 +50,7 @@ from sprayer_drake.study.report.numbers import CLOSE_PCT
 from sprayer_drake.study.report.runs import write_runs
 from sprayer_drake.study.report.saved import load_saved
 from sprayer_drake.study.report.table3 import write_table3
+from sprayer_drake.study.report.tiers import write_tiers
 
 __all__ = ["load_saved", "write_report"]
 
@@ -68,6 +70,7 @@ def write_report(out_dir: str | Path) -> dict[str, Path]:
     # Table 3, coverage or comfort: its ensemble section is the answer
     if plain:
         write_table3(ctx)
+        write_tiers(ctx)
     write_ensemble(ctx, member_runs)
     if plain:
         write_boom_contact(ctx)

@@ -16,6 +16,7 @@ from sprayer_drake.study.report.numbers import (
     rel_change,
     sign,
 )
+from sprayer_drake.study.report.tiers import tier_pairs
 
 TABLE3_METRICS = (
     "max_tire_load_N",
@@ -28,7 +29,14 @@ def write_table3(ctx: ReportContext) -> None:
     """Table 3 per comparison and per run, and the numerics caveats."""
     runs, doc, discussion = ctx.runs, ctx.doc, ctx.discussion
     by_id, paper, tally = ctx.by_id, ctx.paper_values, ctx.tally
-    comparisons = ctx.comparisons
+    # a run and its twin on another tire tier are the Tire tiers
+    # section's, not a suspension change beside the paper's
+    tier_twins = {(a.id, b.id) for a, b in tier_pairs(ctx)}
+    comparisons = [
+        c for c in ctx.comparisons if (c.baseline, c.variant) not in tier_twins
+    ]
+    if tier_twins and not comparisons and not paper:
+        return
     doc.h(2, "Table 3 beside the paper: tire load, comfort, boom height")
     doc.p(
         "Each value baseline → variant; the verdict is whether our change "
