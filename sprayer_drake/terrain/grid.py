@@ -325,12 +325,31 @@ def read_obj(path: Path) -> tuple[np.ndarray, np.ndarray]:
     return np.array(vertices), np.array(faces)
 
 
-def _triangulated(xa, xb, ys, za, zb, x, y) -> np.ndarray:
-    """Heights (len(x), len(y)) of the grid [xa, xb] x ``ys`` (node heights
-    ``za``, ``zb``) at the points x (k,) by y (m,), on its triangles."""
-    cell = GridTerrain("cell", [xa, xb], ys, np.vstack([za, zb]))
-    X, Y = np.meshgrid(x, y, indexing="ij")
-    return cell.height(X, Y)
+class _StripCells:
+    """The triangulated heights of one grid cell along x, [xa, xb] x
+    ``ys``, at fixed points ``y`` across it: the arithmetic of
+    :meth:`GridTerrain.height_and_slope` on a two-line grid, with the y
+    lookup done once (the adaptive grid tries tens of thousands of cells)."""
+
+    def __init__(self, ys: np.ndarray, y: np.ndarray):
+        ny = len(ys)
+        yc = np.minimum(np.maximum(y, ys[0]), ys[-1])
+        self.j = np.minimum(ys.searchsorted(yc, side="right") - 1, ny - 2)
+        self.v = (yc - ys[self.j]) * (1.0 / np.diff(ys))[self.j]
+
+    def heights(self, xa, xb, za, zb, x) -> np.ndarray:
+        """Heights (len(x), len(y)) with node heights ``za`` (at xa) and
+        ``zb`` (at xb) along ``ys``, at x within [xa, xb]."""
+        xc = np.minimum(np.maximum(x, xa), xb)
+        u = ((xc - xa) * (1.0 / (xb - xa)))[:, None]
+        v = self.v[None, :]
+        a, d = za[self.j], za[self.j + 1]
+        b, c = zb[self.j], zb[self.j + 1]
+        lower = u + v <= 1.0
+        dz_du = np.where(lower, b - a, c - d)
+        dz_dv = np.where(lower, d - a, c - b)
+        origin = np.where(lower, a, c - dz_du - dz_dv)
+        return origin + u * dz_du + v * dz_dv
 
 
 def adaptive_grid_lines(
@@ -363,19 +382,18 @@ def adaptive_grid_lines(
     )
     z_fine = height(xf[:, None], yf[None, :])
     z_nodes = height(x_candidates[:, None], ys[None, :])
+    cells = _StripCells(ys, yf)
     keep, i, n = [0], 0, len(x_candidates)
     while i < n - 1:
         j = i + 1
         while j + 1 < n:
             a, b = x_sub * i, x_sub * (j + 1)
-            approx = _triangulated(
+            approx = cells.heights(
                 x_candidates[i],
                 x_candidates[j + 1],
-                ys,
                 z_nodes[i],
                 z_nodes[j + 1],
                 xf[a : b + 1],
-                yf,
             )
             if np.abs(approx - z_fine[a : b + 1]).max() > tolerance_m:
                 break
