@@ -136,6 +136,10 @@ def test_bad_input_exits_2_with_one_line(tmp_path, args, words):
         ("tire: {model: brush}\n", "tire.model"),
         ("tire: {model: radial_spring, spokes: 1}\n", "tire.spokes"),
         (
+            "tire: {model: radial_spring, slip_damping_factor: 2.0}\n",
+            "tire.slip_damping_factor: must lie in (0, 1.5]",
+        ),
+        (
             "optimization: {tire: {model: radial_spring, friction: -1}}\n",
             "optimization.tire.friction",
         ),

@@ -7,6 +7,7 @@ from conftest import SETTLE_S
 from pydrake.multibody.tree import BodyIndex
 
 from sprayer_drake.core.naming import CORNERS
+from sprayer_drake.core.protocol import FRONT_AXLE_X_M
 from sprayer_drake.scenario import Scenario
 from sprayer_drake.sim.diagram import build_diagram
 from sprayer_drake.sim.simulate import simulate
@@ -104,16 +105,21 @@ def test_baseline_ramp_compresses_then_hits_the_extension_stop(
 
 
 def test_stable_on_aggressive_terrain_at_the_baseline_step():
-    """5.36 m/s over the first terrace (crossed at 17.5 s) at the default
-    step."""
+    """5.36 m/s over the first terrace at the default step. The machine
+    stands 30 m down the field (on the rolling waves), so it crosses the
+    crest (x = 57.4 m) at about 11.5 s instead of 17.1 s: the same
+    crossing at full speed, 5.5 s less of driving up to it."""
     log = simulate(
         Scenario(
             suspension="optimized",
             terrain="aggressive",
             speed_m_s=5.36,
-            duration_s=20.0,
+            initial_x_m=30.0,
+            duration_s=14.5,
         )
     )
+    crest = log["x_m"] + FRONT_AXLE_X_M >= 57.4
+    assert crest.any() and log.loc[crest, "time_s"].iloc[0] < 13.0
     assert np.all(np.isfinite(log.select_dtypes("number").to_numpy()))
     assert log["speed_m_s"].iloc[-1] == pytest.approx(5.36, abs=0.3)
     assert log["chassis_roll_rate_deg_s"].abs().max() < 200.0

@@ -65,7 +65,7 @@ def tier_pairs(ctx: ReportContext) -> list[tuple[SavedRun, SavedRun]]:
 
 def _tier_label(run: SavedRun) -> str:
     regular, optimization = tiers(run)
-    if run.suspension != "optimized":
+    if run.metric("opt_tire_liftoff_s") is None:
         return regular  # no optimization tires
     return f"{regular}/{optimization}"
 
