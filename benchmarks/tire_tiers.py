@@ -21,22 +21,15 @@ import comfort_bands
 from sprayer_drake.analysis.metrics import compute_metrics
 from sprayer_drake.scenario import load_scenario
 from sprayer_drake.sim.simulate import simulate
+from sprayer_drake.study.report.tiers import HEADLINE_METRICS
 
 PAPER_BASELINE_AGGRESSIVE = dict(
     comfort_bands.PAPER_BASELINE_AGGRESSIVE, boom_ground_contact=False
 )
 """The paper's baseline aggressive run, the booms through the ground as
 the paper study has them."""
-HEADLINE = (
-    "max_tire_load_N",
-    "rms_accel_comfort_m_s2",
-    "iso2631_av_m_s2",
-    "boom_height_std_mm",
-    "stroke_in_range_pct_101_6",
-    "stroke_in_range_pct_152_4",
-    "roll_peak_deg",
-    "extension_stop_episodes_FR",
-)
+HEADLINE = HEADLINE_METRICS
+"""The study report's Tire tiers metrics (a metric a run lacks is left out)."""
 TIERS = ("hydroelastic", "radial_spring")
 
 
