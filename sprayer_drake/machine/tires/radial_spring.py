@@ -32,11 +32,12 @@ in that direction (``J M^-1 J^T`` at the standing pose), summed over its
 couplings to every tire of the machine (a Gershgorin bound: the tires
 push one chassis, so the explicit forces of all of them together must be
 stable, not each alone). Along the rolling direction the wheel's spin
-inertia dominates ``g`` (regular tire: 195 kg of effective mass, so a
-slip stiffness ``C = c v`` of 6-7 times the rated load per unit slip at
-the paper's 4.5-5.4 m/s, within the 5-10 of agricultural radials); across
-it, the chassis's sideways and roll motion does. No lateral relaxation
-length. A constant rolling resistance
+inertia dominates ``g`` (regular tire: 195 kg of effective mass, so at
+the default factor a slip stiffness ``C = c v`` of 12-14 times the rated
+load per unit slip at the paper's 4.5-5.4 m/s, stiffer than the 5-10 of
+agricultural radials, toward the hydroelastic reference's stiction);
+across it, the chassis's sideways and roll motion does. No lateral
+relaxation length. A constant rolling resistance
 ``rolling_resistance`` x ``F_n`` opposes the rolling direction (the
 hydroelastic tire's grows in proportion to speed, 0.75 % at 1 m/s to
 4.6 % at 5.36 m/s, from its contact dissipation: docs/trajopt.md; the
@@ -235,8 +236,10 @@ def stable_slip_damping(
     the tires on ``bodies`` that keeps the explicit friction forces of
     every tire on ``machine_bodies`` stable at the step ``step_s`` [s]
     together: ``factor / (step_s * g_i)``, with ``g_i`` the row sum of the
-    absolute mobility at the standing pose (:func:`contact_mobility`),
-    which bounds the coupled contacts' largest eigenvalue (Gershgorin).
+    absolute mobility at the standing pose (:func:`contact_mobility`).
+    ``G`` is symmetric, so each column of ``step_s G C`` sums to at most
+    ``factor`` in absolute value and, by Gershgorin, so do its
+    eigenvalues.
     The machine stands heading +x, so world x and y are the tires' along
     and across directions there."""
     machine = list(machine_bodies)
