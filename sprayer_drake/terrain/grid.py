@@ -176,15 +176,9 @@ class GridTerrain:
         v = (yc - ys[j]) * self._inverse_dy[j]
         z = self._z_flat
         corner = i * ny + j
-        za, zd = z[corner], z[corner + 1]
-        zb, zc = z[corner + ny], z[corner + ny + 1]
-        # the lower triangle (a, b, d) or the upper (c, d, b), split along
-        # the (i+1, j)-(i, j+1) diagonal as the mesh is
-        lower = u + v <= 1.0
-        dz_du = np.where(lower, zb - za, zc - zd)
-        dz_dv = np.where(lower, zd - za, zc - zb)
-        origin = np.where(lower, za, zc - dz_du - dz_dv)
-        height = origin + u * dz_du + v * dz_dv
+        height, dz_du, dz_dv = _on_triangles(
+            u, v, z[corner], z[corner + ny], z[corner + ny + 1], z[corner + 1]
+        )
         slope_x = dz_du * self._inverse_dx[i] * (x == xc)
         slope_y = dz_dv * self._inverse_dy[j] * (y == yc)
         return height, slope_x, slope_y
@@ -325,11 +319,24 @@ def read_obj(path: Path) -> tuple[np.ndarray, np.ndarray]:
     return np.array(vertices), np.array(faces)
 
 
+def _on_triangles(u, v, za, zb, zc, zd):
+    """(height, dz/du, dz/dv) at cell coordinates ``u``, ``v`` in [0, 1] of
+    cells with corner heights ``za`` (i, j), ``zb`` (i+1, j), ``zc`` (i+1,
+    j+1), ``zd`` (i, j+1): on the lower triangle (a, b, d) or the upper
+    (c, d, b), split along the (i+1, j)-(i, j+1) diagonal as the mesh is."""
+    lower = u + v <= 1.0
+    dz_du = np.where(lower, zb - za, zc - zd)
+    dz_dv = np.where(lower, zd - za, zc - zb)
+    origin = np.where(lower, za, zc - dz_du - dz_dv)
+    return origin + u * dz_du + v * dz_dv, dz_du, dz_dv
+
+
 class _StripCells:
     """The triangulated heights of one grid cell along x, [xa, xb] x
-    ``ys``, at fixed points ``y`` across it: the arithmetic of
-    :meth:`GridTerrain.height_and_slope` on a two-line grid, with the y
-    lookup done once (the adaptive grid tries tens of thousands of cells)."""
+    ``ys``, at fixed points ``y`` across it: :meth:`GridTerrain.
+    height_and_slope` on a two-line grid (:func:`_on_triangles`), with the
+    y lookup done once (the adaptive grid tries tens of thousands of
+    cells)."""
 
     def __init__(self, ys: np.ndarray, y: np.ndarray):
         ny = len(ys)
@@ -343,13 +350,9 @@ class _StripCells:
         xc = np.minimum(np.maximum(x, xa), xb)
         u = ((xc - xa) * (1.0 / (xb - xa)))[:, None]
         v = self.v[None, :]
-        a, d = za[self.j], za[self.j + 1]
-        b, c = zb[self.j], zb[self.j + 1]
-        lower = u + v <= 1.0
-        dz_du = np.where(lower, b - a, c - d)
-        dz_dv = np.where(lower, d - a, c - b)
-        origin = np.where(lower, a, c - dz_du - dz_dv)
-        return origin + u * dz_du + v * dz_dv
+        return _on_triangles(
+            u, v, za[self.j], zb[self.j], zb[self.j + 1], za[self.j + 1]
+        )[0]
 
 
 def adaptive_grid_lines(

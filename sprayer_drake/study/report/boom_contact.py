@@ -4,7 +4,7 @@ beside the paper's values."""
 
 from __future__ import annotations
 
-from sprayer_drake.study.report.context import ReportContext
+from sprayer_drake.study.report.context import ReportContext, twin_pairs
 from sprayer_drake.study.report.numbers import fmt, label, pct, rel_change
 from sprayer_drake.study.report.table3 import TABLE3_METRICS
 
@@ -44,16 +44,12 @@ def contact_pairs(ctx: ReportContext) -> list[tuple]:
             if k != CONTACT_FIELD and k not in CONTACT_ONLY
         }
 
-    pairs = []
-    for off in ctx.runs:
-        if off.scenario.get(CONTACT_FIELD) is not False:
-            continue
-        for on in ctx.runs:
-            if on.scenario.get(CONTACT_FIELD) is True and rest(on) == rest(
-                off
-            ):
-                pairs.append((off, on))
-    return pairs
+    return twin_pairs(
+        ctx.runs,
+        rest,
+        lambda run: run.scenario.get(CONTACT_FIELD) is False,
+        lambda run: run.scenario.get(CONTACT_FIELD) is True,
+    )
 
 
 def write_boom_contact(ctx: ReportContext) -> None:

@@ -57,6 +57,19 @@ class ReportContext:
         return float(value) if value is not None else None
 
 
+def twin_pairs(runs, rest, first, second) -> list[tuple]:
+    """(a, b) runs with ``first(a)`` and ``second(b)`` whose scenarios are
+    otherwise the same (``rest(a) == rest(b)``: ``rest`` drops the fields
+    the pair may differ in), in the study's order."""
+    return [
+        (a, b)
+        for a in runs
+        if first(a)
+        for b in runs
+        if b is not a and second(b) and rest(b) == rest(a)
+    ]
+
+
 def why_missing(run: SavedRun, metric: str) -> str:
     """Why ``run`` has no value of ``metric``, in words."""
     if run.status == "failed":

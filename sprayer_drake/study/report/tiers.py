@@ -5,7 +5,7 @@ and the wall time side by side (``studies/tire_tiers.yaml``)."""
 from __future__ import annotations
 
 from sprayer_drake.results.store import SavedRun
-from sprayer_drake.study.report.context import ReportContext
+from sprayer_drake.study.report.context import ReportContext, twin_pairs
 from sprayer_drake.study.report.numbers import fmt, label, pct, rel_change
 
 REFERENCE_TIER = "hydroelastic"
@@ -51,16 +51,12 @@ def _without_tires(run: SavedRun) -> dict:
 def tier_pairs(ctx: ReportContext) -> list[tuple[SavedRun, SavedRun]]:
     """(reference, other) runs whose resolved scenarios differ only in the
     tire models, the reference's all hydroelastic, in the study's order."""
-    pairs = []
-    for reference in ctx.runs:
-        if set(tiers(reference)) != {REFERENCE_TIER}:
-            continue
-        rest = _without_tires(reference)
-        for other in ctx.runs:
-            if other is not reference and tiers(other) != tiers(reference):
-                if _without_tires(other) == rest:
-                    pairs.append((reference, other))
-    return pairs
+    return twin_pairs(
+        ctx.runs,
+        _without_tires,
+        lambda run: set(tiers(run)) == {REFERENCE_TIER},
+        lambda run: set(tiers(run)) != {REFERENCE_TIER},
+    )
 
 
 def _tier_label(run: SavedRun) -> str:
