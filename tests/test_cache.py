@@ -31,7 +31,7 @@ from sprayer_drake.results.cache import (
     tree_digest,
 )
 from sprayer_drake.scenario.load import resolved_scenario
-from sprayer_drake.study import runner
+from sprayer_drake.study import backends
 from sprayer_drake.study.runner import run_study
 from sprayer_drake.study.spec import load_study, study_from_dict
 
@@ -47,8 +47,9 @@ def forbid_simulation(monkeypatch):
     def refuse(*args, **kwargs):
         raise AssertionError("a run was simulated")
 
-    monkeypatch.setattr(runner, "LocalBackend", refuse)
-    monkeypatch.setattr(runner, "DaskBackend", refuse)
+    # where every backend is made, a study's own or a pool's
+    monkeypatch.setattr(backends, "LocalBackend", refuse)
+    monkeypatch.setattr(backends, "DaskBackend", refuse)
 
 
 def entries(root):

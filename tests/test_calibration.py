@@ -9,6 +9,7 @@ tire tier (their subject is the search, not the tire; the targets come
 from the same tier); the screened calibration's base is the reference
 tire, as its fidelity option needs."""
 
+import json
 import os
 import signal
 import subprocess
@@ -130,6 +131,16 @@ def test_calibrate_recovers_the_known_parameters(recovered):
         assert (out / "figures" / name).is_file()
     assert (out / "report.html").is_file()
     assert not (out / "best_terrain.yaml").exists()  # no terrain parameter
+
+
+def test_a_calibration_keeps_its_workers_between_batches(recovered):
+    """Every batch of evaluations (the search's, the polish's, the
+    sensitivities') runs on the same two worker processes, not on two
+    new ones per batch (each new one imports Drake and scipy first)."""
+    _, out = recovered
+    runs = list((out / "evaluations" / "runs").glob("*/run.json"))
+    pids = {json.loads(p.read_text())["worker_pid"] for p in runs}
+    assert len(runs) > 10 * 2 and len(pids) == 2
 
 
 def test_a_killed_calibration_resumes_to_the_same_result(recovered, tmp_path):

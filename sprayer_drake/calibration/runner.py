@@ -36,6 +36,7 @@ from sprayer_drake.core.errors import InputError
 from sprayer_drake.core.lock import locked_output_folder
 from sprayer_drake.results.cache import RunCache, open_cache
 from sprayer_drake.results.store import SavedRun, run_dir
+from sprayer_drake.study.backends import WorkerPool
 from sprayer_drake.study.cluster import SchedulerAddress
 from sprayer_drake.study.runner import run_study
 from sprayer_drake.study.spec import study_from_dict
@@ -50,17 +51,14 @@ class Evaluator:
         self,
         calibration: Calibration,
         out: Path,
-        workers: int | None,
-        executor: str,
-        scheduler: SchedulerAddress | str | None,
+        pool: WorkerPool,
         progress: bool | str,
         cache: RunCache | None = None,
     ):
         self.calibration = calibration
         self.folder = out / "evaluations"
-        self.workers = workers
-        self.executor = executor
-        self.scheduler = scheduler
+        self.pool = pool
+        """The workers every batch runs on (kept between batches)."""
         self.progress = progress
         self.cache = cache
         self.done: list[Evaluation] = []
@@ -86,14 +84,12 @@ class Evaluator:
         result = run_study(
             study,
             self.folder,
-            workers=self.workers,
             resume=True,
             progress=self.progress,
             report=False,
-            executor=self.executor,
-            scheduler=self.scheduler,
             max_run_wall_s=c.max_run_wall_s,
             cache=self.cache,
+            pool=self.pool,
         )
         self.simulated += result.count("done") + len(result.failed)
         self.reused += result.count("cached")
@@ -168,9 +164,26 @@ def _calibrate(
             "--resume, or choose another --out)",
             source=str(out),
         )
-    evaluator = Evaluator(
-        calibration, out, workers, executor, scheduler, progress, cache
-    )
+    with WorkerPool(executor, workers, scheduler) as pool:
+        result = _search_and_confirm(
+            calibration,
+            out,
+            Evaluator(calibration, out, pool, progress, cache),
+            resume,
+            started,
+        )
+    write_outputs(calibration, result)
+    return result
+
+
+def _search_and_confirm(
+    calibration: Calibration,
+    out: Path,
+    evaluator: Evaluator,
+    resume: bool,
+    started: float,
+) -> CalibrationResult:
+    """Every evaluation of the calibration, on the evaluator's workers."""
 
     def report(done: int, total: int) -> None:
         best = min(
@@ -209,7 +222,7 @@ def _calibrate(
     if calibration.fidelity is not None:
         pairs = confirm(calibration, screened, evaluator)
         best = best_confirmed(pairs) or best
-    result = CalibrationResult(
+    return CalibrationResult(
         out,
         screened + [c for _, c in pairs],
         best,
@@ -219,8 +232,6 @@ def _calibrate(
         evaluator.reused,
         confirmed=pairs,
     )
-    write_outputs(calibration, result)
-    return result
 
 
 def _all_trials(

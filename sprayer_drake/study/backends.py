@@ -10,7 +10,6 @@ import logging
 import multiprocessing
 import os
 import queue as queue_module
-import signal
 import time
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool, _process_worker
@@ -44,24 +43,15 @@ class WorkerLost(Exception):
     """The process running a task died (or the cluster lost it)."""
 
 
-def _init_local_worker(events) -> None:
-    """A local worker's initializer: Ctrl-C (SIGINT to the terminal's
-    process group) is the study's process's to handle, not the worker's.
-    The study ends its workers itself (:meth:`LocalBackend.abort`); a
-    worker that took the interrupt too would die or report it as its run's
-    result, and the study would see a lost worker and start another."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    init_worker(events)
-
-
 def _is_local_worker(process) -> bool:
     """Whether ``process`` is a pool worker started by a LocalBackend (a
-    ``concurrent.futures`` worker with :func:`_init_local_worker`)."""
+    ``concurrent.futures`` worker with :func:`~sprayer_drake.study.worker.
+    init_worker`)."""
     args = getattr(process, "_args", ())
     return (
         getattr(process, "_target", None) is _process_worker
         and len(args) > 2
-        and args[2] is _init_local_worker
+        and args[2] is init_worker
     )
 
 
@@ -87,7 +77,7 @@ class LocalBackend:
         return ProcessPoolExecutor(
             max_workers=1,
             mp_context=self.context,
-            initializer=_init_local_worker,
+            initializer=init_worker,
             initargs=(self.events,),
             max_tasks_per_child=self.runs_per_worker,
         )
@@ -261,6 +251,69 @@ class DaskBackend:
         """Give up a run that hangs (its Dask worker goes on until it ends
         or the cluster restarts it)."""
         future.cancel()
+
+
+def make_backend(
+    executor: str,
+    workers: int | None,
+    scheduler: SchedulerAddress | str | None,
+    n_tasks: int | None = None,
+):
+    """Where runs go: a Dask backend, or a LocalBackend of ``workers``
+    (default one per core) processes, no more than ``n_tasks`` of them."""
+    if executor == "dask":
+        return DaskBackend(workers, scheduler)
+    count = workers or default_workers()
+    return LocalBackend(count if n_tasks is None else min(count, n_tasks))
+
+
+class WorkerPool:
+    """Workers that outlive one study. A caller that runs many small
+    studies one after another (a calibration runs one per batch of
+    evaluations) keeps its worker processes between them instead of
+    starting new ones each time: a new process imports Drake, numpy,
+    scipy and pandas, about 3 s of CPU before its first run. Started by
+    the first study with runs to do; :meth:`close` (or the end of a
+    ``with`` block) ends the workers, :meth:`abort` ends them now. A
+    worker is still replaced after ``runs_per_worker`` runs."""
+
+    def __init__(
+        self,
+        executor: str = "local",
+        workers: int | None = None,
+        scheduler: SchedulerAddress | str | None = None,
+    ):
+        self.executor = executor
+        self.workers = workers
+        self.scheduler = scheduler
+        self._backend = None
+
+    def backend(self):
+        """The pool's backend, started on the first call."""
+        if self._backend is None:
+            self._backend = make_backend(
+                self.executor, self.workers, self.scheduler
+            )
+        return self._backend
+
+    def close(self) -> None:
+        if self._backend is not None:
+            backend, self._backend = self._backend, None
+            backend.close()
+
+    def abort(self) -> None:
+        if self._backend is not None:
+            backend, self._backend = self._backend, None
+            backend.abort()
+
+    def __enter__(self) -> WorkerPool:
+        return self
+
+    def __exit__(self, kind, value, traceback) -> None:
+        if kind is None:
+            self.close()
+        else:
+            self.abort()
 
 
 def end_local_workers() -> None:

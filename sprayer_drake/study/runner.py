@@ -38,10 +38,9 @@ from sprayer_drake.scenario.config import Scenario
 from sprayer_drake.scenario.load import resolved_scenario
 from sprayer_drake.study.backends import (
     EXECUTORS,
-    DaskBackend,
-    LocalBackend,
     WorkerLost,
-    default_workers,
+    WorkerPool,
+    make_backend,
 )
 from sprayer_drake.study.cluster import SchedulerAddress
 from sprayer_drake.study.progress import Progress
@@ -94,6 +93,7 @@ def run_study(
     overwrite: bool = False,
     max_run_wall_s: float | None = None,
     cache: RunCache | bool | str | Path | None = True,
+    pool: WorkerPool | None = None,
 ) -> StudyResult:
     """Run every run of ``study`` in worker processes; write OUT (see the
     module docstring). A failing run is recorded in its ``failed.json`` and
@@ -122,8 +122,18 @@ def run_study(
     open_cache`: True for the default folder, False for none, a folder):
     a run it holds for the same resolved scenario and code is copied into
     OUT (status 'cached', its run.json saying so under ``cache``), and a
-    run finished here is stored in it; a failed run never is."""
+    run finished here is stored in it; a failed run never is.
+
+    ``pool``: run on these workers (its executor, workers and scheduler
+    replace the arguments) and leave them running for the caller's next
+    study; an interrupted study ends them all the same."""
     started = time.perf_counter()
+    if pool is not None:
+        executor, workers, scheduler = (
+            pool.executor,
+            pool.workers,
+            pool.scheduler,
+        )
     out = Path(out_dir)
     budget = _check_options(
         study, out, workers, executor, scheduler, max_run_wall_s
@@ -143,6 +153,7 @@ def run_study(
             budget,
             cache,
             started,
+            pool,
         )
 
 
@@ -159,6 +170,7 @@ def _run_locked(
     budget: float | None,
     cache,
     started: float,
+    pool: WorkerPool | None,
 ) -> StudyResult:
     """:func:`run_study` once OUT's lock is held."""
     if not resume and not overwrite:
@@ -166,7 +178,9 @@ def _run_locked(
     outcomes, todo, keys, cached = _plan_runs(study, out, resume, cache)
     # the backend first: a scheduler that cannot be reached is bad input,
     # and nothing is written yet
-    backend = _backend(executor, workers, scheduler, len(todo) - len(cached))
+    backend = _backend(
+        executor, workers, scheduler, len(todo) - len(cached), pool
+    )
     try:
         (out / "runs").mkdir(parents=True, exist_ok=True)
         write_json(out / "study.json", study.to_dict())
@@ -174,16 +188,25 @@ def _run_locked(
             study, out, todo, cached, keys, cache, budget, outcomes
         )
         if tasks and backend is None:
-            backend = _backend(executor, workers, scheduler, len(tasks))
+            backend = _backend(executor, workers, scheduler, len(tasks), pool)
     except BaseException:
-        if backend is not None:
+        if pool is not None:
+            pool.abort()
+        elif backend is not None:
             backend.abort()
         raise
     _say_reused(study, outcomes, progress)
     if tasks:
         keep = _cache_keeper(study, cache, outcomes)
         costs = _longest_first(study, tasks)
-        _run_tasks(study, tasks, backend, outcomes, progress, costs, keep)
+        try:
+            _run_tasks(study, tasks, backend, outcomes, progress, costs, keep)
+        except BaseException:
+            if pool is not None:
+                pool.abort()  # (its backend was ended already)
+            raise
+        if pool is None:
+            backend.close()
     write_metrics_csv(study.run_ids, out)
     if report:
         write_report(out)
@@ -361,13 +384,15 @@ def _backend(
     workers: int | None,
     scheduler: SchedulerAddress | str | None,
     n_tasks: int,
+    pool: WorkerPool | None,
 ):
-    """Where ``n_tasks`` runs go (None for none)."""
+    """Where ``n_tasks`` runs go (None for none): the pool's workers, or a
+    backend of this study's own."""
     if not n_tasks:
         return None
-    if executor == "dask":
-        return DaskBackend(workers, scheduler)
-    return LocalBackend(min(workers or default_workers(), n_tasks))
+    if pool is not None:
+        return pool.backend()
+    return make_backend(executor, workers, scheduler, n_tasks)
 
 
 def _listed(ids: list[str], most: int = 3) -> str:
@@ -502,5 +527,4 @@ def _run_tasks(
         backend.abort()
         bars.close()
         raise
-    backend.close()
     bars.close()

@@ -32,8 +32,16 @@ _EVENTS = None
 
 
 def init_worker(events) -> None:
-    """A local worker process's initializer: where its progress goes."""
+    """A local worker process's initializer: where its progress goes, and
+    Ctrl-C (SIGINT to the terminal's process group) is the study's process's
+    to handle, not the worker's. The study ends its workers itself
+    (:meth:`~sprayer_drake.study.backends.LocalBackend.abort`); a worker
+    that took the interrupt too would die or report it as its run's result,
+    and the study would see a lost worker and start another. (Here, not in
+    :mod:`.backends`: a spawned worker imports only what it unpickles, and
+    that module imports Dask.)"""
     global _EVENTS
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     _EVENTS = events
 
 
