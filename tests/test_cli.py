@@ -7,7 +7,7 @@ import sys
 
 import pandas as pd
 import pytest
-from cli_helpers import run_cli, write
+from cli_helpers import run_cli, run_cli_here, write
 
 from sprayer_drake import compute_metrics, load_scenario, simulate
 
@@ -119,7 +119,7 @@ def test_help_explains_every_option():
 )
 def test_bad_input_exits_2_with_one_line(tmp_path, args, words):
     out = tmp_path / "never"
-    result = run_cli("simulate", *args, "--out", str(out))
+    result = run_cli_here("simulate", *args, "--out", str(out))
     assert result.returncode == 2
     assert result.stderr.count("\n") == 1
     assert "Traceback" not in result.stderr
@@ -149,13 +149,31 @@ def test_bad_scenario_file_exits_2(tmp_path, yaml_text, words):
     scenario = tmp_path / "bad.yaml"
     scenario.write_text(yaml_text)
     out = tmp_path / "never"
-    result = run_cli(
+    result = run_cli_here(
         "simulate", "--scenario", str(scenario), "--out", str(out)
     )
     assert result.returncode == 2
     assert result.stderr.startswith(f"sprayer-drake: error: {scenario}: ")
     assert words in result.stderr and result.stderr.count("\n") == 1
     assert not out.exists()
+
+
+def test_bad_input_is_one_line_from_the_console_script_too(tmp_path):
+    """The bad-input cases above run the command line in this process
+    (:func:`run_cli_here`); here one of each kind goes through a new
+    process, as a user runs it: exit code 2, one line, no traceback."""
+    scenario = tmp_path / "bad.yaml"
+    scenario.write_text("dampnig: 3\n")
+    out = tmp_path / "never"
+    for args, words in (
+        (["--scenario", str(scenario)], "dampnig: unknown field"),
+        (["--duration", "0"], "duration_s: must be a positive"),
+    ):
+        result = run_cli("simulate", *args, "--out", str(out))
+        assert result.returncode == 2
+        assert result.stderr.count("\n") == 1 and words in result.stderr
+        assert "Traceback" not in result.stderr
+        assert not out.exists()
 
 
 def test_failed_simulation_exits_1_and_writes_nothing(tmp_path):
@@ -208,7 +226,7 @@ def test_terrain_show_writes_a_png(tmp_path):
 )
 def test_terrain_show_bad_input(tmp_path, args, words):
     out = tmp_path / "t.png"
-    result = run_cli("terrain", "show", *args, "--out", str(out))
+    result = run_cli_here("terrain", "show", *args, "--out", str(out))
     assert result.returncode == 2
     assert result.stderr.count("\n") == 1 and words in result.stderr
     assert not out.exists()

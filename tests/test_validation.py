@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
-from cli_helpers import run_cli
+from cli_helpers import run_cli, run_cli_here
 
 from sprayer_drake.analysis.validation import (
     VALIDATION_COLUMNS,
@@ -202,7 +202,7 @@ def test_bad_reference_exits_2_and_writes_nothing(
     reference = tmp_path / "ref.csv"
     make(reference)
     out = tmp_path / "val"
-    result = run_cli(
+    result = run_cli_here(
         "validate",
         "--run",
         str(short_run),
