@@ -159,21 +159,32 @@ def test_bad_scenario_file_exits_2(tmp_path, yaml_text, words):
 
 
 def test_bad_input_is_one_line_from_the_console_script_too(tmp_path):
-    """The bad-input cases above run the command line in this process
-    (:func:`run_cli_here`); here one of each kind goes through a new
-    process, as a user runs it: exit code 2, one line, no traceback."""
-    scenario = tmp_path / "bad.yaml"
-    scenario.write_text("dampnig: 3\n")
+    """The bad-input cases of the tests run the command line in their own
+    process (:func:`run_cli_here`); here one of each command goes through a
+    new process, as a user runs it: exit code 2, one line, no traceback,
+    nothing written."""
+    scenario = write(tmp_path, "dampnig: 3\n", "bad.yaml")
+    study = write(tmp_path, "name: s\nruns: []\n", "study.yaml")
     out = tmp_path / "never"
+    png = tmp_path / "never.png"
     for args, words in (
-        (["--scenario", str(scenario)], "dampnig: unknown field"),
-        (["--duration", "0"], "duration_s: must be a positive"),
+        (["simulate", "--scenario", scenario], "dampnig: unknown field"),
+        (["simulate", "--duration", "0"], "duration_s: must be a positive"),
+        (["terrain", "show", "moon", "--out", png], "unknown terrain"),
+        (["study", study], "runs"),
+        (
+            ["validate", "--run", tmp_path, "--reference", tmp_path / "r.csv"]
+            + ["--channels", "x"],
+            "--run: holds no finished run",
+        ),
     ):
-        result = run_cli("simulate", *args, "--out", str(out))
-        assert result.returncode == 2
-        assert result.stderr.count("\n") == 1 and words in result.stderr
-        assert "Traceback" not in result.stderr
-        assert not out.exists()
+        if "--out" not in args:
+            args = [*args, "--out", out]
+        result = run_cli(*map(str, args))
+        assert result.returncode == 2, (args, result.stderr)
+        assert result.stderr.count("\n") == 1, result.stderr
+        assert words in result.stderr and "Traceback" not in result.stderr
+        assert not out.exists() and not png.exists()
 
 
 def test_failed_simulation_exits_1_and_writes_nothing(tmp_path):

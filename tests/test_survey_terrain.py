@@ -8,7 +8,7 @@ import laspy
 import numpy as np
 import pytest
 import rasterio
-from cli_helpers import run_cli, write
+from cli_helpers import run_cli, run_cli_here, write
 from pyproj import CRS, Transformer
 from rasterio.transform import from_origin
 
@@ -550,8 +550,11 @@ def test_an_lrfi_crg_with_slope_banking_and_missing_values(tmp_path):
 
 
 def _refused(tmp_path, spec, words):
+    """`terrain show SPEC` exits 2 with one line containing ``words`` and
+    writes nothing (in this process: a case of each kind goes through a
+    new one in tests/test_cli.py)."""
     out = tmp_path / "show.png"
-    result = run_cli("terrain", "show", str(spec), "--out", str(out))
+    result = run_cli_here("terrain", "show", str(spec), "--out", str(out))
     assert result.returncode == 2, result.stderr
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and "Traceback" not in result.stderr, lines

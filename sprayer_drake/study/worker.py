@@ -16,6 +16,7 @@ import time
 import traceback
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from sprayer_drake.analysis.metrics import compute_metrics
 from sprayer_drake.core.errors import SimulationFailed
@@ -26,7 +27,9 @@ from sprayer_drake.results.store import FAILED_FILE, REPLAY_FILE, clear_run
 from sprayer_drake.scenario.load import resolved_scenario, scenario_from_dict
 from sprayer_drake.sim.replay import replay_meshcat
 from sprayer_drake.sim.simulate import simulate
-from sprayer_drake.study.spec import StudyRun
+
+if TYPE_CHECKING:  # (the study's spec imports its report's figures)
+    from sprayer_drake.study.spec import StudyRun
 
 _EVENTS = None
 
