@@ -12,10 +12,13 @@ from cli_helpers import assert_study_rejected, run_cli, write
 from sprayer_drake.study.spec import load_study
 
 MEMBERS = "member,drive.acceleration_m_s2\nm0,2.0\nm1,1.5\nm2,3.0\n"
+# (every tire on the fast tier: the subject is the ensemble, not the tire)
 STUDY = """
 name: ens
 defaults: {terrain: flat, duration_s: 1.6, speed_m_s: 3.0,
-           metrics_start_s: 0.2, log_period_s: 0.01, drive: {start_s: 0.2}}
+           metrics_start_s: 0.2, log_period_s: 0.01, drive: {start_s: 0.2},
+           tire: {model: radial_spring},
+           optimization: {tire: {model: radial_spring}}}
 runs:
   - id: baseline_flat
     scenario: {suspension: baseline}
