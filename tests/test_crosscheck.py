@@ -19,9 +19,13 @@ pytestmark = pytest.mark.slow  # simulations, studies or subprocesses
 
 CROSSCHECK = data_dir("studies") / "trajopt_crosscheck.yaml"
 
+# every tire on the fast tier: the subject is the cross-check's runs and
+# report, not the tire
 SMALL = """\
 name: small_crosscheck
-defaults: {terrain: flat, duration_s: 7.0, speed_m_s: 4.47}
+defaults: {terrain: flat, duration_s: 7.0, speed_m_s: 4.47,
+           tire: {model: radial_spring},
+           optimization: {tire: {model: radial_spring}}}
 runs:
   - id: prismatic
     scenario: {suspension: optimized}
