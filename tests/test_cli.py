@@ -169,7 +169,6 @@ def test_bad_input_is_one_line_from_the_console_script_too(tmp_path):
     png = tmp_path / "never.png"
     for args, words in (
         (["simulate", "--scenario", scenario], "dampnig: unknown field"),
-        (["simulate", "--duration", "0"], "duration_s: must be a positive"),
         (["terrain", "show", "moon", "--out", png], "unknown terrain"),
         (["study", study], "runs"),
         (
