@@ -162,19 +162,6 @@ def fit_springs(
     return best[1], best[2]
 
 
-_NEXT = np.array([1, 2, 0])
-_AFTER = np.array([2, 0, 1])
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise cross product of (n, 3) arrays: four ``take`` and three
-    whole-array operations (np.cross is eight times slower on arrays this
-    small, and this runs several times a step)."""
-    return a.take(_NEXT, axis=1) * b.take(_AFTER, axis=1) - a.take(
-        _AFTER, axis=1
-    ) * b.take(_NEXT, axis=1)
-
-
 SLIP_DAMPING_FACTOR_MAX = 1.5
 """Largest ``slip_damping_factor`` accepted [-] (unstable at 2; the bound
 is the standing pose's, so a margin is kept for the poses a run visits)."""
@@ -184,8 +171,16 @@ DEFLECTION_TABLE_M = np.linspace(0.0, 0.3, 601)
 """Flat-ground deflections of the lookup tables [m]."""
 FAN_LOAD_GRID_N = np.logspace(1.0, 6.5, 1101)
 """Fan loads of the scale lookup [N] (10 N to 3.2 MN, 0.5 % apart)."""
-_LOG_GRID0 = float(np.log(FAN_LOAD_GRID_N[0]))
-_LOG_STEP = float(np.log(FAN_LOAD_GRID_N[1]) - _LOG_GRID0)
+SCALE_GRID = np.array(
+    [
+        FAN_LOAD_GRID_N[0],
+        np.log(FAN_LOAD_GRID_N[0]),
+        np.log(FAN_LOAD_GRID_N[1]) - np.log(FAN_LOAD_GRID_N[0]),
+        len(FAN_LOAD_GRID_N),
+    ]
+)
+"""That grid as the compiled law reads it: its first load [N], its log,
+the log step and the number of loads."""
 
 
 def measured_load(deflection_m, load_N, table_deflection_m) -> np.ndarray:
@@ -285,25 +280,16 @@ class RadialSpringTires(LeafSystem):
         (:func:`stable_slip_damping`)."""
         super().__init__()
         c = config
-        self._terrain = terrain
         self._bodies = [int(t.body.index()) for t in tires]
-        self._p_BC = np.array([t.p_BC for t in tires])
-        self._axle_B = np.array([t.axle_B for t in tires])
         theta = fan_directions(c.spokes, c.arc_deg)
-        self._cos, self._sin = np.cos(theta), np.sin(theta)
-        self._inverse_cos = 1.0 / self._cos
         fits = [
             fit_springs(c.load_N, c.deflection_m, t.radius_m, theta)
             for t in tires
         ]
-        # each track carries its share of the load
-        self._k = np.array([k / c.tracks for k, _ in fits])[:, None, None]
-        self._n = np.array([n for _, n in fits])[:, None, None]
-        self._radius = np.array([t.radius_m for t in tires])
         # flat-ground tables per tire: the fan's own load, and the measured
         # load, at each deflection (the fan's springs give the shape of
         # the load over the patch, the measurement its size)
-        self._fan_table = np.array(
+        fan_table = np.array(
             [
                 flat_ground_load(DEFLECTION_TABLE_M, t.radius_m, theta, k, n)
                 for t, (k, n) in zip(tires, fits)
@@ -316,28 +302,52 @@ class RadialSpringTires(LeafSystem):
         )
         # per tire, the factor from a fan load to the measured load at the
         # flat-ground deflection of that fan load, on one log grid of fan
-        # loads: one vectorised lookup per step for all the tires
+        # loads: one lookup per tire and step
         equivalent = np.array(
             [
                 np.interp(FAN_LOAD_GRID_N, table, DEFLECTION_TABLE_M)
-                for table in self._fan_table
+                for table in fan_table
             ]
         )
-        self._scale_table = (
+        scale_table = (
             np.interp(equivalent, DEFLECTION_TABLE_M, measured_table)
             / FAN_LOAD_GRID_N
         )
-        self._scale_flat = self._scale_table.ravel()
-        self._scale_row = np.arange(len(tires)) * len(FAN_LOAD_GRID_N)
         # the centres of ``tracks`` equal strips across the section
         strips = (np.arange(c.tracks) + 0.5) / c.tracks - 0.5
-        self._track = (
-            strips[None, :] * np.array([t.width_m for t in tires])[:, None]
-        )
-        self._tau = c.relaxation_time_s
-        self._mu = c.friction
-        self._rolling = c.rolling_resistance
+        track = strips[None, :] * np.array([t.width_m for t in tires])[:, None]
         self._slip_damping = np.asarray(slip_damping_N_s_m, dtype=float)
+        # numba is imported with the first radial-spring tire, not with
+        # the package (a hydroelastic run never needs it)
+        from sprayer_drake.machine.tires.radial_spring_law import (
+            radial_spring_rows,
+        )
+
+        self._law = radial_spring_rows
+        # the law's arguments after the wheels' state, in its order
+        self._law_constants = tuple(
+            np.ascontiguousarray(a, dtype=float)
+            for a in (
+                [t.p_BC for t in tires],
+                [t.axle_B for t in tires],
+                [t.radius_m for t in tires],
+                track,
+                np.cos(theta),
+                np.sin(theta),
+                # each track carries its share of the load
+                [k / c.tracks for k, _ in fits],
+                [n for _, n in fits],
+                (c.relaxation_time_s, c.friction, c.rolling_resistance),
+                self._slip_damping,
+                scale_table.ravel(),
+                SCALE_GRID,
+                terrain.xs,
+                terrain.ys,
+                1.0 / np.diff(terrain.xs),
+                1.0 / np.diff(terrain.ys),
+                terrain.z.ravel(),
+            )
+        )
         self._poses = self.DeclareAbstractInputPort(
             "body_poses", Value([RigidTransform()])
         )
@@ -375,110 +385,18 @@ class RadialSpringTires(LeafSystem):
         wheel there (3, world) [N], the upward load [N] and the force's
         moment about the wheel body's origin (3, world) [N m], for wheel
         body poses ``X`` (n, 3, 4) and spatial velocities ``V`` (n, 6:
-        angular, translational, world).
+        angular, translational, world). A tire out of contact has a row
+        of zeros.
 
-        Written as few whole-array numpy calls as the law allows: it runs
-        at every step of the plant."""
-        R_WB, p_WB = X[:, :, :3], X[:, :, 3]
-        arm = (R_WB @ self._p_BC[:, :, None])[:, :, 0]  # centre - origin
-        centre = p_WB + arm
-        axle = (R_WB @ self._axle_B[:, :, None])[:, :, 0]
-        # the rolling direction, axle x z (horizontal), and down in the
-        # wheel's plane, -(forward x axle)
-        forward = np.zeros_like(axle)
-        forward[:, 0], forward[:, 1] = axle[:, 1], -axle[:, 0]
-        forward /= np.hypot(axle[:, 0], axle[:, 1])[:, None]
-        down = -_cross(forward, axle)
-        w, v_o = V[:, :3], V[:, 3:]
-        v_c = v_o + _cross(w, arm)
-        # the springs' unit directions (n, spokes, 3) and their tips
-        # (n, tracks, spokes, 3)
-        u = self._cos[:, None] * down[:, None, :]
-        u += self._sin[:, None] * forward[:, None, :]
-        tips = (centre[:, None, :] + self._radius[:, None, None] * u)[
-            :, None
-        ] + self._track[:, :, None, None] * axle[:, None, None, :]
-        ground, sx, sy = self._terrain.height_and_slope(
-            tips[..., 0], tips[..., 1]
+        The law is compiled (:mod:`.radial_spring_law`): it runs at every
+        step of the plant."""
+        out = np.empty((len(self._bodies), ROW_WIDTH))
+        return self._law(
+            np.ascontiguousarray(X, dtype=float),
+            np.ascontiguousarray(V, dtype=float),
+            *self._law_constants,
+            out,
         )
-        depth = ground - tips[..., 2]
-        touching = depth > 0.0
-        d = np.maximum(depth, 0.0) * self._inverse_cos
-        # k d^n, each tire's fan scaled to the measured load at the
-        # flat-ground deflection of the same fan load
-        elastic = self._k * d**self._n
-        scale = self._scale(elastic.sum(axis=(1, 2)))
-        # the tips move with the wheel centre; the ground under them
-        # changes as they move over the slope
-        d_rate = (sx * v_c[:, 0, None, None] + sy * v_c[:, 1, None, None]) - (
-            v_c[:, 2, None, None]
-        )
-        d_rate *= self._inverse_cos
-        # damping: the relaxation time times the local stiffness,
-        # scale k n d^(n-1) = scale n elastic / d
-        relative = np.divide(d_rate, d, out=np.zeros_like(d), where=touching)
-        spring = elastic * (1.0 + self._tau * self._n * relative)
-        spring *= scale[:, None, None]
-        np.maximum(spring, 0.0, out=spring)
-        # each spring pushes the centre back along itself: -u
-        per_spoke = spring.sum(axis=1)  # (n, spokes)
-        f_radial = -(per_spoke[:, None, :] @ u)[:, 0]
-        total = per_spoke.sum(axis=1)
-        out = np.zeros((len(total), ROW_WIDTH))
-        for_contact = total > 0.0
-        if not for_contact.any():
-            return out
-        safe = np.where(for_contact, total, 1.0)
-        # the contact centre: the springs' centroid, on the ground beneath
-        # (the tread's point there rolls without slip at the loaded radius)
-        across = (spring.sum(axis=2) * self._track).sum(axis=1) / safe
-        contact = (
-            centre
-            + across[:, None] * axle
-            - (self._radius / safe)[:, None] * f_radial
-        )
-        contact[:, 2] = (spring * ground).sum(axis=(1, 2)) / safe
-        load = np.maximum(0.0, f_radial[:, 2])
-        # tangential: the wheel's material point at the contact centre,
-        # along e_x (forward) and e_y = z x e_x
-        v_s = v_c + _cross(w, contact - centre)
-        e_x = forward
-        slip = np.empty((len(total), 2))
-        slip[:, 0] = v_s[:, 0] * e_x[:, 0] + v_s[:, 1] * e_x[:, 1]
-        slip[:, 1] = v_s[:, 1] * e_x[:, 0] - v_s[:, 0] * e_x[:, 1]
-        # viscous slip and the rolling resistance, within the friction
-        # circle (a locked, sliding wheel has friction only)
-        tangential = -self._slip_damping * slip
-        v_x = v_c[:, 0] * e_x[:, 0] + v_c[:, 1] * e_x[:, 1]
-        tangential[:, 0] -= self._rolling * load * np.tanh(v_x / 0.1)
-        magnitude = np.hypot(tangential[:, 0], tangential[:, 1])
-        tangential *= np.minimum(
-            1.0, self._mu * load / np.maximum(magnitude, 1e-9)
-        )[:, None]
-        force = f_radial
-        force[:, 0] += (
-            tangential[:, 0] * e_x[:, 0] - tangential[:, 1] * e_x[:, 1]
-        )
-        force[:, 1] += (
-            tangential[:, 0] * e_x[:, 1] + tangential[:, 1] * e_x[:, 0]
-        )
-        out[:, :3] = contact * for_contact[:, None]
-        out[:, 3:6] = force * for_contact[:, None]
-        out[:, 6] = load * for_contact
-        out[:, 7:10] = _cross(out[:, :3] - p_WB, out[:, 3:6])
-        return out
-
-    def _scale(self, fan_N: np.ndarray) -> np.ndarray:
-        """Each tire's factor from its fan load [N] to the measured load
-        (linear in the log of the fan load, between grid points)."""
-        x = np.log(np.maximum(fan_N, FAN_LOAD_GRID_N[0]))
-        x -= _LOG_GRID0
-        x /= _LOG_STEP
-        i = np.minimum(x.astype(int), len(FAN_LOAD_GRID_N) - 2)
-        f = np.minimum(x - i, 1.0)
-        low = self._scale_flat[self._scale_row + i]
-        high = self._scale_flat[self._scale_row + i + 1]
-        return low + f * (high - low)
 
     def _calc_rows(self, context, value) -> None:
         poses: Any = self._poses.Eval(context)
