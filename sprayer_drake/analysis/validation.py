@@ -35,8 +35,9 @@ import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from scipy import stats
 
+DEFAULT_MAX_LAG_S = 2.0
+"""Largest lag searched for the alignment report [s]."""
 PEARSON_MIN = 0.7
 SIGNIFICANCE = 0.05
 ERROR_SD_RATIO_MAX = 0.25
@@ -183,6 +184,8 @@ def f_test_p(a: np.ndarray, b: np.ndarray) -> float:
         return 1.0
     if va == 0 or vb == 0:
         return 0.0
+    from scipy import stats  # 0.5 s to import: only where it is used
+
     f = va / vb
     dfa, dfb = len(a) - 1, len(b) - 1
     return float(
@@ -195,6 +198,8 @@ def t_test_p(a: np.ndarray, b: np.ndarray) -> float:
     means."""
     if np.var(a) == 0 and np.var(b) == 0:
         return 1.0 if np.mean(a) == np.mean(b) else 0.0
+    from scipy import stats
+
     return float(stats.ttest_ind(a, b, equal_var=False).pvalue)
 
 

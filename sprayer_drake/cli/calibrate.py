@@ -3,8 +3,6 @@
 import argparse
 import sys
 
-from sprayer_drake.calibration.runner import run_calibration
-from sprayer_drake.calibration.spec import load_calibration
 from sprayer_drake.cli.exit_codes import EXIT_OK
 from sprayer_drake.cli.interrupt import interrupt_guard, interrupted_exit_code
 from sprayer_drake.cli.study import (
@@ -19,6 +17,11 @@ from sprayer_drake.core.paths import shipped_calibrations
 
 def run_calibrate(args: argparse.Namespace) -> int:
     """Run the calibration the options name; return the exit code."""
+    # Optuna, SQLAlchemy, scipy.stats: imported by the command that uses
+    # them, not by every command's parser (2 s of each process's start)
+    from sprayer_drake.calibration.runner import run_calibration
+    from sprayer_drake.calibration.spec import load_calibration
+
     calibration = load_calibration(args.calibration)  # InputError -> 2
     out = writable_folder(args.out)
     scheduler = cluster_option(args)

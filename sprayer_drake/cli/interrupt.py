@@ -26,7 +26,6 @@ import threading
 
 from sprayer_drake.cli.exit_codes import EXIT_INTERRUPTED, EXIT_TERMINATED
 from sprayer_drake.core import interrupts
-from sprayer_drake.study.backends import end_local_workers
 
 GRACE_S = 15.0
 """How long the unwinding of an interrupt may take before the watchdog
@@ -54,7 +53,12 @@ def interrupt_guard(message: str):
     (:mod:`sprayer_drake.core.interrupts`)."""
 
     def force_exit():
-        end_local_workers()
+        # local workers exist only once the backends are imported (an
+        # import here, in a timer thread while the main one may hold the
+        # import lock, could hang)
+        backends = sys.modules.get("sprayer_drake.study.backends")
+        if backends is not None:
+            backends.end_local_workers()
         print(message, file=sys.stderr, flush=True)
         os._exit(interrupted_exit_code())
 

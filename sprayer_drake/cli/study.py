@@ -15,16 +15,12 @@ from sprayer_drake.cli.interrupt import interrupt_guard, interrupted_exit_code
 from sprayer_drake.core.errors import InputError, brief
 from sprayer_drake.core.files import writable_folder
 from sprayer_drake.core.paths import shipped_studies
-from sprayer_drake.results.cache import open_cache
 from sprayer_drake.study.cluster import (
     TLS_OPTIONS,
     SchedulerAddress,
     scheduler_address,
     unauthenticated_warning,
 )
-from sprayer_drake.study.report import write_report
-from sprayer_drake.study.runner import run_study
-from sprayer_drake.study.spec import load_study
 
 
 def positive_int(text: str) -> int:
@@ -40,6 +36,11 @@ def positive_int(text: str) -> int:
 
 
 def _cmd_study(args) -> int:
+    # the study machinery (pandas, matplotlib, Dask on demand) is imported
+    # by the command that runs one, not by every command's parser
+    from sprayer_drake.study.runner import run_study
+    from sprayer_drake.study.spec import load_study
+
     study = load_study(args.study)  # validates; InputError -> 2
     scheduler = cluster_option(args)
     if args.replay:
@@ -106,6 +107,8 @@ def _cmd_study(args) -> int:
 def cache_option(args):
     """The run cache ``--no-cache`` / ``--cache-dir`` ask for (InputError
     for both, or for a folder that cannot be written)."""
+    from sprayer_drake.results.cache import open_cache
+
     if args.no_cache and args.cache_dir is not None:
         raise InputError(
             "--no-cache turns the run cache off, --cache-dir "
@@ -198,6 +201,8 @@ def cluster_option(args: argparse.Namespace) -> SchedulerAddress | None:
 
 
 def _cmd_report(args) -> int:
+    from sprayer_drake.study.report import write_report
+
     paths = write_report(args.dir)
     n = len(list(paths["figures"].glob("*.png")))
     print(

@@ -10,15 +10,12 @@ from pathlib import Path
 
 from sprayer_drake.cli.exit_codes import EXIT_OK
 from sprayer_drake.core.errors import InputError
-from sprayer_drake.core.figure import save_png
 from sprayer_drake.core.files import atomic_write_bytes, writable_folder
 from sprayer_drake.terrain.export import (
     EXPORT_FORMATS,
     export_terrain,
     resampling_error_m,
 )
-from sprayer_drake.terrain.plot import terrain_figure
-from sprayer_drake.terrain.roughness import analyse_terrain, roughness_figure
 from sprayer_drake.terrain.specs import load_terrain
 
 SPEC_HELP = (
@@ -63,6 +60,8 @@ def _x_range(args):
 
 def _write_png(fig, out: Path) -> None:
     """``fig`` to ``out``, whole or not at all."""
+    from sprayer_drake.core.figure import save_png  # matplotlib: 0.3 s
+
     with tempfile.TemporaryDirectory(
         dir=out.parent if out.parent.exists() else None
     ) as tmp:
@@ -84,6 +83,8 @@ def run_terrain_show(args: argparse.Namespace) -> int:
     """Draw the terrain the options name; return the exit code."""
     out = _output_file(args.out, (".png",), "--out")
     x_range = _x_range(args)
+    from sprayer_drake.terrain.plot import terrain_figure
+
     terrain = load_terrain(args.spec)
     _write_png(terrain_figure(terrain, x_range), out)
     e = terrain.extent
@@ -104,6 +105,11 @@ def run_terrain_analyse(args: argparse.Namespace) -> int:
         _output_file(args.json, (".json",), "--json") if args.json else None
     )
     x_range = _x_range(args)
+    from sprayer_drake.terrain.roughness import (
+        analyse_terrain,
+        roughness_figure,
+    )
+
     terrain = load_terrain(args.spec)
     try:
         result = analyse_terrain(terrain, x_range)

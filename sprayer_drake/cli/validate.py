@@ -3,22 +3,23 @@
 import argparse
 from pathlib import Path
 
+from sprayer_drake.analysis.validation import DEFAULT_MAX_LAG_S
 from sprayer_drake.cli.exit_codes import EXIT_OK
 from sprayer_drake.core.errors import InputError
 from sprayer_drake.core.files import writable_folder
-from sprayer_drake.study.validation import (
-    DEFAULT_MAX_LAG_S,
-    aligned_channels,
-    load_run_log,
-    parse_channels,
-    read_reference,
-    validate,
-    write_validation,
-)
 
 
 def run_validate(args: argparse.Namespace) -> int:
     """Validate the run the options name; return the exit code."""
+    from sprayer_drake.study.validation import (
+        aligned_channels,
+        load_run_log,
+        parse_channels,
+        read_reference,
+        validate,
+        write_validation,
+    )
+
     out = writable_folder(args.out)
     if not args.max_lag > 0:
         raise InputError(

@@ -14,9 +14,6 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool, _process_worker
 
-import dask
-from distributed import Client, LocalCluster
-
 from sprayer_drake.core.errors import InputError
 from sprayer_drake.core.settings import (
     runs_per_worker as runs_per_worker_setting,
@@ -159,6 +156,11 @@ class DaskBackend:
     def __init__(
         self, workers: int | None, scheduler: SchedulerAddress | str | None
     ):
+        # Dask is imported by the backend that uses it (0.5 s), not by
+        # every command that might
+        import dask
+        from distributed import Client, LocalCluster
+
         self.cluster = None
         if isinstance(scheduler, str):
             scheduler = SchedulerAddress(scheduler)

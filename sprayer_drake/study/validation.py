@@ -27,6 +27,7 @@ import numpy as np
 import pandas as pd
 
 from sprayer_drake.analysis.validation import (
+    DEFAULT_MAX_LAG_S,
     ERROR_SD_RATIO_MAX,
     PEARSON_MIN,
     SIGNIFICANCE,
@@ -47,9 +48,6 @@ from sprayer_drake.core.errors import (
 from sprayer_drake.core.figure import new_figure, png_bytes
 from sprayer_drake.core.files import atomic_write_bytes
 from sprayer_drake.results.store import SavedRun
-
-DEFAULT_MAX_LAG_S = 2.0
-"""Largest lag searched for the alignment report [s]."""
 
 
 @dataclass
