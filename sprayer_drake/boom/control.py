@@ -191,6 +191,10 @@ class BoomHeightController(LeafSystem):
             BasicVector([target_height_m])
         )
         self._ramped = config.setpoint_hold == "first_order"
+        # what the desired state (read at every plant step) needs, once
+        self._q_min = np.array([geometry[c].q_min for c in CYLINDERS])
+        self._q_max = np.array([geometry[c].q_max for c in CYLINDERS])
+        self._order = np.array([CYLINDERS.index(j) for j in joint_order])
         # per loop: I, D, y_prev, u; per cylinder: rate command, valve rate
         # v, cylinder position q_d; then the time of the last update
         self.DeclareDiscreteState(4 * len(LOOPS) + 3 * len(CYLINDERS) + 1)
@@ -246,19 +250,12 @@ class BoomHeightController(LeafSystem):
             x[-1],
         )
 
-    def _limits(self) -> tuple[np.ndarray, np.ndarray]:
-        return (
-            np.array([self.geometry[c].q_min for c in CYLINDERS]),
-            np.array([self.geometry[c].q_max for c in CYLINDERS]),
-        )
-
     def _ramp(self, cylinders: np.ndarray, dt: float):
         """(positions, rates) of the cylinders ``dt`` [s] after the last
         update, on the ramp at the delivered rates; a cylinder that the
         ramp takes to a joint limit rests there (rate 0)."""
-        lo, hi = self._limits()
         free = cylinders[:, 2] + dt * cylinders[:, 1]
-        q = np.clip(free, lo, hi)
+        q = np.minimum(np.maximum(free, self._q_min), self._q_max)
         return q, np.where(q == free, cylinders[:, 1], 0.0)
 
     def _update(self, context, discrete_state):
@@ -311,15 +308,17 @@ class BoomHeightController(LeafSystem):
         )
 
     def _output_desired(self, context, output: BasicVector):
-        _, cylinders, t_last = self._split(context)
-        order = [CYLINDERS.index(j) for j in self.joint_order]
+        # at every plant step: a read-only view of the state, no copy
+        x = context.get_discrete_state_vector().value()
+        n = 4 * len(LOOPS)
+        cylinders = x[n:-1].reshape(len(CYLINDERS), 3)
         if self._ramped:
-            q, v = self._ramp(cylinders, context.get_time() - t_last)
+            q, v = self._ramp(cylinders, context.get_time() - x[-1])
         else:
             q, v = cylinders[:, 2], cylinders[:, 1]
-        output.SetFromVector(
-            np.concatenate([q[order], self.desired_velocity_sign * v[order]])
-        )
+        desired = output.get_mutable_value()
+        desired[:3] = q[self._order]
+        desired[3:] = self.desired_velocity_sign * v[self._order]
 
     def _output_command(self, context, output: BasicVector):
         _, cylinders, _ = self._split(context)
