@@ -97,9 +97,22 @@ def test_help_explains_every_option():
         "--time-step",
         "--log-period",
         "--contact-model",
+        "--tire",
         "--out",
     ):
         assert option in result.stdout
+
+
+def test_the_tire_option_puts_every_tire_on_that_model(tmp_path):
+    out = tmp_path / "fast"
+    args = ["--suspension", "optimized", "--duration", "0.2"]
+    result = run_cli_here(
+        "simulate", *args, "--tire", "radial_spring", "--out", str(out)
+    )
+    assert result.returncode == 0, result.stderr
+    scenario = json.loads((out / "run.json").read_text())["scenario"]
+    assert scenario["tire"]["model"] == "radial_spring"
+    assert scenario["optimization"]["tire"]["model"] == "radial_spring"
 
 
 @pytest.mark.parametrize(
@@ -115,6 +128,7 @@ def test_help_explains_every_option():
             "suspension: must be one of baseline, optimized, trajopt_replay",
         ),
         (["--time-step", "-0.002"], "plant.time_step: must be > 0"),
+        (["--tire", "brush"], "argument --tire: invalid choice: 'brush'"),
     ],
 )
 def test_bad_input_exits_2_with_one_line(tmp_path, args, words):

@@ -194,3 +194,35 @@ def map_bodies(indices):
     from pydrake.multibody.tree import BodyIndex
 
     return [BodyIndex(i) for i in indices]
+
+
+def test_the_compiled_law_reads_the_ground_the_terrain_reports():
+    """The law's own height lookup (compiled, one point at a time) is the
+    terrain's: the same height and slopes on an uneven grid, at random
+    points inside and outside it and on its lines."""
+    from sprayer_drake.machine.tires.radial_spring_law import (
+        grid_height_and_slope,
+    )
+
+    rng = np.random.default_rng(7)
+    xs = np.unique(np.concatenate([[-4.0, 4.0], rng.uniform(-4, 4, 60)]))
+    ys = np.unique(np.concatenate([[-2.0, 2.0], rng.uniform(-2, 2, 15)]))
+    terrain = GridTerrain(
+        "uneven", xs, ys, rng.normal(0.0, 0.1, (len(xs), len(ys)))
+    )
+    x = np.concatenate([rng.uniform(-5, 5, 400), xs, [-4.0, 4.0, 9.0]])
+    y = np.concatenate([rng.uniform(-3, 3, 400), ys[0] + 0 * xs, [2, 2, -9]])
+    expected = np.array(terrain.height_and_slope(x, y)).T
+    lookup = (
+        xs,
+        ys,
+        1.0 / np.diff(xs),
+        1.0 / np.diff(ys),
+        terrain.z.ravel(),
+    )
+    got = np.array(
+        [grid_height_and_slope(*lookup, a, b) for a, b in zip(x, y)]
+    )
+    assert np.all(np.abs(got - expected) <= 1e-12 * (1 + np.abs(expected)))
+    # outside the grid along x: the edge's height, no slope along x
+    assert got[-1, 1] == 0.0 and got[-1, 2] == 0.0

@@ -26,6 +26,7 @@ from sprayer_drake.cli.study import add_study_commands, positive_int
 from sprayer_drake.cli.terrain import add_terrain_commands
 from sprayer_drake.cli.validate import add_validate_command
 from sprayer_drake.core.errors import InputError, did_you_mean
+from sprayer_drake.machine.tires import TIRE_TEMPLATES
 from sprayer_drake.results.provenance import package_version
 from sprayer_drake.scenario.migrate import ScenarioMigration
 
@@ -169,6 +170,14 @@ def make_parser() -> argparse.ArgumentParser:
         "--contact-model",
         choices=("hydroelastic", "point"),
         help="tire-terrain contact model (default: hydroelastic)",
+    )
+    sim.add_argument(
+        "--tire",
+        choices=tuple(TIRE_TEMPLATES),
+        help="tire model of every tire, the machine's and the "
+        "optimization legs': hydroelastic (Drake's contact, the "
+        "reference) or radial_spring (the fast ride tire, about 7 "
+        "times faster; docs/performance.md) (default: hydroelastic)",
     )
     sim.add_argument(
         "--replay",

@@ -4,7 +4,6 @@ import argparse
 import sys
 from pathlib import Path
 
-from sprayer_drake.analysis.metrics import compute_metrics
 from sprayer_drake.cli.exit_codes import EXIT_FAILED, EXIT_OK
 from sprayer_drake.cli.interrupt import (
     deferred_interrupts,
@@ -15,11 +14,8 @@ from sprayer_drake.core.errors import SimulationFailed
 from sprayer_drake.core.files import atomic_write_bytes, writable_folder
 from sprayer_drake.core.lock import locked_output_folder
 from sprayer_drake.core.naming import CORNERS
-from sprayer_drake.results.outputs import write_run_outputs
 from sprayer_drake.results.store import REPLAY_FILE, RUN_FILES, clear_run
 from sprayer_drake.scenario.load import load_scenario
-from sprayer_drake.sim.replay import replay_meshcat
-from sprayer_drake.sim.simulate import simulate
 
 INTERRUPTED = (
     "sprayer-drake: interrupted; nothing written (an earlier run in the "
@@ -72,6 +68,8 @@ def run_simulate(args: argparse.Namespace) -> int:
         ("time_step", "plant.time_step"),
         ("log_period", "log_period_s"),
         ("contact_model", "plant.contact_model"),
+        ("tire", "tire.model"),
+        ("tire", "optimization.tire.model"),
     ):
         value = getattr(args, name)
         if value is not None:
@@ -91,6 +89,13 @@ def run_simulate(args: argparse.Namespace) -> int:
 
 def _simulate_into(out: Path, scenario, replay: bool) -> int:
     """Run ``scenario`` and replace the run in ``out`` (locked) whole."""
+    # the simulation's modules are imported by the command that runs one
+    # (cli/main.py builds every command's parser first)
+    from sprayer_drake.analysis.metrics import compute_metrics
+    from sprayer_drake.results.outputs import write_run_outputs
+    from sprayer_drake.sim.replay import replay_meshcat
+    from sprayer_drake.sim.simulate import simulate
+
     meshcat = None
     if replay:
         meshcat = replay_meshcat(scenario)

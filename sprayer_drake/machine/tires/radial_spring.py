@@ -50,6 +50,7 @@ compares it with the hydroelastic reference.
 """
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -323,7 +324,7 @@ class RadialSpringTires(LeafSystem):
             radial_spring_rows,
         )
 
-        self._law = radial_spring_rows
+        self._law: Callable[..., np.ndarray] = radial_spring_rows
         # the law's arguments after the wheels' state, in its order
         self._law_constants = tuple(
             np.ascontiguousarray(a, dtype=float)
