@@ -90,7 +90,6 @@ import math
 
 import numpy as np
 from scipy import fft as sp_fft
-from scipy.signal import lfilter
 
 PAD_S = 10.0
 """Zero padding appended before the FFT [s].
@@ -468,6 +467,10 @@ def _running_ms_exponential(
     a2: np.ndarray, fs: float, tau_s: float
 ) -> np.ndarray:
     """Exponentially averaged a2, from rest, unit gain at DC."""
+    # scipy.signal takes 1.2 s to import, and the default (linear)
+    # running r.m.s. of every run's metrics does not need it
+    from scipy.signal import lfilter
+
     decay = math.exp(-1.0 / (fs * tau_s))
     return lfilter([1.0 - decay], [1.0, -decay], a2)
 

@@ -192,9 +192,10 @@ class BoomHeightController(LeafSystem):
         )
         self._ramped = config.setpoint_hold == "first_order"
         # what the desired state (read at every plant step) needs, once
-        self._q_min = np.array([geometry[c].q_min for c in CYLINDERS])
-        self._q_max = np.array([geometry[c].q_max for c in CYLINDERS])
-        self._order = np.array([CYLINDERS.index(j) for j in joint_order])
+        self._limits = [
+            (geometry[c].q_min, geometry[c].q_max) for c in CYLINDERS
+        ]
+        self._order = [CYLINDERS.index(j) for j in joint_order]
         # per loop: I, D, y_prev, u; per cylinder: rate command, valve rate
         # v, cylinder position q_d; then the time of the last update
         self.DeclareDiscreteState(4 * len(LOOPS) + 3 * len(CYLINDERS) + 1)
@@ -254,9 +255,16 @@ class BoomHeightController(LeafSystem):
         """(positions, rates) of the cylinders ``dt`` [s] after the last
         update, on the ramp at the delivered rates; a cylinder that the
         ramp takes to a joint limit rests there (rate 0)."""
-        free = cylinders[:, 2] + dt * cylinders[:, 1]
-        q = np.minimum(np.maximum(free, self._q_min), self._q_max)
-        return q, np.where(q == free, cylinders[:, 1], 0.0)
+        # three cylinders, at every plant step: floats, not numpy calls
+        q, v = [], []
+        for (_, rate, position), (lo, hi) in zip(
+            cylinders.tolist(), self._limits
+        ):
+            free = position + dt * rate
+            held = min(max(free, lo), hi)
+            q.append(held)
+            v.append(rate if held == free else 0.0)
+        return q, v
 
     def _update(self, context, discrete_state):
         h = self.config.update_period_s
@@ -316,9 +324,10 @@ class BoomHeightController(LeafSystem):
             q, v = self._ramp(cylinders, context.get_time() - x[-1])
         else:
             q, v = cylinders[:, 2], cylinders[:, 1]
-        desired = output.get_mutable_value()
-        desired[:3] = q[self._order]
-        desired[3:] = self.desired_velocity_sign * v[self._order]
+        sign = self.desired_velocity_sign
+        output.SetFromVector(
+            [q[i] for i in self._order] + [sign * v[i] for i in self._order]
+        )
 
     def _output_command(self, context, output: BasicVector):
         _, cylinders, _ = self._split(context)

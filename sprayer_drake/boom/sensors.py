@@ -239,6 +239,7 @@ class UltrasonicSensors(LeafSystem):
         output.SetFromVector(x[1 : 1 + self.n])  # the oldest reading
 
     def _output_valid(self, context, output: BasicVector):
-        x = context.get_discrete_state_vector().CopyToVector()
-        ready = x[0] > 0 and context.get_time() >= self.initialisation_s
-        output.SetFromVector([1.0 if ready else 0.0])
+        # at every plant step: the sample count alone, not the whole line
+        samples = context.get_discrete_state_vector().GetAtIndex(0)
+        ready = samples > 0 and context.get_time() >= self.initialisation_s
+        output.SetAtIndex(0, 1.0 if ready else 0.0)

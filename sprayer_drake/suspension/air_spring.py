@@ -24,6 +24,7 @@ beyond the compression stop (clipped so it never pushes the strut shut).
 They engage exactly at ``+/- travel`` and are zero inside.
 """
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -196,10 +197,18 @@ class ChassisSuspension(LeafSystem):
             c.gas_volume_nominal_m3,
             c.polytropic_exponent,
             c.atmospheric_pressure_Pa,
-            law.charge_pressure_Pa,
+            # one charge per strut, FL, FR, RL, RR
+            np.ascontiguousarray(
+                np.broadcast_to(law.charge_pressure_Pa, (4,)), dtype=float
+            ),
             c.damping_rebound_N_s_m,
             c.damping_compression_N_s_m,
         )
+        # numba is imported with the first suspension built, not with the
+        # package (a command that only checks its input never needs it)
+        from sprayer_drake.suspension.strut_law import air_spring_and_damper
+
+        self._law: Callable[..., tuple[float, float]] = air_spring_and_damper
         self._state_port = self.DeclareVectorInputPort("strut_state", 8)
         self.DeclareVectorOutputPort("strut_force", 4, self._calc_force)
         self.DeclareVectorOutputPort(
@@ -213,28 +222,31 @@ class ChassisSuspension(LeafSystem):
         The same expressions as :class:`AirSpringLaw` and
         :func:`hard_stop_force_N` with the constants taken out once: this
         runs every plant step."""
-        s = np.asarray(stroke_m, dtype=float)
-        v = np.asarray(stroke_rate_m_s, dtype=float)
-        zero = np.zeros(s.shape)
-        A0, A1, V0, n, p_atm, p0, c_reb, c_comp = self._constants
-        if self.air_spring_enabled:
-            volume = V0 + A0 * s + 0.5 * A1 * s**2
-            if volume.min() <= 0.0:
-                self.law.pressure_Pa(s)  # raises, naming the stroke
-            pressure = p0 * (V0 / volume) ** n
-            spring = (pressure - p_atm) * (A0 + A1 * s)
-        else:
-            spring = zero
-        if self.damper_enabled:
-            damper = -np.where(v > 0.0, c_reb, c_comp) * v
-        else:
-            damper = zero
-        if self.hard_stops_enabled and (
-            np.abs(s).max() > self.hard_stop.travel_m
+        s = np.ascontiguousarray(stroke_m, dtype=float)
+        v = np.ascontiguousarray(stroke_rate_m_s, dtype=float)
+        if v.shape != s.shape:
+            v = np.ascontiguousarray(np.broadcast_to(v, s.shape))
+        spring = np.empty(s.shape)
+        damper = np.empty(s.shape)
+        # (ravel: views of these contiguous arrays, which the law fills)
+        smallest_volume, largest_stroke = self._law(
+            s.ravel(),
+            v.ravel(),
+            *self._constants,
+            self.air_spring_enabled,
+            self.damper_enabled,
+            spring.ravel(),
+            damper.ravel(),
+        )
+        if smallest_volume <= 0.0:
+            self.law.pressure_Pa(s)  # raises, naming the stroke
+        if (
+            self.hard_stops_enabled
+            and largest_stroke > self.hard_stop.travel_m
         ):
             stops = hard_stop_force_N(self.hard_stop, s, v)
         else:
-            stops = zero  # inside the travel the stops are exactly 0
+            stops = np.zeros(s.shape)  # inside the travel they are exactly 0
         return spring, damper, stops
 
     def _evaluate(self, context):

@@ -14,7 +14,6 @@ import functools
 import math
 
 import numpy as np
-from scipy.interpolate import PchipInterpolator
 
 from sprayer_drake.core.errors import InputError
 from sprayer_drake.core.protocol import distance_travelled_m
@@ -109,6 +108,9 @@ def aggressive_height(
     z *= s * s * (3 - 2 * s)
     if not terraces:
         return z
+    # scipy.interpolate: 0.5 s to import, for the fields that have terraces
+    from scipy.interpolate import PchipInterpolator
+
     for crest, terrace in zip(terrace_crest_x_m(config), config.terraces):
         profile = PchipInterpolator(
             *terrace_profile(terrace), extrapolate=False
