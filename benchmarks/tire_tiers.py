@@ -59,7 +59,7 @@ def main() -> None:
     duration = base["duration_s"]
     for tier in TIERS:
         print(
-            f"{tier:14s} best wall {best[tier]:7.1f} s, whole-process "
+            f"{tier:14s} best wall {best[tier]:7.1f} s, the simulate call's "
             f"real-time factor {duration / best[tier]:.2f}"
         )
     print(

@@ -156,3 +156,20 @@ def test_suspension_system_ports_and_switches(law):
     np.testing.assert_array_equal(
         free.GetOutputPort("strut_force").Eval(context), np.zeros(4)
     )
+
+
+def test_the_compiled_law_gives_every_sample_of_a_run_the_same_forces(law):
+    """The RunLog calls ``forces`` on all samples at once ((N, 4): each
+    strut its own charge): the compiled law is the closed form of
+    :class:`AirSpringLaw` there too, within and beyond the stops."""
+    system = ChassisSuspension(law, HardStopConfig())
+    rng = np.random.default_rng(5)
+    s = rng.uniform(-0.16, 0.16, (300, 4))
+    v = rng.normal(0.0, 0.4, (300, 4))
+    spring, damper, stops = system.forces(s, v)
+    np.testing.assert_allclose(spring, law.spring_force_N(s), rtol=1e-13)
+    np.testing.assert_allclose(damper, law.damper_force_N(v), rtol=1e-13)
+    np.testing.assert_array_equal(
+        stops, hard_stop_force_N(HardStopConfig(), s, v)
+    )
+    assert np.any(stops != 0.0) and np.any(stops == 0.0)
