@@ -4,6 +4,7 @@ import json
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import pandas as pd
 import pytest
@@ -295,3 +296,57 @@ def test_a_reader_that_closes_stdout_early_ends_quietly():
     _, stderr = process.communicate(timeout=120)
     assert process.returncode == 141, stderr
     assert stderr == ""
+
+
+def test_the_console_script_imports_what_each_command_imports_first():
+    """Every project module a command imports inside its function is in
+    :data:`COMMAND_IMPORTS` for that command, so the console script
+    imports it while a Ctrl-C is still one line (cli/launch.py)."""
+    import ast
+
+    from sprayer_drake.cli.main import COMMAND_IMPORTS
+
+    commands = {
+        "simulate.py": ("simulate",),
+        "study.py": ("study", "report", "calibrate"),
+        "calibrate.py": ("calibrate",),
+        "validate.py": ("validate",),
+        "terrain.py": ("terrain",),
+    }
+    cli = Path(__file__).parents[1] / "sprayer_drake" / "cli"
+    for name, owners in commands.items():
+        tree = ast.parse((cli / name).read_text())
+        functions = [
+            n for n in ast.walk(tree) if isinstance(n, ast.FunctionDef)
+        ]
+        local = {
+            node.module
+            for f in functions
+            for node in ast.walk(f)
+            if isinstance(node, ast.ImportFrom)
+            and (node.module or "").startswith("sprayer_drake.")
+        }
+        listed = {m for c in owners for m in COMMAND_IMPORTS[c]}
+        assert local <= listed, (name, local - listed)
+
+
+PARSER_ONLY = """
+import sys
+from sprayer_drake.cli.main import import_command, make_parser
+make_parser()
+others = ("optuna", "distributed", "matplotlib", "scipy.stats")
+print(*sorted(m for m in others if m in sys.modules))
+import_command(["calibrate", "x", "--out", "y"])
+print("optuna" in sys.modules)
+"""
+
+
+def test_the_parser_leaves_the_commands_libraries_alone():
+    """Building every command's parser imports none of the libraries only
+    some commands use (2 s of each process's start); the console script
+    imports a command's own (here calibrate's Optuna) before it runs."""
+    result = subprocess.run(
+        [sys.executable, "-c", PARSER_ONLY], capture_output=True, text=True
+    )
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.splitlines() == ["", "True"]

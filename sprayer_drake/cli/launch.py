@@ -1,6 +1,8 @@
-"""The console script's first step: import the command line (Drake,
-numpy, pandas: seconds), then run it. A Ctrl-C while the modules import
-is one line and exit code 130, not Python's traceback; nothing has run.
+"""The console script's first step: import the command line and what
+its command imports when it runs (Drake, numpy, pandas: seconds;
+:data:`~sprayer_drake.cli.main.COMMAND_IMPORTS`), then run it. A Ctrl-C
+while the modules import is one line and exit code 130, not Python's
+traceback; nothing has run.
 
 While the modules import, SIGINT does not raise KeyboardInterrupt: it
 prints the line and leaves at once (``os._exit``). Raising would not be
@@ -43,6 +45,9 @@ def entry() -> None:
         # non-interactive shell): it stays ignored, as Python leaves it
         signal.signal(signal.SIGINT, _leave_while_starting)
     from sprayer_drake.cli.main import entry as run
+    from sprayer_drake.cli.main import import_command
 
+    # and what the command imports when it runs (COMMAND_IMPORTS)
+    import_command(sys.argv[1:])
     signal.signal(signal.SIGINT, previous)
     run()

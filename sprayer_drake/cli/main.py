@@ -8,6 +8,7 @@ line on stderr, nothing written).
 
 import argparse
 import errno
+import importlib
 import os
 import platform
 import sys
@@ -29,6 +30,47 @@ from sprayer_drake.core.errors import InputError, did_you_mean
 from sprayer_drake.machine.tires import TIRE_TEMPLATES
 from sprayer_drake.results.provenance import package_version
 from sprayer_drake.scenario.migrate import ScenarioMigration
+
+COMMAND_IMPORTS: dict[str, tuple[str, ...]] = {
+    "simulate": (
+        "sprayer_drake.sim.simulate",
+        "sprayer_drake.analysis.metrics",
+        "sprayer_drake.results.outputs",
+        "sprayer_drake.sim.replay",
+    ),
+    "study": (
+        "sprayer_drake.study.runner",
+        "sprayer_drake.study.spec",
+        "sprayer_drake.results.cache",
+    ),
+    "report": ("sprayer_drake.study.report",),
+    "calibrate": (
+        "sprayer_drake.calibration.runner",
+        "sprayer_drake.calibration.spec",
+        "sprayer_drake.results.cache",
+    ),
+    "validate": ("sprayer_drake.study.validation",),
+    "terrain": (
+        "sprayer_drake.core.figure",
+        "sprayer_drake.terrain.plot",
+        "sprayer_drake.terrain.roughness",
+    ),
+}
+"""The modules each command imports when it runs. They are imported in
+the command's function, not at the top of its module, so that building
+the parser (every command's) does not import every command's libraries:
+``simulate`` would otherwise start with Optuna, SQLAlchemy, Dask and
+matplotlib (3.5 s of imports, now 1.7). The console script imports the
+named command's modules with the others (:func:`import_command`), while a
+Ctrl-C is still one line and exit 130 (``cli/launch.py``)."""
+
+
+def import_command(argv: list[str]) -> None:
+    """Import the modules the command in ``argv`` (the console script's
+    arguments) will import when it runs: :data:`COMMAND_IMPORTS`."""
+    command = next((a for a in argv if not a.startswith("-")), None)
+    for name in COMMAND_IMPORTS.get(command or "", ()):
+        importlib.import_module(name)
 
 
 class _Parser(argparse.ArgumentParser):
