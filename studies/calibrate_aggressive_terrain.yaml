@@ -5,10 +5,11 @@
 # only the two terraces are free: four parameters against five independent
 # residuals, the integer episode count a constraint, not a residual.
 # The paper's optimized numbers (Table 3's changes) are in no objective.
-# Every evaluation is screened on the radial-spring tire (about 4x faster
-# on this run, its metrics within 2 % of the hydroelastic tire's except
-# the peak load, +6 %: docs/performance.md), and the best five are run
-# again on the hydroelastic reference.
+# Every evaluation is screened on the radial-spring tire (about 11x
+# faster on this run, its metrics within 2 % of the hydroelastic tire's
+# except the peak load, +6 %: docs/performance.md), and the best five are
+# run again on the hydroelastic reference: 313 runs in 31 min on two
+# workers (docs/terrain.md).
 #   sprayer-drake calibrate studies/calibrate_aggressive_terrain.yaml \
 #       --out results/calibrate_aggressive_terrain --workers 2
 name: calibrate_aggressive_terrain
