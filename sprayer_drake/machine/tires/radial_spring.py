@@ -1,5 +1,6 @@
 """``tire: {model: radial_spring}``: a fast enveloping ride tire, computed
-by one vectorised Python system instead of Drake's hydroelastic contact.
+by one Python system per tire group, its law one compiled call per step
+(:mod:`.radial_spring_law`), instead of Drake's hydroelastic contact.
 
 The vertical law is the radial-spring tire (Davis 1974, "A radial-spring
 terrain-enveloping tire model", Vehicle System Dynamics 3; the ride

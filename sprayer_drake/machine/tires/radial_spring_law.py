@@ -8,10 +8,11 @@ plant, so it is compiled by numba (``cache=True``: the machine code is
 kept beside this file, or in numba's user cache where that is read-only,
 and a later process loads it in milliseconds instead of compiling).
 
-The numpy version it replaced (2026-12-22) took 236 us per evaluation of
+The numpy version it replaced (2026-12-22) took 228 us per evaluation of
 four tires in a warm loop and about twice that inside a run, as some 60
-whole-array calls on arrays of 4 to 180 elements; this takes a few
-microseconds (docs/performance.md, "A fast tire tier").
+whole-array calls on arrays of 4 to 180 elements; this takes 11.5 us,
+the call included, and gives the same rows to 6e-14 (docs/performance.md,
+"A fast tire tier").
 
 Units: SI throughout (m, m/s, N, N m, s); world frame, z up. Importing
 this module imports numba (0.3 s), so :mod:`.radial_spring` imports it
