@@ -200,8 +200,8 @@ def test_the_compiled_law_reads_the_ground_the_terrain_reports():
     """The law's own height lookup (compiled, one point at a time) is the
     terrain's: the same height and slopes on an uneven grid, at random
     points inside and outside it and on its lines."""
-    from sprayer_drake.machine.tires.radial_spring_law import (
-        grid_height_and_slope,
+    from sprayer_drake.terrain.grid_lookup import (
+        height_and_slope_at as grid_height_and_slope,
     )
 
     rng = np.random.default_rng(7)

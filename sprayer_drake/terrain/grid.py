@@ -144,10 +144,15 @@ class GridTerrain:
             raise ValueError("terrain heights must be finite")
         self.mesh_half_width_m = mesh_half_width_m
         self.extent = Extent(self.xs[0], self.xs[-1], self.ys[0], self.ys[-1])
-        # for the lookups (the height is read every step)
-        self._inverse_dx = 1.0 / np.diff(self.xs)
-        self._inverse_dy = 1.0 / np.diff(self.ys)
-        self._z_flat = self.z.ravel()
+        self.lookup_arrays = (
+            self.xs,
+            self.ys,
+            1.0 / np.diff(self.xs),
+            1.0 / np.diff(self.ys),
+            np.ascontiguousarray(self.z).ravel(),
+        )
+        """What the compiled lookup reads (:mod:`.grid_lookup`): the grid
+        lines, their inverse spacings and the node heights raveled."""
 
     # ----- sensing --------------------------------------------------------
     def height(self, x, y) -> np.ndarray:
@@ -160,27 +165,21 @@ class GridTerrain:
         """Height z [m] at world (x, y) [m] and the slopes dz/dx, dz/dy [-]
         of the triangle beneath (0 along an axis outside the grid, where
         the height is the nearest edge's)."""
-        # few, whole-array numpy calls: the fast tire tier calls this
-        # every step for every spring of every tire
+        from sprayer_drake.terrain.grid_lookup import heights_and_slopes
+
         x, y = np.broadcast_arrays(
             np.asarray(x, dtype=float), np.asarray(y, dtype=float)
         )
-        xs, ys = self.xs, self.ys
-        nx, ny = len(xs), len(ys)
-        xc = np.minimum(np.maximum(x, xs[0]), xs[-1])
-        yc = np.minimum(np.maximum(y, ys[0]), ys[-1])
-        # the cell (i, j) holding the point: xs[i] <= x < xs[i + 1]
-        i = np.minimum(xs.searchsorted(xc, side="right") - 1, nx - 2)
-        j = np.minimum(ys.searchsorted(yc, side="right") - 1, ny - 2)
-        u = (xc - xs[i]) * self._inverse_dx[i]
-        v = (yc - ys[j]) * self._inverse_dy[j]
-        z = self._z_flat
-        corner = i * ny + j
-        height, dz_du, dz_dv = _on_triangles(
-            u, v, z[corner], z[corner + ny], z[corner + ny + 1], z[corner + 1]
+        out = np.empty((3, x.size))
+        heights_and_slopes(
+            *self.lookup_arrays,
+            np.ascontiguousarray(x).reshape(-1),
+            np.ascontiguousarray(y).reshape(-1),
+            *out,
         )
-        slope_x = dz_du * self._inverse_dx[i] * (x == xc)
-        slope_y = dz_dv * self._inverse_dy[j] * (y == yc)
+        height, slope_x, slope_y = out.reshape(3, *x.shape)
+        if not x.shape:  # scalars in, scalars out
+            return height[()], slope_x[()], slope_y[()]
         return height, slope_x, slope_y
 
     def ceiling(self, tile_m: float = 1.0) -> "HeightCeiling":

@@ -343,11 +343,7 @@ class RadialSpringTires(LeafSystem):
                 self._slip_damping,
                 scale_table.ravel(),
                 SCALE_GRID,
-                terrain.xs,
-                terrain.ys,
-                1.0 / np.diff(terrain.xs),
-                1.0 / np.diff(terrain.ys),
-                terrain.z.ravel(),
+                *terrain.lookup_arrays,
             )
         )
         self._poses = self.DeclareAbstractInputPort(

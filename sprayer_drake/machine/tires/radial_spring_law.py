@@ -3,7 +3,8 @@
 One call evaluates every tire of a group at one instant: the wheels'
 kinematics, each spring's tip against the terrain's triangulated height
 field, the vertical law scaled to the measured load-deflection, and the
-regularised friction at the contact centre. It runs at every step of the
+regularised friction at the contact centre (the terrain's own compiled
+lookup, :mod:`sprayer_drake.terrain.grid_lookup`). It runs at every step of the
 plant, so it is compiled by numba (``cache=True``: the machine code is
 kept beside this file, or in numba's user cache where that is read-only,
 and a later process loads it in milliseconds instead of compiling).
@@ -24,36 +25,7 @@ import math
 import numpy as np
 from numba import njit
 
-
-@njit(cache=True, fastmath=False)
-def grid_height_and_slope(xs, ys, inverse_dx, inverse_dy, z_flat, x, y):
-    """Height [m] and slopes dz/dx, dz/dy [-] at world (x, y) [m] of the
-    triangulated grid (``xs`` (nx,), ``ys`` (ny,), ``z_flat`` the
-    (nx, ny) node heights raveled): exactly :meth:`sprayer_drake.terrain.
-    grid.GridTerrain.height_and_slope` for one point (the cell's split
-    along the (i+1, j)-(i, j+1) diagonal; the nearest edge's height and
-    zero slope along an axis outside the grid)."""
-    nx, ny = xs.shape[0], ys.shape[0]
-    xc = min(max(x, xs[0]), xs[nx - 1])
-    yc = min(max(y, ys[0]), ys[ny - 1])
-    i = min(np.searchsorted(xs, xc, side="right") - 1, nx - 2)
-    j = min(np.searchsorted(ys, yc, side="right") - 1, ny - 2)
-    u = (xc - xs[i]) * inverse_dx[i]
-    v = (yc - ys[j]) * inverse_dy[j]
-    corner = i * ny + j
-    za = z_flat[corner]
-    zb = z_flat[corner + ny]
-    zc = z_flat[corner + ny + 1]
-    zd = z_flat[corner + 1]
-    if u + v <= 1.0:
-        dz_du, dz_dv, origin = zb - za, zd - za, za
-    else:
-        dz_du, dz_dv = zc - zd, zc - zb
-        origin = zc - dz_du - dz_dv
-    height = origin + u * dz_du + v * dz_dv
-    slope_x = dz_du * inverse_dx[i] if x == xc else 0.0
-    slope_y = dz_dv * inverse_dy[j] if y == yc else 0.0
-    return height, slope_x, slope_y
+from sprayer_drake.terrain.grid_lookup import height_and_slope_at
 
 
 @njit(cache=True, fastmath=False)
@@ -105,7 +77,9 @@ def radial_spring_rows(
     - ``scale_flat`` (n * grid,): each tire's factor from fan load to the
       measured load on one log grid of fan loads; ``scale_grid`` (4,):
       that grid's first load [N], its log, its log step and its length.
-    - ``xs`` ... ``z_flat``: the terrain (:func:`grid_height_and_slope`).
+    - ``xs`` ... ``z_flat``: the terrain's
+      :attr:`~sprayer_drake.terrain.grid.GridTerrain.lookup_arrays`
+      (:func:`~sprayer_drake.terrain.grid_lookup.height_and_slope_at`).
 
     A tire out of contact gets a row of zeros.
     """
@@ -152,7 +126,7 @@ def radial_spring_rows(
                 tip_x = cx + r * u[s, 0] + track[t, q] * axle[0]
                 tip_y = cy + r * u[s, 1] + track[t, q] * axle[1]
                 tip_z = cz + r * u[s, 2] + track[t, q] * axle[2]
-                h, sx, sy = grid_height_and_slope(
+                h, sx, sy = height_and_slope_at(
                     xs, ys, inverse_dx, inverse_dy, z_flat, tip_x, tip_y
                 )
                 ground[q, s] = h
