@@ -8,7 +8,7 @@ from pydrake.multibody.tree import BodyIndex
 
 from sprayer_drake.core.naming import CORNERS
 from sprayer_drake.core.protocol import FRONT_AXLE_X_M
-from sprayer_drake.scenario import Scenario
+from sprayer_drake.scenario import Scenario, scenario_from_dict
 from sprayer_drake.sim.diagram import build_diagram
 from sprayer_drake.sim.simulate import simulate
 from sprayer_drake.terrain import load_terrain
@@ -48,6 +48,42 @@ def test_static_corner_heights(settled_flat_optimized):
         assert s[f"opt_tire_fz_{c}_N"] == pytest.approx(
             s[f"cylinder_force_{c}_N"], rel=0.02
         ), c
+
+
+LEG_SETTINGS = [
+    (radius, factor) for radius in (0.2, 0.4655) for factor in (1.0, 3.0, 10.0)
+]
+"""Every leg the signs study runs (studies/paper_2023_signs.yaml): the
+default 0.2 m wheel and the half-diameter one, at 1, 3 and 10 times the
+regular tire's stiffness."""
+
+
+@pytest.mark.parametrize("tier", ["hydroelastic", "radial_spring"])
+@pytest.mark.parametrize("radius, factor", LEG_SETTINGS)
+def test_every_leg_stands_the_corners_at_1614_mm(radius, factor, tier):
+    """Issue 42: for every leg setting the corners stand within 2 mm of
+    1614 mm on flat ground after the settle, on both tire tiers (the
+    damper carries nothing at rest; it is on here, off by default)."""
+    tire = {"model": tier}
+    log = simulate(
+        scenario_from_dict(
+            {
+                "suspension": "optimized",
+                "terrain": "flat",
+                "duration_s": SETTLE_S + 0.25,
+                "tire": tire,
+                "optimization": {
+                    "leg_radius_m": radius,
+                    "leg_stiffness_factor": factor,
+                    "cylinder_damper": tier == "hydroelastic",
+                    "tire": tire,
+                },
+            }
+        )
+    )
+    s = settled(log)
+    for c in CORNERS:
+        assert s[f"corner_height_{c}_mm"] == pytest.approx(1614.0, abs=2.0), c
 
 
 def fr_on_ramp(log):

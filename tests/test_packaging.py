@@ -92,7 +92,7 @@ def test_the_wheel_holds_the_code_and_the_data(wheel):
         "sprayer_drake/_data/sdf/package.xml",
         "sprayer_drake/_data/sdf/sprayer.sdf",
         "sprayer_drake/_data/sdf/corner.sdf",
-        "sprayer_drake/_data/sdf/optimization_tire.sdf",
+        "sprayer_drake/_data/sdf/optimization_tire.sdf",  # the leg template
         "sprayer_drake/_data/terrain/iso8608_D_300m.yaml",
         "sprayer_drake/_data/terrain/example_heightmap.csv",
         "sprayer_drake/_data/studies/paper_2023.yaml",

@@ -227,6 +227,7 @@ def load_deflection(
     loads_N,
     *,
     carrier: str,
+    model_text: str | None = None,
     wheel: str = "wheel",
     configure: Callable | None = None,
     settle_s: float = 2.0,
@@ -238,6 +239,8 @@ def load_deflection(
     tire's fork) rides on a free vertical prismatic joint from the world
     with a ballast welded to it, so that the whole model weighs the load;
     ``wheel`` is the body whose cylinder collision geometry is the tire.
+    ``model_text``, if given, is the model's SDF text, and ``url`` only
+    names it.
     ``configure(plant, scene_graph, geometries)``, if given, changes the
     tire geometries before the plant is finalized (a tire template's
     :meth:`~sprayer_drake.machine.tires.TireTemplate.configure`)."""
@@ -250,7 +253,10 @@ def load_deflection(
         flat().register(plant)
         parser = Parser(plant)
         add_sprayer_package(parser.package_map())
-        (instance,) = parser.AddModels(url=url)
+        if model_text is None:
+            (instance,) = parser.AddModels(url=url)
+        else:
+            (instance,) = parser.AddModelsFromString(model_text, "sdf")
         carrier_body = plant.GetBodyByName(carrier, instance)
         wheel_body = plant.GetBodyByName(wheel, instance)
         geometries = plant.GetCollisionGeometriesForBody(wheel_body)

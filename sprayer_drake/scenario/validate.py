@@ -23,6 +23,7 @@ from sprayer_drake.scenario.config import (
     SensorConfig,
     TrajoptConfig,
 )
+from sprayer_drake.suspension.optimization_leg import check_leg
 from sprayer_drake.suspension.variants import variant_class
 from sprayer_drake.terrain.aggressive import check_aggressive_config
 from sprayer_drake.terrain.specs import validate_terrain_spec
@@ -193,6 +194,8 @@ def validate_scenario(s: Scenario, source: str = "<scenario>") -> None:
         source,
         "optimization.damping_N_s_m",
     )
+    name, message = check_leg(o.leg_radius_m, o.leg_stiffness_factor)
+    _require(not name, message, source, f"optimization.{name}")
     for where, tire in (("tire", s.tire), ("optimization.tire", o.tire)):
         TIRE_TEMPLATES[tire.model].validate(tire, source, where)
     _validate_drive(s.drive, source)

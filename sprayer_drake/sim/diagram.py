@@ -270,11 +270,7 @@ def _tire_groups(
     extra = [TireSite(g, b) for g, b in variant.extra_tires]
     if extra:
         groups.append(
-            (
-                tire_template(scenario.optimization.tire),
-                extra,
-                "optimization_tire_loads",
-            )
+            (variant.extra_tire_template(), extra, "optimization_tire_loads")
         )
     return groups
 

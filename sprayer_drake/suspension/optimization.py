@@ -11,15 +11,17 @@ baseline. Per corner:
   spring and damper are a PD-controlled joint actuator with a constant
   desired state (1614 mm, 0 m/s), which SAP treats implicitly, so the
   1e8 N/m spring on a 25 kg tire is stable at the baseline's 2 ms step;
-- the optimization tire is the regular tire at half its diameter, with
-  its load-deflection; the follower frame is the bottom of the statically
-  deflected tire, so the corners stand at 1614 mm;
+- the optimization tire is the regular tire at a reduced radius
+  (``leg_radius_m``), with its load-deflection times
+  ``leg_stiffness_factor`` (:mod:`.optimization_leg`); each corner's
+  follower frame is the bottom of its statically deflected tire, so the
+  corners stand at 1614 mm;
 - the sprung-mass static load the strut no longer carries, re-introduced
   as a ballast welded to the spindle at the wheel centre ("near the rim"),
   so the regular tire carries its baseline static load.
 
 The other two changes of the paper (air spring force and hard stops
-disabled, the strut a free-floating cylinder that keeps its damper by
+disabled, the strut a free-floating cylinder that carries no force by
 default) are switches of
 :class:`sprayer_drake.suspension.air_spring.ChassisSuspension`; the
 variant that puts them together is
@@ -41,9 +43,13 @@ from pydrake.multibody.tree import (
 )
 
 from sprayer_drake.core.naming import CORNERS
-from sprayer_drake.core.paths import add_sprayer_package
 from sprayer_drake.machine.model import SprayerModel
 from sprayer_drake.machine.tires import HydroelasticTireConfig, TireConfig
+from sprayer_drake.suspension.optimization_leg import (
+    LEG_MASS_KG,
+    LegWheel,
+    measured_static_deflection_m,
+)
 
 
 @dataclass
@@ -66,23 +72,36 @@ class OptimizationConfig:
     effort_limit_N: float = 1.0e7
     """Largest force the joint may carry [N] (no limit in the paper: set far
     above any load)."""
-    cylinder_damper: bool = True
+    cylinder_damper: bool = False
     """Whether the free-floating cylinder keeps the strut's damper
-    (``air_spring.damping_*``). The paper disables the air spring force
-    and the hard stops and never says the damper went; and the slight roll
-    and pitch it shows on the ramp, "the vertical inertial effect of the
-    suspension system", need a force along the strut, which without the
-    damper is exactly zero (docs/optimization.md, "The free-floating
-    cylinder keeps its damper"). ``false`` makes the cylinder carry
-    nothing at all."""
+    (``air_spring.damping_*``). Default no: the paper's strut has one
+    force element, the air spring model's "nonlinear, dynamic amount of
+    force" (P:L30), whose output it disables and replaces by a
+    free-floating cylinder "to allow the suspension system to
+    'free-float'" (P:L36), "free to move" (P:L34)
+    (docs/optimization.md, "The three open choices"). ``true`` keeps the
+    strut's damper in the cylinder, as 0.4.0-0.5.x did."""
+    leg_radius_m: float = 0.2
+    """Free radius of the optimization tire [m], in [0.05, 0.931] (the
+    regular tire's): "substantially reduced" (P:L32), "the small,
+    simplified optimization tire" (P:L33); 0.4655 is the half-diameter
+    wheel of 0.4.0-0.5.x. Its section stays the regular 0.38 m."""
+    leg_stiffness_factor: float = 1.0
+    """The optimization tire's load at any deflection over the regular
+    tire's [-] (> 0): 1, "a copy of the regular tires" that "still
+    experiences deflection, as any regular tire does" (P:L32, P:L45)."""
     tire: TireConfig = field(default_factory=HydroelasticTireConfig)
     """The optimization tires' template (``machine/tires``; default the
     SDF's compliant-hydroelastic tire, ``sdf/optimization_tire.sdf``)."""
 
 
-OPTIMIZATION_TIRE_URL = "package://sprayer/optimization_tire.sdf"
 BALLAST_RADIUS_M = 0.6
 """The ballast is a ring at the rim radius (46 in rim) for its inertia [m]."""
+
+
+def leg_wheel(config: OptimizationConfig) -> LegWheel:
+    """The optimization tire that ``config`` chooses."""
+    return LegWheel(config.leg_radius_m, config.leg_stiffness_factor)
 
 
 @dataclass
@@ -95,6 +114,10 @@ class OptimizationCorner:
     ballast: RigidBody
     ballast_mass_kg: float
     tire_geometries: tuple
+    standing_load_N: float
+    """The tire's static load: the strut's and the leg's weight [N]."""
+    standing_deflection_m: float
+    """The tire's static deflection under that load [m]."""
 
 
 def add_optimization_subsystem(
@@ -107,13 +130,16 @@ def add_optimization_subsystem(
     """Add the four optimization subsystems to ``plant`` (not finalized).
 
     ``strut_load_N`` (4,) are the baseline's static strut loads: the weight
-    each corner's ballast re-introduces on the unsprung side.
+    each corner's ballast re-introduces on the unsprung side, and what its
+    leg carries (with its own weight), which sets its follower frame.
     """
+    leg = leg_wheel(config)
     corners = {}
     for i, c in enumerate(CORNERS):
         parser = Parser(plant, model_name_prefix=f"optimization_{c}")
-        add_sprayer_package(parser.package_map())
-        (instance,) = parser.AddModels(url=OPTIMIZATION_TIRE_URL)
+        standing_N = round(float(strut_load_N[i]) + LEG_MASS_KG * gravity_m_s2)
+        standing_m = measured_static_deflection_m(leg, standing_N)
+        (instance,) = parser.AddModelsFromString(leg.sdf(standing_m), "sdf")
         follower = plant.GetFrameByName("follower", instance)
         joint = plant.AddJoint(
             PrismaticJoint(
@@ -154,5 +180,7 @@ def add_optimization_subsystem(
             ballast=ballast,
             ballast_mass_kg=mass,
             tire_geometries=tuple(plant.GetCollisionGeometriesForBody(tire)),
+            standing_load_N=standing_N,
+            standing_deflection_m=standing_m,
         )
     return corners

@@ -110,6 +110,22 @@ class TireTemplate:
     def configure(self, plant, scene_graph, sites: list[TireSite]) -> None:
         """Change the tires' geometries or bodies before ``Finalize``."""
 
+    def for_leg(
+        self,
+        radius_m: float,
+        stiffness_factor: float,
+        standing_load_N: float,
+        standing_deflection_m: float,
+    ) -> "TireTemplate":
+        """This template for tires of radius ``radius_m`` [m] whose load at
+        any deflection is ``stiffness_factor`` [-] times the one its config
+        describes, measured standing ``standing_deflection_m`` [m]
+        deflected under ``standing_load_N`` [N]: the optimization legs
+        (:mod:`sprayer_drake.suspension.optimization_leg`, whose SDF model
+        carries the factor in its modulus). The base: the template itself,
+        which reads everything from the model."""
+        return self
+
     def add_to_diagram(
         self,
         builder: DiagramBuilder,

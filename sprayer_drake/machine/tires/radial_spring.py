@@ -52,7 +52,7 @@ compares it with the hydroelastic reference.
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -164,6 +164,8 @@ def fit_springs(
     return best[1], best[2]
 
 
+ARC_DEG_MAX = 80.0
+"""Largest fan half-angle [deg]."""
 SLIP_DAMPING_FACTOR_MAX = 1.5
 """Largest ``slip_damping_factor`` accepted [-] (unstable at 2; the bound
 is the standing pose's, so a margin is kept for the poses a run visits)."""
@@ -431,6 +433,41 @@ class RadialSpringTire(TireTemplate):
     config_type = RadialSpringTireConfig
     config: RadialSpringTireConfig
 
+    def for_leg(
+        self,
+        radius_m,
+        stiffness_factor,
+        standing_load_N,
+        standing_deflection_m,
+    ):
+        """The config's load-deflection with its loads times the factor and
+        its deflections scaled to the measured standing deflection (the
+        meshed hydroelastic leg deflects up to 8 % less than the regular
+        tire's curve says at its load: so the corners stand where the
+        reference's do); the fan widened where it would not reach twice
+        the standing deflection (the 0.2 m leg: 60.5 deg; the regular and
+        the half-diameter wheels keep the 40)."""
+        c = self.config
+        loads = [stiffness_factor * f for f in c.load_N]
+        curve_m = float(
+            measured_load(
+                standing_load_N,
+                np.asarray(c.deflection_m, dtype=float),
+                np.asarray(loads),
+            )
+        )
+        shrink = standing_deflection_m / curve_m
+        reach = min(1.0, 2.0 * standing_deflection_m / radius_m)
+        arc_deg = max(c.arc_deg, math.degrees(math.acos(1.0 - reach)))
+        return type(self)(
+            replace(
+                c,
+                load_N=loads,
+                deflection_m=[shrink * d for d in c.deflection_m],
+                arc_deg=min(arc_deg, ARC_DEG_MAX),
+            )
+        )
+
     @classmethod
     def validate(cls, config: TireConfig, source: str, where: str) -> None:
         assert isinstance(config, RadialSpringTireConfig)
@@ -458,8 +495,11 @@ class RadialSpringTire(TireTemplate):
             fail(f"must lie in [3, 101], got {c.spokes}", "spokes")
         if not 1 <= c.tracks <= 11:
             fail(f"must lie in [1, 11], got {c.tracks}", "tracks")
-        if not (math.isfinite(c.arc_deg) and 5.0 <= c.arc_deg <= 80.0):
-            fail(f"must lie in [5, 80] deg, got {c.arc_deg}", "arc_deg")
+        if not (math.isfinite(c.arc_deg) and 5.0 <= c.arc_deg <= ARC_DEG_MAX):
+            fail(
+                f"must lie in [5, {ARC_DEG_MAX:g}] deg, got {c.arc_deg}",
+                "arc_deg",
+            )
         for name, top in (
             ("relaxation_time_s", 0.1),
             ("friction", 3.0),

@@ -158,6 +158,12 @@ class SuspensionVariant:
         """(collision geometries, body) of tires besides the four wheels."""
         return []
 
+    def extra_tire_template(self):
+        """The tire template of :attr:`extra_tires`
+        (:class:`~sprayer_drake.machine.tires.TireTemplate`), or None where
+        there are none."""
+        return None
+
     def static_loads(self, plant, model: SprayerModel) -> StaticLoads:
         """The static loads of the finalized plant's machine."""
         return compute_static_loads(plant, plant.CreateDefaultContext(), model)

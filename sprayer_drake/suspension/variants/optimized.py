@@ -28,6 +28,7 @@ from pydrake.systems.primitives import ConstantVectorSource
 
 from sprayer_drake.core.naming import CORNERS
 from sprayer_drake.machine.model import baseline_static_loads
+from sprayer_drake.machine.tires import tire_template
 from sprayer_drake.suspension.air_spring import AirSpringLaw, ChassisSuspension
 from sprayer_drake.suspension.optimization import add_optimization_subsystem
 from sprayer_drake.suspension.variants.base import SuspensionVariant, register
@@ -124,6 +125,17 @@ class OptimizedSuspension(SuspensionVariant):
             s.optimization,
             self._static_loads.strut_load_N,
             -plant.gravity_field().gravity_vector()[2],
+        )
+
+    def extra_tire_template(self):
+        o = self.scenario.optimization
+        # one template for the four legs: the front corner's stance
+        front = self.optimization[CORNERS[0]]
+        return tire_template(o.tire).for_leg(
+            o.leg_radius_m,
+            o.leg_stiffness_factor,
+            front.standing_load_N,
+            front.standing_deflection_m,
         )
 
     @property
