@@ -13,6 +13,8 @@ import pandas as pd
 
 from sprayer_drake.analysis import comfort
 from sprayer_drake.analysis.boom_metrics import boom_metrics
+from sprayer_drake.analysis.comfort_bands import band_shares_pct
+from sprayer_drake.analysis.load_readings import load_reading_metrics
 from sprayer_drake.core.naming import CORNERS
 from sprayer_drake.core.protocol import (
     CORNER_HEIGHT_TARGET_MM,
@@ -99,6 +101,25 @@ def seat_signal(
     ]
 
 
+def comfort_band_metrics(log: pd.DataFrame, window: np.ndarray) -> dict:
+    """The band shares (:mod:`.comfort_bands`) of the paper's equation 1
+    on both seat signals: ``rms_accel_comfort[_kinematic]_band_<band>_hz_
+    pct`` (ISO a_v's are :func:`iso2631_metrics`')."""
+    t = log["time_s"].to_numpy()[window]
+    if len(t) < 2:
+        return {}
+    fs = 1.0 / float(np.median(np.diff(t)))
+    out = {}
+    for signal, stem in (
+        (COMFORT_SIGNAL, "rms_accel_comfort"),
+        ("kinematic", "rms_accel_comfort_kinematic"),
+    ):
+        axes = [a[window] for a in seat_signal(log, signal)]
+        for band, share in band_shares_pct(axes, fs).items():
+            out[f"{stem}_band_{band}_hz_pct"] = share
+    return out
+
+
 def iso2631_metrics(
     log: pd.DataFrame, window: np.ndarray, signal: str = COMFORT_SIGNAL
 ) -> dict:
@@ -119,6 +140,8 @@ def iso2631_metrics(
     }
     aw = {axis: rms(a) for axis, a in weighted.items()}
     out = {"iso2631_av_m_s2": float(np.sqrt(sum(v * v for v in aw.values())))}
+    for band, share in band_shares_pct(list(weighted.values()), fs).items():
+        out[f"iso2631_av_band_{band}_hz_pct"] = share
     for axis, a in weighted.items():
         out[f"iso2631_aw{axis}_m_s2"] = aw[axis]
         out[f"iso2631_vdv_{axis}_m_s1_75"] = comfort.vdv_of_weighted(a, fs)
@@ -211,7 +234,9 @@ def hard_stop_travel_mm(log: pd.DataFrame) -> float:
 _CORNER = "(FL|FR|RL|RR)"
 METRIC_PATTERNS = (
     r"window_(start|end)_s",
-    r"max_tire_load_N",
+    r"max_tire(_dynamic)?_load(_all)?_N",
+    r"max_tire(_dynamic)?_load(_all)?_(tire|time_s|event)",
+    r"(rms_accel_comfort(_kinematic)?|iso2631_av)_band_\w+_hz_pct",
     r"rms_accel_comfort(_kinematic)?_m_s2",
     r"iso2631_av(_kinematic)?_m_s2",
     r"iso2631_aw[xyz]_m_s2",
@@ -244,7 +269,6 @@ METRIC_PATTERNS = (
     rf"stroke_mean_{_CORNER}_mm",
     rf"(opt_)?tire_fz_mean_{_CORNER}_N",
     r"opt_tire_liftoff_s",
-    r"max_tire_dynamic_load_N",
     r"opt_tire_load_max_N",
     r"opt_tire_liftoff_(fraction|longest_s|episodes)",
 )
@@ -272,24 +296,6 @@ def opt_tire_liftoff_s(w: pd.DataFrame) -> float:
     off = np.any(loads < LIFTOFF_LOAD_N, axis=1)
     dt = float(np.median(np.diff(w["time_s"].to_numpy())))
     return float(off.sum() * dt)
-
-
-def max_tire_dynamic_load_N(log: pd.DataFrame, w: pd.DataFrame) -> dict:
-    """The largest dynamic load on a regular tire, ``F - F_static`` [N]
-    (Table 3's header says "dynamic"), the static loads from
-    ``log.attrs["static_tire_load_N"]`` (as :func:`~sprayer_drake.sim.
-    simulate.simulate` records them); {} for a log that does not say."""
-    static = log.attrs.get("static_tire_load_N")
-    if static is None or len(static) != len(CORNERS):
-        return {}
-    return {
-        "max_tire_dynamic_load_N": float(
-            max(
-                (w[f"tire_fz_{c}_N"] - float(static[i])).max()
-                for i, c in enumerate(CORNERS)
-            )
-        )
-    }
 
 
 def opt_tire_metrics(w: pd.DataFrame) -> dict[str, float]:
@@ -370,9 +376,6 @@ def compute_metrics(
     out = {
         "window_start_s": t0,
         "window_end_s": t1,
-        "max_tire_load_N": float(
-            max(w[f"tire_fz_{c}_N"].max() for c in CORNERS)
-        ),
         "rms_accel_comfort_m_s2": rms_accel_comfort(*seat_signal(w)),
         "rms_accel_comfort_kinematic_m_s2": rms_accel_comfort(
             *seat_signal(w, "kinematic")
@@ -402,7 +405,8 @@ def compute_metrics(
     if all(f"opt_tire_fz_{c}_N" in log.columns for c in CORNERS):
         out["opt_tire_liftoff_s"] = opt_tire_liftoff_s(w)
         out.update(opt_tire_metrics(w))
-    out.update(max_tire_dynamic_load_N(log, w))
+    out.update(load_reading_metrics(log, w))
+    out.update(comfort_band_metrics(log, in_window))
     for c in CORNERS:
         out[f"corner_height_mean_{c}_mm"] = float(
             w[f"corner_height_{c}_mm"].mean()

@@ -65,17 +65,22 @@ def attribute_peak(
     *,
     struts_are_cylinders: bool,
     prefix: str = "tire_fz",
+    dynamic: bool = False,
 ) -> PeakEvent:
     """The peak of the ``{prefix}_{corner}_N`` loads in ``window`` (a
     RunLog's metrics window) and its event. ``static_N`` (4,) are those
     tires' static loads [N] in :data:`~sprayer_drake.core.naming.CORNERS`
     order (a run's ``static_tire_load_N``; for the optimization tires,
     ``prefix="opt_tire_fz"``, its ``static_strut_load_N``: the leg's own
-    245 N aside, they carry the struts' loads)."""
+    245 N aside, they carry the struts' loads). ``dynamic``: the peak of
+    the load above the static load, not of the load."""
     static = dict(zip(CORNERS, np.asarray(static_N, dtype=float)))
     loads = {c: window[f"{prefix}_{c}_N"].to_numpy() for c in CORNERS}
-    tire = max(CORNERS, key=lambda c: loads[c].max())
-    i = int(np.argmax(loads[tire]))
+    ranked = {
+        c: loads[c] - static[c] if dynamic else loads[c] for c in CORNERS
+    }
+    tire = max(CORNERS, key=lambda c: ranked[c].max())
+    i = int(np.argmax(ranked[tire]))
     t = window["time_s"].to_numpy()
     partner = AXLE_PARTNER[tire]
     d_peak = loads[tire][i] - static[tire]

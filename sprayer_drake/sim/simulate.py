@@ -97,6 +97,7 @@ def run_diagram(
             * float(-sd.plant.gravity_field().gravity_vector()[2]),
             "static_tire_load_N": sd.static_loads.tire_load_N.tolist(),
             "static_strut_load_N": sd.static_loads.strut_load_N.tolist(),
+            "static_opt_tire_load_N": sd.variant.extra_tire_static_load_N(),
             "numerics_caveats": numerics_caveats(sd.scenario),
             "struts_are_cylinders": sd.variant.struts_are_cylinders,
             "terrain": {

@@ -158,6 +158,11 @@ class SuspensionVariant:
         """(collision geometries, body) of tires besides the four wheels."""
         return []
 
+    def extra_tire_static_load_N(self) -> list[float] | None:
+        """The static load of each of :attr:`extra_tires` [N], or None
+        where there are none."""
+        return None
+
     def extra_tire_template(self):
         """The tire template of :attr:`extra_tires`
         (:class:`~sprayer_drake.machine.tires.TireTemplate`), or None where

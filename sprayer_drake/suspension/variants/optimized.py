@@ -127,6 +127,9 @@ class OptimizedSuspension(SuspensionVariant):
             -plant.gravity_field().gravity_vector()[2],
         )
 
+    def extra_tire_static_load_N(self):
+        return [self.optimization[c].standing_load_N for c in CORNERS]
+
     def extra_tire_template(self):
         o = self.scenario.optimization
         # one template for the four legs: the front corner's stance
