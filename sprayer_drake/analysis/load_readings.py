@@ -117,7 +117,7 @@ def load_reading_metrics(log: pd.DataFrame, window: pd.DataFrame) -> dict:
             for _, static, _ in chosen
         ):
             continue
-        peaks: list[tuple[PeakEvent, str]] = []
+        peaks: list[tuple[float, PeakEvent, str]] = []
         for prefix, static, label in chosen:
             static = static if static is not None else [0.0] * len(CORNERS)
             peak = attribute_peak(
@@ -127,14 +127,10 @@ def load_reading_metrics(log: pd.DataFrame, window: pd.DataFrame) -> dict:
                 prefix=prefix,
                 dynamic=reading.dynamic,
             )
-            peaks.append((peak, label))
-
-        def value(pair: tuple[PeakEvent, str]) -> float:
-            peak = pair[0]
-            return peak.dynamic_load_N if reading.dynamic else peak.load_N
-
-        peak, label = max(peaks, key=value)
-        out[reading.metric] = value((peak, label))
+            size = peak.dynamic_load_N if reading.dynamic else peak.load_N
+            peaks.append((size, peak, label))
+        size, peak, label = max(peaks, key=lambda p: p[0])
+        out[reading.metric] = size
         out[f"{reading.stem}_tire"] = label + peak.tire
         out[f"{reading.stem}_time_s"] = peak.time_s
         out[f"{reading.stem}_event"] = peak.event
