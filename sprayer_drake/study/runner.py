@@ -15,6 +15,7 @@ evaluates through :func:`run_study` too, so both reuse the same entries.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import json
 import sys
@@ -30,6 +31,7 @@ from sprayer_drake.results.cache import RunCache, open_cache, run_key
 from sprayer_drake.results.outputs import write_json, write_metrics_csv
 from sprayer_drake.results.store import (
     RUN_FILES,
+    SavedRun,
     clear_run,
     run_dir,
     run_is_finished,
@@ -43,9 +45,10 @@ from sprayer_drake.study.backends import (
     make_backend,
 )
 from sprayer_drake.study.cluster import SchedulerAddress
+from sprayer_drake.study.factorial import confirmation_runs
 from sprayer_drake.study.progress import Progress
 from sprayer_drake.study.report import write_report
-from sprayer_drake.study.spec import Study, StudyRun
+from sprayer_drake.study.spec import Study, StudyRun, add_factorial_runs
 from sprayer_drake.study.worker import Task, write_failed
 from sprayer_drake.suspension.variants import variant_class
 
@@ -94,6 +97,7 @@ def run_study(
     max_run_wall_s: float | None = None,
     cache: RunCache | bool | str | Path | None = True,
     pool: WorkerPool | None = None,
+    confirm: bool = True,
 ) -> StudyResult:
     """Run every run of ``study`` in worker processes; write OUT (see the
     module docstring). A failing run is recorded in its ``failed.json`` and
@@ -126,7 +130,26 @@ def run_study(
 
     ``pool``: run on these workers (its executor, workers and scheduler
     replace the arguments) and leave them running for the caller's next
-    study; an interrupted study ends them all the same."""
+    study; an interrupted study ends them all the same.
+
+    A study with a ``factorial`` (:mod:`.factorial`) runs in two phases on
+    the same workers: its screening runs, then the reference runs their
+    metrics ask for (``confirm=False``: the screen alone)."""
+    if confirm and study.factorial is not None:
+        return _run_factorial(
+            study,
+            Path(out_dir),
+            pool,
+            workers=workers,
+            resume=resume,
+            progress=progress,
+            report=report,
+            executor=executor,
+            scheduler=scheduler,
+            overwrite=overwrite,
+            max_run_wall_s=max_run_wall_s,
+            cache=cache,
+        )
     started = time.perf_counter()
     if pool is not None:
         executor, workers, scheduler = (
@@ -155,6 +178,52 @@ def run_study(
             started,
             pool,
         )
+
+
+def _run_factorial(study: Study, out: Path, pool, **options) -> StudyResult:
+    """:func:`run_study` of a study with a factorial: the screen (as the
+    options say), then, resuming, the study with the confirmations the
+    screen's metrics choose; one pool for both."""
+    started = time.perf_counter()
+    factorial = study.factorial
+    assert factorial is not None
+    report = options.pop("report")
+    with contextlib.ExitStack() as stack:
+        if pool is None:
+            pool = stack.enter_context(
+                WorkerPool(
+                    options["executor"],
+                    options["workers"],
+                    options["scheduler"],
+                )
+            )
+        screen = run_study(
+            study, out, report=False, pool=pool, confirm=False, **options
+        )
+
+        def metric_of(run_id: str, name: str) -> float | None:
+            return SavedRun.read(run_id, run_dir(out, run_id)).metric(name)
+
+        full = dataclasses.replace(study, runs=list(study.runs))
+        seen = {r.id.casefold(): ("the screen", r.id) for r in full.runs}
+        add_factorial_runs(
+            factorial,
+            confirmation_runs(factorial, metric_of),
+            study.defaults,
+            full.runs,
+            seen,
+            study.source,
+        )
+        options.update(resume=True, overwrite=False)
+        result = run_study(
+            full, out, report=report, pool=pool, confirm=False, **options
+        )
+    outcomes = {**result.outcomes, **screen.outcomes}
+    return StudyResult(
+        out,
+        {r.id: outcomes[r.id] for r in full.runs},
+        time.perf_counter() - started,
+    )
 
 
 def _run_locked(

@@ -50,6 +50,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from sprayer_drake.analysis.readings import check_reading
 from sprayer_drake.core.errors import (
     InputError,
     as_number,
@@ -80,7 +81,12 @@ from sprayer_drake.study.ensemble import (
     parse_ensemble,
     parse_ensemble_summary,
 )
-from sprayer_drake.study.sweep import parse_sweep, point_mapping
+from sprayer_drake.study.factorial import (
+    REFERENCE_SUFFIX,
+    Factorial,
+    parse_factorial,
+)
+from sprayer_drake.study.sweep import deep_merge, parse_sweep, point_mapping
 from sprayer_drake.study.validation import ValidationEntry, parse_validation
 from sprayer_drake.suspension.variants import variant_class
 
@@ -99,6 +105,8 @@ STUDY_KEYS = (
     "max_run_wall_s",
     "ensemble",
     "ensemble_summary",
+    "factorial",
+    "headline_readings",
 )
 RUN_KEYS = ("id", "scenario", "description")
 RUN_ID_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")
@@ -123,6 +131,9 @@ class StudyRun:
     """For a sweep point: its values by dotted scenario path."""
     ensemble_member: str | None = None
     """For an ensemble run: its member's name."""
+    factorial_cell: dict | None = None
+    """For a factorial run: its terrain, cell ({factor: level}, empty for
+    the terrain's baseline) and tier (``screen`` or ``reference``)."""
 
 
 @dataclass
@@ -157,6 +168,11 @@ class Study:
     ensemble_summary: dict | None = None
     """An ensemble another study measured, shown in the report from its
     shipped ``ensemble.csv`` (:func:`.ensemble.parse_ensemble_summary`)."""
+    factorial: Factorial | None = None
+    """The factorial screen-then-confirm block (:mod:`.factorial`)."""
+    headline_readings: dict[str, str] = field(default_factory=dict)
+    """Table 3 metric -> the reading the report heads it with
+    (:mod:`sprayer_drake.analysis.readings`; unnamed: the headline)."""
 
     def run(self, run_id: str) -> StudyRun:
         for r in self.runs:
@@ -187,6 +203,11 @@ class Study:
                         if r.sweep_values is not None
                         else {}
                     ),
+                    **(
+                        {"factorial": r.factorial_cell}
+                        if r.factorial_cell is not None
+                        else {}
+                    ),
                 }
                 for r in self.runs
             ],
@@ -195,6 +216,12 @@ class Study:
                 self.ensemble.to_dict() if self.ensemble is not None else None
             ),
             "ensemble_summary": self.ensemble_summary,
+            "factorial": (
+                self.factorial.to_dict()
+                if self.factorial is not None
+                else None
+            ),
+            "headline_readings": self.headline_readings,
             "comparisons": [
                 {"baseline": c.baseline, "variant": c.variant}
                 for c in self.comparisons
@@ -230,17 +257,6 @@ def _has_path(data: Any, dotted: str) -> bool:
             return False
         node = node[part]
     return True
-
-
-def deep_merge(base: dict, override: dict) -> dict:
-    """``override`` on top of ``base``; nested mappings merge key by key."""
-    out = copy.deepcopy(base)
-    for key, value in override.items():
-        if isinstance(value, dict) and isinstance(out.get(key), dict):
-            out[key] = deep_merge(out[key], value)
-        else:
-            out[key] = copy.deepcopy(value)
-    return out
 
 
 def study_path(name_or_path: str | Path) -> Path:
@@ -309,10 +325,11 @@ def study_from_dict(
 
     has_sweep = data.get("sweep") is not None
     has_ensemble = data.get("ensemble") is not None
+    has_factorial = data.get("factorial") is not None
     seen: dict[str, tuple[str, str]] = {}  # casefolded id -> (where, id)
     runs = _parse_runs(
         data.get("runs"),
-        has_sweep or has_ensemble,
+        has_sweep or has_ensemble or has_factorial,
         defaults,
         seen,
         source,
@@ -327,6 +344,15 @@ def study_from_dict(
             data["ensemble"], folder, fail, RUN_ID_PATTERN
         )
         _ensemble_runs(ensemble, defaults, runs, seen, source, fail)
+    factorial = None
+    if has_factorial:
+        factorial = parse_factorial(
+            data["factorial"], folder, fail, RUN_ID_PATTERN
+        )
+        add_factorial_runs(
+            factorial, factorial.screened_runs(), defaults, runs, seen, source
+        )
+    headline = parse_headline_readings(data.get("headline_readings"), fail)
     summary = None
     if data.get("ensemble_summary") is not None:
         summary = parse_ensemble_summary(
@@ -387,7 +413,83 @@ def study_from_dict(
         max_run_wall_s=budget,
         ensemble=ensemble,
         ensemble_summary=summary,
+        factorial=factorial,
+        headline_readings=headline,
     )
+
+
+def parse_headline_readings(data: Any, fail) -> dict[str, str]:
+    """``headline_readings``: {Table 3 metric: reading name}."""
+    if data is None:
+        return {}
+    if not isinstance(data, dict):
+        fail(
+            f"expected a mapping of Table 3 metric -> reading, got "
+            f"{type_name(data)}",
+            "headline_readings",
+        )
+    for quantity, name in data.items():
+        problem = check_reading(str(quantity), name)
+        if problem:
+            fail(problem, f"headline_readings.{quantity}")
+    return {str(k): str(v) for k, v in data.items()}
+
+
+def add_factorial_runs(
+    factorial: Factorial,
+    planned,
+    defaults: dict,
+    runs: list[StudyRun],
+    seen: dict,
+    source: str,
+) -> list[StudyRun]:
+    """Append the factorial's ``planned`` runs ((run id, mapping, terrain,
+    cell) of :meth:`Factorial.screened_runs` or
+    :func:`~.factorial.confirmation_runs`) to ``runs``, each scenario
+    validated now (a fault names the terrain and cell); return them."""
+    added = []
+    for run_id, mapping, terrain, cell in planned:
+        folded = run_id.casefold()
+        where = f"factorial ({terrain}, {cell.label if cell else 'baseline'})"
+        if not RUN_ID_PATTERN.match(run_id) or folded in seen:
+            raise InputError(
+                f"gives the run id {brief(run_id)}: "
+                + (
+                    f"already used by {seen[folded][0]}"
+                    if folded in seen
+                    else "not a safe folder name (at most 64 characters)"
+                ),
+                source=source,
+                field=where,
+            )
+        seen[folded] = (where, run_id)
+        merged = deep_merge(defaults, mapping)
+        try:
+            scenario = scenario_from_dict(copy.deepcopy(merged), source)
+        except InputError as exc:
+            raise InputError(
+                exc.detail,
+                source=source,
+                field=f"{where}: {exc.field or 'scenario'}",
+            ) from None
+        tier = "reference" if run_id.endswith(REFERENCE_SUFFIX) else "screen"
+        run = StudyRun(
+            run_id,
+            scenario,
+            merged,
+            mapping,
+            f"factorial {terrain}, "
+            + (cell.label if cell else "baseline")
+            + f", {tier}",
+            factorial_cell={
+                "terrain": terrain,
+                "cell": dict(cell.levels) if cell else {},
+                "tier": tier,
+            },
+        )
+        runs.append(run)
+        added.append(run)
+    return added
 
 
 def _parse_runs(

@@ -188,6 +188,17 @@ def field_type(path: str) -> Any:
     raise InputError("not a scenario field", field=path)
 
 
+def deep_merge(base: dict, override: dict) -> dict:
+    """``override`` on top of ``base``; nested mappings merge key by key."""
+    out = copy.deepcopy(base)
+    for key, value in override.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = deep_merge(out[key], value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
 def set_path(data: dict, path: str, value: Any) -> None:
     node = data
     *parents, leaf = path.split(".")

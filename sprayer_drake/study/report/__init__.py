@@ -19,8 +19,9 @@ against the paper's 81.0 % / 95.4 % (:mod:`.coverage`); ISO 2631-1
 comfort beside the paper's equation 1 (:mod:`.comfort`); the
 trajectory-optimisation cross-check (:mod:`.crosscheck`); the active
 suspension against the ideal, with the cylinder sizing (:mod:`.active`);
-sweeps,
-sensitivity and the comfort vs boom trade-off (:mod:`.sweep`); validation
+what Table 3's signs rest on, a factorial screened and confirmed
+(:mod:`.signs`); sweeps, sensitivity and the comfort vs boom trade-off
+(:mod:`.sweep`); validation
 against reference time series (:mod:`.validation`); the figures
 (:mod:`.figures`); every metric, run times and versions, failed runs
 (:mod:`.runs`); a Discussion generated from the numbers; and, folded at
@@ -49,6 +50,7 @@ from sprayer_drake.study.report.header import write_definition, write_header
 from sprayer_drake.study.report.numbers import CLOSE_PCT
 from sprayer_drake.study.report.runs import write_runs
 from sprayer_drake.study.report.saved import load_saved
+from sprayer_drake.study.report.signs import factorial_run_ids, write_signs
 from sprayer_drake.study.report.table3 import write_table3
 from sprayer_drake.study.report.tiers import write_tiers
 
@@ -62,8 +64,10 @@ def write_report(out_dir: str | Path) -> dict[str, Path]:
     out = Path(out_dir)
     study, runs = load_saved(out)
     members = ensemble_run_ids(study)
-    plain = [r for r in runs if r.id not in members]
+    cells = factorial_run_ids(study)
+    plain = [r for r in runs if r.id not in members | cells]
     member_runs = [r for r in runs if r.id in members]
+    cell_runs = [r for r in runs if r.id in cells]
     ctx = ReportContext(out, study, plain)
     write_header(ctx, member_runs)
     # a study that is an ensemble alone has no run of its own to put in
@@ -72,6 +76,7 @@ def write_report(out_dir: str | Path) -> dict[str, Path]:
         write_table3(ctx)
         write_tiers(ctx)
     write_ensemble(ctx, member_runs)
+    write_signs(ctx, cell_runs)
     if plain:
         write_boom_contact(ctx)
         write_coverage(ctx)
@@ -87,12 +92,18 @@ def write_report(out_dir: str | Path) -> dict[str, Path]:
     )
     section_figures += write_active(ctx)
     fig_dir = _write_figures(ctx, section_figures)
-    # every metric, time and version: the members' when there is no other
+    # every metric, time and version: the members' or the cells' when
+    # there is no other
     write_runs(
         ctx
         if plain
         else ReportContext(
-            out, study, member_runs, ctx.doc, ctx.discussion, ctx.tally
+            out,
+            study,
+            member_runs + cell_runs,
+            ctx.doc,
+            ctx.discussion,
+            ctx.tally,
         )
     )
     _write_discussion(ctx)
