@@ -8,8 +8,9 @@
 #   3 and 10;
 # - cylinder damper: the free-floating cylinder without (the default:
 #   "free-float", P:L36) and with the strut's damper (0.4.0-0.5.x);
-# - leg wheel: the 0.2 m radius (the default: "substantially reduced",
-#   "small", P:L32-33) and the half-diameter 0.4655 m (0.4.0-0.5.x);
+# - leg wheel: the half-diameter 0.4655 m (the default: "substantially
+#   reduced" with "no major implications", P:L32-33) and a small 0.2 m
+#   one ("the small, simplified optimization tire", P:L33);
 # - terrains: the identified field, the designed field (figure 7's
 #   reading), the designed field with both terraces square to the travel
 #   (skew 0 / 0), and the ensemble members of the lowest, the median and
@@ -18,8 +19,8 @@
 #
 # 6 terrains x (12 cells + 1 baseline) screened; then, on the reference,
 # each quoted cell on the identified, the designed and the square field
-# (the defaults, the 0.4.0 leg, and the screened cell nearest the paper's
-# three changes): every one undamped, stiff or within 15 points of zero
+# (the defaults, the 0.4.0 leg, the small undamped wheel, and the screened
+# cell nearest the paper's three changes): every one undamped, stiff or within 15 points of zero
 # in a headline change is rerun, with its terrain's baseline.
 #   sprayer-drake study paper_2023_signs --out results/paper_2023_signs \
 #       --workers 2
@@ -72,13 +73,14 @@ factorial:
   factors:
     k: {path: optimization.leg_stiffness_factor, levels: [1, 3, 10]}
     damper: {path: optimization.cylinder_damper, levels: [false, true]}
-    r: {path: optimization.leg_radius_m, levels: [0.2, 0.4655]}
+    r: {path: optimization.leg_radius_m, levels: [0.4655, 0.2]}
   screen:
     tire: {model: radial_spring}
   confirm:
     quoted:
-      - {k: 1, damper: false, r: 0.2}      # the defaults
+      - {k: 1, damper: false, r: 0.4655}   # the defaults
       - {k: 1, damper: true, r: 0.4655}    # the 0.4.0-0.5.x leg
+      - {k: 1, damper: false, r: 0.2}      # the small wheel, undamped
     terrains: [identified, designed, square]
     nearest_paper: true
     near_zero_points: 15

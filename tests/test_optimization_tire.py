@@ -20,8 +20,8 @@ from sprayer_drake.suspension.optimization_leg import (
 )
 
 REGULAR_URL = "package://sprayer/corner.sdf"
-DEFAULT_LEG = leg_wheel(OptimizationConfig())
-HALF_DIAMETER_LEG = LegWheel(0.4655, 1.0)
+HALF_DIAMETER_LEG = leg_wheel(OptimizationConfig())  # the default
+SMALL_LEG = LegWheel(0.2, 1.0)
 
 
 def leg_deflection(leg: LegWheel, loads):
@@ -37,7 +37,7 @@ def corner_loads():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("leg", [DEFAULT_LEG, HALF_DIAMETER_LEG])
+@pytest.mark.parametrize("leg", [SMALL_LEG, HALF_DIAMETER_LEG])
 def test_deflects_as_the_regular_tire_at_the_corner_loads(leg, corner_loads):
     opt = leg_deflection(leg, corner_loads)
     regular = load_deflection(REGULAR_URL, corner_loads, carrier="spindle")
@@ -56,7 +56,7 @@ def test_deflects_as_the_regular_tire_at_the_corner_loads(leg, corner_loads):
     # most: the half-diameter wheel measured 1.08 (0.4.0), the 0.2 m one
     # 1.15 (100 mm deflected on a 200 mm radius: its patch's chord leaves
     # the parabola of the law F ~ sqrt(R) d^1.5 that sized its modulus)
-    [(HALF_DIAMETER_LEG, 1.10), (DEFAULT_LEG, 1.20)],
+    [(HALF_DIAMETER_LEG, 1.10), (SMALL_LEG, 1.20)],
 )
 def test_follows_the_regular_tire_from_half_to_twice_the_load(
     leg, softer_at_twice, corner_loads
@@ -91,7 +91,7 @@ def test_a_stiffer_leg_carries_factor_times_the_load_at_a_deflection(
 
 def test_the_rig_refuses_a_load_below_the_models_own_weight():
     with pytest.raises(ValueError, match="own weight"):
-        leg_deflection(DEFAULT_LEG, [100.0])
+        leg_deflection(SMALL_LEG, [100.0])
 
 
 @pytest.mark.parametrize(

@@ -12,7 +12,7 @@ baseline. Per corner:
   desired state (1614 mm, 0 m/s), which SAP treats implicitly, so the
   1e8 N/m spring on a 25 kg tire is stable at the baseline's 2 ms step;
 - the optimization tire is the regular tire at a reduced radius
-  (``leg_radius_m``), with its load-deflection times
+  (``leg_radius_m``, half its diameter by default), with its load-deflection times
   ``leg_stiffness_factor`` (:mod:`.optimization_leg`); each corner's
   follower frame is the bottom of its statically deflected tire, so the
   corners stand at 1614 mm;
@@ -81,11 +81,17 @@ class OptimizationConfig:
     'free-float'" (P:L36), "free to move" (P:L34)
     (docs/optimization.md, "The three open choices"). ``true`` keeps the
     strut's damper in the cylinder, as 0.4.0-0.5.x did."""
-    leg_radius_m: float = 0.2
+    leg_radius_m: float = 0.4655
     """Free radius of the optimization tire [m], in [0.05, 0.931] (the
-    regular tire's): "substantially reduced" (P:L32), "the small,
-    simplified optimization tire" (P:L33); 0.4655 is the half-diameter
-    wheel of 0.4.0-0.5.x. Its section stays the regular 0.38 m."""
+    regular tire's); its section stays the regular 0.38 m. Default the
+    regular tire at half its diameter: a copy whose "geometric size
+    properties are substantially reduced" (P:L32), a reduction the paper
+    says "has no major implications or ramifications" (P:L33). This is
+    the smallest wheel measured to keep the regular tire's
+    load-deflection over the loads a run reaches (within 8 % to 96 kN);
+    the 0.2 m wheel softens by 15 % at twice the corner load, and without
+    the damper the machine rolls over on it on the identified field
+    (docs/optimization.md, "The three open choices")."""
     leg_stiffness_factor: float = 1.0
     """The optimization tire's load at any deflection over the regular
     tire's [-] (> 0): 1, "a copy of the regular tires" that "still
