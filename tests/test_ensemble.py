@@ -9,6 +9,7 @@ import pandas as pd
 import pytest
 from cli_helpers import assert_study_rejected, run_cli, write
 
+from sprayer_drake.study.report.ensemble import ENSEMBLE_METRICS
 from sprayer_drake.study.spec import load_study
 
 MEMBERS = "member,drive.acceleration_m_s2\nm0,2.0\nm1,1.5\nm2,3.0\n"
@@ -134,7 +135,9 @@ def test_the_report_writes_ensemble_csv_and_its_summary(tmp_path):
         "change_pct",
     ]
     assert sorted(table["member"].unique()) == ["m0", "m1", "m2"]
-    # every row is its two runs' metrics, and the change follows from them
+    # every row is its two runs' metrics, and the change follows from
+    # them; a value is empty where its run has no such metric (the
+    # baseline has no optimization tire to lift off), and so is the change
     for row in table.itertuples():
         b = pd.read_json(
             out / "runs" / f"ens_{row.member}_baseline" / "metrics.json",
@@ -144,11 +147,25 @@ def test_the_report_writes_ensemble_csv_and_its_summary(tmp_path):
             out / "runs" / f"ens_{row.member}_variant" / "metrics.json",
             typ="series",
         )
-        assert row.baseline == pytest.approx(b[row.metric])
-        assert row.optimized == pytest.approx(v[row.metric])
-        assert row.change_pct == pytest.approx(
-            100 * (v[row.metric] - b[row.metric]) / abs(b[row.metric])
-        )
+        for value, run in ((row.baseline, b), (row.optimized, v)):
+            if math.isnan(value):
+                assert row.metric not in run
+            else:
+                assert value == pytest.approx(run[row.metric])
+        if row.metric in b and row.metric in v:
+            assert row.change_pct == pytest.approx(
+                100 * (v[row.metric] - b[row.metric]) / abs(b[row.metric])
+            )
+        else:
+            assert math.isnan(row.change_pct)
+    # a row per member and metric: every reading of the three quantities
+    assert sorted(table["metric"].unique()) == sorted(ENSEMBLE_METRICS)
+    assert len(table) == 3 * len(ENSEMBLE_METRICS)
+    assert (
+        table[table["metric"] == "opt_tire_liftoff_fraction"]["optimized"]
+        .notna()
+        .all()
+    )
     report = (out / "report.md").read_text()
     assert "The prediction as an ensemble" in report
     load = table[table["metric"] == "max_tire_load_N"]["change_pct"]

@@ -1,8 +1,9 @@
 """The ensemble section: Table 3's changes over the members of a
-parameter set (:mod:`sprayer_drake.study.ensemble`), each with the best
-member's value, the median and 5-95 % range, and the share of members
-with the paper's sign; and ``ensemble.csv``, one row per member and
-metric."""
+parameter set (:mod:`sprayer_drake.study.ensemble`), each reading of each
+quantity (:mod:`sprayer_drake.analysis.readings`, the headline first) with
+the best member's value, the median and 5-95 % range, and the share of
+members with the paper's sign; and ``ensemble.csv``, one row per member
+and metric."""
 
 from __future__ import annotations
 
@@ -11,17 +12,34 @@ import io
 
 import numpy as np
 
+from sprayer_drake.analysis.readings import READINGS
 from sprayer_drake.core.files import atomic_write_bytes
 from sprayer_drake.results.store import SavedRun
 from sprayer_drake.study.ensemble import ENSEMBLE_COLUMNS, ENSEMBLE_FILE
 from sprayer_drake.study.report.context import ReportContext
 from sprayer_drake.study.report.figures import COVERAGE_METRICS
 from sprayer_drake.study.report.numbers import fmt, label, pct, rel_change
-from sprayer_drake.study.report.table3 import TABLE3_METRICS, verdict
+from sprayer_drake.study.report.table3 import (
+    QUANTITY_WORDS,
+    headlines,
+    ordered_readings,
+    paper_metric,
+    verdict,
+)
 
-ENSEMBLE_METRICS = (*TABLE3_METRICS, *COVERAGE_METRICS)
-"""The metrics the ensemble reports (coverage: the variant's value, the
-paper's Table 3 gives it for the optimized runs)."""
+LIFTOFF_METRICS = ("opt_tire_liftoff_fraction", "opt_tire_liftoff_longest_s")
+"""The optimization tires' lift-off: the variant's value (the baseline has
+no optimization tire)."""
+VARIANT_METRICS = (*COVERAGE_METRICS, *LIFTOFF_METRICS)
+"""The metrics whose variant value the ensemble summarises, not a
+change."""
+ENSEMBLE_METRICS = (
+    *(r.metric for readings in READINGS.values() for r in readings),
+    *VARIANT_METRICS,
+)
+"""The metrics the ensemble reports: every reading of Table 3's three
+quantities, then the variant's stroke coverage (the paper's Table 3 gives
+it for the optimized runs) and its optimization tires' lift-off."""
 
 
 def ensemble_rows(
@@ -143,58 +161,74 @@ def write_summary_table(
     ctx: ReportContext, rows: list[dict], best: str, paper: dict, n: int
 ) -> None:
     """The summary table of ``rows`` (``ensemble.csv``'s, ``n`` members,
-    ``best`` first) beside the published values ``paper``, and the
-    verdicts in the Discussion."""
+    ``best`` first) beside the published values ``paper``, every reading
+    grouped under its quantity, the headline first (a reading without
+    rows, as in an ``ensemble.csv`` written before it, is left out), and
+    the verdicts in the Discussion."""
     doc = ctx.doc
+    heads, _ = headlines(ctx.study)
+    published_b = paper.get("baseline") or {}
+    published_v = paper.get("variant") or {}
     table = []
-    verdicts: list[str] = []
-    for m in ENSEMBLE_METRICS:
-        coverage = m in COVERAGE_METRICS
-        values = np.array(
-            [
-                r["optimized" if coverage else "change_pct"]
-                for r in rows
-                if r["metric"] == m
-                and r["optimized" if coverage else "change_pct"] is not None
-            ],
-            dtype=float,
-        )
+    said: dict[str, list[str]] = {}  # quantity -> its readings' verdicts
+    for quantity, r, is_head in ordered_readings(heads):
+        values = _values(rows, r.metric, "change_pct")
         if not len(values):
             continue
-        pb = (paper.get("baseline") or {}).get(m)
-        pv = (paper.get("variant") or {}).get(m)
-        paper_value = pv if coverage else rel_change(pb, pv)
-        best_row = next(
-            r for r in rows if r["member"] == best and r["metric"] == m
-        )
-        best_value = best_row["optimized" if coverage else "change_pct"]
+        pm = paper_metric(quantity)
+        paper_value = rel_change(published_b.get(pm), published_v.get(pm))
+        best_value = _best(rows, best, r.metric, "change_pct")
         lo, med, hi = np.percentile(values, [5, 50, 95])
-        show = fmt if coverage else pct
-        if coverage or paper_value is None:
-            agree = ""
-        else:
-            share = np.mean(np.sign(values) == np.sign(paper_value))
-            agree = f"{100 * share:.0f} %"
-        if not coverage and paper_value is not None:
-            verdicts.append(
-                f"{label(m)}: {verdict(float(med), paper_value)} "
-                f"(median {pct(float(med))}, the paper {pct(paper_value)})"
+        role = "headline" if is_head else "other reading"
+        share = ""
+        judged = ""
+        if paper_value is not None:
+            agree = np.mean(np.sign(values) == np.sign(paper_value))
+            share = f"{100 * agree:.0f} %"
+            judged = verdict(float(med), paper_value)
+            said.setdefault(quantity, []).append(
+                f"{r.name} (headline) {share}, the median's verdict "
+                f"{judged} (median {pct(float(med))}, the paper "
+                f"{pct(paper_value)})"
+                if is_head
+                else f"{r.name} {share}"
             )
         table.append(
             [
-                label(m) + (" (variant)" if coverage else " change"),
-                show(best_value),
-                show(float(med)),
-                f"{show(float(lo))} … {show(float(hi))}",
-                agree,
-                "" if paper_value is None else show(paper_value),
-                ""
-                if coverage or paper_value is None
-                else verdict(float(med), paper_value),
+                QUANTITY_WORDS[quantity],
+                f"{r.name} ({role})",
+                label(r.metric) + " change",
+                pct(best_value),
+                pct(float(med)),
+                f"{pct(float(lo))} … {pct(float(hi))}",
+                share,
+                "" if paper_value is None else pct(paper_value),
+                judged,
+            ]
+        )
+    for m in VARIANT_METRICS:
+        values = _values(rows, m, "optimized")
+        if not len(values):
+            continue
+        paper_value = published_v.get(m)
+        lo, med, hi = np.percentile(values, [5, 50, 95])
+        table.append(
+            [
+                "stroke coverage" if m in COVERAGE_METRICS else "lift-off",
+                "—",
+                label(m) + " (variant)",
+                fmt(_best(rows, best, m, "optimized")),
+                fmt(float(med)),
+                f"{fmt(float(lo))} … {fmt(float(hi))}",
+                "",
+                "" if paper_value is None else fmt(paper_value),
+                "",
             ]
         )
     doc.table(
         [
+            "quantity",
+            "reading",
             "metric",
             f"best member ({best})",
             "median",
@@ -205,7 +239,39 @@ def write_summary_table(
         ],
         table,
     )
-    if verdicts:
+    if said:
         ctx.discussion.append(
-            f"Over the ensemble's {n} members: " + "; ".join(verdicts) + "."
+            f"Over the ensemble's {n} members, the share of members with "
+            "the paper's sign per reading (the headline first): "
+            + "; ".join(
+                f"{QUANTITY_WORDS[q]}: {', '.join(parts)}"
+                for q, parts in said.items()
+            )
+            + "."
         )
+
+
+def _values(rows: list[dict], metric: str, column: str) -> np.ndarray:
+    """The members' ``column`` of ``metric``, those given."""
+    return np.array(
+        [
+            r[column]
+            for r in rows
+            if r["metric"] == metric and r[column] is not None
+        ],
+        dtype=float,
+    )
+
+
+def _best(
+    rows: list[dict], best: str, metric: str, column: str
+) -> float | None:
+    """The best member's ``column`` of ``metric`` (None if not given)."""
+    return next(
+        (
+            r[column]
+            for r in rows
+            if r["member"] == best and r["metric"] == metric
+        ),
+        None,
+    )

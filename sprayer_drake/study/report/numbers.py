@@ -6,15 +6,28 @@ from __future__ import annotations
 import math
 
 from sprayer_drake.analysis.comfort import comfort_reaction as _reaction
+from sprayer_drake.analysis.comfort_bands import BANDS_HZ, band_label
+from sprayer_drake.analysis.load_readings import LOAD_READINGS
 from sprayer_drake.core.document import fmt
 
 METRIC_LABELS = {
     "max_tire_load_N": "Maximum vertical tire load [N]",
+    "max_tire_dynamic_load_N": "Maximum vertical tire dynamic load "
+    "(above static) [N]",
+    "max_tire_load_all_N": "Maximum vertical tire load, optimization "
+    "tires too [N]",
+    "max_tire_dynamic_load_all_N": "Maximum vertical tire dynamic load "
+    "(above static), optimization tires too [N]",
     "rms_accel_comfort_m_s2": "RMS acceleration comfort, eq. 1 [m/s²]",
+    "rms_accel_comfort_kinematic_m_s2": "RMS acceleration comfort, eq. 1 "
+    "on the kinematic acceleration [m/s²]",
     "boom_height_std_mm": "Boom height std, right outer sensor [mm]",
+    "boom_height_std_L_outer_mm": "Boom height std, left outer sensor [mm]",
     "stroke_in_range_pct_101_6": "Stroke within ±101.6 mm [%]",
     "stroke_in_range_pct_152_4": "Stroke within ±152.4 mm [%]",
     "iso2631_av_m_s2": "ISO 2631-1 vibration total value a_v [m/s²]",
+    "iso2631_av_kinematic_m_s2": "ISO 2631-1 a_v on the kinematic "
+    "acceleration [m/s²]",
     "boom_height_rmsd_mm": "Boom height RMS deviation from target, right "
     "outer [mm]",
     "boom_f10_pct": "Boom height within ±10 cm of target, right outer [%]",
@@ -26,7 +39,35 @@ METRIC_LABELS = {
     "boom_breakaway_angle_max_R_deg": "Peak breakaway angle, right [deg]",
     "corner_height_rms_mm": "Corner height RMS from 1614 mm [mm]",
     "roll_peak_deg": "Peak chassis roll [deg]",
+    "opt_tire_liftoff_fraction": "Share of the window with an optimization "
+    "tire lifted off [-]",
+    "opt_tire_liftoff_longest_s": "Longest optimization tire lift-off [s]",
 }
+
+
+def _companion_labels() -> dict[str, str]:
+    """Labels of the readings' companions: a load reading's peak tire,
+    instant and event, a comfort value's band shares."""
+    out = {}
+    for r in LOAD_READINGS:
+        what = METRIC_LABELS[r.metric].removesuffix(" [N]")
+        out[f"{r.stem}_tire"] = f"Tire of the peak: {what} [-]"
+        out[f"{r.stem}_time_s"] = f"Time of the peak: {what} [s]"
+        out[f"{r.stem}_event"] = f"Event of the peak: {what} [-]"
+    comfort = {
+        "rms_accel_comfort": "eq. 1",
+        "rms_accel_comfort_kinematic": "eq. 1 (kinematic)",
+        "iso2631_av": "ISO a_v",
+    }
+    for stem, what in comfort.items():
+        for lo, hi in BANDS_HZ:
+            out[f"{stem}_band_{band_label(lo, hi)}_hz_pct"] = (
+                f"Share of comfort {what} in {lo:g}–{hi:g} Hz [%]"
+            )
+    return out
+
+
+METRIC_LABELS.update(_companion_labels())
 CLOSE_PCT = 10.0
 """A value within this many percent of the paper's 'agrees'."""
 
