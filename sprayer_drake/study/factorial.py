@@ -57,6 +57,7 @@ from pathlib import Path
 from typing import Any
 
 from sprayer_drake.core.errors import brief, require_mapping, type_name
+from sprayer_drake.core.yaml_io import read_yaml_file
 from sprayer_drake.study.ensemble import parse_published, read_members
 from sprayer_drake.study.sweep import deep_merge, set_path
 
@@ -191,6 +192,7 @@ class Factorial:
     def to_dict(self) -> dict:
         return {
             "id": self.prefix,
+            "defaults": default_levels({f.name: f.path for f in self.factors}),
             "terrains": self.terrains,
             "factors": [
                 {"name": f.name, "path": f.path, "levels": list(f.levels)}
@@ -468,4 +470,101 @@ def confirmation_runs(factorial: Factorial, metric_of):
                 out.append(
                     (run_id, factorial.mapping(terrain, c, False), terrain, c)
                 )
+    return out
+
+
+SIGNS_COLUMNS = (
+    "terrain",
+    "cell",
+    "tier",
+    "metric",
+    "baseline",
+    "variant",
+    "change_pct",
+    "status",
+)
+"""``signs.csv``'s columns (the factorial section writes it)."""
+SUMMARY_KEYS = ("file", "study")
+
+
+def parse_signs_summary(data: Any, folder: Path, fail) -> dict:
+    """A study's ``signs_summary``: a factorial's ``signs.csv`` measured by
+    another study (``study``) and shipped (``file``), both relative to the
+    study file, shown in this study's report without rerunning it. Plain
+    data for ``study.json``: its rows and the published values."""
+    require_mapping(
+        data, SUMMARY_KEYS, fail, "signs_summary", "a mapping {file, study}"
+    )
+    for key in SUMMARY_KEYS:
+        if not isinstance(data.get(key), str):
+            fail(
+                f"expected a file name, got {brief(data.get(key))}",
+                f"signs_summary.{key}",
+            )
+    path = (folder / data["file"]).resolve()
+    if not path.is_file():
+        fail(f"no such file: {path}", "signs_summary.file")
+    import pandas as pd
+
+    try:
+        table = pd.read_csv(path, dtype=str, keep_default_na=False)
+    except (OSError, ValueError) as exc:
+        fail(
+            f"{path.name} is not a readable CSV file ({exc})",
+            "signs_summary.file",
+        )
+    if tuple(table.columns) != SIGNS_COLUMNS:
+        fail(
+            f"{path.name}: expected the columns {', '.join(SIGNS_COLUMNS)}, "
+            f"got {', '.join(map(str, table.columns))}",
+            "signs_summary.file",
+        )
+    rows = []
+    for record in table.to_dict("records"):
+        row: dict[str, Any] = dict(record)
+        for column in ("baseline", "variant", "change_pct"):
+            row[column] = float(record[column]) if record[column] else None
+        rows.append(row)
+    study_path = (folder / data["study"]).resolve()
+    measured_by = (
+        read_yaml_file(study_path, str(study_path))
+        if study_path.is_file()
+        else None
+    )
+    factorial = (
+        measured_by.get("factorial") if isinstance(measured_by, dict) else None
+    )
+    if not isinstance(factorial, dict):
+        fail(
+            f"{data['study']} is not a factorial study (no factorial key)",
+            "signs_summary.study",
+        )
+    paths = {
+        str(name): spec.get("path")
+        for name, spec in (factorial.get("factors") or {}).items()
+        if isinstance(spec, dict)
+    }
+    return {
+        "file": data["file"],
+        "study": data["study"],
+        "rows": rows,
+        "paper": parse_published(factorial.get("paper") or {}, fail),
+        "defaults": default_levels(paths),
+    }
+
+
+def default_levels(paths: dict[str, str]) -> dict[str, Any]:
+    """Each factor's level at the scenario's defaults ({factor: value} from
+    {factor: dotted path}; a path with no default is left out)."""
+    from sprayer_drake.scenario.config import Scenario
+
+    out = {}
+    for name, path in paths.items():
+        node: Any = Scenario()
+        try:
+            for part in str(path).split("."):
+                node = getattr(node, part)
+        except AttributeError:
+            continue
+        out[name] = node
     return out

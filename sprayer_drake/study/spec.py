@@ -85,6 +85,7 @@ from sprayer_drake.study.factorial import (
     REFERENCE_SUFFIX,
     Factorial,
     parse_factorial,
+    parse_signs_summary,
 )
 from sprayer_drake.study.sweep import deep_merge, parse_sweep, point_mapping
 from sprayer_drake.study.validation import ValidationEntry, parse_validation
@@ -107,6 +108,7 @@ STUDY_KEYS = (
     "ensemble_summary",
     "factorial",
     "headline_readings",
+    "signs_summary",
 )
 RUN_KEYS = ("id", "scenario", "description")
 RUN_ID_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")
@@ -170,6 +172,9 @@ class Study:
     shipped ``ensemble.csv`` (:func:`.ensemble.parse_ensemble_summary`)."""
     factorial: Factorial | None = None
     """The factorial screen-then-confirm block (:mod:`.factorial`)."""
+    signs_summary: dict | None = None
+    """A factorial another study measured, shown in the report from its
+    shipped ``signs.csv`` (:func:`.factorial.parse_signs_summary`)."""
     headline_readings: dict[str, str] = field(default_factory=dict)
     """Table 3 metric -> the reading the report heads it with
     (:mod:`sprayer_drake.analysis.readings`; unnamed: the headline)."""
@@ -222,6 +227,7 @@ class Study:
                 else None
             ),
             "headline_readings": self.headline_readings,
+            "signs_summary": self.signs_summary,
             "comparisons": [
                 {"baseline": c.baseline, "variant": c.variant}
                 for c in self.comparisons
@@ -353,6 +359,9 @@ def study_from_dict(
             factorial, factorial.screened_runs(), defaults, runs, seen, source
         )
     headline = parse_headline_readings(data.get("headline_readings"), fail)
+    signs = None
+    if data.get("signs_summary") is not None:
+        signs = parse_signs_summary(data["signs_summary"], folder, fail)
     summary = None
     if data.get("ensemble_summary") is not None:
         summary = parse_ensemble_summary(
@@ -415,6 +424,7 @@ def study_from_dict(
         ensemble_summary=summary,
         factorial=factorial,
         headline_readings=headline,
+        signs_summary=signs,
     )
 
 

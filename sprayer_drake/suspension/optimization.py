@@ -12,10 +12,10 @@ baseline. Per corner:
   desired state (1614 mm, 0 m/s), which SAP treats implicitly, so the
   1e8 N/m spring on a 25 kg tire is stable at the baseline's 2 ms step;
 - the optimization tire is the regular tire at a reduced radius
-  (``leg_radius_m``, half its diameter by default), with its load-deflection times
-  ``leg_stiffness_factor`` (:mod:`.optimization_leg`); each corner's
-  follower frame is the bottom of its statically deflected tire, so the
-  corners stand at 1614 mm;
+  (``leg_radius_m``, half its diameter by default), with its
+  load-deflection times ``leg_stiffness_factor``
+  (:mod:`.optimization_leg`); each corner's follower frame is the bottom
+  of its statically deflected tire, so the corners stand at 1614 mm;
 - the sprung-mass static load the strut no longer carries, re-introduced
   as a ballast welded to the spindle at the wheel centre ("near the rim"),
   so the regular tire carries its baseline static load.

@@ -50,7 +50,11 @@ from sprayer_drake.study.report.header import write_definition, write_header
 from sprayer_drake.study.report.numbers import CLOSE_PCT
 from sprayer_drake.study.report.runs import write_runs
 from sprayer_drake.study.report.saved import load_saved
-from sprayer_drake.study.report.signs import factorial_run_ids, write_signs
+from sprayer_drake.study.report.signs import (
+    factorial_run_ids,
+    write_signs,
+    write_signs_summary,
+)
 from sprayer_drake.study.report.table3 import write_table3
 from sprayer_drake.study.report.tiers import write_tiers
 
@@ -76,6 +80,7 @@ def write_report(out_dir: str | Path) -> dict[str, Path]:
         write_table3(ctx)
         write_tiers(ctx)
     write_ensemble(ctx, member_runs)
+    write_signs_summary(ctx)
     write_signs(ctx, cell_runs)
     if plain:
         write_boom_contact(ctx)

@@ -19,20 +19,11 @@ import math
 from sprayer_drake.analysis.readings import HEADLINE, READINGS
 from sprayer_drake.core.files import atomic_write_bytes
 from sprayer_drake.results.store import SavedRun
+from sprayer_drake.study.factorial import SIGNS_COLUMNS
 from sprayer_drake.study.report.context import ReportContext
 from sprayer_drake.study.report.numbers import pct, rel_change, sign
 
 SIGNS_FILE = "signs.csv"
-SIGNS_COLUMNS = (
-    "terrain",
-    "cell",
-    "tier",
-    "metric",
-    "baseline",
-    "variant",
-    "change_pct",
-    "status",
-)
 LIFTOFF_METRICS = ("opt_tire_liftoff_fraction", "opt_tire_liftoff_longest_s")
 PAPER_METRIC = {q: rs[0].metric for q, rs in READINGS.items()}
 """The metric each quantity's published values are given under."""
@@ -300,3 +291,112 @@ def _signs_csv(grid: _Grid) -> bytes:
                 ]
             )
     return buffer.getvalue().encode()
+
+
+def _summary_changes(rows: list[dict]):
+    """{(terrain, cell): {metric: change}} of the reference rows, and the
+    cells' statuses."""
+    changes: dict[tuple[str, str], dict[str, float]] = {}
+    status: dict[tuple[str, str], str] = {}
+    for row in rows:
+        if row["tier"] != "reference":
+            continue
+        key = (row["terrain"], row["cell"])
+        status[key] = row["status"]
+        if row["change_pct"] is not None:
+            changes.setdefault(key, {})[row["metric"]] = row["change_pct"]
+    return changes, status
+
+
+def write_signs_summary(ctx: ReportContext) -> None:
+    """One paragraph from a shipped ``signs.csv`` (``signs_summary``): what
+    the paper's three signs need, on the reference."""
+    summary = ctx.study.get("signs_summary")
+    if not summary:
+        return
+    paper = _paper_changes(summary.get("paper") or {})
+    changes, status = _summary_changes(summary["rows"])
+    default = _cell_label(summary.get("defaults") or {})
+    headline = {q: rs[0].metric for q, rs in READINGS.items()}
+    doc = ctx.doc
+    doc.h(2, "What the paper's signs need")
+
+    def holds(values: dict, metrics: dict) -> bool:
+        return all(
+            q in paper and m in values and sign(values[m]) == sign(paper[q])
+            for q, m in metrics.items()
+        )
+
+    at_default = []
+    for (terrain, cell), values in changes.items():
+        if cell == default:
+            at_default.append(
+                f"{terrain}: "
+                + ", ".join(
+                    f"{q} {pct(values.get(m))}" for q, m in headline.items()
+                )
+            )
+    all_three = sorted(
+        f"{cell} on {terrain}"
+        for (terrain, cell), values in changes.items()
+        if holds(values, headline)
+    )
+    readings_three = []
+    for load in READINGS["max_tire_load"]:
+        for comfort in READINGS["comfort"]:
+            metrics = {
+                "max_tire_load": load.metric,
+                "comfort": comfort.metric,
+                "boom_height_std": headline["boom_height_std"],
+            }
+            cells = sorted(
+                f"{cell} on {terrain}"
+                for (terrain, cell), values in changes.items()
+                if holds(values, metrics)
+            )
+            if cells and metrics != headline:
+                readings_three.append(
+                    f"load read as {load.name}, comfort as {comfort.name}: "
+                    + "; ".join(cells)
+                )
+    failed = sorted(
+        f"{cell} on {terrain} ({s})"
+        for (terrain, cell), s in status.items()
+        if s != "ok"
+    )
+    cells = len(status)
+    text = (
+        f"From the study {summary['study']} (its {summary['file']}, "
+        f"shipped beside this study; {cells} cells confirmed on the "
+        "hydroelastic reference; rerun it with `sprayer-drake study "
+        "paper_2023_signs`). The paper's changes: "
+        + ", ".join(f"{q} {pct(c)}" for q, c in paper.items())
+        + f". At the defaults ({default}: the settings the paper's words "
+        "support, docs/optimization.md), in the headline readings: "
+        + ("; ".join(at_default) or "not confirmed")
+        + ". All three of the paper's signs in the headline readings: "
+        + ("; ".join(all_three) or "in no confirmed cell")
+        + "."
+    )
+    if readings_three:
+        text += (
+            " In another reading of the load or the comfort: "
+            + " | ".join(readings_three)
+            + "."
+        )
+    if failed:
+        text += " Not a result: " + "; ".join(failed) + "."
+    doc.p(text)
+    verdict = (
+        "The paper's three signs appear at the settings its text supports."
+        if any(default in c for c in all_three)
+        else "The paper's three signs do not appear at the settings its "
+        "text supports"
+        + (
+            "; they appear only under the settings or readings listed."
+            if all_three or readings_three
+            else ", nor in any confirmed cell."
+        )
+    )
+    doc.p(verdict)
+    ctx.discussion.append(verdict)

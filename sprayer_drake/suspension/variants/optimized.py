@@ -7,7 +7,9 @@ Its parameters: ``Scenario.optimization``
 (:class:`~sprayer_drake.suspension.optimization.OptimizationConfig`).
 
 What the measured convergence studies of the 0.4.0 configuration (the
-tire-like leg, the damped cylinder) say of its numbers
+half-diameter tire-like leg, the damped cylinder; any other leg or an
+undamped cylinder gets a note that it was not checked) say of its
+numbers
 (docs/optimization.md, "Numerics (0.4.0)"), turned into notes by
 :meth:`OptimizedSuspension.numerics_caveats`:
 
@@ -51,6 +53,9 @@ UNCONVERGED_AT_2MS = {
 }
 """What moves beyond 2 % at the default 2 ms step, per terrain."""
 WHERE = "docs/optimization.md, 'Numerics (0.4.0)'"
+MEASURED_LEG = (0.4655, 1.0, True)
+"""The leg and cylinder the convergence studies measured: radius [m],
+stiffness factor [-], cylinder damper."""
 
 
 def _ms(seconds: float) -> str:
@@ -70,6 +75,22 @@ class OptimizedSuspension(SuspensionVariant):
 
     @classmethod
     def numerics_caveats(cls, scenario) -> list[str]:
+        o = scenario.optimization
+        measured = MEASURED_LEG == (
+            o.leg_radius_m,
+            o.leg_stiffness_factor,
+            o.cylinder_damper,
+        )
+        if not measured:
+            return [
+                f"the optimized configuration's metrics were not checked "
+                f"for convergence with this leg and cylinder (leg "
+                f"{o.leg_radius_m:g} m at {o.leg_stiffness_factor:g}x the "
+                f"tire's stiffness, cylinder damper "
+                f"{'on' if o.cylinder_damper else 'off'}; checked: the "
+                f"0.4655 m leg at 1x with the damper on, {WHERE}); compare "
+                f"them with a run at plant.time_step: 0.0005"
+            ]
         step = scenario.plant.time_step
         terrain = scenario.terrain
         if scenario.aggressive_terrain != DESIGNED and (
