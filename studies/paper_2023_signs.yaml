@@ -7,7 +7,7 @@
 #   regular tire's, 1 (the default: "a copy of the regular tires", P:L32),
 #   3 and 10;
 # - cylinder damper: the free-floating cylinder without (the default:
-#   "free-float", P:L36) and with the strut's damper (0.4.0-0.5.x);
+#   "free-float", P:L36) and with the strut's damper (issue 31's);
 # - leg wheel: the half-diameter 0.4655 m (the default: "substantially
 #   reduced" with "no major implications", P:L32-33) and a small 0.2 m
 #   one ("the small, simplified optimization tire", P:L33);
@@ -79,7 +79,7 @@ factorial:
   confirm:
     quoted:
       - {k: 1, damper: false, r: 0.4655}   # the defaults
-      - {k: 1, damper: true, r: 0.4655}    # the 0.4.0-0.5.x leg
+      - {k: 1, damper: true, r: 0.4655}    # issue 31's damped leg
       - {k: 1, damper: false, r: 0.2}      # the small wheel, undamped
     terrains: [identified, designed, square]
     nearest_paper: true

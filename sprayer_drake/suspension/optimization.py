@@ -80,7 +80,7 @@ class OptimizationConfig:
     free-floating cylinder "to allow the suspension system to
     'free-float'" (P:L36), "free to move" (P:L34)
     (docs/optimization.md, "The three open choices"). ``true`` keeps the
-    strut's damper in the cylinder, as 0.4.0-0.5.x did."""
+    strut's damper in the cylinder, as issue 31 had it."""
     leg_radius_m: float = 0.4655
     """Free radius of the optimization tire [m], in [0.05, 0.931] (the
     regular tire's); its section stays the regular 0.38 m. Default the
