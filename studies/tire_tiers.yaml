@@ -3,7 +3,8 @@
 # baseline and optimized, each once on the hydroelastic tire (the reference,
 # the `*__hydroelastic` runs) and once with every tire on the radial-spring
 # ride tire (`*__radial_spring`: the regular tires and, in the optimized
-# configuration, the optimization tires too). The report pairs each fast run
+# configuration, the optimization tires too; the optimization leg also
+# damped and small, issue 42). The report pairs each fast run
 # with its reference (Comparisons: every headline metric side by side) and
 # validates the FR stroke, the chassis roll and the right outer boom height
 # against the reference run's (Sprague-Geers, Russell, Pearson).
@@ -79,6 +80,30 @@ runs:
     scenario: {suspension: optimized, terrain: aggressive, speed_m_s: 5.36,
                duration_s: 35, tire: {model: radial_spring}, optimization: {tire:
                {model: radial_spring}}}
+  # the optimization leg beside the default (undamped, half-diameter):
+  # issue 31's damped cylinder and the small 0.2 m wheel (damped: without
+  # the damper the reference rolls over on it, docs/optimization.md, "The
+  # three open choices"), on the identified field
+  - id: optimized_aggressive_identified_damped__hydroelastic
+    description: Table 2, test 4, on the identified field, the damped leg, hydroelastic tires
+    scenario: {suspension: optimized, terrain: aggressive_identified, speed_m_s:
+               5.36, duration_s: 35, tire: {model: hydroelastic}, optimization:
+               {cylinder_damper: true, tire: {model: hydroelastic}}}
+  - id: optimized_aggressive_identified_damped__radial_spring
+    description: Table 2, test 4, on the identified field, the damped leg, radial-spring tires
+    scenario: {suspension: optimized, terrain: aggressive_identified, speed_m_s:
+               5.36, duration_s: 35, tire: {model: radial_spring}, optimization:
+               {cylinder_damper: true, tire: {model: radial_spring}}}
+  - id: optimized_aggressive_identified_small_wheel__hydroelastic
+    description: Table 2, test 4, on the identified field, the small wheel leg, hydroelastic tires
+    scenario: {suspension: optimized, terrain: aggressive_identified, speed_m_s:
+               5.36, duration_s: 35, tire: {model: hydroelastic}, optimization:
+               {cylinder_damper: true, leg_radius_m: 0.2, tire: {model: hydroelastic}}}
+  - id: optimized_aggressive_identified_small_wheel__radial_spring
+    description: Table 2, test 4, on the identified field, the small wheel leg, radial-spring tires
+    scenario: {suspension: optimized, terrain: aggressive_identified, speed_m_s:
+               5.36, duration_s: 35, tire: {model: radial_spring}, optimization:
+               {cylinder_damper: true, leg_radius_m: 0.2, tire: {model: radial_spring}}}
 # each fast run against its reference run
 comparisons:
   - {baseline: baseline_single_ramp__hydroelastic, variant: baseline_single_ramp__radial_spring}
@@ -87,6 +112,8 @@ comparisons:
   - {baseline: optimized_aggressive_identified__hydroelastic, variant: optimized_aggressive_identified__radial_spring}
   - {baseline: baseline_aggressive__hydroelastic, variant: baseline_aggressive__radial_spring}
   - {baseline: optimized_aggressive__hydroelastic, variant: optimized_aggressive__radial_spring}
+  - {baseline: optimized_aggressive_identified_damped__hydroelastic, variant: optimized_aggressive_identified_damped__radial_spring}
+  - {baseline: optimized_aggressive_identified_small_wheel__hydroelastic, variant: optimized_aggressive_identified_small_wheel__radial_spring}
 validation:
   - {run: baseline_single_ramp__radial_spring, reference_run: baseline_single_ramp__hydroelastic,
      channels: [stroke_FR_mm, chassis_roll_deg, boom_height_R_outer_mm]}

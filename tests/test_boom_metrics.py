@@ -155,7 +155,8 @@ def test_boom_metrics_of_a_run():
     m = compute_metrics(boom_log(), start_s=5.0)
     known = metric_names()
     assert [n for n in m if not known(n)] == []
-    assert all(np.isfinite(v) for v in m.values())
+    # numbers are finite; the load peaks' tire and event are words
+    assert all(isinstance(v, str) and v or np.isfinite(v) for v in m.values())
     # target 1.0 m from the scenario: L_outer 100 mm above it, on the bound
     assert m["boom_height_rmsd_L_outer_mm"] == pytest.approx(100.0)
     assert m["boom_f10_L_outer_pct"] == 100.0

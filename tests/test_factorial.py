@@ -227,3 +227,62 @@ def test_a_factorial_screens_confirms_and_maps_the_signs(tmp_path):
     assert f"{row.change_pct:+.1f} % R" in report
     # the cells stay out of Table 3's per-comparison section
     assert "f_flat_k1_damper0__screen →" not in report
+
+
+SIGNS_CSV = """terrain,cell,tier,metric,baseline,variant,change_pct,status
+identified,"k 1, damper off",reference,max_tire_load_N,100,80,-20.0,ok
+identified,"k 1, damper off",reference,rms_accel_comfort_m_s2,1,0.9,-10.0,ok
+identified,"k 1, damper off",reference,boom_height_std_mm,100,80,-20.0,ok
+identified,"k 1, damper off",reference,max_tire_load_all_N,100,110,10.0,ok
+identified,"k 3, damper off",reference,max_tire_load_N,100,120,20.0,ok
+identified,"k 3, damper off",reference,rms_accel_comfort_m_s2,1,1.5,50.0,ok
+identified,"k 3, damper off",reference,boom_height_std_mm,100,90,-10.0,ok
+identified,"k 3, damper on",reference,max_tire_load_N,100,,,rolled over
+identified,"k 1, damper off",screen,max_tire_load_N,100,130,30.0,ok
+"""
+SUMMARY_STUDY = """
+name: shown
+defaults: {terrain: flat, duration_s: 0.4}
+runs:
+  - id: baseline_flat
+    scenario: {suspension: baseline}
+signs_summary: {file: signs.csv, study: fac.yaml}
+"""
+
+
+def test_a_shipped_signs_csv_says_what_the_papers_signs_need(tmp_path):
+    """From a factorial's signs.csv: the defaults' changes on the
+    reference, the cells where all three of the paper's signs hold (in
+    the headline readings and in others), and the runs that are no
+    result."""
+    from sprayer_drake.study.report.context import ReportContext
+    from sprayer_drake.study.report.signs import write_signs_summary
+
+    write(tmp_path, SIGNS_CSV, "signs.csv")
+    write(tmp_path, STUDY.replace("[1, 3]", "[1, 3]"), "fac.yaml")
+    study = load_study(write(tmp_path, SUMMARY_STUDY)).to_dict()
+    # the defaults: k 1, damper off (the scenario's)
+    assert study["signs_summary"]["defaults"] == {"k": 1.0, "damper": False}
+    ctx = ReportContext(tmp_path, study, [])
+    write_signs_summary(ctx)
+    text = ctx.doc.markdown()
+    assert "What the paper's signs need" in text
+    # the defaults on the reference, headline readings
+    assert "identified: max_tire_load -20.0 %" in text
+    # the paper here: +10 %, -50 %, -20 %. k 3 misses the comfort's sign
+    # (+50 %) and k 1 the load's (-20 %): none in the headline readings;
+    # k 1 holds all three with the load read over every tire (+10 %)
+    assert (
+        "All three of the paper's signs in the headline readings: in no "
+        "confirmed cell." in text
+    )
+    assert (
+        "load read as all_total, comfort as eq1: k 1, damper off on "
+        "identified" in text
+    )
+    assert "k 3, damper off on identified" not in text
+    assert "rerun it with `sprayer-drake study fac.yaml`" in text
+    assert "k 3, damper on on identified (rolled over)" in text
+    assert "do not appear at the settings its text supports" in text
+    # the screen's numbers are not the reference's
+    assert "+30.0 %" not in text

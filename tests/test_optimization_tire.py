@@ -117,3 +117,34 @@ def test_a_leg_that_is_no_tire_is_refused(radius, factor, field, words):
 )
 def test_the_studied_legs_are_accepted(radius, factor):
     assert check_leg(radius, factor) == ("", "")
+
+
+@pytest.mark.parametrize(
+    "fields, field",
+    [
+        ({"leg_stiffness_factor": 0.0}, "optimization.leg_stiffness_factor"),
+        ({"leg_stiffness_factor": -2.0}, "optimization.leg_stiffness_factor"),
+        ({"leg_radius_m": 0.95}, "optimization.leg_radius_m"),
+        ({"leg_radius_m": 0.049}, "optimization.leg_radius_m"),
+    ],
+)
+def test_a_scenario_with_no_tire_for_a_leg_is_one_line(
+    tmp_path, fields, field
+):
+    """Bad input exits 2 with one line naming the file and the field, and
+    writes nothing."""
+    import yaml
+    from cli_helpers import run_cli_here, write
+
+    path = write(
+        tmp_path,
+        yaml.safe_dump({"suspension": "optimized", "optimization": fields}),
+    )
+    out = tmp_path / "out"
+    result = run_cli_here(
+        "simulate", "--scenario", str(path), "--out", str(out)
+    )
+    assert result.returncode == 2, result.stderr
+    assert result.stderr.startswith(f"sprayer-drake: error: {path}: {field}:")
+    assert result.stderr.count("\n") == 1
+    assert not out.exists()

@@ -7,7 +7,7 @@ import platform
 
 from sprayer_drake.core.document import fmt
 from sprayer_drake.results.provenance import versions
-from sprayer_drake.results.store import REPLAY_FILE
+from sprayer_drake.results.store import REPLAY_FILE, SavedRun
 from sprayer_drake.study.report.context import ReportContext
 from sprayer_drake.study.report.sweep import HEADLINE
 
@@ -35,7 +35,7 @@ def write_runs(ctx: ReportContext) -> None:
         metric_names = sorted({m for r in done for m in r.metrics})
         doc.table(
             ["metric"] + [r.id for r in done],
-            [[m] + [fmt(r.metric(m)) for r in done] for m in metric_names],
+            [[m] + [_shown(r, m) for r in done] for m in metric_names],
         )
     else:
         doc.p("No run finished.")
@@ -152,3 +152,10 @@ def write_runs(ctx: ReportContext) -> None:
             "Too short to reach metrics_start_s, measured over "
             "their last second only: " + ", ".join(short) + "."
         )
+
+
+def _shown(run: SavedRun, name: str) -> str:
+    """A metric's value as the table shows it: a number formatted, a word
+    (a peak's tire or event) as it is."""
+    value = (run.metrics or {}).get(name)
+    return value if isinstance(value, str) else fmt(run.metric(name))

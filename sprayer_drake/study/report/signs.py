@@ -369,7 +369,7 @@ def write_signs_summary(ctx: ReportContext) -> None:
         f"From the study {summary['study']} (its {summary['file']}, "
         f"shipped beside this study; {cells} cells confirmed on the "
         "hydroelastic reference; rerun it with `sprayer-drake study "
-        "paper_2023_signs`). The paper's changes: "
+        f"{summary['study']}`). The paper's changes: "
         + ", ".join(f"{q} {pct(c)}" for q, c in paper.items())
         + f". At the defaults ({default}: the settings the paper's words "
         "support, docs/optimization.md), in the headline readings: "
