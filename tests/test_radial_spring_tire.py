@@ -226,3 +226,34 @@ def test_the_compiled_law_reads_the_ground_the_terrain_reports():
     assert np.all(np.abs(got - expected) <= 1e-12 * (1 + np.abs(expected)))
     # outside the grid along x: the edge's height, no slope along x
     assert got[-1, 1] == 0.0 and got[-1, 2] == 0.0
+
+
+def test_step_damping_adds_the_step_to_the_relaxation_time():
+    """A wheel compressing at 0.1 m/s: the damping force is the local
+    stiffness times the relaxation time, and with ``step_damping`` times
+    the relaxation time plus the step (the implicit step's damping)."""
+    from dataclasses import replace
+
+    flat = ground(lambda X, Y: 0.0 * X)
+    base = RadialSpringTireConfig()
+    still = at(tires(base)(flat), R - 0.05)[2]
+    falling = at(tires(base)(flat), R - 0.05, v=(0.0, 0.0, -0.1))[2]
+
+    geometry = TireGeometry(
+        body=_Body(),
+        p_BC=np.zeros(3),
+        axle_B=np.array([0.0, 1.0, 0.0]),
+        radius_m=R,
+        width_m=WIDTH,
+    )
+    damping = 0.5 / 0.002 * np.array([[181.4 / R**2, 4000.0]])
+    with_step = RadialSpringTires(
+        [geometry], replace(base, step_damping=True), flat, damping, 0.002
+    )
+    falling_stepped = at(with_step, R - 0.05, v=(0.0, 0.0, -0.1))[2]
+    # (F - F_static) is proportional to the relaxation time
+    ratio = (falling_stepped - still) / (falling - still)
+    assert ratio == pytest.approx((0.005 + 0.002) / 0.005, rel=1e-6)
+    # off, the step changes nothing
+    without = RadialSpringTires([geometry], base, flat, damping, 0.002)
+    assert at(without, R - 0.05, v=(0.0, 0.0, -0.1))[2] == falling

@@ -105,6 +105,14 @@ class RadialSpringTireConfig(TireConfig):
     relaxation_time_s: float = 0.005
     """Damping of each spring: this times its local stiffness [s] (the
     hydroelastic tire's SAP relaxation time)."""
+    step_damping: bool = False
+    """Add the plant's step to the relaxation time: the damping the
+    reference's implicit contact step adds to every contact mode (about
+    omega dt / 2, backward Euler), which a force computed explicitly from
+    the step's start lacks (symplectic Euler adds none). Off by default,
+    as the tier was validated; on, it halves the tier's excess comfort
+    on undamped optimization legs (docs/performance.md, "The fast tier on
+    undamped legs")."""
     friction: float = 0.8
     """Tire-terrain friction coefficient [-] (the SDF's)."""
     slip_damping_factor: float = 1.0
@@ -278,10 +286,12 @@ class RadialSpringTires(LeafSystem):
         config: RadialSpringTireConfig,
         terrain,
         slip_damping_N_s_m: np.ndarray,
+        step_s: float = 0.0,
     ):
         """``slip_damping_N_s_m`` (n, 2): each tire's slip damping along
         and across its rolling direction [N s/m]
-        (:func:`stable_slip_damping`)."""
+        (:func:`stable_slip_damping`); ``step_s``: the plant's step [s],
+        added to the relaxation time with ``config.step_damping``."""
         super().__init__()
         c = config
         self._bodies = [int(t.body.index()) for t in tires]
@@ -341,7 +351,11 @@ class RadialSpringTires(LeafSystem):
                 # each track carries its share of the load
                 [k / c.tracks for k, _ in fits],
                 [n for _, n in fits],
-                (c.relaxation_time_s, c.friction, c.rolling_resistance),
+                (
+                    c.relaxation_time_s + (step_s if c.step_damping else 0.0),
+                    c.friction,
+                    c.rolling_resistance,
+                ),
                 self._slip_damping,
                 scale_table.ravel(),
                 SCALE_GRID,
@@ -565,7 +579,9 @@ class RadialSpringTire(TireTemplate):
         )
         tires = builder.AddNamedSystem(
             name,
-            RadialSpringTires(self._tires, self.config, terrain, damping),
+            RadialSpringTires(
+                self._tires, self.config, terrain, damping, step
+            ),
         )
         builder.Connect(
             plant.get_body_poses_output_port(),
