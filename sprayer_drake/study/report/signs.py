@@ -24,6 +24,8 @@ from sprayer_drake.study.report.context import ReportContext
 from sprayer_drake.study.report.numbers import pct, rel_change, sign
 
 SIGNS_FILE = "signs.csv"
+TERRAIN_BASELINE = "baseline"
+"""The label of a terrain's baseline run among the cells' labels."""
 LIFTOFF_METRICS = ("opt_tire_liftoff_fraction", "opt_tire_liftoff_longest_s")
 PAPER_METRIC = {q: rs[0].metric for q, rs in READINGS.items()}
 """The metric each quantity's published values are given under."""
@@ -36,7 +38,7 @@ def factorial_run_ids(study: dict) -> set[str]:
 
 def _cell_label(cell: dict) -> str:
     if not cell:
-        return "baseline"
+        return TERRAIN_BASELINE
     return ", ".join(f"{k} {_level(v)}" for k, v in cell.items())
 
 
@@ -75,7 +77,7 @@ class _Grid:
 
     def pair(self, terrain: str, cell: str, tier: str):
         return (
-            self.runs.get((terrain, "baseline", tier)),
+            self.runs.get((terrain, TERRAIN_BASELINE, tier)),
             self.runs.get((terrain, cell, tier)),
         )
 
@@ -270,7 +272,7 @@ def _signs_csv(grid: _Grid) -> bytes:
     metrics = [r.metric for rs in READINGS.values() for r in rs]
     metrics += list(LIFTOFF_METRICS)
     for (terrain, cell, tier), run in sorted(grid.runs.items()):
-        if cell == "baseline":
+        if cell == TERRAIN_BASELINE:
             continue
         b, _ = grid.pair(terrain, cell, tier)
         for metric in metrics:
