@@ -272,8 +272,8 @@ def _signs_csv(grid: _Grid) -> bytes:
     metrics = [r.metric for rs in READINGS.values() for r in rs]
     metrics += list(LIFTOFF_METRICS)
     for (terrain, cell, tier), run in sorted(grid.runs.items()):
-        if cell == TERRAIN_BASELINE:
-            continue
+        if cell not in grid.cell_levels:
+            continue  # a terrain's baseline: the cells' reference
         b, _ = grid.pair(terrain, cell, tier)
         for metric in metrics:
             base = b.metric(metric) if b is not None else None
