@@ -193,6 +193,37 @@ def parse_published(paper: Any, fail) -> dict[str, dict[str, float]]:
 SUMMARY_KEYS = ("file", "study")
 
 
+def read_shipped(
+    data: Any, where: str, kind: str, folder: Path, fail
+) -> tuple[Path, dict]:
+    """A ``{file, study}`` mapping at ``where`` (a summary another study
+    measured, both names relative to ``folder``): the file's path and the
+    measuring study's ``kind`` block (``ensemble``, ``factorial``), each
+    checked (``fail`` naming the field)."""
+    require_mapping(data, SUMMARY_KEYS, fail, where, "a mapping {file, study}")
+    for key in SUMMARY_KEYS:
+        if not isinstance(data.get(key), str):
+            fail(
+                f"expected a file name, got {brief(data.get(key))}",
+                f"{where}.{key}",
+            )
+    csv_path = (folder / data["file"]).resolve()
+    if not csv_path.is_file():
+        fail(f"no such file: {csv_path}", f"{where}.file")
+    study_path = (folder / data["study"]).resolve()
+    if not study_path.is_file():
+        fail(f"no such file: {study_path}", f"{where}.study")
+    measured_by = read_yaml_file(study_path, str(study_path))
+    block = measured_by.get(kind) if isinstance(measured_by, dict) else None
+    if not isinstance(block, dict):
+        fail(
+            f"{study_path.name} is not {'an' if kind[0] in 'aeiou' else 'a'} "
+            f"{kind} study (no {kind} key)",
+            f"{where}.study",
+        )
+    return csv_path, block
+
+
 def parse_ensemble_summary(data: Any, folder: Path, fail) -> dict:
     """A study's ``ensemble_summary``: an ensemble measured by another
     study and shipped as its ``ensemble.csv`` (``file``), shown in this
@@ -201,28 +232,10 @@ def parse_ensemble_summary(data: Any, folder: Path, fail) -> dict:
     values. Both relative to the study file. Returns plain data for
     ``study.json``: the rows, the members in order (best first) and the
     published values."""
-    require_mapping(
-        data, SUMMARY_KEYS, fail, "ensemble_summary", "a mapping {file, study}"
+    csv_path, ensemble = read_shipped(
+        data, "ensemble_summary", "ensemble", folder, fail
     )
-    for key in SUMMARY_KEYS:
-        if not isinstance(data.get(key), str):
-            fail(
-                f"expected a file name, got {brief(data.get(key))}",
-                f"ensemble_summary.{key}",
-            )
-    rows = read_summary_rows((folder / data["file"]).resolve(), fail)
-    study_path = (folder / data["study"]).resolve()
-    if not study_path.is_file():
-        fail(f"no such file: {study_path}", "ensemble_summary.study")
-    measured_by = read_yaml_file(study_path, str(study_path))
-    ensemble = (
-        measured_by.get("ensemble") if isinstance(measured_by, dict) else None
-    )
-    if not isinstance(ensemble, dict):
-        fail(
-            f"{study_path.name} is not an ensemble study (no ensemble key)",
-            "ensemble_summary.study",
-        )
+    rows = read_summary_rows(csv_path, fail)
     members = list(dict.fromkeys(r["member"] for r in rows))
     return {
         "file": data["file"],

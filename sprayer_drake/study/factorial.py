@@ -57,8 +57,11 @@ from pathlib import Path
 from typing import Any
 
 from sprayer_drake.core.errors import brief, require_mapping, type_name
-from sprayer_drake.core.yaml_io import read_yaml_file
-from sprayer_drake.study.ensemble import parse_published, read_members
+from sprayer_drake.study.ensemble import (
+    parse_published,
+    read_members,
+    read_shipped,
+)
 from sprayer_drake.study.sweep import deep_merge, set_path
 
 FACTORIAL_KEYS = (
@@ -484,7 +487,6 @@ SIGNS_COLUMNS = (
     "status",
 )
 """``signs.csv``'s columns (the factorial section writes it)."""
-SUMMARY_KEYS = ("file", "study")
 
 
 def parse_signs_summary(data: Any, folder: Path, fail) -> dict:
@@ -492,18 +494,9 @@ def parse_signs_summary(data: Any, folder: Path, fail) -> dict:
     another study (``study``) and shipped (``file``), both relative to the
     study file, shown in this study's report without rerunning it. Plain
     data for ``study.json``: its rows and the published values."""
-    require_mapping(
-        data, SUMMARY_KEYS, fail, "signs_summary", "a mapping {file, study}"
+    path, factorial = read_shipped(
+        data, "signs_summary", "factorial", folder, fail
     )
-    for key in SUMMARY_KEYS:
-        if not isinstance(data.get(key), str):
-            fail(
-                f"expected a file name, got {brief(data.get(key))}",
-                f"signs_summary.{key}",
-            )
-    path = (folder / data["file"]).resolve()
-    if not path.is_file():
-        fail(f"no such file: {path}", "signs_summary.file")
     import pandas as pd
 
     try:
@@ -525,20 +518,6 @@ def parse_signs_summary(data: Any, folder: Path, fail) -> dict:
         for column in ("baseline", "variant", "change_pct"):
             row[column] = float(record[column]) if record[column] else None
         rows.append(row)
-    study_path = (folder / data["study"]).resolve()
-    measured_by = (
-        read_yaml_file(study_path, str(study_path))
-        if study_path.is_file()
-        else None
-    )
-    factorial = (
-        measured_by.get("factorial") if isinstance(measured_by, dict) else None
-    )
-    if not isinstance(factorial, dict):
-        fail(
-            f"{data['study']} is not a factorial study (no factorial key)",
-            "signs_summary.study",
-        )
     paths = {
         str(name): spec.get("path")
         for name, spec in (factorial.get("factors") or {}).items()
