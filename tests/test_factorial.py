@@ -153,6 +153,10 @@ def test_levels_name_runs_safely(value, label):
             "member",
         ),
         (("levels: [1, 3]", "levels: [1, 3, -1]"), "leg_stiffness_factor"),
+        (
+            ("{max_tire_load_N: 40000,", "{max_tire_load_N: lots,"),
+            "factorial.paper.baseline.max_tire_load_N",
+        ),
     ],
 )
 def test_a_bad_factorial_is_one_line_naming_the_field(tmp_path, change, words):

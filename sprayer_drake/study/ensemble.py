@@ -163,20 +163,20 @@ def parse_ensemble(
     )
 
 
-def parse_published(paper: Any, fail) -> dict[str, dict[str, float]]:
+def parse_published(
+    paper: Any, fail, where: str = "ensemble.paper"
+) -> dict[str, dict[str, float]]:
     """An ensemble's ``paper`` mapping: {baseline, variant} -> {metric:
     number}."""
-    require_mapping(
-        paper, PAPER_KEYS, fail, "ensemble.paper", "{baseline, variant}"
-    )
+    require_mapping(paper, PAPER_KEYS, fail, where, "{baseline, variant}")
     published: dict[str, dict[str, float]] = {}
     for side, values in paper.items():
-        where = f"ensemble.paper.{side}"
+        at = f"{where}.{side}"
         if not isinstance(values, dict):
             fail(
                 f"expected a mapping of metric name -> number, got "
                 f"{type_name(values)}",
-                where,
+                at,
             )
         published[side] = {}
         for metric, value in values.items():
@@ -184,7 +184,7 @@ def parse_published(paper: Any, fail) -> dict[str, dict[str, float]]:
             if number is None or not math.isfinite(number):
                 fail(
                     f"expected a finite number, got {brief(value)}",
-                    f"{where}.{metric}",
+                    f"{at}.{metric}",
                 )
             published[side][str(metric)] = number
     return published

@@ -259,9 +259,28 @@ def parse_factorial(data: Any, folder: Path, fail, id_pattern) -> Factorial:
             f"expected a short folder-safe name, got {brief(prefix)}",
             "factorial.id",
         )
-    baseline = _mapping(data.get("baseline"), "factorial.baseline", fail)
-    variant = _mapping(data.get("variant"), "factorial.variant", fail)
-    screen = _mapping(data.get("screen") or {}, "factorial.screen", fail)
+    terrains = _parse_terrains(data, folder, fail, id_pattern)
+    factors = _parse_factors(data.get("factors"), fail)
+    paper = parse_published(data.get("paper") or {}, fail, "factorial.paper")
+    factorial = Factorial(
+        prefix=prefix,
+        baseline=dict(
+            _mapping(data.get("baseline"), "factorial.baseline", fail)
+        ),
+        variant=dict(_mapping(data.get("variant"), "factorial.variant", fail)),
+        terrains=terrains,
+        factors=factors,
+        screen=dict(
+            _mapping(data.get("screen") or {}, "factorial.screen", fail)
+        ),
+        paper=paper,
+    )
+    _parse_confirm(factorial, data.get("confirm") or {}, fail)
+    return factorial
+
+
+def _parse_terrains(data: dict, folder: Path, fail, id_pattern):
+    """The terrains, each one's ``member`` replaced by its values."""
     members = {}
     if data.get("members") is not None:
         name = data["members"]
@@ -294,10 +313,12 @@ def parse_factorial(data: Any, folder: Path, fail, id_pattern) -> Factorial:
             for path, value in members[member].items():
                 set_path(fields, path, value)
         terrains[name] = fields
+    return terrains
+
+
+def _parse_factors(data: Any, fail) -> list[Factor]:
     factors = []
-    for name, spec in _mapping(
-        data.get("factors"), "factorial.factors", fail
-    ).items():
+    for name, spec in _mapping(data, "factorial.factors", fail).items():
         where = f"factorial.factors.{name}"
         spec = _mapping(spec, where, fail)
         require_mapping(
@@ -311,15 +332,18 @@ def parse_factorial(data: Any, folder: Path, fail, id_pattern) -> Factorial:
         factors.append(Factor(str(name), path, tuple(levels)))
     if not factors:
         fail("expected at least one factor", "factorial.factors")
-    confirm = _mapping(data.get("confirm") or {}, "factorial.confirm", fail)
+    return factors
+
+
+def _parse_confirm(factorial: Factorial, confirm: Any, fail) -> None:
+    """The ``confirm`` mapping, into ``factorial``'s fields."""
+    where = "factorial.confirm"
+    confirm = _mapping(confirm, where, fail)
     require_mapping(
-        confirm,
-        CONFIRM_KEYS,
-        fail,
-        "factorial.confirm",
-        ", ".join(CONFIRM_KEYS),
+        confirm, CONFIRM_KEYS, fail, where, ", ".join(CONFIRM_KEYS)
     )
-    quoted_terrains = confirm.get("terrains", list(terrains))
+    terrains = list(factorial.terrains)
+    quoted_terrains = confirm.get("terrains", terrains)
     if not isinstance(quoted_terrains, list) or any(
         t not in terrains for t in quoted_terrains
     ):
@@ -327,7 +351,7 @@ def parse_factorial(data: Any, folder: Path, fail, id_pattern) -> Factorial:
             "expected a list of the factorial's terrains ("
             + ", ".join(terrains)
             + f"), got {brief(quoted_terrains)}",
-            "factorial.confirm.terrains",
+            f"{where}.terrains",
         )
     near = confirm.get("near_zero_points", 0.0)
     if (
@@ -337,15 +361,15 @@ def parse_factorial(data: Any, folder: Path, fail, id_pattern) -> Factorial:
     ):
         fail(
             f"expected a number of points >= 0, got {brief(near)}",
-            "factorial.confirm.near_zero_points",
+            f"{where}.near_zero_points",
         )
     nearest = confirm.get("nearest_paper", False)
     if not isinstance(nearest, bool):
         fail(
             f"expected true or false, got {brief(nearest)}",
-            "factorial.confirm.nearest_paper",
+            f"{where}.nearest_paper",
         )
-    paper = parse_published(data.get("paper") or {}, fail)
+    paper = factorial.paper
     if nearest and not all(
         m in paper.get(side, {})
         for m in CHANGE_METRICS
@@ -356,29 +380,15 @@ def parse_factorial(data: Any, folder: Path, fail, id_pattern) -> Factorial:
             + ", ".join(CHANGE_METRICS),
             "factorial.paper",
         )
-    return Factorial(
-        prefix=prefix,
-        baseline=dict(baseline),
-        variant=dict(variant),
-        terrains=terrains,
-        factors=factors,
-        screen=dict(screen),
-        quoted=_partial_cells(
-            confirm.get("quoted", []),
-            factors,
-            "factorial.confirm.quoted",
-            fail,
-        ),
-        quoted_terrains=list(quoted_terrains),
-        nearest_paper=nearest,
-        near_zero_points=float(near),
-        always=_partial_cells(
-            confirm.get("always", []),
-            factors,
-            "factorial.confirm.always",
-            fail,
-        ),
-        paper=paper,
+    factors = factorial.factors
+    factorial.quoted = _partial_cells(
+        confirm.get("quoted", []), factors, f"{where}.quoted", fail
+    )
+    factorial.quoted_terrains = list(quoted_terrains)
+    factorial.nearest_paper = nearest
+    factorial.near_zero_points = float(near)
+    factorial.always = _partial_cells(
+        confirm.get("always", []), factors, f"{where}.always", fail
     )
 
 
@@ -527,7 +537,9 @@ def parse_signs_summary(data: Any, folder: Path, fail) -> dict:
         "file": data["file"],
         "study": data["study"],
         "rows": rows,
-        "paper": parse_published(factorial.get("paper") or {}, fail),
+        "paper": parse_published(
+            factorial.get("paper") or {}, fail, "factorial.paper"
+        ),
         "defaults": default_levels(paths),
     }
 
