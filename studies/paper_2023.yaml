@@ -25,11 +25,19 @@ defaults:
   # about 50 mm"); the optimized configuration has no air spring force
   air_spring: {gas_volume_nominal_m3: 0.01087068001104627}
 # The prediction's spread over the terrains the identification leaves open:
-# studies/paper_2023_ensemble.yaml's 20 members (40 runs, about an hour on
-# two cores), shown in the report from its measured ensemble.csv, not rerun
+# studies/paper_2023_ensemble.yaml's 20 members (40 runs, 85 min on two
+# cores beside another study), shown in the report from its measured
+# ensemble.csv, not rerun
 ensemble_summary:
   file: paper_2023_ensemble.csv
   study: paper_2023_ensemble.yaml
+# What the paper's signs rest on: studies/paper_2023_signs.yaml's factorial
+# (the leg's stiffness, wheel and the cylinder's damper over six fields,
+# screened on the fast tier, the quoted cells confirmed on the reference),
+# shown from its measured signs.csv, not rerun
+signs_summary:
+  file: paper_2023_signs.csv
+  study: paper_2023_signs.yaml
 runs:
   - id: baseline_single_ramp
     description: Table 2, test 1

@@ -36,26 +36,37 @@ from sprayer_drake.suspension.optimization import add_optimization_subsystem
 from sprayer_drake.suspension.variants.base import SuspensionVariant, register
 from sprayer_drake.terrain.aggressive import DESIGNED
 
+DAMPED_LEG = (0.4655, 1.0, True)
+UNDAMPED_LEG = (0.4655, 1.0, False)
+"""The legs and cylinders the convergence studies measured: (radius [m],
+stiffness factor [-], cylinder damper): issue 31's damped cylinder and
+the default, undamped."""
 CONVERGED_STEP_S = {
-    "single_ramp": 0.001,
-    "aggressive_identified": 0.002,
+    DAMPED_LEG: {"single_ramp": 0.001, "aggressive_identified": 0.002},
+    UNDAMPED_LEG: {"single_ramp": 0.0005},
 }
-"""Per terrain, the largest step at which every headline metric (max tire
-load, comfort RMS, boom height SD, stroke coverage) was measured within
-2 % of a 0.5 ms run [s]."""
+"""Per leg and terrain, the largest step at which every headline metric
+(max tire load, comfort RMS, boom height SD, stroke coverage) was
+measured within 2 % of a 0.5 ms run [s]."""
 BOOMS_CLEAR = ("single_ramp",)
 """Terrains on which the optimized booms never come near the ground, so
 that boom ground contact cannot change the convergence measured without
 it."""
-UNCONVERGED_AT_2MS = {
-    "single_ramp": "the comfort RMS is 2.7 % low and the boom height SD "
-    "2.1 % at 2 ms against a 0.5 ms reference",
+UNCONVERGED = {
+    DAMPED_LEG: {
+        "single_ramp": "the comfort RMS is 2.7 % low and the boom height SD "
+        "2.1 % at 2 ms against a 0.5 ms reference (the step's numerical "
+        "damping of the chassis rocking on its tire-like legs)",
+    },
+    UNDAMPED_LEG: {
+        "single_ramp": "the max tire load is 2.2 % low at 1 ms against a "
+        "0.5 ms reference (the wheel and its ballast ringing on the tire "
+        "with nothing but the tire to damp them, and the step's numerical "
+        "damping); every other headline metric within 1.7 %",
+    },
 }
-"""What moves beyond 2 % at the default 2 ms step, per terrain."""
+"""What moves beyond 2 % at a coarser step, per leg and terrain."""
 WHERE = "docs/optimization.md, 'Numerics (0.4.0)'"
-MEASURED_LEG = (0.4655, 1.0, True)
-"""The leg and cylinder the convergence studies measured: radius [m],
-stiffness factor [-], cylinder damper."""
 
 
 def _ms(seconds: float) -> str:
@@ -76,21 +87,8 @@ class OptimizedSuspension(SuspensionVariant):
     @classmethod
     def numerics_caveats(cls, scenario) -> list[str]:
         o = scenario.optimization
-        measured = MEASURED_LEG == (
-            o.leg_radius_m,
-            o.leg_stiffness_factor,
-            o.cylinder_damper,
-        )
-        if not measured:
-            return [
-                f"the optimized configuration's metrics were not checked "
-                f"for convergence with this leg and cylinder (leg "
-                f"{o.leg_radius_m:g} m at {o.leg_stiffness_factor:g}x the "
-                f"tire's stiffness, cylinder damper "
-                f"{'on' if o.cylinder_damper else 'off'}; checked: the "
-                f"0.4655 m leg at 1x with the damper on, {WHERE}); compare "
-                f"them with a run at plant.time_step: 0.0005"
-            ]
+        leg = (o.leg_radius_m, o.leg_stiffness_factor, o.cylinder_damper)
+        steps = CONVERGED_STEP_S.get(leg, {})
         step = scenario.plant.time_step
         terrain = scenario.terrain
         if scenario.aggressive_terrain != DESIGNED and (
@@ -98,7 +96,7 @@ class OptimizedSuspension(SuspensionVariant):
         ):
             terrain = "aggressive (with its own aggressive_terrain)"
         which = "the optimized configuration's"
-        converged = CONVERGED_STEP_S.get(terrain)
+        converged = steps.get(terrain)
         if (
             converged is not None
             and scenario.boom_ground_contact
@@ -107,24 +105,25 @@ class OptimizedSuspension(SuspensionVariant):
             terrain = f"{terrain} (with boom ground contact)"
             converged = None
         if converged is None or step > 0.002 * (1 + 1e-9):
+            checked = "; ".join(
+                f"the {r:g} m leg at {k:g}x, damper {'on' if d else 'off'}: "
+                + ", ".join(f"{t} up to {_ms(dt)}" for t, dt in by.items())
+                for (r, k, d), by in CONVERGED_STEP_S.items()
+            )
             return [
                 f"{which} metrics were not checked for convergence on "
-                f"terrain '{terrain}' at a {_ms(step)} step with the "
-                f"tire-like optimization leg of 0.4.0 (checked: "
-                + ", ".join(
-                    f"{t} up to {_ms(dt)}"
-                    for t, dt in CONVERGED_STEP_S.items()
-                )
-                + f"); compare them with a run at plant.time_step: "
+                f"terrain '{terrain}' at a {_ms(step)} step with this leg "
+                f"({o.leg_radius_m:g} m at {o.leg_stiffness_factor:g}x the "
+                f"tire's stiffness, cylinder damper "
+                f"{'on' if o.cylinder_damper else 'off'}; checked: "
+                f"{checked}); compare them with a run at plant.time_step: "
                 f"0.0005 ({WHERE})"
             ]
         if step > converged * (1 + 1e-9):
             return [
                 f"{which} metrics on terrain '{terrain}' are not converged "
-                f"at a {_ms(step)} step: {UNCONVERGED_AT_2MS[terrain]} "
-                f"(the step's numerical damping of the chassis rocking on "
-                f"its tire-like legs); use plant.time_step: {converged:g} "
-                f"({WHERE})"
+                f"at a {_ms(step)} step: {UNCONVERGED[leg][terrain]}; use "
+                f"plant.time_step: {converged:g} ({WHERE})"
             ]
         return []
 
