@@ -209,7 +209,7 @@ def test_a_factorial_screens_confirms_and_maps_the_signs(tmp_path):
     table = pd.read_csv(out / "signs.csv")
     row = table[
         (table.terrain == "flat")
-        & (table.cell == "k 1, damper off")
+        & (table.cell == "damper off, k 1")
         & (table.tier == "reference")
         & (table.metric == "max_tire_load_N")
     ].iloc[0]
@@ -234,15 +234,15 @@ def test_a_factorial_screens_confirms_and_maps_the_signs(tmp_path):
 
 
 SIGNS_CSV = """terrain,cell,tier,metric,baseline,variant,change_pct,status
-identified,"k 1, damper off",reference,max_tire_load_N,100,80,-20.0,ok
-identified,"k 1, damper off",reference,rms_accel_comfort_m_s2,1,0.9,-10.0,ok
-identified,"k 1, damper off",reference,boom_height_std_mm,100,80,-20.0,ok
-identified,"k 1, damper off",reference,max_tire_load_all_N,100,110,10.0,ok
-identified,"k 3, damper off",reference,max_tire_load_N,100,120,20.0,ok
-identified,"k 3, damper off",reference,rms_accel_comfort_m_s2,1,1.5,50.0,ok
-identified,"k 3, damper off",reference,boom_height_std_mm,100,90,-10.0,ok
-identified,"k 3, damper on",reference,max_tire_load_N,100,,,rolled over
-identified,"k 1, damper off",screen,max_tire_load_N,100,130,30.0,ok
+identified,"damper off, k 1",reference,max_tire_load_N,100,80,-20.0,ok
+identified,"damper off, k 1",reference,rms_accel_comfort_m_s2,1,0.9,-10.0,ok
+identified,"damper off, k 1",reference,boom_height_std_mm,100,80,-20.0,ok
+identified,"damper off, k 1",reference,max_tire_load_all_N,100,110,10.0,ok
+identified,"damper off, k 3",reference,max_tire_load_N,100,120,20.0,ok
+identified,"damper off, k 3",reference,rms_accel_comfort_m_s2,1,1.5,50.0,ok
+identified,"damper off, k 3",reference,boom_height_std_mm,100,90,-10.0,ok
+identified,"damper on, k 3",reference,max_tire_load_N,100,,,rolled over
+identified,"damper off, k 1",screen,max_tire_load_N,100,130,30.0,ok
 """
 SUMMARY_STUDY = """
 name: shown
@@ -274,19 +274,21 @@ def test_a_shipped_signs_csv_says_what_the_papers_signs_need(tmp_path):
     # the defaults on the reference, headline readings
     assert "identified: max_tire_load -20.0 %" in text
     # the paper here: +10 %, -50 %, -20 %. k 3 misses the comfort's sign
-    # (+50 %) and k 1 the load's (-20 %): none in the headline readings;
-    # k 1 holds all three with the load read over every tire (+10 %)
+    # (+50 %) and k 1 the load's over the regular tires (-20 %); k 1 holds
+    # all three with the load read over every tire (+10 %)
     assert (
-        "All three of the paper's signs in the headline readings: in no "
-        "confirmed cell." in text
+        "All three of the paper's signs, on the reference: damper off, k 1 "
+        "(the defaults) on identified, with the load read as all_total and "
+        "the comfort as eq1." in text
     )
+    assert "damper off, k 3 on identified" not in text
+    assert "`sprayer-drake study fac` reruns it" in text
+    assert "damper on, k 3 on identified (rolled over)" in text
     assert (
-        "load read as all_total, comfort as eq1: k 1, damper off on "
-        "identified" in text
+        "At the settings the paper's text supports, the paper's three "
+        "signs appear only in readings other than the headline, on "
+        "identified; in the headline readings they appear in no confirmed "
+        "cell." in text
     )
-    assert "k 3, damper off on identified" not in text
-    assert "rerun it with `sprayer-drake study fac.yaml`" in text
-    assert "k 3, damper on on identified (rolled over)" in text
-    assert "do not appear at the settings its text supports" in text
     # the screen's numbers are not the reference's
     assert "+30.0 %" not in text

@@ -15,6 +15,7 @@ from __future__ import annotations
 import csv
 import io
 import math
+from pathlib import Path
 
 from sprayer_drake.analysis.readings import HEADLINE, READINGS
 from sprayer_drake.core.files import atomic_write_bytes
@@ -39,7 +40,8 @@ def factorial_run_ids(study: dict) -> set[str]:
 def _cell_label(cell: dict) -> str:
     if not cell:
         return TERRAIN_BASELINE
-    return ", ".join(f"{k} {_level(v)}" for k, v in cell.items())
+    # sorted: study.json stores the cell's factors sorted by name
+    return ", ".join(f"{k} {_level(v)}" for k, v in sorted(cell.items()))
 
 
 def _level(value) -> str:
@@ -320,16 +322,17 @@ def write_signs_summary(ctx: ReportContext) -> None:
     changes, status = _summary_changes(summary["rows"])
     default = _cell_label(summary.get("defaults") or {})
     headline = {q: rs[0].metric for q, rs in READINGS.items()}
-    doc = ctx.doc
-    doc.h(2, "What the paper's signs need")
 
-    def holds(values: dict, metrics: dict) -> bool:
-        return all(
-            q in paper and m in values and sign(values[m]) == sign(paper[q])
-            for q, m in metrics.items()
-        )
+    def with_sign(values: dict, quantity: str) -> list[str]:
+        return [
+            r.name
+            for r in READINGS[quantity]
+            if r.metric in values
+            and quantity in paper
+            and sign(values[r.metric]) == sign(paper[quantity])
+        ]
 
-    at_default = []
+    at_default, held = [], []
     for (terrain, cell), values in changes.items():
         if cell == default:
             at_default.append(
@@ -338,67 +341,71 @@ def write_signs_summary(ctx: ReportContext) -> None:
                     f"{q} {pct(values.get(m))}" for q, m in headline.items()
                 )
             )
-    all_three = sorted(
-        f"{cell} on {terrain}"
-        for (terrain, cell), values in changes.items()
-        if holds(values, headline)
-    )
-    readings_three = []
-    for load in READINGS["max_tire_load"]:
-        for comfort in READINGS["comfort"]:
-            metrics = {
-                "max_tire_load": load.metric,
-                "comfort": comfort.metric,
-                "boom_height_std": headline["boom_height_std"],
-            }
-            cells = sorted(
-                f"{cell} on {terrain}"
-                for (terrain, cell), values in changes.items()
-                if holds(values, metrics)
-            )
-            if cells and metrics != headline:
-                readings_three.append(
-                    f"load read as {load.name}, comfort as {comfort.name}: "
-                    + "; ".join(cells)
-                )
+        loads = with_sign(values, "max_tire_load")
+        comforts = with_sign(values, "comfort")
+        if loads and comforts and with_sign(values, "boom_height_std"):
+            held.append((terrain, cell, loads, comforts))
+    first = {q: rs[0].name for q, rs in READINGS.items()}
+    in_headline = [
+        h
+        for h in held
+        if first["max_tire_load"] in h[2] and first["comfort"] in h[3]
+    ]
     failed = sorted(
         f"{cell} on {terrain} ({s})"
         for (terrain, cell), s in status.items()
         if s != "ok"
     )
-    cells = len(status)
+    doc = ctx.doc
+    doc.h(2, "What the paper's signs need")
     text = (
         f"From the study {summary['study']} (its {summary['file']}, "
-        f"shipped beside this study; {cells} cells confirmed on the "
-        "hydroelastic reference; rerun it with `sprayer-drake study "
-        f"{summary['study']}`). The paper's changes: "
+        f"shipped beside this study; {len(status)} cells confirmed on the "
+        "hydroelastic reference; `sprayer-drake study "
+        f"{Path(summary['study']).stem}` reruns it). The paper's changes: "
         + ", ".join(f"{q} {pct(c)}" for q, c in paper.items())
         + f". At the defaults ({default}: the settings the paper's words "
         "support, docs/optimization.md), in the headline readings: "
         + ("; ".join(at_default) or "not confirmed")
-        + ". All three of the paper's signs in the headline readings: "
-        + ("; ".join(all_three) or "in no confirmed cell")
+        + ". All three of the paper's signs, on the reference: "
+        + (
+            "; ".join(
+                f"{cell}{' (the defaults)' if cell == default else ''} on "
+                f"{terrain}, with the load read as {' or '.join(loads)} "
+                f"and the comfort as {' or '.join(comforts)}"
+                for terrain, cell, loads, comforts in held
+            )
+            or "in no confirmed cell"
+        )
         + "."
     )
-    if readings_three:
-        text += (
-            " In another reading of the load or the comfort: "
-            + " | ".join(readings_three)
-            + "."
-        )
     if failed:
         text += " Not a result: " + "; ".join(failed) + "."
     doc.p(text)
-    verdict = (
-        "The paper's three signs appear at the settings its text supports."
-        if any(default in c for c in all_three)
-        else "The paper's three signs do not appear at the settings its "
-        "text supports"
-        + (
-            "; they appear only under the settings or readings listed."
-            if all_three or readings_three
-            else ", nor in any confirmed cell."
+    at_defaults = [h for h in held if h[1] == default]
+    if any(h[1] == default for h in in_headline):
+        verdict = (
+            "The paper's three signs appear at the settings its text "
+            "supports, in its headline readings."
         )
-    )
+    elif at_defaults:
+        verdict = (
+            "At the settings the paper's text supports, the paper's three "
+            "signs appear only in readings other than the headline, on "
+            + ", ".join(h[0] for h in at_defaults)
+            + "; in the headline readings "
+            + (
+                "they appear only under settings the text does not support."
+                if in_headline
+                else "they appear in no confirmed cell."
+            )
+        )
+    elif held:
+        verdict = (
+            "The paper's three signs appear only under settings its text "
+            "does not support."
+        )
+    else:
+        verdict = "The paper's three signs appear in no confirmed cell."
     doc.p(verdict)
     ctx.discussion.append(verdict)
