@@ -82,7 +82,7 @@ def test_optimized_run_notes_its_unconverged_metrics(tmp_path):
         for line in result.stderr.splitlines()
         if line.startswith("sprayer-drake: note: ")
     ]
-    assert "not converged at a 2 ms step: the comfort RMS" in note
+    assert "not converged at a 2 ms step: the max tire load is 2.2 %" in note
     run = json.loads((out / "run.json").read_text())
     assert run["numerics_caveats"] == [note.split("note: ", 1)[1]]
 
