@@ -27,7 +27,7 @@ class _Body:
         return 1
 
 
-def tires(config=None, radius=R):
+def tires(config=None, radius=R, step_s=0.0):
     geometry = TireGeometry(
         body=_Body(),
         p_BC=np.zeros(3),
@@ -39,7 +39,11 @@ def tires(config=None, radius=R):
     # machine's coupled mass across, at half the explicit limit at 2 ms
     damping = 0.5 / 0.002 * np.array([[181.4 / R**2, 4000.0]])
     return lambda terrain: RadialSpringTires(
-        [geometry], config or RadialSpringTireConfig(), terrain, damping
+        [geometry],
+        config or RadialSpringTireConfig(),
+        terrain,
+        damping,
+        step_s,
     )
 
 
@@ -239,21 +243,11 @@ def test_step_damping_adds_the_step_to_the_relaxation_time():
     still = at(tires(base)(flat), R - 0.05)[2]
     falling = at(tires(base)(flat), R - 0.05, v=(0.0, 0.0, -0.1))[2]
 
-    geometry = TireGeometry(
-        body=_Body(),
-        p_BC=np.zeros(3),
-        axle_B=np.array([0.0, 1.0, 0.0]),
-        radius_m=R,
-        width_m=WIDTH,
-    )
-    damping = 0.5 / 0.002 * np.array([[181.4 / R**2, 4000.0]])
-    with_step = RadialSpringTires(
-        [geometry], replace(base, step_damping=True), flat, damping, 0.002
-    )
+    with_step = tires(replace(base, step_damping=True), step_s=0.002)(flat)
     falling_stepped = at(with_step, R - 0.05, v=(0.0, 0.0, -0.1))[2]
     # (F - F_static) is proportional to the relaxation time
     ratio = (falling_stepped - still) / (falling - still)
     assert ratio == pytest.approx((0.005 + 0.002) / 0.005, rel=1e-6)
     # off, the step changes nothing
-    without = RadialSpringTires([geometry], base, flat, damping, 0.002)
+    without = tires(base, step_s=0.002)(flat)
     assert at(without, R - 0.05, v=(0.0, 0.0, -0.1))[2] == falling
